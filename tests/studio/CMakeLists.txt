@@ -1,3 +1,6 @@
+if(NOT MICRODOME_BUILD_GUI)
+  return()  # no widgets or studio are built (e.g. scripts/test --sanitize)
+endif()
 include(${PROJECT_SOURCE_DIR}/tests/widgets/gui_test.cmake)
 
 # The main window, its undo stack, settings and translations (needs GL: xvfb-run -a).

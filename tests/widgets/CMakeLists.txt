@@ -1,3 +1,6 @@
+if(NOT MICRODOME_BUILD_GUI)
+  return()  # no widgets or studio are built (e.g. scripts/test --sanitize)
+endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/gui_test.cmake)
 
 # Need GL (a display; run under xvfb-run -a).
