@@ -313,7 +313,6 @@ SessionMergeStats mergeSessionWithStats(Session& s, const MergeOptions& optIn, c
   const size_t total = plan.conditions.size();
   size_t idx = 0;
   double maxInvalid = 0, minDr = std::numeric_limits<double>::infinity(), maxDr = 0;
-  int floatImages = 0;
   for (const LightCondition& c : plan.conditions) {
     if (cancel) cancel->check();
     ++idx;
@@ -356,14 +355,10 @@ SessionMergeStats mergeSessionWithStats(Session& s, const MergeOptions& optIn, c
     info.time_s = (ft != frameTimes.end() && ft->second.second > 0) ? ft->second.first / ft->second.second : c.time_s;
     info.dynamic_range_db = r.dynamic_range_db;
     info.invalid_fraction = r.invalid_fraction;
-    double mn, mx;
-    cv::minMaxLoc(r.image.reshape(1), &mn, &mx);
-    const bool half = mx <= kHalfMax;
-    s.writeHdr(info, r.image, half);
+    s.writeHdr(info, r.image);  // half floats, with a power-of-two scale when brighter than the half range
     maxInvalid = std::max(maxInvalid, r.invalid_fraction);
     minDr = std::min(minDr, r.dynamic_range_db);
     maxDr = std::max(maxDr, r.dynamic_range_db);
-    if (!half) ++floatImages;
     ++st.merged;
   }
   if (progress) progress(1.0, "HDR done");
@@ -380,8 +375,7 @@ SessionMergeStats mergeSessionWithStats(Session& s, const MergeOptions& optIn, c
                    {"warnings", st.warnings.size()},
                    {"max_invalid_fraction", maxInvalid},
                    {"dynamic_range_db_min", minDr},
-                   {"dynamic_range_db_max", maxDr},
-                   {"float_images", floatImages}};
+                   {"dynamic_range_db_max", maxDr}};
     s.addHistory("hdr", params);
   }
   return st;

@@ -68,16 +68,23 @@ void writeExr(const fs::path& path, const cv::Mat& image, const ExrWriteOptions&
   const Imf::PixelType type = opt.half ? Imf::HALF : Imf::FLOAT;
   // OpenEXR converts pixel types only when reading: a HALF file channel needs a HALF frame buffer.
   std::vector<half> halfBuf;
+  double scale = 1.0;  // stored = value / scale
+  if (opt.half && opt.scale_to_fit) {
+    float mx = 0.0f;
+    for (size_t i = 0; i < n; ++i) mx = std::max(mx, std::abs(px[i]));
+    while (mx / scale > 32768.0) scale *= 2.0;
+  }
   if (opt.half) {
     halfBuf.resize(n);
+    const float inv = static_cast<float>(1.0 / scale);  // exact: a power of two
     for (size_t i = 0; i < n; ++i) {
-      if (std::abs(px[i]) > 65504.0f) {
+      if (std::abs(px[i] * inv) > 65504.0f) {
         const size_t p = i / static_cast<size_t>(nch);
         throw InputError(path.string(), {},
                          "value " + std::to_string(px[i]) + " at pixel (x " + std::to_string(p % img.cols) + ", y " +
                              std::to_string(p / img.cols) + ") exceeds the half-float range (65504); write full floats");
       }
-      halfBuf[i] = half(px[i]);
+      halfBuf[i] = half(px[i] * inv);
     }
   }
   writeFileAtomicWith(path, [&](const fs::path& tmp) {
@@ -88,6 +95,7 @@ void writeExr(const fs::path& path, const cv::Mat& image, const ExrWriteOptions&
       for (int c = 0; c < nch; ++c) header.channels().insert(nch == 3 ? names3[c] : "Y", Imf::Channel(type));
       for (const auto& [k, v] : opt.strings) header.insert(k, Imf::StringAttribute(v));
       for (const auto& [k, v] : opt.numbers) header.insert(k, Imf::DoubleAttribute(v));
+      if (scale != 1.0) header.insert(kExrScaleAttribute, Imf::DoubleAttribute(scale));
       Imf::FrameBuffer fb;
       const size_t es = opt.half ? sizeof(half) : sizeof(float);
       const size_t xs = es * static_cast<size_t>(nch);
@@ -145,6 +153,11 @@ cv::Mat readExr(const fs::path& path, std::optional<cv::Rect> roi, ExrHeaderInfo
       fb.insert(nch == 3 ? names3[c] : "Y", Imf::Slice(Imf::FLOAT, base + c * sizeof(float), xs, ys));
     file.setFrameBuffer(fb);
     file.readPixels(dw.min.y + r.y, dw.min.y + r.y + r.height - 1);
+    if (auto sc = info.numbers.find(kExrScaleAttribute); sc != info.numbers.end()) {
+      if (!std::isfinite(sc->second) || sc->second <= 0.0)
+        throw InputError(path.string(), kExrScaleAttribute, "scale must be a positive finite number");
+      if (sc->second != 1.0) rows *= sc->second;
+    }
     if (r.x == 0 && r.width == info.width) return rows;
     return rows(cv::Rect(r.x, 0, r.width, r.height)).clone();
   } catch (const md::Error&) {

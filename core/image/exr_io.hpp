@@ -22,10 +22,16 @@ struct ExrWriteOptions {
   bool half = true;                            // HALF pixels (else FLOAT)
   std::map<std::string, std::string> strings;  // extra string attributes (e.g. "microdome.light")
   std::map<std::string, double> numbers;       // extra numeric attributes (stored as double)
+  // With `half`: when the image's largest magnitude is beyond 32768, store the values divided by a
+  // power of two and record it as the attribute "microdome.scale"; readExr multiplies it back, so
+  // callers see the original values. Halves keep 11 significant bits at any power-of-two scale.
+  bool scale_to_fit = false;
 };
 
 // Writes a CV_32FC1 (channel "Y") or CV_32FC3 (channels "R","G","B") image atomically, ZIP
 // compression. Non-finite values are refused with an InputError naming the first bad pixel.
+// Attribute name of the power-of-two factor that readExr applies to the stored values.
+inline constexpr const char* kExrScaleAttribute = "microdome.scale";
 void writeExr(const std::filesystem::path& path, const cv::Mat& image, const ExrWriteOptions& opt = {});
 
 // Reads the header only (size, channels, attributes). Throws InputError for a corrupt or foreign file.

@@ -228,6 +228,7 @@ void Session::writeHdr(const HdrInfo& info, const cv::Mat& image, bool half) {
   checkImageSize(image, p);
   ExrWriteOptions opt;
   opt.half = half;
+  opt.scale_to_fit = half;  // bright short exposures reach ~1e7 DN/s: stored with a power-of-two scale
   opt.strings["microdome.condition"] = info.condition;
   opt.strings["microdome.kind"] = conditionKindName(c->kind);
   if (c->kind == ConditionKind::Point) opt.numbers["microdome.led"] = c->led;

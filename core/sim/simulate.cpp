@@ -326,9 +326,7 @@ SimReport simulateSession(const fs::path& out_dir, const std::string& preset, in
         info.time_s = c.time_s;
         info.dynamic_range_db = mr.dynamic_range_db;
         info.invalid_fraction = mr.invalid_fraction;
-        double mx = 0;
-        cv::minMaxLoc(mr.image.reshape(1), nullptr, &mx);
-        S.writeHdr(info, mr.image, mx <= hdr::kHalfMax);
+        S.writeHdr(info, mr.image);  // half floats, scaled by a power of two when brighter than the half range
         rep.write_seconds += since(t);
         ++written;
       } catch (...) {

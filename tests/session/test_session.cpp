@@ -108,6 +108,33 @@ TEST(Session, HalfFloatHdrKeepsHalfPrecision) {
   EXPECT_GT(cv::norm(back), 0.0);
 }
 
+TEST(Session, BrightHdrIsStoredAsScaledHalfAndReadBackInDnPerSecond) {
+  TempDir t;
+  md::Session s = mdtest::makeSession(t.path / "s");
+  // 1.2e7 DN/s (a short exposure of a specular highlight) is far past the half range (65504).
+  cv::Mat h(12, 16, CV_32FC3);
+  for (int y = 0; y < h.rows; ++y)
+    for (int x = 0; x < h.cols; ++x) h.at<cv::Vec3f>(y, x) = cv::Vec3f(1.2e7f, 0.37f, 5000.0f + 17.0f * x) * (1.0f + y);
+  s.writeHdr({"L000", {100}, 0, 0, 0}, h);
+  const md::ExrHeaderInfo head = md::readExrHeader(s.hdrPath("L000"));
+  ASSERT_TRUE(head.numbers.count(md::kExrScaleAttribute));
+  const double scale = head.numbers.at(md::kExrScaleAttribute);
+  EXPECT_EQ(scale, std::exp2(std::round(std::log2(scale))));  // a power of two
+  EXPECT_LE(1.2e7 * 12 / scale, 32768.0);
+  const cv::Mat back = s.readHdr("L000");
+  const cv::Mat roi = s.readHdr("L000", cv::Rect(2, 3, 4, 5));
+  for (int y = 0; y < h.rows; ++y)
+    for (int x = 0; x < h.cols; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const float v = h.at<cv::Vec3f>(y, x)[c];
+        EXPECT_NEAR(back.at<cv::Vec3f>(y, x)[c], v, v * 4.9e-4f) << x << "," << y << "," << c;
+      }
+  EXPECT_EQ(cv::norm(roi, back(cv::Rect(2, 3, 4, 5)), cv::NORM_INF), 0.0);
+  // A dim image needs no scale.
+  s.writeHdr({"L001", {100}, 0, 0, 0}, hdr(16, 12, 3.3f));
+  EXPECT_FALSE(md::readExrHeader(s.hdrPath("L001")).numbers.count(md::kExrScaleAttribute));
+}
+
 TEST(SessionBadInput, BadJsonNamesFileLineAndColumn) {
   TempDir t;
   mdtest::makeSession(t.path / "s");

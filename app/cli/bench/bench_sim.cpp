@@ -71,6 +71,20 @@ void BM_SimWriteHdrFloat(benchmark::State& state) {
 }
 BENCHMARK(BM_SimWriteHdrFloat)->Arg(512)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
+// What sessions write since HDR images are stored as half floats with a power-of-two scale.
+void BM_SimWriteHdrHalfScaled(benchmark::State& state) {
+  const int n = int(state.range(0));
+  cv::Mat img(n, n, CV_32FC3);
+  cv::randu(img, 0, 2e6);
+  const fs::path p = fs::temp_directory_path() / ("md_bench_sim_h_" + std::to_string(::getpid()) + ".exr");
+  md::ExrWriteOptions o;
+  o.half = true;
+  o.scale_to_fit = true;
+  for (auto _ : state) md::writeExr(p, img, o);
+  fs::remove(p);
+}
+BENCHMARK(BM_SimWriteHdrHalfScaled)->Arg(512)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+
 // Full capture into a temporary folder (removed afterwards: 512² writes ~1.3 GB of float EXR).
 void BM_SimFullCapture(benchmark::State& state) {
   const int n = int(state.range(0));
