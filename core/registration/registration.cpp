@@ -52,14 +52,16 @@ RigidTransform fromAffine(const cv::Matx33d& m, cv::Size size) {
   return t;
 }
 
-// Single-channel float image with compressed dynamic range: log(x + eps), eps from the image's scale.
-cv::Mat logImage(const cv::Mat& img) {
+// Single-channel float image for the estimate: the grey mean of the channels, negative values clipped
+// to 0; with IntensityTransform::Log, log(x + eps) with eps = 1 % of the mean.
+cv::Mat intensityImage(const cv::Mat& img, IntensityTransform tf) {
   cv::Mat g;
   if (img.channels() == 3) cv::transform(img, g, cv::Matx13f(1.f / 3, 1.f / 3, 1.f / 3));
-  else if (img.channels() == 1) g = img;
+  else if (img.channels() == 1) img.convertTo(g, CV_32F);  // a copy: the clipping below must not touch the caller's image
   else throw InputError("registration", "image", "needs a 1- or 3-channel image");
-  g.convertTo(g, CV_32F);
+  if (g.depth() != CV_32F) g.convertTo(g, CV_32F);
   cv::max(g, 0.0, g);
+  if (tf == IntensityTransform::Linear) return g;
   const double m = cv::mean(g)[0];
   const double eps = std::max(m * 0.01, 1e-12);
   cv::Mat l;
@@ -242,8 +244,8 @@ RigidTransform registerImages(const cv::Mat& reference, const cv::Mat& frame, co
     throw InputError("registration", "image", "images smaller than 32x32 cannot be registered");
 
   const cv::Rect crop = centreCrop(reference.size(), opt.max_size_px);
-  const cv::Mat a = normalised(logImage(reference(crop)));
-  const cv::Mat b = normalised(logImage(frame(crop)));
+  const cv::Mat a = normalised(intensityImage(reference(crop), opt.intensity));
+  const cv::Mat b = normalised(intensityImage(frame(crop), opt.intensity));
   const cv::Size cs = crop.size();
   const cv::Point2d cc = centre(cs);
 
@@ -414,7 +416,8 @@ Registration registerSession(Session& s, const RegistrationOptions& opt, const P
   }
 
   Json doc = reg.toJson();
-  doc["method"] = "all-on anchors: log-image phase correlation (Hann window) + rotation search by phase-correlation peak + ECC " +
+  doc["method"] = std::string("all-on anchors: ") + (opt.intensity == IntensityTransform::Log ? "log" : "linear") +
+                  "-intensity phase correlation (Hann window) + rotation search by phase-correlation peak + ECC " +
                   std::string(opt.estimate_rotation ? "MOTION_EUCLIDEAN" : "MOTION_TRANSLATION") +
                   "; other conditions interpolated in time between the anchors (" +
                   (opt.interpolation == DriftInterpolation::Linear ? "linear" : "cubic Hermite, Bessel tangents") + ")";
@@ -428,6 +431,7 @@ Registration registerSession(Session& s, const RegistrationOptions& opt, const P
                             {"anchors", reg.anchors.size()},
                             {"conditions", reg.conditions.size()},
                             {"estimate_rotation", opt.estimate_rotation},
+                            {"intensity", opt.intensity == IntensityTransform::Log ? "log" : "linear"},
                             {"interpolation", opt.interpolation == DriftInterpolation::Linear ? "linear" : "cubic"},
                             {"max_anchor_shift_px", maxShift},
                             {"seconds", secs}});

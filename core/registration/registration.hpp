@@ -37,8 +37,17 @@ enum class DriftInterpolation {
 RigidTransform interpolateDrift(const std::vector<std::pair<double, RigidTransform>>& anchors, double t,
                                 DriftInterpolation mode);
 
+// The intensity the estimate works on (the grey mean of the channels, then normalised to zero mean and
+// unit standard deviation). Linear (default): the all-on frames share one lighting, so their
+// highlights are features of the sample, not of the light; weighting pixels by their brightness keeps
+// the estimate away from dark pixels, where noise and resampling errors are largest relative to the
+// signal. Log: log(x + 0.01·mean) compresses the dynamic range but amplifies exactly those dark pixels;
+// on the simulated coin it biased the all-on anchors by up to 0.2 px (docs/hdr-and-registration.md).
+enum class IntensityTransform { Linear, Log };
+
 struct RegistrationOptions {
   DriftInterpolation interpolation = DriftInterpolation::Cubic;
+  IntensityTransform intensity = IntensityTransform::Linear;
   bool estimate_rotation = true;  // rotation search + Euclidean ECC; else translation only
   int max_size_px = 1024;         // centre crop of at most this size for the estimate (speed)
   int ecc_iterations = 100;
@@ -48,7 +57,7 @@ struct RegistrationOptions {
 };
 
 // Registers `frame` against `reference` (single-channel or RGB float images of the same size, any
-// linear scale), on the log image: for the rotation a search over [-max_rotation_deg, max_rotation_deg]
+// linear scale), on the intensity chosen by `opt.intensity` (linear by default): for the rotation a search over [-max_rotation_deg, max_rotation_deg]
 // on a copy of at most 128 px (each candidate de-rotated, shifted by phase correlation and scored by
 // the ECC coefficient), the translation by phase correlation (Hann window) of the de-rotated frame,
 // then ECC refinement (MOTION_EUCLIDEAN, or MOTION_TRANSLATION without rotation). Returns the transform mapping reference coordinates to frame coordinates.

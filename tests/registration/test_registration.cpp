@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <numbers>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "core/registration/registration.hpp"
@@ -109,8 +110,26 @@ TEST(DriftInterpolation, LinearAndCubicThroughAnchors) {
 
 struct ShiftCase { int size; double dx, dy, rot; };
 
+namespace {
+// Largest displacement error over the image corners (px) between two transforms: the rotation error
+// counts by how far it moves the field's corners, as in the evaluator (docs/metrics.md).
+double cornerError(const RigidTransform& est, const RigidTransform& truth, cv::Size size) {
+  const cv::Mat E = toAffine(est, size), T = toAffine(truth, size);
+  double worst = 0;
+  for (int k = 0; k < 4; ++k) {
+    const double x = (k & 1) ? size.width - 1 : 0, y = (k & 2) ? size.height - 1 : 0;
+    const cv::Mat p = (cv::Mat_<double>(3, 1) << x, y, 1);
+    worst = std::max(worst, cv::norm(E * p - T * p));
+  }
+  return worst;
+}
+const char* name(IntensityTransform t) { return t == IntensityTransform::Log ? "log" : "linear"; }
+}  // namespace
+
 class RegisterImagesTest : public ::testing::TestWithParam<ShiftCase> {};
 
+// Both intensity transforms on well-sampled blobs (which move exactly, without resampling): every
+// corner of the field within 0.05 px of where the true motion puts it (half the 0.1 px).
 TEST_P(RegisterImagesTest, RecoversSubPixelShiftAndRotation) {
   const ShiftCase c = GetParam();
   if (std::getenv("MD_TEST_DEBUG")) {
@@ -122,18 +141,59 @@ TEST_P(RegisterImagesTest, RecoversSubPixelShiftAndRotation) {
   const cv::Mat ref = render(tex, sz, {}, 0.01, 1);
   const RigidTransform truth{c.dx, c.dy, c.rot};
   const cv::Mat frame = render(tex, sz, truth, 0.01, 2);
-  double ecc = 0;
-  const RigidTransform est = registerImages(ref, frame, {}, &ecc);
-  EXPECT_NEAR(est.dx_px, c.dx, 0.05);
-  EXPECT_NEAR(est.dy_px, c.dy, 0.05);
-  EXPECT_NEAR(est.rotation_deg, c.rot, 0.02);
-  EXPECT_GT(ecc, 0.9);
+  for (IntensityTransform tf : {IntensityTransform::Linear, IntensityTransform::Log}) {
+    SCOPED_TRACE(name(tf));
+    RegistrationOptions opt;
+    opt.intensity = tf;
+    double ecc = 0;
+    const RigidTransform est = registerImages(ref, frame, opt, &ecc);
+    EXPECT_NEAR(est.dx_px, c.dx, 0.05);
+    EXPECT_NEAR(est.dy_px, c.dy, 0.05);
+    EXPECT_LT(cornerError(est, truth, sz), 0.05) << "rotation " << est.rotation_deg << " deg, true " << c.rot;
+    EXPECT_GT(ecc, 0.9);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Synthetic, RegisterImagesTest,
                          ::testing::Values(ShiftCase{64, 2.37, -1.81, 0}, ShiftCase{64, -6.6, 4.25, 0.7},
                                            ShiftCase{128, 11.43, -7.62, 0}, ShiftCase{128, -3.1, 9.7, 2.5},
                                            ShiftCase{256, 15.0, -0.35, 0}, ShiftCase{256, -12.27, 8.91, -4.0}));
+
+// What the simulator does to a drifted frame: a pixel-sharp image (isolated bright glints, hard-edged
+// dark shadows, as a point-sampled render of a relief has) resampled at a sub-pixel offset with a
+// Lanczos kernel, negative ringing clipped. The result is not an exact shift next to the sharp
+// features, least of all in the dark pixels beside the glints; the default (linear) estimate must
+// still be unbiased across the fractional offsets. (On this image the log transform is biased by
+// up to 0.3 px: the cause of the simulated coin's 0.16 px anchor error, docs/hdr-and-registration.md.)
+TEST(RegisterImages, PixelSharpImageResampledAtSubPixelOffsets) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(0, 1);
+  const int n = 160, b = 16;
+  cv::Mat src(n, n, CV_32FC3);
+  const Texture tex(9, 1.5, n);
+  const cv::Mat smooth = render(tex, cv::Size(n, n), {}, 0, 1);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      double v = 0.05 * smooth.at<cv::Vec3f>(y, x)[0];
+      if (((x / 9) + (y / 13)) % 3 == 0) v *= 0.02;   // hard-edged shadows
+      if (U(rng) < 0.02) v += 2000 * U(rng);          // one-pixel glints
+      src.at<cv::Vec3f>(y, x) = cv::Vec3f(float(v), float(0.9 * v), float(0.8 * v));
+    }
+  const cv::Rect inner(b, b, n - 2 * b, n - 2 * b);
+  const cv::Mat ref = src(inner).clone();
+  RegistrationOptions opt;
+  opt.estimate_rotation = false;
+  double worst = 0;
+  for (double f = 0.1; f < 0.95; f += 0.2) {
+    const RigidTransform truth{f, -0.7 * f, 0};
+    cv::Mat frame;  // frame(T(p)) = src(p), as the simulator's warpToFrame
+    cv::warpAffine(src, frame, toAffine(truth, src.size()), src.size(), cv::INTER_LANCZOS4, cv::BORDER_REFLECT);
+    cv::max(frame, 0.0, frame);
+    const RigidTransform est = registerImages(ref, frame(inner).clone(), opt);
+    worst = std::max(worst, std::hypot(est.dx_px - truth.dx_px, est.dy_px - truth.dy_px));
+  }
+  EXPECT_LT(worst, 0.05);
+}
 
 TEST(RegisterImages, TranslationOnlyMode) {
   const Texture tex(3);
