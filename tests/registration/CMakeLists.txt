@@ -1,1 +1,1 @@
-microdome_add_test(NAME test_registration SOURCES test_registration.cpp LIBS microdome_core_registration)
+microdome_add_test(NAME test_registration SOURCES test_registration.cpp LIBS microdome_core_registration microdome_core_sim)

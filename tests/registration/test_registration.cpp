@@ -9,6 +9,8 @@
 #include <random>
 
 #include "core/registration/registration.hpp"
+#include "core/sim/simulate.hpp"
+#include "core/util/json_util.hpp"
 #include "core/util/error.hpp"
 #include "core/util/log.hpp"
 
@@ -427,4 +429,29 @@ TEST(RegistrationError, MeasuresAgainstGroundTruthDrift) {
     for (int j = 0; j < 9; ++j) s2 += std::pow(-50 + 12.5 * i, 2) + std::pow(-50 + 12.5 * j, 2);
   EXPECT_NEAR(e.rms_px, 0.1 * std::numbers::pi / 180 * std::sqrt(s2 / 81), 1e-6);
   EXPECT_THROW(registrationError(rot, JsonRef(Json::object(), "drift.json"), sz), InputError);
+}
+
+// End to end against the simulator's ground truth (ground_truth/drift.json): a 128² coin capture with
+// 15 px of drift and 0.3° of rotation, 8 point lights, an all-on frame after every 10 conditions of the
+// 374-LED plan (the simulated drift has 12 random-walk knots over the capture: with all-on frames this
+// dense the time interpolation alone errs by about 0.03 px; after every 25 conditions, the plan's
+// default, by about 0.5 px, docs/hdr-and-registration.md).
+TEST(RegisterSession, SimulatedCaptureWithDriftMeetsTheTarget) {
+  TempDir tmp;
+  sim::SimOptions o;
+  o.plan.sh_patterns = false;
+  o.plan.all_on_every = 10;
+  o.point_lights = 8;
+  o.drift.max_px = 15;
+  o.drift.max_rotation_deg = 0.3;
+  sim::simulateSession(tmp.path / "S", "coin", 128, 3, o);
+  Session s = Session::open(tmp.path / "S");
+  const Registration r = registerSession(s);
+  const Json drift = readJsonFile(s.groundTruthDir() / "drift.json");
+  const RegistrationError e = registrationError(r, JsonRef(drift, "drift.json"), cv::Size(128, 128));
+  std::printf("simulated coin 128²: anchors %d, RMS %.3f px (anchors %.3f, interpolated %.3f), max %.3f px, true drift %.1f px\n",
+              e.anchors, e.rms_px, e.anchors_rms_px, e.interpolated_rms_px, e.max_px, e.true_max_shift_px);
+  EXPECT_GT(e.true_max_shift_px, 14.0);
+  EXPECT_LT(e.anchors_rms_px, 0.1);
+  EXPECT_LT(e.rms_px, 0.1);
 }
