@@ -124,7 +124,7 @@ MergeResult mergeBracketWithDarks(const std::vector<cv::Mat>& frames16, const st
     if (!dark[k].empty()) dp[k] = dark[k].ptr<float>();
   }
 
-  // Exposure check accumulators per neighbouring pair: sums of well-exposed signals in both frames.
+  // Exposure check per neighbouring pair: see exposureCheckSums below.
   const double wellLo = std::max(minSignal, std::max(10.0 * opt.sensor.read_noise_dn, 0.02 * fullScale));
   std::vector<double> sumLo(n, 0), sumHi(n, 0);
   std::vector<int> pairPixels(n, 0);
@@ -147,12 +147,6 @@ MergeResult mergeBracketWithDarks(const std::vector<cv::Mat>& frames16, const st
         longestValid = int(k);
       }
     }
-    for (size_t k = 0; k + 1 < n; ++k)
-      if (ok[k] && ok[k + 1] && sig[k] >= wellLo && t[k + 1] > t[k]) {
-        sumLo[k] += sig[k];
-        sumHi[k] += sig[k + 1];
-        ++pairPixels[k];
-      }
     double value;
     if (nValid > 0) {
       // Predicted signal from the best single estimate (the longest valid exposure), so that the
@@ -190,6 +184,40 @@ MergeResult mergeBracketWithDarks(const std::vector<cv::Mat>& frames16, const st
   res.dynamic_range_db = (maxValid > 0 && std::isfinite(minValid)) ? 20.0 * std::log10(maxValid / minValid) : 0.0;
 
   if (opt.check_exposures) {
+    // Pixels for the ratio of the pair (k, k+1) are chosen by their four neighbours: their mean
+    // signal must be well exposed in both frames (short frame >= wellLo, long frame <= 70 % of the
+    // saturation threshold), and the pixel itself unsaturated in both. Choosing a pixel by its own
+    // noisy values biases the ratio (one near the lower threshold is kept when its short-frame noise
+    // is positive, one near saturation when its long-frame noise is negative: both lower the measured
+    // ratio, by up to 9 % on the simulated captures); the neighbours' noise is independent of the
+    // pixel's, so the sums over pixels chosen this way have the expected ratio t_{k+1}/t_k. (The
+    // pixel's own saturation test still depends on its noise, but only for pixels within a few
+    // sigma of saturation, which the 70 % limit on the neighbours leaves rare.)
+    const double hiMax = 0.7 * satThreshold - black;
+    const int W = size.width, H = size.height;
+    const size_t st = size_t(nch), rowStride = size_t(W) * size_t(nch);
+    std::vector<float> slo(count), shi(count);
+    for (size_t k = 0; k + 1 < n; ++k) {
+      if (!(t[k + 1] > t[k])) continue;
+      const uint16_t* lo = rp[k];
+      const uint16_t* hi = rp[k + 1];
+      for (size_t i = 0; i < count; ++i) {
+        slo[i] = float(lo[i] - (dp[k] ? dp[k][i] : black));
+        shi[i] = float(hi[i] - (dp[k + 1] ? dp[k + 1][i] : black));
+      }
+      for (int y = 1; y + 1 < H; ++y)
+        for (int x = 1; x + 1 < W; ++x)
+          for (int c = 0; c < nch; ++c) {
+            const size_t i = (size_t(y) * size_t(W) + size_t(x)) * st + size_t(c);
+            const double nlo = 0.25 * (double(slo[i - st]) + slo[i + st] + slo[i - rowStride] + slo[i + rowStride]);
+            const double nhi = 0.25 * (double(shi[i - st]) + shi[i + st] + shi[i - rowStride] + shi[i + rowStride]);
+            if (nlo < wellLo || nhi > hiMax) continue;
+            if (lo[i] >= satThreshold || hi[i] >= satThreshold) continue;  // clipped: not a measurement
+            sumLo[k] += slo[i];
+            sumHi[k] += shi[i];
+            ++pairPixels[k];
+          }
+    }
     for (size_t k = 0; k + 1 < n; ++k) {
       if (!(t[k + 1] > t[k])) continue;
       MergeResult::RatioCheck rc;

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <random>
 
@@ -129,6 +131,34 @@ TEST(HdrMerge, SaturatedAndDarkPixelsAreExcludedAndFlagged) {
   EXPECT_EQ(r.valid_exposures.at<uint8_t>(3), 3);
   EXPECT_NEAR(r.image.at<float>(3), 1e5, 1e5 * 0.01);
   EXPECT_DOUBLE_EQ(r.invalid_fraction, 0.5);
+}
+
+// Noisy sensor (1 e-/DN, like the simulator's: 11 % shot noise at 82 DN, the "well exposed" threshold
+// of the exposure check) on a scene with large flat regions just above that threshold in the 250 µs
+// and in the 2000 µs frame (a dull background under a point light), beside a ramp over every
+// exposure's range. The measured exposure ratios must be unbiased. (Choosing the pixels by their own
+// short-frame value keeps the flat regions' pixels whose noise happens to be positive: that measured
+// 7.4 instead of 8, as the simulated captures did.)
+TEST(HdrMerge, ExposureRatioIsUnbiasedOnNoisyData) {
+  SensorModel s;
+  s.gain_e_per_dn = 1;
+  s.read_noise_dn = 2;
+  MergeOptions opt;
+  opt.sensor = s;
+  std::mt19937 rng(5);
+  cv::Mat X = radianceRamp(128, 128, 3, 3e3, 3e7);
+  X.rowRange(0, 40).setTo(cv::Scalar::all(86.0 / 2000e-6));   // 86 DN at 2000 µs
+  X.rowRange(40, 80).setTo(cv::Scalar::all(86.0 / 250e-6));   // 86 DN at 250 µs
+  std::vector<cv::Mat> frames;
+  for (double e : kExp) frames.push_back(simulate(X, e, s, rng));
+  const MergeResult r = mergeBracket(frames, kExp, opt);
+  ASSERT_EQ(r.ratio_checks.size(), 2u);
+  for (const auto& rc : r.ratio_checks) {
+    EXPECT_NEAR(rc.measured / rc.declared, 1.0, 0.01) << "declared " << rc.declared << ", measured " << rc.measured;
+    EXPECT_GT(rc.pixels, 1000);
+    if (std::getenv("MD_TEST_DEBUG")) std::printf("ratio %g: measured %.4f from %d pixels\n", rc.declared, rc.measured, rc.pixels);
+  }
+  EXPECT_TRUE(r.warnings.empty()) << r.warnings.front();
 }
 
 TEST(HdrMerge, AllSaturatedImageIsReported) {
