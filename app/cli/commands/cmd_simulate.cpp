@@ -22,6 +22,7 @@ const char* kUsageText =
     "  --lights all|N       point lights: all 374 (default) or N spread over the dome\n"
     "  --plan full|points|sh  conditions: everything (default), point lights only, SH patterns only\n"
     "                       (dark and all-on frames are always included)\n"
+    "  --all-on-every N     an all-on frame (registration anchor) after every N conditions (default 25)\n"
     "  --no-noise           no shot or read noise (quantisation and saturation remain)\n"
     "  --no-shadows         no cast shadows\n"
     "  --no-stray           no stray light\n"
@@ -53,7 +54,7 @@ std::vector<double> parseList(const std::string& s) {
 
 int runSimulate(const std::vector<std::string>& argv) {
   const Args args(argv, {"list-presets", "no-noise", "no-shadows", "no-stray", "keep-frames"});
-  args.allowOnly({"list-presets", "preset", "out", "size", "seed", "lights", "plan", "no-noise", "no-shadows", "no-stray",
+  args.allowOnly({"list-presets", "preset", "out", "size", "seed", "lights", "plan", "all-on-every", "no-noise", "no-shadows", "no-stray",
                   "drift-px", "drift-rotation-deg", "stage-z-um", "dof-um", "material", "keep-frames", "exposures-us"});
   if (args.has("list-presets")) return listPresets();
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional()[0] + "'");
@@ -74,6 +75,11 @@ int runSimulate(const std::vector<std::string>& argv) {
   if (plan == "points") o.plan.sh_patterns = false;
   else if (plan == "sh") o.plan.point_lights = false;
   else if (plan != "full") throw UsageError("--plan expects full, points or sh, got '" + plan + "'");
+  if (args.has("all-on-every")) {
+    const long long every = args.integer("all-on-every", 25);
+    if (every < 0 || every > 100000) throw UsageError("--all-on-every must be 0 .. 100000 (0: only the first and last)");
+    o.plan.all_on_every = int(every);
+  }
   o.sensor.noise = !args.has("no-noise");
   o.render.shadows = !args.has("no-shadows");
   o.render.stray_light = !args.has("no-stray");
