@@ -194,29 +194,57 @@ MergeResult mergeBracketWithDarks(const std::vector<cv::Mat>& frames16, const st
     // pixel's own saturation test still depends on its noise, but only for pixels within a few
     // sigma of saturation, which the 70 % limit on the neighbours leaves rare.)
     const double hiMax = 0.7 * satThreshold - black;
-    const int W = size.width, H = size.height;
-    const size_t st = size_t(nch), rowStride = size_t(W) * size_t(nch);
-    std::vector<float> slo(count), shi(count);
+    const int H = size.height;
+    const size_t st = size_t(nch), rs = size_t(size.width) * size_t(nch);
     for (size_t k = 0; k + 1 < n; ++k) {
       if (!(t[k + 1] > t[k])) continue;
+      // Straight from the raw frames, row by row (image-sized buffers would cost more in page
+      // faults than the check itself), branch-free in the inner loop.
       const uint16_t* lo = rp[k];
       const uint16_t* hi = rp[k + 1];
-      for (size_t i = 0; i < count; ++i) {
-        slo[i] = float(lo[i] - (dp[k] ? dp[k][i] : black));
-        shi[i] = float(hi[i] - (dp[k + 1] ? dp[k + 1][i] : black));
-      }
-      for (int y = 1; y + 1 < H; ++y)
-        for (int x = 1; x + 1 < W; ++x)
-          for (int c = 0; c < nch; ++c) {
-            const size_t i = (size_t(y) * size_t(W) + size_t(x)) * st + size_t(c);
-            const double nlo = 0.25 * (double(slo[i - st]) + slo[i + st] + slo[i - rowStride] + slo[i + rowStride]);
-            const double nhi = 0.25 * (double(shi[i - st]) + shi[i + st] + shi[i - rowStride] + shi[i + rowStride]);
-            if (nlo < wellLo || nhi > hiMax) continue;
-            if (lo[i] >= satThreshold || hi[i] >= satThreshold) continue;  // clipped: not a measurement
-            sumLo[k] += slo[i];
-            sumHi[k] += shi[i];
-            ++pairPixels[k];
+      const float* dlo = dp[k];
+      const float* dhi = dp[k + 1];
+      if (!dlo && !dhi) {
+        // Constant black level: integer arithmetic on the raw values (sums of four raw values).
+        const int loLimit = int(std::ceil(4 * (wellLo + black))), hiLimit = int(std::floor(4 * (hiMax + black)));
+        const int sat = int(std::ceil(satThreshold));
+        for (int y = 1; y + 1 < H; ++y) {
+          long long accLo = 0, accHi = 0;
+          int used = 0;
+          for (size_t i = size_t(y) * rs + st, end = size_t(y + 1) * rs - st; i < end; ++i) {
+            const int nlo = int(lo[i - st]) + int(lo[i + st]) + int(lo[i - rs]) + int(lo[i + rs]);
+            const int nhi = int(hi[i - st]) + int(hi[i + st]) + int(hi[i - rs]) + int(hi[i + rs]);
+            // Also the pixel itself unsaturated in both (clipped values are not measurements).
+            const int use = int(nlo >= loLimit) & int(nhi <= hiLimit) & int(lo[i] < sat) & int(hi[i] < sat);
+            accLo += use * int(lo[i]);
+            accHi += use * int(hi[i]);
+            used += use;
           }
+          sumLo[k] += double(accLo) - used * black;
+          sumHi[k] += double(accHi) - used * black;
+          pairPixels[k] += used;
+        }
+        continue;
+      }
+      const float blk = float(black), loLimit = float(4 * wellLo), hiLimit = float(4 * hiMax), sat = float(satThreshold);
+      auto dark = [blk](const float* d, size_t i) { return d ? d[i] : blk; };
+      for (int y = 1; y + 1 < H; ++y) {
+        double accLo = 0, accHi = 0;
+        int used = 0;
+        for (size_t i = size_t(y) * rs + st, end = size_t(y + 1) * rs - st; i < end; ++i) {
+          auto nsum = [&](const uint16_t* r, const float* d) {
+            return float(r[i - st]) - dark(d, i - st) + float(r[i + st]) - dark(d, i + st) + float(r[i - rs]) - dark(d, i - rs) +
+                   float(r[i + rs]) - dark(d, i + rs);
+          };
+          const bool use = (nsum(lo, dlo) >= loLimit) & (nsum(hi, dhi) <= hiLimit) & (float(lo[i]) < sat) & (float(hi[i]) < sat);
+          accLo += use ? double(float(lo[i]) - dark(dlo, i)) : 0.0;
+          accHi += use ? double(float(hi[i]) - dark(dhi, i)) : 0.0;
+          used += int(use);
+        }
+        sumLo[k] += accLo;
+        sumHi[k] += accHi;
+        pairPixels[k] += used;
+      }
     }
     for (size_t k = 0; k + 1 < n; ++k) {
       if (!(t[k + 1] > t[k])) continue;

@@ -159,6 +159,19 @@ TEST(HdrMerge, ExposureRatioIsUnbiasedOnNoisyData) {
     if (std::getenv("MD_TEST_DEBUG")) std::printf("ratio %g: measured %.4f from %d pixels\n", rc.declared, rc.measured, rc.pixels);
   }
   EXPECT_TRUE(r.warnings.empty()) << r.warnings.front();
+
+  // The same with a black level and dark current, subtracted through a dark frame.
+  std::vector<cv::Mat> darkFrames;
+  for (double e : kExp) darkFrames.push_back(simulate(X, e, s, rng, 32, 500));
+  const cv::Mat dark = simulate(cv::Mat::zeros(X.size(), X.type()), 16000, s, rng, 32, 500);
+  opt.sensor.black_level_dn = 32;  // the dark frame's bias part does not scale with the exposure
+  const MergeResult rd = mergeBracket(darkFrames, kExp, opt, dark, 16000);
+  ASSERT_EQ(rd.ratio_checks.size(), 2u);
+  for (const auto& rc : rd.ratio_checks) {
+    EXPECT_NEAR(rc.measured / rc.declared, 1.0, 0.01) << "with a dark frame: declared " << rc.declared << ", measured " << rc.measured;
+    EXPECT_GT(rc.pixels, 1000);
+    if (std::getenv("MD_TEST_DEBUG")) std::printf("dark frame, ratio %g: measured %.4f from %d pixels\n", rc.declared, rc.measured, rc.pixels);
+  }
 }
 
 TEST(HdrMerge, AllSaturatedImageIsReported) {
