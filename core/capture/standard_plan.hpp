@@ -11,7 +11,8 @@ namespace md {
 struct StandardPlanOptions {
   bool point_lights = true;  // one condition per LED ("L000"...)
   bool sh_patterns = true;   // the level-3 SH patterns from md::sh::shPatternConditions
-  int all_on_every = 25;     // an all-on frame after every this many conditions (0 = only first and last)
+  int all_on_every = 10;     // an all-on frame after every this many conditions (0 = only first and last);
+                             // 10 keeps time interpolation of the drift below 0.05 px (docs/hdr-and-registration.md)
   bool dark = true;          // a dark frame first
   std::vector<double> exposures_us{250, 2000, 16000};  // the bracket of every lit condition
   double seconds_per_frame = 0.5;  // capture time per frame (exposure + readout + LED switching)

@@ -22,7 +22,7 @@ const char* kUsageText =
     "  --lights all|N       point lights: all 374 (default) or N spread over the dome\n"
     "  --plan full|points|sh  conditions: everything (default), point lights only, SH patterns only\n"
     "                       (dark and all-on frames are always included)\n"
-    "  --all-on-every N     an all-on frame (registration anchor) after every N conditions (default 25)\n"
+    "  --all-on-every N     an all-on frame (registration anchor) after every N conditions (default 10)\n"
     "  --no-noise           no shot or read noise (quantisation and saturation remain)\n"
     "  --no-shadows         no cast shadows\n"
     "  --no-stray           no stray light\n"
@@ -76,7 +76,7 @@ int runSimulate(const std::vector<std::string>& argv) {
   else if (plan == "sh") o.plan.point_lights = false;
   else if (plan != "full") throw UsageError("--plan expects full, points or sh, got '" + plan + "'");
   if (args.has("all-on-every")) {
-    const long long every = args.integer("all-on-every", 25);
+    const long long every = args.integer("all-on-every", 10);
     if (every < 0 || every > 100000) throw UsageError("--all-on-every must be 0 .. 100000 (0: only the first and last)");
     o.plan.all_on_every = int(every);
   }
