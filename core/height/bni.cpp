@@ -1,103 +1,151 @@
 // Weighted least-squares integration on the pixel grid: the masked solver and bilateral normal
 // integration (BNI, after Cao, Santo, Shi, Okura, Matsushita, "Bilateral Normal Integration",
-// ECCV 2022; our own formulation of its orthographic case on top of Eigen's ConjugateGradient).
-#include <Eigen/IterativeLinearSolvers>
-#include <Eigen/SparseCore>
+// ECCV 2022; our own formulation of its orthographic case).
+//
+// Hand-written, matrix-free: the weighted 5-point Laplacian is kept as two link-weight images (to
+// the right, downward) and a diagonal, so a product reads ~16 bytes per pixel where a CSR matrix
+// reads ~48, and re-weighting refills three arrays instead of re-assembling a sparse matrix. The
+// solver is a preconditioned conjugate gradient (the textbook algorithm, as Eigen's
+// ConjugateGradient) whose products, updates and dot products are fused passes split over rows on
+// all cores (cv::parallel_for_; Eigen's CG runs its vector operations on one core), and whose
+// preconditioner is the DCT Poisson solver with its work space allocated once. The dot products
+// are vectorised with `omp simd reduction` (built with -fopenmp-simd: no OpenMP runtime; a fixed
+// summation order, so results do not depend on the machine's thread count).
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include "core/height/height.hpp"
+#include "core/height/poisson_solver.hpp"
 #include "core/height/weighted_ls.hpp"
 #include "core/util/error.hpp"
 
 namespace md::height::detail {
 
 namespace {
-using SpMat = Eigen::SparseMatrix<float, Eigen::RowMajor, int>;
-using Vec = Eigen::VectorXf;
+
+// Row pieces for the fused passes: a fixed count for a given height (not the thread count), so
+// the double partial sums, added in order, give the same result on any machine.
+int rowChunks(int H) { return std::max(1, std::min(64, H / 8)); }
+
+// Runs fn(r0, r1) over row pieces in parallel and returns the sum of its (double) results.
+template <typename Fn> double parallelRows(int H, Fn&& fn) {
+  const int chunks = rowChunks(H);
+  std::vector<double> part(static_cast<size_t>(chunks), 0.0);
+  cv::parallel_for_(cv::Range(0, chunks), [&](const cv::Range& r) {
+    for (int c = r.start; c < r.end; ++c) {
+      const int r0 = static_cast<int>(static_cast<long long>(H) * c / chunks);
+      const int r1 = static_cast<int>(static_cast<long long>(H) * (c + 1) / chunks);
+      part[static_cast<size_t>(c)] = r1 > r0 ? fn(r0, r1) : 0.0;
+    }
+  });
+  double s = 0;
+  for (double v : part) s += v;
+  return s;
+}
 
 // The Neumann Poisson solver as a CG preconditioner: M = -laplacian (uniform unit link weights),
-// M^-1 r = z with lap(z) = -r. Its null space (the constant) is the problem's null space too.
+// M^-1 r = z with lap(z) = -r, solved on a grid padded in x to a width with small prime factors (an
+// approximate inverse is enough for a preconditioner, and the exact width may have a large prime
+// factor: 2424 = 8*3*101 makes OpenCV's DCT 4x slower). The constant mode (the Neumann null space)
+// is mapped to itself with a positive factor so the preconditioner is SPD; a singular one stalls CG
+// when the residual has a mean (e.g. pinned pixels outside a mask).
 class DctPreconditioner {
 public:
-  using MatrixType = SpMat;
-  DctPreconditioner() = default;
-  void setSize(int rows, int cols) { rows_ = rows; cols_ = cols; }
-  template <typename M> DctPreconditioner& analyzePattern(const M&) { return *this; }
-  template <typename M> DctPreconditioner& factorize(const M&) { return *this; }
-  template <typename M> DctPreconditioner& compute(const M&) { return *this; }
-  Eigen::ComputationInfo info() const { return Eigen::Success; }
-  template <typename Rhs> Vec solve(const Rhs& r) const {
-    // -lap z = r on a grid padded in x to a width with small prime factors (an approximate inverse
-    // is enough for a preconditioner, and the exact width may have a large prime factor: 2424 =
-    // 8*3*101 makes OpenCV's DCT 4x slower). The constant mode (the Neumann null space) is mapped
-    // to itself with a positive factor so the preconditioner is SPD; a singular one stalls CG when
-    // the residual has a mean (e.g. pinned pixels outside a mask).
-    const int padW = paddedWidth(cols_);
-    cv::Mat f(rows_, padW, CV_32F, cv::Scalar(0));
-    const Vec rr = r;
-    double mean = 0;
-    for (int i = 0; i < rows_; ++i) {
-      float* fr = f.ptr<float>(i);
-      for (int c = 0; c < cols_; ++c) {
-        fr[c] = -rr[static_cast<Eigen::Index>(i) * cols_ + c];
-        mean += rr[static_cast<Eigen::Index>(i) * cols_ + c];
+  DctPreconditioner(int rows, int cols)
+      : H_(rows), W_(cols), solver_(rows, paddedWidth(cols)), buf_(rows, paddedWidth(cols), CV_32F, cv::Scalar(0)) {}
+
+  // z = M^-1 r; returns r . z.
+  double apply(const float* r, float* z) {
+    const int H = H_, W = W_, Wp = buf_.cols;
+    const double mean = parallelRows(H, [&](int r0, int r1) {
+      double s = 0;
+#pragma omp simd reduction(+ : s)
+      for (size_t i = static_cast<size_t>(r0) * W; i < static_cast<size_t>(r1) * W; ++i) s += r[i];
+      return s;
+    }) / (static_cast<double>(H) * W);
+    const float m = static_cast<float>(mean);
+    parallelRows(H, [&](int r0, int r1) {
+      for (int i = r0; i < r1; ++i) {
+        const float* ri = r + static_cast<size_t>(i) * W;
+        float* fr = buf_.ptr<float>(i);
+        for (int c = 0; c < W; ++c) fr[c] = m - ri[c];
+        std::fill(fr + W, fr + Wp, 0.f);
       }
-    }
-    mean /= static_cast<double>(rows_) * cols_;
-    for (int i = 0; i < rows_; ++i) {
-      float* fr = f.ptr<float>(i);
-      for (int c = 0; c < cols_; ++c) fr[c] += static_cast<float>(mean);
-    }
-    const cv::Mat z = solveNeumannPoisson(f);
-    Vec out(static_cast<Eigen::Index>(rows_) * cols_);
-    for (int i = 0; i < rows_; ++i) {
-      const float* zr = z.ptr<float>(i);
-      for (int c = 0; c < cols_; ++c) out[static_cast<Eigen::Index>(i) * cols_ + c] = zr[c] + static_cast<float>(mean);
-    }
-    return out;
+      return 0.0;
+    });
+    solver_.solveInPlace(buf_);
+    return parallelRows(H, [&](int r0, int r1) {
+      double s = 0;
+      for (int i = r0; i < r1; ++i) {
+        const float* ri = r + static_cast<size_t>(i) * W;
+        float* zi = z + static_cast<size_t>(i) * W;
+        const float* br = buf_.ptr<float>(i);
+        float rowsum = 0;
+#pragma omp simd reduction(+ : rowsum)
+        for (int c = 0; c < W; ++c) {
+          zi[c] = br[c] + m;
+          rowsum += ri[c] * zi[c];
+        }
+        s += rowsum;
+      }
+      return s;
+    });
   }
+  // cv::dct of an even length n runs a complex DFT of n/2 points; of the sizes OpenCV factors
+  // well, 2^a 5^b are the fastest (2424 -> 2500: 27 ms for 2424 rows against 31 ms at 2430 = 2*3^5*5).
   static int paddedWidth(int w) {
     if (w < 64) return w;
-    return 2 * cv::getOptimalDFTSize((w + 1) / 2);
+    for (int m = (w + 1) / 2;; ++m) {
+      int t = m;
+      while (t % 2 == 0) t /= 2;
+      while (t % 5 == 0) t /= 5;
+      if (t == 1) return 2 * m;
+    }
   }
 
 private:
-  int rows_ = 0, cols_ = 0;
+  int H_, W_;
+  NeumannPoissonSolver solver_;
+  cv::Mat buf_;
 };
 
-// One link between pixel a and its right (or lower) neighbour b.
-struct Grid {
-  int H = 0, W = 0;
-  const uint8_t* valid = nullptr;  // H*W, 1 = integrate
-  bool ok(int r, int c) const { return r >= 0 && c >= 0 && r < H && c < W && valid[static_cast<size_t>(r) * W + c]; }
-};
-
-// Builds the CSR pattern of the 5-point weighted Laplacian once; values are filled per iteration.
-void buildPattern(const Grid& g, SpMat& A) {
-  const int n = g.H * g.W;
-  A.resize(n, n);
-  std::vector<int> outer(static_cast<size_t>(n) + 1, 0);
-  std::vector<int> inner;
-  inner.reserve(static_cast<size_t>(n) * 5);
-  for (int r = 0; r < g.H; ++r)
-    for (int c = 0; c < g.W; ++c) {
-      const int i = r * g.W + c;
-      if (!g.ok(r, c)) {
-        inner.push_back(i);
+// The weighted 5-point operator: (A x)_i = d_i x_i - sum over links l = (i, j) of a_l x_j, with
+// ax_i the weight of the link (i, i+1), ay_i of (i, i+W) (0 where the link does not exist) and d_i
+// the sum of the links at i (1 for a pinned pixel). Returns x . (A x). `zeros` (W zeros) stands in
+// for the missing row above the first and below the last row.
+double applyOperator(int H, int W, const std::vector<float>& ax, const std::vector<float>& ay, const std::vector<float>& dg,
+                     const std::vector<float>& zeros, const float* x, float* y) {
+  return parallelRows(H, [&](int r0, int r1) {
+    double s = 0;
+    for (int r = r0; r < r1; ++r) {
+      const size_t o = static_cast<size_t>(r) * W;
+      const float* xr = x + o;
+      const float* axr = ax.data() + o;
+      const float* ayr = ay.data() + o;
+      const float* dr = dg.data() + o;
+      const float* xu = r > 0 ? xr - W : zeros.data();
+      const float* ayu = r > 0 ? ayr - W : zeros.data();
+      const float* xd = r + 1 < H ? xr + W : zeros.data();
+      float* yr = y + o;
+      float rowsum = 0;
+      if (W == 1) {
+        yr[0] = dr[0] * xr[0] - ayu[0] * xu[0] - ayr[0] * xd[0];
+        rowsum = xr[0] * yr[0];
       } else {
-        if (g.ok(r - 1, c)) inner.push_back(i - g.W);
-        if (g.ok(r, c - 1)) inner.push_back(i - 1);
-        inner.push_back(i);
-        if (g.ok(r, c + 1)) inner.push_back(i + 1);
-        if (g.ok(r + 1, c)) inner.push_back(i + g.W);
+        yr[0] = dr[0] * xr[0] - axr[0] * xr[1] - ayu[0] * xu[0] - ayr[0] * xd[0];
+        for (int c = 1; c + 1 < W; ++c)
+          yr[c] = dr[c] * xr[c] - axr[c] * xr[c + 1] - axr[c - 1] * xr[c - 1] - ayu[c] * xu[c] - ayr[c] * xd[c];
+        const int l = W - 1;
+        yr[l] = dr[l] * xr[l] - axr[l - 1] * xr[l - 1] - ayu[l] * xu[l] - ayr[l] * xd[l];
+#pragma omp simd reduction(+ : rowsum)
+        for (int c = 0; c < W; ++c) rowsum += xr[c] * yr[c];
       }
-      outer[static_cast<size_t>(i) + 1] = static_cast<int>(inner.size());
+      s += rowsum;
     }
-  A.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));
-  std::copy(outer.begin(), outer.end(), A.outerIndexPtr());
-  std::copy(inner.begin(), inner.end(), A.innerIndexPtr());
-  std::fill(A.valuePtr(), A.valuePtr() + inner.size(), 0.f);
+    return s;
+  });
 }
 
 }  // namespace
@@ -105,149 +153,235 @@ void buildPattern(const Grid& g, SpMat& A) {
 cv::Mat weightedIntegrate(const cv::Mat& p, const cv::Mat& q, const cv::Mat& validMask, const cv::Mat& init,
                           const WeightedOptions& opt, WeightedReport* report, const CancelToken* cancel) {
   const int H = p.rows, W = p.cols;
-  const int n = H * W;
+  const size_t n = static_cast<size_t>(H) * W;
   cv::Mat valid8;
   if (validMask.empty()) valid8 = cv::Mat(H, W, CV_8U, cv::Scalar(1));
   else valid8 = validMask != 0, valid8 /= 255;
   if (!valid8.isContinuous()) valid8 = valid8.clone();
-  Grid g{H, W, valid8.ptr<uint8_t>()};
+  const uint8_t* valid = valid8.ptr<uint8_t>();
+  const cv::Mat pc = p.isContinuous() ? p : p.clone(), qc = q.isContinuous() ? q : q.clone();
+  const float* P = pc.ptr<float>();
+  const float* Q = qc.ptr<float>();
+  // Link existence: both ends valid.
+  auto linkX = [&](int r, int c) { return c + 1 < W && valid[static_cast<size_t>(r) * W + c] && valid[static_cast<size_t>(r) * W + c + 1]; };
+  auto linkY = [&](int r, int c) { return r + 1 < H && valid[static_cast<size_t>(r) * W + c] && valid[static_cast<size_t>(r + 1) * W + c]; };
 
-  SpMat A;
-  buildPattern(g, A);
-  Vec b(n), z(n);
+  std::vector<float> z(n);
   {
-    cv::Mat zi = init.isContinuous() ? init : init.clone();
-    std::memcpy(z.data(), zi.ptr<float>(), sizeof(float) * static_cast<size_t>(n));
-    for (int i = 0; i < n; ++i)
-      if (!g.valid[i]) z[i] = 0.f;  // pinned pixels start at their solution
+    const cv::Mat zi = init.isContinuous() ? init : init.clone();
+    std::memcpy(z.data(), zi.ptr<float>(), sizeof(float) * n);
+    for (size_t i = 0; i < n; ++i)
+      if (!valid[i]) z[i] = 0.f;  // pinned pixels start at their solution
   }
   // One-sided weights per pixel: wxp (forward, to c+1), wxm (backward, to c-1), wyp, wym.
   // 0.5 each at the start: the uniform problem (the Neumann least squares of the DCT solver).
-  std::vector<float> wxp(static_cast<size_t>(n), 0.5f), wxm(wxp), wyp(wxp), wym(wxp);
-  const float* P = p.ptr<float>();
-  const float* Q = q.ptr<float>();
-  auto at = [W](int r, int c) { return r * W + c; };
+  std::vector<float> wxp(n, 0.5f), wxm(wxp), wyp(wxp), wym(wxp);
+  // The operator and right-hand side, and the CG vectors.
+  std::vector<float> ax(n), ay(n), dg(n), b(n), res(n), pre(n), dir(n), Ad(n), zeros(static_cast<size_t>(W), 0.f);
 
-  // Fills A's values and b from the current one-sided weights; returns nothing. Row-parallel.
-  auto assemble = [&]() {
-    cv::parallel_for_(cv::Range(0, H), [&](const cv::Range& rr) {
-      for (int r = rr.start; r < rr.end; ++r)
-        for (int c = 0; c < W; ++c) {
-          const int i = at(r, c);
-          float* val = A.valuePtr() + A.outerIndexPtr()[i];
-          if (!g.ok(r, c)) {
-            val[0] = 1.f;
-            b[i] = 0.f;
-            continue;
-          }
-          float diag = 0, rhs = 0;
-          int slot = 0;
-          // link to the upper neighbour (r-1): equations of pixel (r-1) forward in y and of i backward
-          if (g.ok(r - 1, c)) {
-            const int j = at(r - 1, c);
-            const float wl = wyp[static_cast<size_t>(j)] + wym[static_cast<size_t>(i)];
-            const float gl = wyp[static_cast<size_t>(j)] * Q[j] + wym[static_cast<size_t>(i)] * Q[i];  // W*g, z_i - z_j target
-            val[slot++] = -wl;
-            diag += wl;
-            rhs += gl;
-          }
-          if (g.ok(r, c - 1)) {
-            const int j = at(r, c - 1);
-            const float wl = wxp[static_cast<size_t>(j)] + wxm[static_cast<size_t>(i)];
-            const float gl = wxp[static_cast<size_t>(j)] * P[j] + wxm[static_cast<size_t>(i)] * P[i];
-            val[slot++] = -wl;
-            diag += wl;
-            rhs += gl;
-          }
-          const int dslot = slot++;
-          if (g.ok(r, c + 1)) {
-            const int j = at(r, c + 1);
-            const float wl = wxp[static_cast<size_t>(i)] + wxm[static_cast<size_t>(j)];
-            const float gl = wxp[static_cast<size_t>(i)] * P[i] + wxm[static_cast<size_t>(j)] * P[j];  // z_j - z_i target
-            val[slot++] = -wl;
-            diag += wl;
-            rhs -= gl;
-          }
-          if (g.ok(r + 1, c)) {
-            const int j = at(r + 1, c);
-            const float wl = wyp[static_cast<size_t>(i)] + wym[static_cast<size_t>(j)];
-            const float gl = wyp[static_cast<size_t>(i)] * Q[i] + wym[static_cast<size_t>(j)] * Q[j];
-            val[slot++] = -wl;
-            diag += wl;
-            rhs -= gl;
-          }
-          // An isolated valid pixel has no link: pin it (diag 1, rhs 0).
-          val[dslot] = diag > 0 ? diag : 1.f;
-          b[i] = rhs;
-        }
-    });
-  };
-
-  // Energy of the one-sided equations with the current weights and heights.
-  auto energy = [&]() {
-    double e = 0;
-    for (int r = 0; r < H; ++r)
+  // Link flags (1 = the link exists: both ends valid), as floats so the passes below multiply by
+  // them instead of branching: lx_i for (i, i+1), ly_i for (i, i+W). A link leaving the grid is 0,
+  // so in the rows that have both neighbour rows, every index a pass touches is inside the arrays
+  // and every missing link contributes 0; the first and last rows take the checked path.
+  std::vector<float> lx(n), ly(n);
+  parallelRows(H, [&](int r0, int r1) {
+    for (int r = r0; r < r1; ++r)
       for (int c = 0; c < W; ++c) {
-        if (!g.ok(r, c)) continue;
-        const int i = at(r, c);
-        if (g.ok(r, c + 1)) { const double d = z[at(r, c + 1)] - z[i] - P[i]; e += wxp[static_cast<size_t>(i)] * d * d; }
-        if (g.ok(r, c - 1)) { const double d = z[i] - z[at(r, c - 1)] - P[i]; e += wxm[static_cast<size_t>(i)] * d * d; }
-        if (g.ok(r + 1, c)) { const double d = z[at(r + 1, c)] - z[i] - Q[i]; e += wyp[static_cast<size_t>(i)] * d * d; }
-        if (g.ok(r - 1, c)) { const double d = z[i] - z[at(r - 1, c)] - Q[i]; e += wym[static_cast<size_t>(i)] * d * d; }
+        lx[static_cast<size_t>(r) * W + c] = linkX(r, c) ? 1.f : 0.f;
+        ly[static_cast<size_t>(r) * W + c] = linkY(r, c) ? 1.f : 0.f;
       }
-    return e;
-  };
+    return 0.0;
+  });
 
-  // BNI weights: w_plus = sigmoid(k (r_minus^2 - r_plus^2)), w_minus = 1 - w_plus, where r are the
-  // residuals of the two one-sided equations; a pixel trusts the side on which it is continuous.
-  // Pixels with only one side keep 0.5 (as in the uniform problem).
-  auto reweight = [&]() {
-    const float k = static_cast<float>(opt.bni_k);
-    cv::parallel_for_(cv::Range(0, H), [&](const cv::Range& rr) {
-      for (int r = rr.start; r < rr.end; ++r)
-        for (int c = 0; c < W; ++c) {
-          if (!g.ok(r, c)) continue;
-          const int i = at(r, c);
-          const size_t s = static_cast<size_t>(i);
-          if (g.ok(r, c + 1) && g.ok(r, c - 1)) {
-            const float rp = z[at(r, c + 1)] - z[i] - P[i], rm = z[i] - z[at(r, c - 1)] - P[i];
-            const float w = 1.f / (1.f + std::exp(-k * (rm * rm - rp * rp)));
-            wxp[s] = w;
-            wxm[s] = 1.f - w;
+  // Fills ax, ay, dg and b from the current one-sided weights. The weighted link target
+  // (wxp_i P_i + wxm_j P_j for the link i -> j = i+1) goes to `gx` and `gy` (scratch: the CG
+  // direction and product vectors, unused between solves). Returns |b|^2.
+  auto assemble = [&]() {
+    float* gx = dir.data();
+    float* gy = Ad.data();
+    parallelRows(H, [&](int r0, int r1) {
+      for (int r = r0; r < r1; ++r) {
+        const size_t o = static_cast<size_t>(r) * W;
+        if (r + 1 < H) {
+          for (size_t i = o; i < o + W; ++i) {  // i + 1 and i + W are inside the arrays here
+            ax[i] = lx[i] * (wxp[i] + wxm[i + 1]);
+            gx[i] = lx[i] * (wxp[i] * P[i] + wxm[i + 1] * P[i + 1]);
+            ay[i] = ly[i] * (wyp[i] + wym[i + W]);
+            gy[i] = ly[i] * (wyp[i] * Q[i] + wym[i + W] * Q[i + W]);
           }
-          if (g.ok(r + 1, c) && g.ok(r - 1, c)) {
-            const float rp = z[at(r + 1, c)] - z[i] - Q[i], rm = z[i] - z[at(r - 1, c)] - Q[i];
-            const float w = 1.f / (1.f + std::exp(-k * (rm * rm - rp * rp)));
-            wyp[s] = w;
-            wym[s] = 1.f - w;
+        } else {
+          for (size_t i = o; i < o + W; ++i) {
+            const bool hasX = lx[i] != 0.f;
+            ax[i] = hasX ? wxp[i] + wxm[i + 1] : 0.f;
+            gx[i] = hasX ? wxp[i] * P[i] + wxm[i + 1] * P[i + 1] : 0.f;
+            ay[i] = gy[i] = 0.f;
           }
         }
+      }
+      return 0.0;
+    });
+    return parallelRows(H, [&](int r0, int r1) {
+      double s = 0;
+      for (int r = r0; r < r1; ++r) {
+        const size_t o = static_cast<size_t>(r) * W;
+        float rowsum = 0;
+        for (int c = 0; c < W; ++c) {
+          const size_t i = o + c;
+          float d = ax[i] + ay[i], rhs = -gx[i] - gy[i];
+          if (i > 0) { d += ax[i - 1]; rhs += gx[i - 1]; }  // ax of the previous row's last pixel is 0
+          if (r > 0) { d += ay[i - W]; rhs += gy[i - W]; }
+          // A pinned pixel (outside the mask) or an isolated valid pixel (no link): diag 1, rhs 0.
+          const bool pin = !valid[i] || !(d > 0);
+          dg[i] = pin ? 1.f : d;
+          b[i] = pin ? 0.f : rhs;
+          rowsum += b[i] * b[i];
+        }
+        s += rowsum;
+      }
+      return s;
     });
   };
 
-  Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, DctPreconditioner> cg;
-  cg.preconditioner().setSize(H, W);
-  cg.setMaxIterations(opt.cg_iterations);
-  cg.setTolerance(static_cast<float>(opt.cg_tolerance));
+  // Energy of the one-sided equations with the current weights and heights, and (when `reweight`)
+  // the BNI weights for the next round from the same residuals, in one pass:
+  // w_plus = sigmoid(k (r_minus^2 - r_plus^2)), w_minus = 1 - w_plus, where r are the residuals of
+  // the two one-sided equations; a pixel trusts the side on which it is continuous. Pixels with
+  // only one side keep 0.5 (as in the uniform problem). The sigmoids of a row go through
+  // cv::exp (vectorised) at once.
+  const float kk = static_cast<float>(opt.bni_k);
+  auto energyAndReweight = [&](bool reweight) {
+    return parallelRows(H, [&](int r0, int r1) {
+      double e = 0;
+      std::vector<float> argx(static_cast<size_t>(W)), argy(static_cast<size_t>(W));
+      std::vector<float> bothx(static_cast<size_t>(W)), bothy(static_cast<size_t>(W));
+      for (int r = r0; r < r1; ++r) {
+        const size_t o = static_cast<size_t>(r) * W;
+        float erow = 0;
+        if (r > 0 && r + 1 < H) {
+          // Every neighbour index is inside the arrays; missing links have flag 0.
+#pragma omp simd reduction(+ : erow)
+          for (int c = 0; c < W; ++c) {
+            const size_t i = o + c;
+            const float fxp = lx[i], fxm = lx[i - 1], fyp = ly[i], fym = ly[i - W];
+            const float rxp = z[i + 1] - z[i] - P[i], rxm = z[i] - z[i - 1] - P[i];
+            const float ryp = z[i + W] - z[i] - Q[i], rym = z[i] - z[i - W] - Q[i];
+            erow += fxp * wxp[i] * rxp * rxp + fxm * wxm[i] * rxm * rxm + fyp * wyp[i] * ryp * ryp + fym * wym[i] * rym * rym;
+            argx[static_cast<size_t>(c)] = -kk * (rxm * rxm - rxp * rxp);
+            argy[static_cast<size_t>(c)] = -kk * (rym * rym - ryp * ryp);
+            bothx[static_cast<size_t>(c)] = fxp * fxm;
+            bothy[static_cast<size_t>(c)] = fyp * fym;
+          }
+        } else {
+          for (int c = 0; c < W; ++c) {
+            const size_t i = o + c;
+            const bool xp = lx[i] != 0.f, xm = c > 0 && lx[i - 1] != 0.f;
+            const bool yp = r + 1 < H && ly[i] != 0.f, ym = r > 0 && ly[i - W] != 0.f;
+            const float rxp = xp ? z[i + 1] - z[i] - P[i] : 0.f, rxm = xm ? z[i] - z[i - 1] - P[i] : 0.f;
+            const float ryp = yp ? z[i + W] - z[i] - Q[i] : 0.f, rym = ym ? z[i] - z[i - W] - Q[i] : 0.f;
+            if (xp) erow += wxp[i] * rxp * rxp;
+            if (xm) erow += wxm[i] * rxm * rxm;
+            if (yp) erow += wyp[i] * ryp * ryp;
+            if (ym) erow += wym[i] * rym * rym;
+            argx[static_cast<size_t>(c)] = -kk * (rxm * rxm - rxp * rxp);
+            argy[static_cast<size_t>(c)] = -kk * (rym * rym - ryp * ryp);
+            bothx[static_cast<size_t>(c)] = xp && xm ? 1.f : 0.f;
+            bothy[static_cast<size_t>(c)] = yp && ym ? 1.f : 0.f;
+          }
+        }
+        e += erow;
+        if (!reweight) continue;
+        cv::Mat ex(1, W, CV_32F, argx.data()), ey(1, W, CV_32F, argy.data());
+        cv::exp(ex, ex);
+        cv::exp(ey, ey);
+        for (int c = 0; c < W; ++c) {
+          const size_t i = o + c;
+          const float w = 1.f / (1.f + argx[static_cast<size_t>(c)]);
+          const float v = 1.f / (1.f + argy[static_cast<size_t>(c)]);
+          const bool bx = bothx[static_cast<size_t>(c)] != 0.f, by = bothy[static_cast<size_t>(c)] != 0.f;
+          wxp[i] = bx ? w : wxp[i];
+          wxm[i] = bx ? 1.f - w : wxm[i];
+          wyp[i] = by ? v : wyp[i];
+          wym[i] = by ? 1.f - v : wym[i];
+        }
+      }
+      return e;
+    });
+  };
+
+  DctPreconditioner precond(H, W);
+  // Preconditioned CG on A z = b, warm-started from z; stops when |r| <= tol |b| or after
+  // maxIter iterations. Returns the iterations done.
+  auto solve = [&](double bnorm2, int maxIter) {
+    if (bnorm2 == 0) {
+      std::fill(z.begin(), z.end(), 0.f);
+      return 0;
+    }
+    const double threshold = std::max(opt.cg_tolerance * opt.cg_tolerance * bnorm2, 1e-30);
+    applyOperator(H, W, ax, ay, dg, zeros, z.data(), Ad.data());
+    double rr = parallelRows(H, [&](int r0, int r1) {
+      double s = 0;
+#pragma omp simd reduction(+ : s)
+      for (size_t i = static_cast<size_t>(r0) * W; i < static_cast<size_t>(r1) * W; ++i) {
+        res[i] = b[i] - Ad[i];
+        s += static_cast<double>(res[i]) * res[i];
+      }
+      return s;
+    });
+    if (rr < threshold) return 0;
+    double rz = precond.apply(res.data(), pre.data());
+    std::copy(pre.begin(), pre.end(), dir.begin());
+    int it = 0;
+    while (it < maxIter) {
+      const double dAd = applyOperator(H, W, ax, ay, dg, zeros, dir.data(), Ad.data());
+      if (!(dAd > 0)) break;  // converged to round-off (or a direction in the null space)
+      const float alpha = static_cast<float>(rz / dAd);
+      rr = parallelRows(H, [&](int r0, int r1) {
+        double s = 0;
+        for (int r = r0; r < r1; ++r) {
+          float rowsum = 0;
+#pragma omp simd reduction(+ : rowsum)
+          for (size_t i = static_cast<size_t>(r) * W; i < static_cast<size_t>(r + 1) * W; ++i) {
+            z[i] += alpha * dir[i];
+            res[i] -= alpha * Ad[i];
+            rowsum += res[i] * res[i];
+          }
+          s += rowsum;
+        }
+        return s;
+      });
+      ++it;
+      // Converged, or out of iterations: the next direction would be computed for nothing.
+      if (rr < threshold || it >= maxIter) break;
+      const double rzNew = precond.apply(res.data(), pre.data());
+      const float beta = static_cast<float>(rzNew / rz);
+      rz = rzNew;
+      parallelRows(H, [&](int r0, int r1) {
+        for (size_t i = static_cast<size_t>(r0) * W; i < static_cast<size_t>(r1) * W; ++i) dir[i] = pre[i] + beta * dir[i];
+        return 0.0;
+      });
+    }
+    return it;
+  };
+
   WeightedReport rep;
   double lastE = -1;
   const int rounds = std::max(1, opt.rounds);
+  if (opt.reweight && opt.reweight_first) energyAndReweight(true);
   for (int t = 0; t < rounds; ++t) {
     if (cancel) cancel->check();
-    if (t > 0 || opt.reweight_first) reweight();
-    assemble();
-    cg.compute(A);
-    z = cg.solveWithGuess(b, z);
-    rep.cg_iterations += static_cast<int>(cg.iterations());
+    const double bnorm2 = assemble();
+    rep.cg_iterations += solve(bnorm2, opt.cg_iterations);
     rep.rounds = t + 1;
     if (!opt.reweight) break;
-    const double e = energy();
+    // The energy of this round's weights at the new heights; the next round's weights from the
+    // same residuals (not needed, and not computed, after the last round).
+    const double e = energyAndReweight(t + 1 < rounds);
     if (lastE > 0 && std::abs(lastE - e) <= opt.stop * lastE) break;
     lastE = e;
   }
   if (report) *report = rep;
   cv::Mat out(H, W, CV_32F);
-  std::memcpy(out.ptr<float>(), z.data(), sizeof(float) * static_cast<size_t>(n));
+  std::memcpy(out.ptr<float>(), z.data(), sizeof(float) * n);
   return out;
 }
 

@@ -1,126 +1,161 @@
 // Fast exact Neumann Poisson solver (see height.hpp). Hand-written on top of OpenCV's DCT:
 // OpenCV has the transform but no Poisson solver.
+#include <algorithm>
 #include <cmath>
 #include <opencv2/core.hpp>
 #include <vector>
 
 #include "core/height/height.hpp"
+#include "core/height/poisson_solver.hpp"
 #include "core/util/error.hpp"
 
 namespace md::height {
 
+namespace detail {
+
 namespace {
 constexpr double kPi = 3.14159265358979323846;
+// Columns per tridiagonal task block: the double sweep buffers of one block (2 x rows x kBlock)
+// stay in a core's cache, and a block row is a few cache lines of the float image.
+constexpr int kBlock = 32;
 
-// Row-wise DCT-II (orthonormal) of a CV_32F matrix, rows split over threads.
-// (OpenCV's dct does not parallelise itself; a whole-image 2-D dct is also cache-unfriendly
-// in its column pass, so we only ever transform rows.)
-void dctRows(const cv::Mat& src, cv::Mat& dst, bool inverse) {
-  dst.create(src.size(), CV_32F);
-  const int flags = cv::DCT_ROWS | (inverse ? cv::DCT_INVERSE : 0);
-  if (src.cols == 1) {
-    src.copyTo(dst);
-    return;
-  }
-  if (src.cols % 2 != 0) {
-    // cv::dct needs an even length; fall back to an explicit (slow, O(N^2)) transform for odd
-    // widths: only tiny or unusual images take this path.
-    const int n = src.cols;
-    cv::Mat basis(n, n, CV_64F);
-    for (int k = 0; k < n; ++k)
-      for (int i = 0; i < n; ++i)
-        basis.at<double>(k, i) = (k == 0 ? std::sqrt(1.0 / n) : std::sqrt(2.0 / n)) * std::cos(kPi * k * (2 * i + 1) / (2.0 * n));
-    cv::Mat s64, d64;
-    src.convertTo(s64, CV_64F);
-    d64 = inverse ? cv::Mat(s64 * basis) : cv::Mat(s64 * basis.t());
-    d64.convertTo(dst, CV_32F);
-    return;
-  }
-  const int rows = src.rows;
-  const int chunks = std::max(1, std::min(cv::getNumThreads(), rows / 16));
+// Splits [0, n) into `chunks` static pieces and runs fn(begin, end) on each, in parallel.
+template <typename Fn> void parallelChunks(int n, int chunks, Fn&& fn) {
+  chunks = std::max(1, std::min(chunks, n));
   cv::parallel_for_(cv::Range(0, chunks), [&](const cv::Range& r) {
     for (int c = r.start; c < r.end; ++c) {
-      const int r0 = rows * c / chunks, r1 = rows * (c + 1) / chunks;
-      if (r1 <= r0) continue;
-      cv::Mat out = dst.rowRange(r0, r1);
-      cv::dct(src.rowRange(r0, r1), out, flags);
+      const int a = static_cast<int>(static_cast<long long>(n) * c / chunks);
+      const int b = static_cast<int>(static_cast<long long>(n) * (c + 1) / chunks);
+      if (b > a) fn(a, b);
     }
   });
 }
 }  // namespace
 
-cv::Mat solveNeumannPoisson(const cv::Mat& f) {
-  if (f.empty() || f.type() != CV_32FC1) throw InputError("solveNeumannPoisson", "f", "expected a non-empty CV_32FC1 image");
-  const int H = f.rows, W = f.cols;
-  cv::Mat F;
-  dctRows(f, F, false);  // F(i, k): x part diagonalised
+void dctRowsInPlace(cv::Mat& m, bool inverse) {
+  if (m.cols == 1) return;  // the 1-point orthonormal DCT is the identity
+  if (m.cols % 2 != 0) {
+    // cv::dct needs an even length; fall back to an explicit (slow, O(N^2)) transform for odd
+    // widths: only tiny or unusual images take this path.
+    const int n = m.cols;
+    cv::Mat basis(n, n, CV_64F);
+    for (int k = 0; k < n; ++k)
+      for (int i = 0; i < n; ++i)
+        basis.at<double>(k, i) = (k == 0 ? std::sqrt(1.0 / n) : std::sqrt(2.0 / n)) * std::cos(kPi * k * (2 * i + 1) / (2.0 * n));
+    cv::Mat s64;
+    m.convertTo(s64, CV_64F);
+    const cv::Mat d64 = inverse ? cv::Mat(s64 * basis) : cv::Mat(s64 * basis.t());
+    d64.convertTo(m, CV_32F);
+    return;
+  }
+  const int flags = cv::DCT_ROWS | (inverse ? cv::DCT_INVERSE : 0);
+  // More pieces than threads so a core slowed by other load does not hold the others up; each
+  // piece is >= 16 rows so cv::dct's per-call set-up stays negligible.
+  parallelChunks(m.rows, std::min(4 * cv::getNumThreads(), m.rows / 16), [&](int r0, int r1) {
+    cv::Mat part = m.rowRange(r0, r1);
+    cv::dct(part, part, flags);  // in place
+  });
+}
 
+NeumannPoissonSolver::NeumannPoissonSolver(int rows, int cols) : H_(rows), W_(cols) {
+  if (rows < 1 || cols < 1) throw InputError("solveNeumannPoisson", "size", "needs a non-empty grid");
   // Eigenvalues of the 1-D Neumann second difference along x for the DCT-II basis.
   // Written as -4 sin^2(pi k / 2W) rather than the equal 2 cos(pi k / W) - 2: for the lowest k the
   // cosine is within 1e-7 of 1, so in single precision 2cos - 2 cancels to 0 (or to garbage) and
   // the smoothest, largest components of the surface would be divided by ~0.
-  std::vector<double> lambda(static_cast<size_t>(W));
-  for (int k = 0; k < W; ++k) {
-    const double s = std::sin(kPi * k / (2.0 * W));
-    lambda[static_cast<size_t>(k)] = -4.0 * s * s;
+  lambda_.resize(static_cast<size_t>(W_));
+  for (int k = 0; k < W_; ++k) {
+    const double s = std::sin(kPi * k / (2.0 * W_));
+    lambda_[static_cast<size_t>(k)] = -4.0 * s * s;
   }
+  // k = 0 is the singular constant mode, solved apart (tridiagonalSweeps); this stand-in value
+  // only keeps the vectorised sweep free of a division by zero.
+  lambda_[0] = -1.0;
+  const int blocks = (W_ + kBlock - 1) / kBlock;
+  const int tasks = std::max(1, std::min(blocks, 2 * cv::getNumThreads()));
+  work_.assign(static_cast<size_t>(tasks), std::vector<double>(static_cast<size_t>(2) * H_ * kBlock));
+}
 
+void NeumannPoissonSolver::tridiagonalSweeps(cv::Mat& F) {
   // Along y: for each k solve (T + lambda_k) z = F(:, k) exactly, T = tridiag(1, -2, 1) with -1 in
   // the corners (Neumann). Thomas algorithm in double (low k are ill-conditioned), vectorised over k
-  // by sweeping rows, columns split over threads. k = 0 is singular (constant mode): it is solved
-  // by two cumulative sums with the gauge z(0) = 0 (the mean is removed at the end).
-  cv::Mat Z(H, W, CV_32F);
-  // Columns are processed in blocks of kBlock so the double-precision sweep buffers stay in cache.
-  constexpr int kBlock = 64;
+  // by sweeping rows, in place, blocks of kBlock columns spread over the tasks.
+  const int H = H_, W = W_;
+  // The constant mode in x (k = 0) by two cumulative sums with the gauge z(0) = 0 (the mean is
+  // removed afterwards): flux d_{i+1/2} = sum_{j<=i} F(j,0); z(i+1) = z(i) + flux. Computed first,
+  // from the untouched column, and written back after the sweep over its block.
+  std::vector<float> z0(static_cast<size_t>(H));
+  {
+    double flux = 0, z = 0;
+    for (int i = 0; i < H; ++i) {
+      z0[static_cast<size_t>(i)] = static_cast<float>(z);
+      flux += F.at<float>(i, 0);
+      z += flux;
+    }
+  }
   const int blocks = (W + kBlock - 1) / kBlock;
-  cv::parallel_for_(cv::Range(0, blocks), [&](const cv::Range& rr) {
-    std::vector<double> cp(static_cast<size_t>(H) * kBlock), fp(static_cast<size_t>(H) * kBlock);
-    for (int blk = rr.start; blk < rr.end; ++blk) {
-      const int k0 = blk * kBlock, k1 = std::min(W, k0 + kBlock);
-      const int n = k1 - k0;
-      for (int i = 0; i < H; ++i) {
-        const float* frow = F.ptr<float>(i) + k0;
-        double* cpi = cp.data() + static_cast<size_t>(i) * n;
-        double* fpi = fp.data() + static_cast<size_t>(i) * n;
-        const double* cpm = i > 0 ? cpi - n : nullptr;
-        const double* fpm = i > 0 ? fpi - n : nullptr;
-        const double base = (H == 1) ? 0.0 : ((i == 0 || i == H - 1) ? -1.0 : -2.0);
-        for (int j = 0; j < n; ++j) {
-          const int k = k0 + j;
-          if (k == 0) continue;  // the constant mode, below
-          const double d = base + lambda[static_cast<size_t>(k)];
-          const double m = i == 0 ? 1.0 / d : 1.0 / (d - cpm[j]);
-          cpi[j] = m;
-          fpi[j] = (i == 0 ? frow[j] : frow[j] - fpm[j]) * m;
-        }
-      }
-      // Back substitution; fp(i) is overwritten with z(i) in double.
-      for (int i = H - 1; i >= 0; --i) {
-        float* zrow = Z.ptr<float>(i) + k0;
-        const double* cpi = cp.data() + static_cast<size_t>(i) * n;
-        double* fpi = fp.data() + static_cast<size_t>(i) * n;
-        const double* znext = i < H - 1 ? fpi + n : nullptr;
-        for (int j = 0; j < n; ++j) {
-          if (k0 + j == 0) continue;
-          if (znext) fpi[j] -= cpi[j] * znext[j];
-          zrow[j] = static_cast<float>(fpi[j]);
-        }
-      }
-      if (k0 == 0) {
-        // Constant mode in x: flux d_{i+1/2} = sum_{j<=i} F(j,0); z(i+1) = z(i) + flux.
-        double flux = 0, z = 0;
+  const int tasks = static_cast<int>(work_.size());
+  cv::parallel_for_(cv::Range(0, tasks), [&](const cv::Range& tr) {
+    for (int t = tr.start; t < tr.end; ++t) {
+      double* cp = work_[static_cast<size_t>(t)].data();
+      double* fp = cp + static_cast<size_t>(H) * kBlock;
+      for (int blk = t; blk < blocks; blk += tasks) {
+        const int k0 = blk * kBlock, n = std::min(W, k0 + kBlock) - k0;
+        const double* lam = lambda_.data() + k0;
         for (int i = 0; i < H; ++i) {
-          Z.at<float>(i, 0) = static_cast<float>(z);
-          flux += F.at<float>(i, 0);
-          z += flux;
+          const float* frow = F.ptr<float>(i) + k0;
+          double* cpi = cp + static_cast<size_t>(i) * n;
+          double* fpi = fp + static_cast<size_t>(i) * n;
+          const double base = (H == 1) ? 0.0 : ((i == 0 || i == H - 1) ? -1.0 : -2.0);
+          if (i == 0) {
+            for (int j = 0; j < n; ++j) {
+              const double m = 1.0 / (base + lam[j]);
+              cpi[j] = m;
+              fpi[j] = frow[j] * m;
+            }
+          } else {
+            const double* cpm = cpi - n;
+            const double* fpm = fpi - n;
+            for (int j = 0; j < n; ++j) {
+              const double m = 1.0 / (base + lam[j] - cpm[j]);
+              cpi[j] = m;
+              fpi[j] = (frow[j] - fpm[j]) * m;
+            }
+          }
         }
+        // Back substitution; fp(i) becomes z(i) in double, written over F in float.
+        for (int i = H - 1; i >= 0; --i) {
+          float* zrow = F.ptr<float>(i) + k0;
+          const double* cpi = cp + static_cast<size_t>(i) * n;
+          double* fpi = fp + static_cast<size_t>(i) * n;
+          if (i < H - 1) {
+            const double* znext = fpi + n;
+            for (int j = 0; j < n; ++j) fpi[j] -= cpi[j] * znext[j];
+          }
+          for (int j = 0; j < n; ++j) zrow[j] = static_cast<float>(fpi[j]);
+        }
+        if (k0 == 0)
+          for (int i = 0; i < H; ++i) F.at<float>(i, 0) = z0[static_cast<size_t>(i)];
       }
     }
   });
+}
 
-  cv::Mat out;
-  dctRows(Z, out, true);
-  out -= cv::mean(out)[0];
+void NeumannPoissonSolver::solveInPlace(cv::Mat& buf) {
+  if (buf.rows != H_ || buf.cols != W_ || buf.type() != CV_32FC1)
+    throw InputError("solveNeumannPoisson", "buffer", "size or type differs from the solver's grid");
+  dctRowsInPlace(buf, false);  // F(i, k): x part diagonalised
+  tridiagonalSweeps(buf);
+  dctRowsInPlace(buf, true);
+  buf -= cv::mean(buf)[0];
+}
+
+}  // namespace detail
+
+cv::Mat solveNeumannPoisson(const cv::Mat& f) {
+  if (f.empty() || f.type() != CV_32FC1) throw InputError("solveNeumannPoisson", "f", "expected a non-empty CV_32FC1 image");
+  cv::Mat out = f.clone();
+  detail::NeumannPoissonSolver(f.rows, f.cols).solveInPlace(out);
   return out;
 }
 
@@ -129,6 +164,7 @@ cv::Mat poissonDct(const cv::Mat& p, const cv::Mat& q) {
     throw InputError("poissonDct", "p,q", "expected two CV_32FC1 gradient images of one size");
   const int H = p.rows, W = p.cols;
   // Divergence of the link targets: gx at (i, c+1/2) = (p(i,c) + p(i,c+1))/2, zero flux outside.
+  // Computed into the one buffer that the solver then transforms in place and returns.
   cv::Mat f(H, W, CV_32F);
   cv::parallel_for_(cv::Range(0, H), [&](const cv::Range& r) {
     for (int i = r.start; i < r.end; ++i) {
@@ -146,7 +182,8 @@ cv::Mat poissonDct(const cv::Mat& p, const cv::Mat& q) {
       }
     }
   });
-  return solveNeumannPoisson(f);
+  detail::NeumannPoissonSolver(H, W).solveInPlace(f);
+  return f;
 }
 
 }  // namespace md::height

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <vector>
 
 #include "core/height/height.hpp"
 #include "core/height/height_session.hpp"
@@ -72,6 +73,35 @@ cv::Mat denseReference(const cv::Mat& p, const cv::Mat& q) {
   const Eigen::VectorXd z = A.topRows(row).colPivHouseholderQr().solve(b.head(row));
   cv::Mat out(H, W, CV_32F);
   for (int i = 0; i < n; ++i) out.at<float>(i / W, i % W) = float(z[i]);
+  return out;
+}
+
+// Dense least squares of the masked problem the weighted solver solves with uniform weights: one
+// equation per link between two mask pixels (target the mean of their gradients), gauge: zero mean
+// inside the mask. Outside pixels are 0.
+cv::Mat denseMaskedReference(const cv::Mat& p, const cv::Mat& q, const cv::Mat& mask) {
+  const int H = p.rows, W = p.cols, n = H * W;
+  auto in = [&](int r, int c) { return mask.at<uint8_t>(r, c) != 0; };
+  std::vector<int> idx(static_cast<size_t>(n), -1);
+  int m = 0;
+  for (int i = 0; i < n; ++i)
+    if (in(i / W, i % W)) idx[static_cast<size_t>(i)] = m++;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * n + 1, m);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(2 * n + 1);
+  int row = 0;
+  for (int r = 0; r < H; ++r)
+    for (int c = 0; c < W; ++c) {
+      if (!in(r, c)) continue;
+      const int i = idx[static_cast<size_t>(r * W + c)];
+      if (c + 1 < W && in(r, c + 1)) { A(row, idx[static_cast<size_t>(r * W + c + 1)]) = 1; A(row, i) = -1; b[row++] = 0.5 * (p.at<float>(r, c) + p.at<float>(r, c + 1)); }
+      if (r + 1 < H && in(r + 1, c)) { A(row, idx[static_cast<size_t>((r + 1) * W + c)]) = 1; A(row, i) = -1; b[row++] = 0.5 * (q.at<float>(r, c) + q.at<float>(r + 1, c)); }
+    }
+  A.row(row).setConstant(1.0);
+  b[row++] = 0;
+  const Eigen::VectorXd z = A.topRows(row).colPivHouseholderQr().solve(b.head(row));
+  cv::Mat out(H, W, CV_32F, cv::Scalar(0));
+  for (int i = 0; i < n; ++i)
+    if (idx[static_cast<size_t>(i)] >= 0) out.at<float>(i / W, i % W) = float(z[idx[static_cast<size_t>(i)]]);
   return out;
 }
 
@@ -201,6 +231,76 @@ TEST(Integrate, BadNormalsAreCountedNotFatal) {
   EXPECT_THROW(parseMethod("fft"), InputError);
   cv::Mat one(4, 4, CV_32F);
   EXPECT_THROW(integrateNormals(one, IntegrateOptions{}), InputError);
+}
+
+TEST(Integrate, MaskedDctMatchesDenseLeastSquaresOnPaddedWidth) {
+  // Width 98: the CG preconditioner runs on a grid padded to 100 columns, so this checks that the
+  // matrix-free weighted solver (its links, right-hand side and pinned pixels) converges to the
+  // exact masked least squares. Rough (non-integrable) gradients and a disc mask: the DCT
+  // preconditioner knows nothing of the mask, so CG needs many iterations here (at the default
+  // 200 the error is still ~0.03 px); they are allowed so the comparison can be tight.
+  const int W = 98, H = 40;
+  std::mt19937 rng(7);
+  std::normal_distribution<float> nd(0.f, 1.f);
+  cv::Mat p(H, W, CV_32F), q(H, W, CV_32F);
+  for (int i = 0; i < H * W; ++i) { p.at<float>(i / W, i % W) = nd(rng); q.at<float>(i / W, i % W) = nd(rng); }
+  cv::Mat mask(H, W, CV_8U, cv::Scalar(0));
+  cv::circle(mask, {49, 20}, 17, cv::Scalar(255), -1);
+  // Normals whose gradients are p, q (no clamping: |p|, |q| < 50).
+  cv::Mat n(H, W, CV_32FC3);
+  for (int r = 0; r < H; ++r)
+    for (int c = 0; c < W; ++c) {
+      Eigen::Vector3d v(-p.at<float>(r, c), q.at<float>(r, c), 1.0);
+      v.normalize();
+      n.at<cv::Vec3f>(r, c) = cv::Vec3f(float(v.x()), float(v.y()), float(v.z()));
+    }
+  cv::Mat pn, qn;
+  gradientsFromNormals(n, 50, pn, qn);
+  IntegrateOptions o;
+  o.pitch_um = 1.0;
+  o.mask = mask;
+  o.cg_tolerance = 1e-6;
+  o.cg_iterations = 3000;
+  IntegrateReport rep;
+  const cv::Mat h = integrateNormals(n, o, &rep);
+  const cv::Mat ref = denseMaskedReference(pn, qn, mask);
+  cv::Mat d = h - ref;
+  d -= cv::mean(d, mask)[0];
+  d.setTo(0, mask == 0);
+  EXPECT_LT(cv::norm(d, cv::NORM_INF), 2e-3) << "cg iterations " << rep.cg_iterations;
+  EXPECT_GT(rep.cg_iterations, 0);
+}
+
+TEST(Integrate, BniOnPaddedOddSizedGridRecoversSmoothSurface) {
+  cv::Mat z, n;
+  analytic(98, 37, 0.62, z, n);  // preconditioner padded to 100 columns; odd height
+  IntegrateOptions o;
+  o.method = Method::Bni;
+  IntegrateReport rep;
+  const cv::Mat h = integrateNormals(n, o, &rep);
+  EXPECT_LT(rmsAfterOffset(h, z) / range(z), 0.01);
+  EXPECT_GE(rep.iterations, 1);
+}
+
+TEST(Integrate, ResultDoesNotDependOnThreadCount) {
+  // The solvers split work over a fixed number of row pieces and add partial sums in order, so
+  // one thread and several give the same heights (bit for bit).
+  cv::Mat z, n;
+  analytic(96, 80, 0.62, z, n);
+  cv::Mat mask(80, 96, CV_8U, cv::Scalar(255));
+  cv::circle(mask, {20, 20}, 12, cv::Scalar(0), -1);
+  const int threads = cv::getNumThreads();
+  for (Method m : {Method::Dct, Method::Bni}) {
+    IntegrateOptions o;
+    o.method = m;
+    o.mask = mask;
+    cv::setNumThreads(1);
+    const cv::Mat one = integrateNormals(n, o);
+    cv::setNumThreads(4);
+    const cv::Mat four = integrateNormals(n, o);
+    cv::setNumThreads(threads);
+    EXPECT_EQ(cv::norm(one, four, cv::NORM_INF), 0.0) << methodName(m);
+  }
 }
 
 TEST(IntegrateSession, FromGroundTruthWritesHeightPreviewAndHistory) {

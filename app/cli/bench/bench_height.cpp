@@ -1,5 +1,7 @@
 // Height-integration benchmarks at the paper's full field (2424 x 2424 px, 1.5 mm at 620 nm/px).
-//   microdome bench 'Height'
+//   microdome bench --benchmark_filter=Height --benchmark_repetitions=5
+// Times are wall clock (UseRealTime); the CPU column is the whole process's CPU time
+// (MeasureProcessCPUTime: both solvers run on all cores, the main thread's alone would undercount).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -36,7 +38,7 @@ void BM_HeightPoissonDct(benchmark::State& st) {
   }
   st.counters["pixels"] = double(n) * n;
 }
-BENCHMARK(BM_HeightPoissonDct)->Arg(512)->Arg(2424)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_HeightPoissonDct)->Arg(512)->Arg(2424)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 void BM_HeightIntegrateBni(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));
@@ -52,5 +54,5 @@ void BM_HeightIntegrateBni(benchmark::State& st) {
   st.counters["rounds"] = rep.iterations;
   st.counters["cg_iterations"] = rep.cg_iterations;
 }
-BENCHMARK(BM_HeightIntegrateBni)->Arg(512)->Arg(2424)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_HeightIntegrateBni)->Arg(512)->Arg(2424)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime()->Iterations(1);
 }  // namespace
