@@ -113,10 +113,12 @@ private:
 
 // The weighted 5-point operator: (A x)_i = d_i x_i - sum over links l = (i, j) of a_l x_j, with
 // ax_i the weight of the link (i, i+1), ay_i of (i, i+W) (0 where the link does not exist) and d_i
-// the sum of the links at i (1 for a pinned pixel). Returns x . (A x). `zeros` (W zeros) stands in
-// for the missing row above the first and below the last row.
-double applyOperator(int H, int W, const std::vector<float>& ax, const std::vector<float>& ay, const std::vector<float>& dg,
-                     const std::vector<float>& zeros, const float* x, float* y) {
+// the sum of the links at i, formed on the fly from the same four weights; where that sum is 0 (a
+// pixel outside the mask, or one without links) the pixel is pinned: d_i = 1. Returns x . (A x).
+// `zeros` (W zeros) stands in for the missing row above the first and below the last row.
+inline float diagonal(float s) { return s > 0.f ? s : 1.f; }
+double applyOperator(int H, int W, const std::vector<float>& ax, const std::vector<float>& ay, const std::vector<float>& zeros,
+                     const float* x, float* y) {
   return parallelRows(H, [&](int r0, int r1) {
     double s = 0;
     for (int r = r0; r < r1; ++r) {
@@ -124,21 +126,21 @@ double applyOperator(int H, int W, const std::vector<float>& ax, const std::vect
       const float* xr = x + o;
       const float* axr = ax.data() + o;
       const float* ayr = ay.data() + o;
-      const float* dr = dg.data() + o;
       const float* xu = r > 0 ? xr - W : zeros.data();
       const float* ayu = r > 0 ? ayr - W : zeros.data();
       const float* xd = r + 1 < H ? xr + W : zeros.data();
       float* yr = y + o;
       float rowsum = 0;
       if (W == 1) {
-        yr[0] = dr[0] * xr[0] - ayu[0] * xu[0] - ayr[0] * xd[0];
+        yr[0] = diagonal(ayu[0] + ayr[0]) * xr[0] - ayu[0] * xu[0] - ayr[0] * xd[0];
         rowsum = xr[0] * yr[0];
       } else {
-        yr[0] = dr[0] * xr[0] - axr[0] * xr[1] - ayu[0] * xu[0] - ayr[0] * xd[0];
+        yr[0] = diagonal(axr[0] + ayu[0] + ayr[0]) * xr[0] - axr[0] * xr[1] - ayu[0] * xu[0] - ayr[0] * xd[0];
         for (int c = 1; c + 1 < W; ++c)
-          yr[c] = dr[c] * xr[c] - axr[c] * xr[c + 1] - axr[c - 1] * xr[c - 1] - ayu[c] * xu[c] - ayr[c] * xd[c];
+          yr[c] = diagonal(axr[c] + axr[c - 1] + ayu[c] + ayr[c]) * xr[c] - axr[c] * xr[c + 1] - axr[c - 1] * xr[c - 1] -
+                  ayu[c] * xu[c] - ayr[c] * xd[c];
         const int l = W - 1;
-        yr[l] = dr[l] * xr[l] - axr[l - 1] * xr[l - 1] - ayu[l] * xu[l] - ayr[l] * xd[l];
+        yr[l] = diagonal(axr[l - 1] + ayu[l] + ayr[l]) * xr[l] - axr[l - 1] * xr[l - 1] - ayu[l] * xu[l] - ayr[l] * xd[l];
 #pragma omp simd reduction(+ : rowsum)
         for (int c = 0; c < W; ++c) rowsum += xr[c] * yr[c];
       }
@@ -173,11 +175,12 @@ cv::Mat weightedIntegrate(const cv::Mat& p, const cv::Mat& q, const cv::Mat& val
     for (size_t i = 0; i < n; ++i)
       if (!valid[i]) z[i] = 0.f;  // pinned pixels start at their solution
   }
-  // One-sided weights per pixel: wxp (forward, to c+1), wxm (backward, to c-1), wyp, wym.
-  // 0.5 each at the start: the uniform problem (the Neumann least squares of the DCT solver).
-  std::vector<float> wxp(n, 0.5f), wxm(wxp), wyp(wxp), wym(wxp);
+  // One-sided weights per pixel: wxp (forward, to c+1) and wyp; the backward ones are always
+  // 1 - wxp, 1 - wyp (BNI's pair sums to 1; 0.5 and 0.5 where a pixel has one side), so they are
+  // not stored. 0.5 at the start: the uniform problem (the Neumann least squares of the DCT solver).
+  std::vector<float> wxp(n, 0.5f), wyp(wxp);
   // The operator and right-hand side, and the CG vectors.
-  std::vector<float> ax(n), ay(n), dg(n), b(n), res(n), pre(n), dir(n), Ad(n), zeros(static_cast<size_t>(W), 0.f);
+  std::vector<float> ax(n), ay(n), b(n), res(n), pre(n), dir(n), Ad(n), zeros(static_cast<size_t>(W), 0.f);
 
   // Link flags (1 = the link exists: both ends valid), as floats so the passes below multiply by
   // them instead of branching: lx_i for (i, i+1), ly_i for (i, i+W). A link leaving the grid is 0,
@@ -193,9 +196,9 @@ cv::Mat weightedIntegrate(const cv::Mat& p, const cv::Mat& q, const cv::Mat& val
     return 0.0;
   });
 
-  // Fills ax, ay, dg and b from the current one-sided weights. The weighted link target
-  // (wxp_i P_i + wxm_j P_j for the link i -> j = i+1) goes to `gx` and `gy` (scratch: the CG
-  // direction and product vectors, unused between solves). Returns |b|^2.
+  // Fills ax, ay and b from the current one-sided weights. The weighted link target
+  // (wxp_i P_i + wxm_j P_j for the link i -> j = i+1, wxm = 1 - wxp) goes to `gx` and `gy`
+  // (scratch: the CG direction and product vectors, unused between solves). Returns |b|^2.
   auto assemble = [&]() {
     float* gx = dir.data();
     float* gy = Ad.data();
@@ -204,16 +207,17 @@ cv::Mat weightedIntegrate(const cv::Mat& p, const cv::Mat& q, const cv::Mat& val
         const size_t o = static_cast<size_t>(r) * W;
         if (r + 1 < H) {
           for (size_t i = o; i < o + W; ++i) {  // i + 1 and i + W are inside the arrays here
-            ax[i] = lx[i] * (wxp[i] + wxm[i + 1]);
-            gx[i] = lx[i] * (wxp[i] * P[i] + wxm[i + 1] * P[i + 1]);
-            ay[i] = ly[i] * (wyp[i] + wym[i + W]);
-            gy[i] = ly[i] * (wyp[i] * Q[i] + wym[i + W] * Q[i + W]);
+            const float wxmj = 1.f - wxp[i + 1], wymj = 1.f - wyp[i + W];
+            ax[i] = lx[i] * (wxp[i] + wxmj);
+            gx[i] = lx[i] * (wxp[i] * P[i] + wxmj * P[i + 1]);
+            ay[i] = ly[i] * (wyp[i] + wymj);
+            gy[i] = ly[i] * (wyp[i] * Q[i] + wymj * Q[i + W]);
           }
         } else {
           for (size_t i = o; i < o + W; ++i) {
             const bool hasX = lx[i] != 0.f;
-            ax[i] = hasX ? wxp[i] + wxm[i + 1] : 0.f;
-            gx[i] = hasX ? wxp[i] * P[i] + wxm[i + 1] * P[i + 1] : 0.f;
+            ax[i] = hasX ? wxp[i] + (1.f - wxp[i + 1]) : 0.f;
+            gx[i] = hasX ? wxp[i] * P[i] + (1.f - wxp[i + 1]) * P[i + 1] : 0.f;
             ay[i] = gy[i] = 0.f;
           }
         }
@@ -232,7 +236,6 @@ cv::Mat weightedIntegrate(const cv::Mat& p, const cv::Mat& q, const cv::Mat& val
           if (r > 0) { d += ay[i - W]; rhs += gy[i - W]; }
           // A pinned pixel (outside the mask) or an isolated valid pixel (no link): diag 1, rhs 0.
           const bool pin = !valid[i] || !(d > 0);
-          dg[i] = pin ? 1.f : d;
           b[i] = pin ? 0.f : rhs;
           rowsum += b[i] * b[i];
         }
@@ -265,7 +268,8 @@ cv::Mat weightedIntegrate(const cv::Mat& p, const cv::Mat& q, const cv::Mat& val
             const float fxp = lx[i], fxm = lx[i - 1], fyp = ly[i], fym = ly[i - W];
             const float rxp = z[i + 1] - z[i] - P[i], rxm = z[i] - z[i - 1] - P[i];
             const float ryp = z[i + W] - z[i] - Q[i], rym = z[i] - z[i - W] - Q[i];
-            erow += fxp * wxp[i] * rxp * rxp + fxm * wxm[i] * rxm * rxm + fyp * wyp[i] * ryp * ryp + fym * wym[i] * rym * rym;
+            erow += fxp * wxp[i] * rxp * rxp + fxm * (1.f - wxp[i]) * rxm * rxm + fyp * wyp[i] * ryp * ryp +
+                    fym * (1.f - wyp[i]) * rym * rym;
             argx[static_cast<size_t>(c)] = -kk * (rxm * rxm - rxp * rxp);
             argy[static_cast<size_t>(c)] = -kk * (rym * rym - ryp * ryp);
             bothx[static_cast<size_t>(c)] = fxp * fxm;
@@ -279,9 +283,9 @@ cv::Mat weightedIntegrate(const cv::Mat& p, const cv::Mat& q, const cv::Mat& val
             const float rxp = xp ? z[i + 1] - z[i] - P[i] : 0.f, rxm = xm ? z[i] - z[i - 1] - P[i] : 0.f;
             const float ryp = yp ? z[i + W] - z[i] - Q[i] : 0.f, rym = ym ? z[i] - z[i - W] - Q[i] : 0.f;
             if (xp) erow += wxp[i] * rxp * rxp;
-            if (xm) erow += wxm[i] * rxm * rxm;
+            if (xm) erow += (1.f - wxp[i]) * rxm * rxm;
             if (yp) erow += wyp[i] * ryp * ryp;
-            if (ym) erow += wym[i] * rym * rym;
+            if (ym) erow += (1.f - wyp[i]) * rym * rym;
             argx[static_cast<size_t>(c)] = -kk * (rxm * rxm - rxp * rxp);
             argy[static_cast<size_t>(c)] = -kk * (rym * rym - ryp * ryp);
             bothx[static_cast<size_t>(c)] = xp && xm ? 1.f : 0.f;
@@ -299,9 +303,7 @@ cv::Mat weightedIntegrate(const cv::Mat& p, const cv::Mat& q, const cv::Mat& val
           const float v = 1.f / (1.f + argy[static_cast<size_t>(c)]);
           const bool bx = bothx[static_cast<size_t>(c)] != 0.f, by = bothy[static_cast<size_t>(c)] != 0.f;
           wxp[i] = bx ? w : wxp[i];
-          wxm[i] = bx ? 1.f - w : wxm[i];
           wyp[i] = by ? v : wyp[i];
-          wym[i] = by ? 1.f - v : wym[i];
         }
       }
       return e;
@@ -317,7 +319,7 @@ cv::Mat weightedIntegrate(const cv::Mat& p, const cv::Mat& q, const cv::Mat& val
       return 0;
     }
     const double threshold = std::max(opt.cg_tolerance * opt.cg_tolerance * bnorm2, 1e-30);
-    applyOperator(H, W, ax, ay, dg, zeros, z.data(), Ad.data());
+    applyOperator(H, W, ax, ay, zeros, z.data(), Ad.data());
     double rr = parallelRows(H, [&](int r0, int r1) {
       double s = 0;
 #pragma omp simd reduction(+ : s)
@@ -332,7 +334,7 @@ cv::Mat weightedIntegrate(const cv::Mat& p, const cv::Mat& q, const cv::Mat& val
     std::copy(pre.begin(), pre.end(), dir.begin());
     int it = 0;
     while (it < maxIter) {
-      const double dAd = applyOperator(H, W, ax, ay, dg, zeros, dir.data(), Ad.data());
+      const double dAd = applyOperator(H, W, ax, ay, zeros, dir.data(), Ad.data());
       if (!(dAd > 0)) break;  // converged to round-off (or a direction in the null space)
       const float alpha = static_cast<float>(rz / dAd);
       rr = parallelRows(H, [&](int r0, int r1) {

@@ -8,8 +8,9 @@
 //  - Bni: bilateral normal integration (after Cao et al. 2022, orthographic case): every pixel has
 //    one-sided forward and backward difference equations in x and y, weighted by a sigmoid of the
 //    difference of their squared residuals, so a link across a depth discontinuity gets weight ~0.
-//    Re-weighted least squares; each weighted solve is Eigen's ConjugateGradient preconditioned by
-//    the Dct Poisson solver, warm-started from the previous iterate.
+//    Re-weighted least squares; each weighted solve is a matrix-free, multithreaded preconditioned
+//    CG (bni.cpp) with the Dct Poisson solver as preconditioner, warm-started from the previous
+//    iterate.
 // Masks: only pixels with mask != 0 are integrated (links touching an outside pixel are dropped;
 // outside pixels get height 0). With a mask, Dct solves the masked least-squares problem exactly by
 // the same preconditioned CG (uniform weights), warm-started from the unmasked DCT solution.
