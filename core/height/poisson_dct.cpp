@@ -81,17 +81,23 @@ void NeumannPoissonSolver::tridiagonalSweeps(cv::Mat& F) {
   // the corners (Neumann). Thomas algorithm in double (low k are ill-conditioned), vectorised over k
   // by sweeping rows, in place, blocks of kBlock columns spread over the tasks.
   const int H = H_, W = W_;
-  // The constant mode in x (k = 0) by two cumulative sums with the gauge z(0) = 0 (the mean is
-  // removed afterwards): flux d_{i+1/2} = sum_{j<=i} F(j,0); z(i+1) = z(i) + flux. Computed first,
-  // from the untouched column, and written back after the sweep over its block.
+  // The constant mode in x (k = 0) by two cumulative sums: flux d_{i+1/2} = sum_{j<=i} F(j,0);
+  // z(i+1) = z(i) + flux. Computed first, from the untouched column, and written back after the
+  // sweep over its block. Its free constant is the result's mean: every other DCT mode sums to 0
+  // over a row, so the image mean is mean_i(z(i)) / sqrt(W) (orthonormal DCT), and subtracting
+  // mean_i(z(i)) here gives the zero-mean solution without two more passes over the image.
   std::vector<float> z0(static_cast<size_t>(H));
   {
-    double flux = 0, z = 0;
+    std::vector<double> zc(static_cast<size_t>(H));
+    double flux = 0, z = 0, sum = 0;
     for (int i = 0; i < H; ++i) {
-      z0[static_cast<size_t>(i)] = static_cast<float>(z);
+      zc[static_cast<size_t>(i)] = z;
+      sum += z;
       flux += F.at<float>(i, 0);
       z += flux;
     }
+    const double mean = sum / H;
+    for (int i = 0; i < H; ++i) z0[static_cast<size_t>(i)] = static_cast<float>(zc[static_cast<size_t>(i)] - mean);
   }
   const int blocks = (W + kBlock - 1) / kBlock;
   const int tasks = static_cast<int>(work_.size());
@@ -145,9 +151,8 @@ void NeumannPoissonSolver::solveInPlace(cv::Mat& buf) {
   if (buf.rows != H_ || buf.cols != W_ || buf.type() != CV_32FC1)
     throw InputError("solveNeumannPoisson", "buffer", "size or type differs from the solver's grid");
   dctRowsInPlace(buf, false);  // F(i, k): x part diagonalised
-  tridiagonalSweeps(buf);
+  tridiagonalSweeps(buf);      // also sets the mean to 0 (through the k = 0 column)
   dctRowsInPlace(buf, true);
-  buf -= cv::mean(buf)[0];
 }
 
 }  // namespace detail
