@@ -36,23 +36,25 @@ void gradientsFromNormals(const cv::Mat& normals, double max_slope, cv::Mat& p, 
   q.create(normals.size(), CV_32F);
   if (bad) bad->create(normals.size(), CV_8U);
   const float ms = static_cast<float>(max_slope);
-  for (int r = 0; r < normals.rows; ++r) {
-    const cv::Vec3f* n = normals.ptr<cv::Vec3f>(r);
-    float* pr = p.ptr<float>(r);
-    float* qr = q.ptr<float>(r);
-    uint8_t* br = bad ? bad->ptr<uint8_t>(r) : nullptr;
-    for (int c = 0; c < normals.cols; ++c) {
-      const cv::Vec3f v = n[c];
-      const bool ok = std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]) && v[2] > 1e-6f;
-      if (!ok) {
-        pr[c] = qr[c] = 0.f;
-      } else {
-        pr[c] = std::clamp(-v[0] / v[2], -ms, ms);
-        qr[c] = std::clamp(v[1] / v[2], -ms, ms);
+  cv::parallel_for_(cv::Range(0, normals.rows), [&](const cv::Range& rows) {
+    for (int r = rows.start; r < rows.end; ++r) {
+      const cv::Vec3f* n = normals.ptr<cv::Vec3f>(r);
+      float* pr = p.ptr<float>(r);
+      float* qr = q.ptr<float>(r);
+      uint8_t* br = bad ? bad->ptr<uint8_t>(r) : nullptr;
+      for (int c = 0; c < normals.cols; ++c) {
+        const cv::Vec3f v = n[c];
+        const bool ok = std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]) && v[2] > 1e-6f;
+        if (!ok) {
+          pr[c] = qr[c] = 0.f;
+        } else {
+          pr[c] = std::clamp(-v[0] / v[2], -ms, ms);
+          qr[c] = std::clamp(v[1] / v[2], -ms, ms);
+        }
+        if (br) br[c] = ok ? 0 : 255;
       }
-      if (br) br[c] = ok ? 0 : 255;
     }
-  }
+  });
 }
 
 cv::Mat integrateNormals(const cv::Mat& normals, const IntegrateOptions& opt, IntegrateReport* report,
