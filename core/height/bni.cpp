@@ -13,7 +13,7 @@
 // summation order, so results do not depend on the machine's thread count).
 #include <algorithm>
 #include <cmath>
-#include <cstring>
+#include <memory>
 #include <vector>
 
 #include "core/height/height.hpp"
@@ -111,13 +111,28 @@ private:
   cv::Mat buf_;
 };
 
+// A float array left uninitialised: std::vector would zero it in the calling thread (~280 MB of
+// work arrays at 2424^2, every page first touched by one core). Every array below is first written
+// by a parallel pass.
+class FloatArray {
+public:
+  explicit FloatArray(size_t n) : p_(new float[n]) {}
+  float& operator[](size_t i) { return p_[i]; }
+  const float& operator[](size_t i) const { return p_[i]; }
+  float* data() { return p_.get(); }
+  const float* data() const { return p_.get(); }
+
+private:
+  std::unique_ptr<float[]> p_;
+};
+
 // The weighted 5-point operator: (A x)_i = d_i x_i - sum over links l = (i, j) of a_l x_j, with
 // ax_i the weight of the link (i, i+1), ay_i of (i, i+W) (0 where the link does not exist) and d_i
 // the sum of the links at i, formed on the fly from the same four weights; where that sum is 0 (a
 // pixel outside the mask, or one without links) the pixel is pinned: d_i = 1. Returns x . (A x).
 // `zeros` (W zeros) stands in for the missing row above the first and below the last row.
 inline float diagonal(float s) { return s > 0.f ? s : 1.f; }
-double applyOperator(int H, int W, const std::vector<float>& ax, const std::vector<float>& ay, const std::vector<float>& zeros,
+double applyOperator(int H, int W, const FloatArray& ax, const FloatArray& ay, const std::vector<float>& zeros,
                      const float* x, float* y) {
   return parallelRows(H, [&](int r0, int r1) {
     double s = 0;
@@ -168,30 +183,32 @@ cv::Mat weightedIntegrate(const cv::Mat& p, const cv::Mat& q, const cv::Mat& val
   auto linkX = [&](int r, int c) { return c + 1 < W && valid[static_cast<size_t>(r) * W + c] && valid[static_cast<size_t>(r) * W + c + 1]; };
   auto linkY = [&](int r, int c) { return r + 1 < H && valid[static_cast<size_t>(r) * W + c] && valid[static_cast<size_t>(r + 1) * W + c]; };
 
-  std::vector<float> z(n);
-  {
-    const cv::Mat zi = init.isContinuous() ? init : init.clone();
-    std::memcpy(z.data(), zi.ptr<float>(), sizeof(float) * n);
-    for (size_t i = 0; i < n; ++i)
-      if (!valid[i]) z[i] = 0.f;  // pinned pixels start at their solution
-  }
+  // The heights live in the returned image itself.
+  cv::Mat out(H, W, CV_32F);
+  float* z = out.ptr<float>();
+  const cv::Mat zi = init.isContinuous() ? init : init.clone();
+  const float* Z0 = zi.ptr<float>();
   // One-sided weights per pixel: wxp (forward, to c+1) and wyp; the backward ones are always
   // 1 - wxp, 1 - wyp (BNI's pair sums to 1; 0.5 and 0.5 where a pixel has one side), so they are
   // not stored. 0.5 at the start: the uniform problem (the Neumann least squares of the DCT solver).
-  std::vector<float> wxp(n, 0.5f), wyp(wxp);
+  FloatArray wxp(n), wyp(n);
   // The operator and right-hand side, and the CG vectors.
-  std::vector<float> ax(n), ay(n), b(n), res(n), pre(n), dir(n), Ad(n), zeros(static_cast<size_t>(W), 0.f);
+  FloatArray ax(n), ay(n), b(n), res(n), pre(n), dir(n), Ad(n);
+  const std::vector<float> zeros(static_cast<size_t>(W), 0.f);
 
   // Link flags (1 = the link exists: both ends valid), as floats so the passes below multiply by
   // them instead of branching: lx_i for (i, i+1), ly_i for (i, i+W). A link leaving the grid is 0,
   // so in the rows that have both neighbour rows, every index a pass touches is inside the arrays
   // and every missing link contributes 0; the first and last rows take the checked path.
-  std::vector<float> lx(n), ly(n);
+  FloatArray lx(n), ly(n);
   parallelRows(H, [&](int r0, int r1) {
     for (int r = r0; r < r1; ++r)
       for (int c = 0; c < W; ++c) {
-        lx[static_cast<size_t>(r) * W + c] = linkX(r, c) ? 1.f : 0.f;
-        ly[static_cast<size_t>(r) * W + c] = linkY(r, c) ? 1.f : 0.f;
+        const size_t i = static_cast<size_t>(r) * W + c;
+        lx[i] = linkX(r, c) ? 1.f : 0.f;
+        ly[i] = linkY(r, c) ? 1.f : 0.f;
+        wxp[i] = wyp[i] = 0.5f;
+        z[i] = valid[i] ? Z0[i] : 0.f;  // pinned pixels start at their solution
       }
     return 0.0;
   });
@@ -315,11 +332,11 @@ cv::Mat weightedIntegrate(const cv::Mat& p, const cv::Mat& q, const cv::Mat& val
   // maxIter iterations. Returns the iterations done.
   auto solve = [&](double bnorm2, int maxIter) {
     if (bnorm2 == 0) {
-      std::fill(z.begin(), z.end(), 0.f);
+      std::fill(z, z + n, 0.f);
       return 0;
     }
     const double threshold = std::max(opt.cg_tolerance * opt.cg_tolerance * bnorm2, 1e-30);
-    applyOperator(H, W, ax, ay, zeros, z.data(), Ad.data());
+    applyOperator(H, W, ax, ay, zeros, z, Ad.data());
     double rr = parallelRows(H, [&](int r0, int r1) {
       double s = 0;
 #pragma omp simd reduction(+ : s)
@@ -331,7 +348,10 @@ cv::Mat weightedIntegrate(const cv::Mat& p, const cv::Mat& q, const cv::Mat& val
     });
     if (rr < threshold) return 0;
     double rz = precond.apply(res.data(), pre.data());
-    std::copy(pre.begin(), pre.end(), dir.begin());
+    parallelRows(H, [&](int r0, int r1) {
+      std::copy(pre.data() + static_cast<size_t>(r0) * W, pre.data() + static_cast<size_t>(r1) * W, dir.data() + static_cast<size_t>(r0) * W);
+      return 0.0;
+    });
     int it = 0;
     while (it < maxIter) {
       const double dAd = applyOperator(H, W, ax, ay, zeros, dir.data(), Ad.data());
@@ -382,8 +402,6 @@ cv::Mat weightedIntegrate(const cv::Mat& p, const cv::Mat& q, const cv::Mat& val
     lastE = e;
   }
   if (report) *report = rep;
-  cv::Mat out(H, W, CV_32F);
-  std::memcpy(out.ptr<float>(), z.data(), sizeof(float) * n);
   return out;
 }
 
