@@ -3,6 +3,7 @@
 #include <chrono>
 #include <filesystem>
 
+#include "core/height/height.hpp"
 #include "core/height/height_session.hpp"
 #include "core/image/exr_io.hpp"
 #include "core/registration/registration.hpp"
@@ -17,6 +18,15 @@ Method parseMethod(const std::string& s) {
   if (s == "sh") return Method::Sh;
   if (s == "ps") return Method::Ps;
   throw InputError("normals", "method", "expected \"sh\" or \"ps\", got \"" + s + "\"");
+}
+
+const char* shadowsName(ShShadows s) { return s == ShShadows::None ? "none" : s == ShShadows::FromPs ? "ps" : "sh"; }
+
+ShShadows parseShadows(const std::string& s) {
+  if (s == "none") return ShShadows::None;
+  if (s == "ps") return ShShadows::FromPs;
+  if (s == "sh") return ShShadows::FromSh;
+  throw InputError("normals", "shadows", "expected \"none\", \"ps\" or \"sh\", got \"" + s + "\"");
 }
 
 namespace {
@@ -42,6 +52,15 @@ SessionNormalsReport computeSessionNormals(Session& s, const SessionNormalsOptio
   SessionNormalsReport rep;
   rep.method = opt.method ? *opt.method : (shAvailable(s) ? Method::Sh : Method::Ps);
   Json summary{{"method", methodName(rep.method)}, {"registered", source->registered()}};
+  // The point-light conditions with HDR images.
+  std::vector<int> leds;
+  std::vector<std::string> ids;
+  long long missing = 0;
+  for (const auto* c : s.plan().ofKind(ConditionKind::Point)) {
+    if (!s.hasHdr(c->id)) { ++missing; continue; }
+    leds.push_back(c->led);
+    ids.push_back(c->id);
+  }
   cv::Mat normals;
   if (rep.method == Method::Sh) {
     if (!sh::planHasSh(s.plan(), rig))
@@ -50,7 +69,31 @@ SessionNormalsReport computeSessionNormals(Session& s, const SessionNormalsOptio
       for (const auto& id : {f.pos_id, f.neg_id})
         if (!id.empty() && !s.hasHdr(id))
           throw InputError(s.hdrPath(id).string(), "", "the SH pattern image is missing (run `microdome hdr` first)");
-    ShResult r = shNormals(rig, s.plan(), read, size, opt.sh, progress, cancel);
+    // Cast shadows: the relief for the visibility of each LED (docs/normals-and-heights.md).
+    ShShadows shadows = opt.sh_shadows;
+    if (shadows == ShShadows::FromPs && static_cast<int>(ids.size()) < opt.ps.min_lights) {
+      summary["shadows_note"] = "too few point-light images for photometric stereo (" + std::to_string(ids.size()) +
+                                "); the relief comes from a first SH pass";
+      shadows = ShShadows::FromSh;
+    }
+    cv::Mat height_um;
+    const auto ts = std::chrono::steady_clock::now();
+    const double share = shadows == ShShadows::None ? 0.0 : 0.5;
+    auto sub = [&](double a, double b) -> ProgressFn {
+      if (!progress) return {};
+      return [&progress, a, b](double f, const std::string& m) { progress(a + (b - a) * f, m); };
+    };
+    if (shadows != ShShadows::None) {
+      cv::Mat first;
+      if (shadows == ShShadows::FromPs) first = photometricStereo(rig, leds, ids, read, size, opt.ps, cv::Mat(), sub(0, share), cancel).normals;
+      else first = shNormals(rig, s.plan(), read, size, opt.sh, sub(0, share), cancel).normals;
+      height::IntegrateOptions io;
+      io.pitch_um = rig.camera.pixel_pitch_um;
+      height_um = height::integrateNormals(first, io);
+      summary["shadow_relief_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
+    }
+    summary["shadows"] = shadowsName(shadows);
+    ShResult r = shNormals(rig, s.plan(), read, size, opt.sh, sub(share, 1.0), cancel, height_um);
     normals = r.normals;
     s.writeResultExr("normals_sh", normals, {{"microdome.method", "sh"}});
     summary["hole_pixels"] = r.hole_pixels;
@@ -62,14 +105,6 @@ SessionNormalsReport computeSessionNormals(Session& s, const SessionNormalsOptio
     summary["lm_iterations"] = opt.sh.lm_iterations;
     summary["hole_correction"] = opt.sh.hole_correction;
   } else {
-    std::vector<int> leds;
-    std::vector<std::string> ids;
-    long long missing = 0;
-    for (const auto* c : s.plan().ofKind(ConditionKind::Point)) {
-      if (!s.hasHdr(c->id)) { ++missing; continue; }
-      leds.push_back(c->led);
-      ids.push_back(c->id);
-    }
     if (missing > 0)
       log::warning("normals", std::to_string(missing) + " point-light conditions have no HDR image; photometric stereo uses the other " +
                                   std::to_string(ids.size()));

@@ -16,9 +16,17 @@ enum class Method { Sh, Ps };
 const char* methodName(Method m);
 Method parseMethod(const std::string& s);  // "sh" | "ps"; InputError otherwise
 
+// Where the SH fit's cast-shadow visibility comes from (docs/normals-and-heights.md): the relief
+// integrated from the Lambertian photometric-stereo normals of the point-light images (default;
+// falls back to FromSh without enough point lights), from a first SH pass, or none (no shadows).
+enum class ShShadows { None, FromPs, FromSh };
+const char* shadowsName(ShShadows s);
+ShShadows parseShadows(const std::string& s);  // "none" | "ps" | "sh"; InputError otherwise
+
 struct SessionNormalsOptions {
   std::optional<Method> method;  // default: sh when the plan has SH patterns with HDR images, else ps
   ShOptions sh;
+  ShShadows sh_shadows = ShShadows::FromPs;
   PsOptions ps;
   bool write_current = true;     // also write results/normals.exr
 };

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <opencv2/imgproc.hpp>
 
 #include "core/util/error.hpp"
@@ -51,22 +53,99 @@ HoleRing holeRing(const Rig& rig) {
   return h;
 }
 
+LedVisibility ledVisibility(const Rig& rig, const cv::Mat& height_um, double tol_um) {
+  if (height_um.empty() || height_um.type() != CV_32FC1)
+    throw InputError("LED visibility", "height_um", "expected a CV_32FC1 height map");
+  LedVisibility v;
+  v.size = height_um.size();
+  v.leds = static_cast<int>(rig.lights.size());
+  v.words = (v.leds + 63) / 64;
+  const int R = v.size.height, C = v.size.width;
+  v.bits.assign(static_cast<size_t>(R) * static_cast<size_t>(C) * static_cast<size_t>(v.words), 0);
+  const double pitch = rig.camera.pixel_pitch_um;
+  const bool directional = rig.light_model == LightModel::Directional;
+  const float NEG = -std::numeric_limits<float>::infinity();
+  cv::parallel_for_(cv::Range(0, v.leds), [&](const cv::Range& kr) {
+    std::vector<float> prev, cur;
+    for (int k = kr.start; k < kr.end; ++k) {
+      const Light& L = rig.lights[static_cast<size_t>(k)];
+      const Eigen::Vector3d P = directional ? L.direction.normalized() : L.position_mm;
+      const double hl = std::hypot(P.x(), P.y());
+      const size_t word = static_cast<size_t>(k >> 6);
+      const uint64_t bit = uint64_t(1) << (k & 63);
+      auto setVisible = [&](int r, int c) {
+        v.bits[(static_cast<size_t>(r) * static_cast<size_t>(C) + static_cast<size_t>(c)) * static_cast<size_t>(v.words) + word] |= bit;
+      };
+      if (hl < 1e-9 || (P.z() <= 0 && directional)) {
+        for (int r = 0; r < R; ++r)
+          for (int c = 0; c < C; ++c) setVisible(r, c);
+        continue;
+      }
+      // Toward the light in pixel axes (columns right, rows down = -y).
+      const double dc = P.x() / hl, dr = -P.y() / hl;
+      const bool alongCols = std::abs(dc) >= std::abs(dr);
+      const int nLines = alongCols ? C : R, len = alongCols ? R : C;
+      const double off = alongCols ? dr / std::abs(dc) : dc / std::abs(dr);  // offset along the line per step
+      const int sgn = alongCols ? (dc > 0 ? 1 : -1) : (dr > 0 ? 1 : -1);
+      const double stepUm = std::sqrt(1.0 + off * off) * pitch;
+      prev.assign(static_cast<size_t>(len), NEG);
+      cur.assign(static_cast<size_t>(len), NEG);
+      for (int li = 0; li < nLines; ++li) {
+        const int line = sgn > 0 ? nLines - 1 - li : li;  // the line nearest the light first
+        for (int j = 0; j < len; ++j) {
+          const int r = alongCols ? j : line, c = alongCols ? line : j;
+          const float h = height_um.at<float>(r, c);
+          float M = NEG;
+          if (li > 0) {
+            const double q = j + off;
+            const int q0 = static_cast<int>(std::floor(q));
+            const double f = q - q0;
+            const float a = (q0 >= 0 && q0 < len) ? prev[static_cast<size_t>(q0)] : NEG;
+            const float b = (q0 + 1 >= 0 && q0 + 1 < len) ? prev[static_cast<size_t>(q0 + 1)] : NEG;
+            float w = NEG;
+            if (a != NEG && b != NEG) w = float(a + (b - a) * f);
+            else if (a != NEG && f < 0.5) w = a;
+            else if (b != NEG && f >= 0.5) w = b;
+            if (w != NEG) {
+              double t;
+              if (directional) t = P.z() / hl;
+              else {
+                const Eigen::Vector3d x = rig.pixelPosition_mm(c, r, h);
+                t = (P.z() - x.z()) / std::max(1e-9, std::hypot(P.x() - x.x(), P.y() - x.y()));
+              }
+              M = float(w - stepUm * t);
+            }
+          }
+          if (double(h) >= double(M) - tol_um) setVisible(r, c);
+          cur[static_cast<size_t>(j)] = std::max(h, M);
+        }
+        std::swap(prev, cur);
+      }
+    }
+  });
+  return v;
+}
+
 namespace {
 
 // Per-pixel light tables and the model evaluation (float, vectorised by Eigen arrays).
 struct PixelModel {
   const Eigen::MatrixXf* W = nullptr;  // F x K plan weights
   int K = 0;
-  Eigen::ArrayXf lx, ly, lz, hx, hy, hz, pf;  // light dir, half vector, power*falloff
+  Eigen::ArrayXf lx, ly, lz, hx, hy, hz, pf;  // light dir, half vector, power*falloff (x visibility)
+  Eigen::ArrayXf T;                           // stray-light response per LED (unshadowed)
+  bool strayOn = false;
   std::vector<int> ring;                      // LED indices with point-light rows
   // Measurements and normalisation
   Eigen::VectorXf m;       // F
   Eigen::VectorXf mring;   // ring rows
   float shNorm = 1, ringNorm = 1, ringW = 0;
 
-  void setup(const Rig& rig, const Eigen::Vector3d& x, const std::vector<double>& power) {
+  void setup(const Rig& rig, const Eigen::Vector3d& x, const std::vector<double>& power,
+             const LedVisibility* vis = nullptr, int row = 0, int col = 0, bool stray = false) {
     K = static_cast<int>(rig.lights.size());
-    lx.resize(K); ly.resize(K); lz.resize(K); hx.resize(K); hy.resize(K); hz.resize(K); pf.resize(K);
+    lx.resize(K); ly.resize(K); lz.resize(K); hx.resize(K); hy.resize(K); hz.resize(K); pf.resize(K); T.resize(K);
+    strayOn = stray;
     const Eigen::Vector3d o = rig.camera.view.normalized();
     for (int k = 0; k < K; ++k) {
       const Eigen::Vector3d l = rig.lightDirection(static_cast<size_t>(k), x);
@@ -74,6 +153,12 @@ struct PixelModel {
       lx[k] = float(l.x()); ly[k] = float(l.y()); lz[k] = float(l.z());
       hx[k] = float(h.x()); hy[k] = float(h.y()); hz[k] = float(h.z());
       pf[k] = float(power[static_cast<size_t>(k)] * rig.falloff(static_cast<size_t>(k), x));
+      // Stray light (PIPELINE-NOTES, paper Section 3.2): a diffuse ambient of 10 % of the direct
+      // light for an LED at the zenith down to 2.7 % at grazing, in proportion to its irradiance on
+      // the stage; its amplitude (the albedo) is free.
+      const double theta = std::acos(std::clamp(l.z(), 0.0, 1.0));
+      T[k] = float(pf[k] * std::max(0.0, l.z()) * (0.10 + (0.027 - 0.10) * theta / (0.5 * kPi)));
+      if (vis && !vis->visible(row, col, k)) pf[k] = 0;
     }
   }
 
@@ -90,41 +175,59 @@ struct PixelModel {
 
   int rows() const { return static_cast<int>(m.size() + (ringW > 0 ? mring.size() : 0)); }
 
-  // Residual for parameters th = (u, v, log alpha); amplitudes solved inside (non-negative).
+  // Residual for parameters th = (u, v, log alpha); amplitudes solved inside (non-negative): the
+  // diffuse and specular lobes and, with `strayOn`, the stray-light term (unshadowed, independent of n).
   void residual(const Eigen::Vector3f& th, Eigen::VectorXf& r, float& ad, float& as) const {
     Eigen::ArrayXf D, S;
     bases(normalOf(th), std::exp(th[2]), D, S);
     const int F = static_cast<int>(m.size());
     const int R = rows();
-    Eigen::VectorXf a1(R), a2(R), y(R);
-    a1.head(F) = (*W) * D.matrix() / shNorm;
-    a2.head(F) = (*W) * S.matrix() / shNorm;
+    const int nb = strayOn ? 3 : 2;
+    Eigen::MatrixXf A(R, nb);
+    Eigen::VectorXf y(R);
+    A.col(0).head(F) = (*W) * D.matrix() / shNorm;
+    A.col(1).head(F) = (*W) * S.matrix() / shNorm;
+    if (strayOn) A.col(2).head(F) = (*W) * T.matrix() / shNorm;
     y.head(F) = m / shNorm;
     if (R > F) {
       const float w = ringW / ringNorm;
       for (size_t j = 0; j < ring.size(); ++j) {
-        a1[F + static_cast<int>(j)] = D[ring[j]] * w;
-        a2[F + static_cast<int>(j)] = S[ring[j]] * w;
-        y[F + static_cast<int>(j)] = mring[static_cast<int>(j)] * w;
+        const int i = F + static_cast<int>(j);
+        A(i, 0) = D[ring[j]] * w;
+        A(i, 1) = S[ring[j]] * w;
+        if (strayOn) A(i, 2) = T[ring[j]] * w;
+        y[i] = mring[static_cast<int>(j)] * w;
       }
     }
-    // 2-variable NNLS.
-    const float g11 = a1.squaredNorm(), g22 = a2.squaredNorm(), g12 = a1.dot(a2);
-    const float b1 = a1.dot(y), b2 = a2.dot(y);
-    const float det = g11 * g22 - g12 * g12;
-    ad = as = 0;
-    bool done = false;
-    if (det > 1e-12f * g11 * g22) {
-      const float x1 = (b1 * g22 - b2 * g12) / det, x2 = (b2 * g11 - b1 * g12) / det;
-      if (x1 >= 0 && x2 >= 0) { ad = x1; as = x2; done = true; }
+    // Small NNLS by enumerating the active sets (at most 7 subsets of 3 amplitudes).
+    const Eigen::MatrixXf G = A.transpose() * A;
+    const Eigen::VectorXf b = A.transpose() * y;
+    Eigen::Vector3f best = Eigen::Vector3f::Zero();
+    float bestCost = std::numeric_limits<float>::infinity();
+    for (int mask = (1 << nb) - 1; mask >= 1; --mask) {
+      int idx[3], n = 0;
+      for (int j = 0; j < nb; ++j)
+        if (mask & (1 << j)) idx[n++] = j;
+      Eigen::MatrixXf Gs(n, n);
+      Eigen::VectorXf bs(n);
+      for (int i = 0; i < n; ++i) {
+        bs[i] = b[idx[i]];
+        for (int j = 0; j < n; ++j) Gs(i, j) = G(idx[i], idx[j]);
+      }
+      const Eigen::LDLT<Eigen::MatrixXf> ldlt(Gs);
+      if (ldlt.info() != Eigen::Success) continue;
+      const Eigen::VectorXf xs = ldlt.solve(bs);
+      if (!xs.allFinite() || xs.minCoeff() < 0) continue;
+      const float c = -2.f * xs.dot(bs) + xs.dot(Gs * xs);  // cost up to the constant y'y
+      if (c < bestCost) {
+        bestCost = c;
+        best.setZero();
+        for (int i = 0; i < n; ++i) best[idx[i]] = xs[i];
+      }
     }
-    if (!done) {
-      const float x1 = g11 > 0 ? std::max(0.f, b1 / g11) : 0.f;
-      const float x2 = g22 > 0 ? std::max(0.f, b2 / g22) : 0.f;
-      const float c1 = (a1 * x1 - y).squaredNorm(), c2 = (a2 * x2 - y).squaredNorm();
-      if (c1 <= c2) ad = x1; else as = x2;
-    }
-    r = a1 * ad + a2 * as - y;
+    ad = best[0];
+    as = best[1];
+    r = A * best.head(nb) - y;
   }
 
   float cost(const Eigen::Vector3f& th) const {
@@ -283,8 +386,16 @@ std::vector<cv::Mat> recombineSh(const std::vector<sh::PlanFunction>& functions,
 }
 
 ShResult shNormals(const Rig& rig, const CapturePlan& plan, const ImageReader& read, cv::Size size,
-                   const ShOptions& opt, const ProgressFn& progress, const CancelToken* cancel) {
+                   const ShOptions& opt, const ProgressFn& progress, const CancelToken* cancel, const cv::Mat& height_um) {
   opt.validate();
+  if (!height_um.empty() && (height_um.size() != size || height_um.type() != CV_32FC1))
+    throw InputError("SH normals", "height_um", "must be CV_32FC1 of the image size");
+  std::optional<LedVisibility> visStore;
+  if (!height_um.empty()) visStore = ledVisibility(rig, height_um);
+  const LedVisibility* vis = visStore ? &*visStore : nullptr;
+  auto position = [&](int c, int r) {
+    return rig.pixelPosition_mm(c, r, height_um.empty() ? 0.0 : double(height_um.at<float>(r, c)));
+  };
   const auto functions = sh::planFunctions(plan, rig, opt.max_band);
   const int F = static_cast<int>(functions.size());
   const int K = static_cast<int>(rig.lights.size());
@@ -348,7 +459,7 @@ ShResult shNormals(const Rig& rig, const CapturePlan& plan, const ImageReader& r
             res.flags.at<uint8_t>(r, c) = kShFailed;
             continue;
           }
-          pm.setup(rig, rig.pixelPosition_mm(c, r), power);
+          pm.setup(rig, position(c, r), power, vis, r, c, opt.stray_light);
           pm.shNorm = m00;
           pm.ringW = 0;
           pm.ring.clear();
@@ -411,8 +522,8 @@ ShResult shNormals(const Rig& rig, const CapturePlan& plan, const ImageReader& r
             uint8_t& flags = res.flags.at<uint8_t>(r, c);
             if (!(flags & kShHole) || (flags & kShFailed) || !(res.residual.at<float>(r, c) > poorLimit)) continue;
             for (int f = 0; f < F; ++f) pm.m[f] = Y[static_cast<size_t>(f)].at<float>(lr, c);
-            const Eigen::Vector3d x = rig.pixelPosition_mm(c, r);
-            pm.setup(rig, x, power);
+            const Eigen::Vector3d x = position(c, r);
+            pm.setup(rig, x, power, vis, r, c, opt.stray_light);
             pm.shNorm = pm.m[0];
             pm.ring = ringLeds;
             pm.mring.resize(static_cast<int>(ringLeds.size()));

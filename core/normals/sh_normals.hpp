@@ -32,8 +32,12 @@ namespace md::normals {
 struct ShOptions {
   int max_band = 3;
   int lm_iterations = 12;
-  double min_alpha = 0.02, max_alpha = 1.0;  // specular lobe width range (tan-space roughness)
+  // Specular lobe width range (tan-space roughness). The upper bound keeps a wide "specular" lobe
+  // about the mirror direction from standing in for the diffuse lobe about n: the two are nearly
+  // alike in the 16 band-limited responses, and a diffuse pixel read as specular has half its tilt.
+  double min_alpha = 0.02, max_alpha = 0.15;
   double max_tilt_deg = 72.0;
+  bool stray_light = false;       // a third, unshadowed stray-light term in the model (free amplitude)
   bool hole_correction = true;
   double hole_margin_deg = 2.0;   // mirror directions within the hole's edge + this are flagged
   double ring_weight = 1.0;       // weight of the ring point-light equations against the SH block
@@ -79,9 +83,28 @@ double predictLedResponse(const Rig& rig, int led, const Eigen::Vector3d& x_mm, 
 std::vector<cv::Mat> recombineSh(const std::vector<sh::PlanFunction>& functions, const ImageReader& read,
                                  const cv::Rect& roi);
 
+// Cast-shadow visibility of every LED at every pixel of a height field (µm, CV_32F, the camera's
+// grid), one bit per (pixel, LED). Per LED a sweep away from the light carries the highest
+// "horizon" M(p) = max over the ray toward the light of (h(q) - |q - p| tan e(p)), e(p) the LED's
+// elevation seen from p (near field: from p's own 3-D position); p is lit when h(p) >= M(p) - tol.
+struct LedVisibility {
+  cv::Size size;
+  int leds = 0, words = 0;
+  std::vector<uint64_t> bits;
+  bool visible(int row, int col, int led) const {
+    return (bits[(static_cast<size_t>(row) * static_cast<size_t>(size.width) + static_cast<size_t>(col)) * static_cast<size_t>(words) +
+                 static_cast<size_t>(led >> 6)] >> (led & 63)) & 1u;
+  }
+};
+LedVisibility ledVisibility(const Rig& rig, const cv::Mat& height_um, double tol_um = 0.05);
+
 // The whole estimator. The plan must hold every SH half (InputError otherwise); the ring's point-light
 // conditions are used when the plan has them (else a warning, and no ring refit).
+// With `height_um` (CV_32F of `size`, optional), the model uses each pixel's 3-D position and the
+// LEDs' cast-shadow visibility from that relief (ledVisibility): shadowed LEDs drop out of the
+// pixel's predicted pattern responses.
 ShResult shNormals(const Rig& rig, const CapturePlan& plan, const ImageReader& read, cv::Size size,
-                   const ShOptions& opt = {}, const ProgressFn& progress = {}, const CancelToken* cancel = nullptr);
+                   const ShOptions& opt = {}, const ProgressFn& progress = {}, const CancelToken* cancel = nullptr,
+                   const cv::Mat& height_um = cv::Mat());
 
 }  // namespace md::normals

@@ -2,6 +2,8 @@
 // zenith-hole correction, failed-pixel filling, bad input.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "core/normals/sh_normals.hpp"
@@ -15,6 +17,7 @@ using mdtest::ImageStore;
 using mdtest::Material;
 
 namespace {
+constexpr double kPiT = 3.14159265358979323846;
 struct Scene {
   Rig rig;
   CapturePlan plan;
@@ -141,6 +144,115 @@ TEST(ShNormals, ZenithHoleCorrectionFromTheRingLights) {
   const ShResult r3 = shNormals(s2.rig, s2.plan, s2.store.reader(), {16, 16});
   EXPECT_FALSE(r3.warnings.empty());
   EXPECT_EQ(r3.ring_refits, 0);
+}
+
+// Brute-force cast-shadow test (independent of ledVisibility's sweep): march from the pixel toward
+// LED k in quarter-pixel steps; shadowed when the relief rises above the ray.
+bool marchedVisible(const Rig& rig, const cv::Mat& h_um, int r, int c, size_t k) {
+  const double pitch = rig.camera.pixel_pitch_um;
+  const Eigen::Vector3d x = rig.pixelPosition_mm(c, r, h_um.at<float>(r, c));
+  const Eigen::Vector3d l = rig.lightDirection(k, x);
+  const double hl = std::hypot(l.x(), l.y());
+  if (hl < 1e-9) return true;
+  const double tanE = l.z() / hl, dc = l.x() / hl, dr = -l.y() / hl;
+  for (double t = 0.25;; t += 0.25) {
+    const double cc = c + dc * t, rr = r + dr * t;
+    if (cc < 0 || rr < 0 || cc > h_um.cols - 1 || rr > h_um.rows - 1) return true;
+    // Bilinear height under the ray.
+    const int c0 = std::min(static_cast<int>(cc), h_um.cols - 2), r0 = std::min(static_cast<int>(rr), h_um.rows - 2);
+    const double fc = cc - c0, fr = rr - r0;
+    const double hq = (1 - fr) * ((1 - fc) * h_um.at<float>(r0, c0) + fc * h_um.at<float>(r0, c0 + 1)) +
+                      fr * ((1 - fc) * h_um.at<float>(r0 + 1, c0) + fc * h_um.at<float>(r0 + 1, c0 + 1));
+    if (hq > h_um.at<float>(r, c) + t * pitch * tanE + 0.05) return false;
+  }
+}
+
+TEST(ShNormals, LedVisibilityOfAWall) {
+  // Flat stage with a 6 µm wall from column 30 on: pixel (20, 25) sees the LEDs on the wall's side
+  // only above the wall's elevation; every LED is visible on the flat part far from it and on top.
+  const int n = 40;
+  const Rig rig = mdtest::domeRig(n);
+  cv::Mat h(n, n, CV_32F, cv::Scalar(0));
+  h(cv::Rect(30, 0, 10, n)).setTo(6.0);
+  const LedVisibility v = ledVisibility(rig, h);
+  EXPECT_EQ(v.leds, static_cast<int>(rig.lights.size()));
+  int shadowed = 0, checked = 0;
+  for (size_t k = 0; k < rig.lights.size(); ++k) {
+    const int led = static_cast<int>(k);
+    EXPECT_TRUE(v.visible(20, 35, led));  // on top of the wall
+    const Eigen::Vector3d l = rig.lightDirection(k, rig.pixelPosition_mm(25, 20));
+    const double hl = std::hypot(l.x(), l.y());
+    const double az = std::atan2(l.y(), l.x());
+    if (std::abs(az) < 40 * kPiT / 180) {
+      const double d = (30 - 25 - 0.5) * 0.62 / std::cos(az);  // horizontal run to the wall's face
+      const double rise = d * l.z() / hl;
+      if (6.0 > 1.2 * rise) { EXPECT_FALSE(v.visible(20, 25, led)) << "LED " << k; ++shadowed; ++checked; }
+      else if (6.0 < 0.8 * rise) { EXPECT_TRUE(v.visible(20, 25, led)) << "LED " << k; ++checked; }
+    } else if (l.x() < 0) {
+      EXPECT_TRUE(v.visible(20, 25, led)) << "LED " << k << " faces away from the wall";
+    }
+  }
+  EXPECT_GT(shadowed, 10);
+  EXPECT_GT(checked, shadowed);
+  // Agreement with a brute-force ray march over every pixel and LED of a random relief.
+  cv::Mat rnd(24, 24, CV_32F);
+  cv::randu(rnd, 0, 1);
+  cv::GaussianBlur(rnd, rnd, cv::Size(0, 0), 2.0);
+  rnd *= 40.0;
+  const Rig rig24 = mdtest::domeRig(24);
+  const LedVisibility v24 = ledVisibility(rig24, rnd);
+  long long agree = 0, total = 0;
+  for (int r = 0; r < 24; ++r)
+    for (int c = 0; c < 24; ++c)
+      for (size_t k = 0; k < rig24.lights.size(); ++k) {
+        agree += v24.visible(r, c, static_cast<int>(k)) == marchedVisible(rig24, rnd, r, c, k);
+        ++total;
+      }
+  EXPECT_GT(double(agree) / double(total), 0.97);
+  cv::Mat bad(8, 8, CV_8U, cv::Scalar(0));
+  EXPECT_THROW(ledVisibility(rig, bad), InputError);
+}
+
+TEST(ShNormals, CastShadowsFromTheRelief) {
+  // Ridges 5 µm high, 16 px apart (slopes up to about 40°): the grooves' pixels see part of the dome
+  // shadowed. Rendered with a brute-force visibility; the fit given the relief must take the shadows
+  // out, the fit without it is pulled toward the open sky.
+  const int n = 32;
+  const Rig rig = mdtest::domeRig(n);
+  cv::Mat h(n, n, CV_32F);
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) {
+      const double u = std::cos(kPiT * c / 16.0);
+      h.at<float>(r, c) = float(5.0 * u * u + 0.5 * std::sin(2 * kPiT * r / 32.0));
+    }
+  cv::Mat truth(n, n, CV_32FC3);
+  const double p = rig.camera.pixel_pitch_um;
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) {
+      const int c0 = std::max(0, c - 1), c1 = std::min(n - 1, c + 1), r0 = std::max(0, r - 1), r1 = std::min(n - 1, r + 1);
+      const double gx = (h.at<float>(r, c1) - h.at<float>(r, c0)) / ((c1 - c0) * p);
+      const double gy = -(h.at<float>(r1, c) - h.at<float>(r0, c)) / ((r1 - r0) * p);  // rows grow toward -y
+      const Eigen::Vector3d nv = Eigen::Vector3d(-gx, -gy, 1).normalized();
+      truth.at<cv::Vec3f>(r, c) = cv::Vec3f(float(nv.x()), float(nv.y()), float(nv.z()));
+    }
+  Scene s;
+  s.rig = rig;
+  s.plan.conditions = sh::shPatternConditions(rig);
+  std::vector<cv::Mat> led(rig.lights.size());
+  const Material m{0.6, 0.1, 0.3};
+  for (size_t k = 0; k < led.size(); ++k) {
+    led[k] = mdtest::renderLed(rig, k, truth, m);
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c < n; ++c)
+        if (!marchedVisible(rig, h, r, c, k)) led[k].at<cv::Vec3f>(r, c) = cv::Vec3f(0, 0, 0);
+  }
+  for (const auto& c : s.plan.conditions) s.store.images[c.id] = mdtest::renderCondition(rig, c, led);
+  const ShResult without = shNormals(s.rig, s.plan, s.store.reader(), {n, n});
+  const ShResult with = shNormals(s.rig, s.plan, s.store.reader(), {n, n}, {}, {}, nullptr, h);
+  const double e0 = angularError(without.normals, truth).mean_deg, e1 = angularError(with.normals, truth).mean_deg;
+  EXPECT_LT(e1, 2.0) << "without the relief " << e0;
+  EXPECT_LT(e1, 0.6 * e0) << "without the relief " << e0;
+  EXPECT_THROW(shNormals(s.rig, s.plan, s.store.reader(), {n, n}, {}, {}, nullptr, cv::Mat(4, 4, CV_32F)), InputError);
 }
 
 TEST(ShNormals, DarkPixelsAreFilledFromNeighbours) {
