@@ -52,6 +52,8 @@ TEST(NormalsSession, ShAndPsWriteResultsHistoryAndEvaluate) {
   EXPECT_TRUE(evaluateSessionNormals(s).is_null());
   const auto rsh = computeSessionNormals(s, {});
   EXPECT_EQ(rsh.method, Method::Sh);
+  EXPECT_EQ(rsh.summary["shadows"], "ps");  // cast shadows from the PS relief by default
+  EXPECT_TRUE(rsh.summary.contains("shadow_relief_seconds"));
   EXPECT_TRUE(s.hasResult("normals_sh.exr"));
   EXPECT_TRUE(s.hasResult("normals.exr"));
   SessionNormalsOptions ps;
@@ -71,4 +73,15 @@ TEST(NormalsSession, ShAndPsWriteResultsHistoryAndEvaluate) {
   EXPECT_LT(e["ps"]["mean_deg"].get<double>(), 8.0);
   EXPECT_EQ(e["pixels"].get<long long>(), n * n);
   EXPECT_THROW(parseMethod("lambert"), InputError);
+  EXPECT_EQ(parseShadows("sh"), ShShadows::FromSh);
+  EXPECT_THROW(parseShadows("maybe"), InputError);
+  // Without the relief and with it from a first SH pass: both still fit this unshadowed bump.
+  for (ShShadows sh : {ShShadows::None, ShShadows::FromSh}) {
+    SessionNormalsOptions o;
+    o.method = Method::Sh;
+    o.sh_shadows = sh;
+    const auto r = computeSessionNormals(s, o);
+    EXPECT_EQ(r.summary["shadows"], shadowsName(sh));
+    EXPECT_LT(evaluateSessionNormals(s)["sh"]["mean_deg"].get<double>(), 3.0) << shadowsName(sh);
+  }
 }

@@ -2,8 +2,9 @@
 //   microdome bench 'Normals'
 // Each case simulates (once; reused from the temp folder on later runs) a noisy capture of a preset
 // at 512² (SH patterns + 94 point lights spread over the dome, HDR brackets merged with the sensor
-// noise of md::sim), runs the SH normals and the Lambertian baseline and reports their angular error
-// against the simulator's ground truth as counters (degrees).
+// noise of md::sim), runs the SH normals (default options: cast shadows from the PS relief) and the
+// Lambertian baseline and reports their angular error against the simulator's ground truth as
+// counters (degrees).
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -29,7 +30,7 @@ void BM_NormalsShVsPs(benchmark::State& st) {
     md::sim::simulateSession(dir, preset, size, 1, so);
   }
   md::Session s = md::Session::open(dir);
-  double shSeconds = 0, psSeconds = 0;
+  double shSeconds = 0, psSeconds = 0, reliefSeconds = 0;
   for (auto _ : st) {
     md::normals::SessionNormalsOptions ps;
     ps.method = md::normals::Method::Ps;
@@ -37,7 +38,9 @@ void BM_NormalsShVsPs(benchmark::State& st) {
     psSeconds = md::normals::computeSessionNormals(s, ps).seconds;
     md::normals::SessionNormalsOptions sh;
     sh.method = md::normals::Method::Sh;
-    shSeconds = md::normals::computeSessionNormals(s, sh).seconds;
+    const auto rep = md::normals::computeSessionNormals(s, sh);
+    shSeconds = rep.seconds;
+    reliefSeconds = rep.summary.value("shadow_relief_seconds", 0.0);
   }
   const md::Json e = md::normals::evaluateSessionNormals(s);
   st.counters["sh_mean_deg"] = e["sh"]["mean_deg"].get<double>();
@@ -47,6 +50,7 @@ void BM_NormalsShVsPs(benchmark::State& st) {
   st.counters["ps_median_deg"] = e["ps"]["median_deg"].get<double>();
   st.counters["sh_seconds"] = shSeconds;
   st.counters["ps_seconds"] = psSeconds;
+  st.counters["sh_relief_seconds"] = reliefSeconds;  // part of sh_seconds: the PS relief for the cast shadows
   st.counters["pixels"] = double(size) * size;
   st.SetLabel(preset);
 }

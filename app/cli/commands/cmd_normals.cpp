@@ -14,7 +14,7 @@ namespace {
 int runNormals(const std::vector<std::string>& argv) {
   const Args args(argv, {"no-hole-correction", "no-outliers", "quiet", "keep-current"});
   args.allowOnly({"method", "no-hole-correction", "no-outliers", "quiet", "keep-current", "lm-iterations",
-                  "dark-fraction", "bright-fraction", "near-field-passes", "ring-weight"});
+                  "dark-fraction", "bright-fraction", "near-field-passes", "ring-weight", "shadows"});
   if (args.positional().size() != 1) throw UsageError("expected exactly one session folder");
   Session s = Session::open(args.positional()[0]);
   normals::SessionNormalsOptions o;
@@ -23,6 +23,7 @@ int runNormals(const std::vector<std::string>& argv) {
   o.sh.replace_outliers = !args.has("no-outliers");
   o.sh.lm_iterations = int(args.integer("lm-iterations", o.sh.lm_iterations));
   o.sh.ring_weight = args.number("ring-weight", o.sh.ring_weight);
+  if (args.has("shadows")) o.sh_shadows = normals::parseShadows(args.get("shadows"));
   o.ps.dark_fraction = args.number("dark-fraction", o.ps.dark_fraction);
   o.ps.bright_fraction = args.number("bright-fraction", o.ps.bright_fraction);
   o.ps.near_field_passes = int(args.integer("near-field-passes", o.ps.near_field_passes));
@@ -50,6 +51,8 @@ const Registrar reg({"normals", "initial normals from the SH patterns (or Lamber
                      "  --no-outliers          sh: keep outliers (no neighbourhood replacement)\n"
                      "  --lm-iterations N      sh: Levenberg-Marquardt iterations per pixel (12)\n"
                      "  --ring-weight W        sh: weight of the ring's point-light equations (1)\n"
+                     "  --shadows ps|sh|none   sh: cast-shadow visibility from the relief of the PS normals (ps,\n"
+                     "                         default), of a first SH pass (sh), or no shadows (none)\n"
                      "  --dark-fraction F      ps: darkest fraction left out first (0.25)\n"
                      "  --bright-fraction F    ps: brightest fraction left out first (0.10)\n"
                      "  --near-field-passes N  ps: 2 = re-solve at the integrated heights (1)\n"
