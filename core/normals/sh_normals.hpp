@@ -12,6 +12,10 @@
 // alpha; Levenberg-Marquardt (hand-written, 3 parameters, forward differences) from starts given by
 // band 1 (gradient illumination): the band-1 response is the lobe's mean direction.
 //
+// Cast shadows: given a relief (height_um), each LED's visibility at each pixel (ledVisibility) is
+// part of the prediction, so shadowed LEDs drop out of the pixel's pattern sums; the session step
+// takes the relief from the photometric-stereo normals by default (normals_session.hpp).
+//
 // Zenith hole: where the mirror direction falls in or near the hole, the SH responses are clamped
 // (no LED there). Those pixels are re-fitted with the point-light images of the ring of LEDs around
 // the hole as extra equations (a start at the response-weighted interpolation of the brightest ring
