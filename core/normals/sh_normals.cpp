@@ -65,9 +65,10 @@ LedVisibility ledVisibility(const Rig& rig, const cv::Mat& height_um, double tol
   const double pitch = rig.camera.pixel_pitch_um;
   const bool directional = rig.light_model == LightModel::Directional;
   const float NEG = -std::numeric_limits<float>::infinity();
-  cv::parallel_for_(cv::Range(0, v.leds), [&](const cv::Range& kr) {
+  // Threads over 64-LED groups: each thread owns whole words of the bit array (no shared writes).
+  cv::parallel_for_(cv::Range(0, v.words), [&](const cv::Range& wr) {
     std::vector<float> prev, cur;
-    for (int k = kr.start; k < kr.end; ++k) {
+    for (int k = wr.start * 64; k < std::min(v.leds, wr.end * 64); ++k) {
       const Light& L = rig.lights[static_cast<size_t>(k)];
       const Eigen::Vector3d P = directional ? L.direction.normalized() : L.position_mm;
       const double hl = std::hypot(P.x(), P.y());
