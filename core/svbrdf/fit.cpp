@@ -30,8 +30,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 const char* kLog = "svbrdf";
-constexpr int kNodeCols = 1 + kNdfBins;  // per basis per channel: diffuse + 90 NDF nodes
-constexpr int kUnk = 3 + kNdfBins;       // per basis unknowns: diffuse RGB + 90 NDF steps
+constexpr int kNodeCols = 2 + kNdfBins;  // per basis per channel: diffuse, ambient (stray) + 90 NDF nodes
+constexpr int kUnk = 6 + kNdfBins;       // per basis unknowns: diffuse RGB, ambient RGB + 90 NDF steps
 
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
@@ -125,6 +125,8 @@ struct Problem {
   const FitOptions* opt = nullptr;
   Eigen::Vector3f view{0, 0, 1};
   const Rig* rig = nullptr;
+  const cv::Mat* prior_normals = nullptr;  // the initial normals (CV_32FC3), the normal prior's centre
+  std::vector<float> saturation;           // per light, DN/s (0 = none)
 };
 
 struct ThreadScratch {
@@ -133,6 +135,7 @@ struct ThreadScratch {
   ArrayXf Y[3];      // observations with non-finite values replaced by 0
   ArrayXf valid[3];  // finite and not saturated (all lights)
   ArrayXf fit[3];    // used for fitting: valid, training light, not a shadow
+  ArrayXf rw[3];     // residual weights of the normal refinement (= fit)
   ArrayXf A[kMaxK][3];
   ArrayXf pred[3];
   ArrayXf r0[3], ra[3], rb[3];
@@ -164,13 +167,15 @@ Eigen::Vector3d pixelPos(const Rig& rig, const cv::Point& p) { return rig.pixelP
 // Observations (channel planes obs[c * L + l]) -> Y, valid, fit (= valid x training).
 void prepareObs(const Problem& pb, const float* obs, ThreadScratch& ts, PassStats* st) {
   const int L = static_cast<int>(pb.role.size());
-  const float sat = float(pb.opt->saturation_dn_per_s);
+  const float satAll = float(pb.opt->saturation_dn_per_s);
+  const bool perLight = satAll <= 0 && !pb.saturation.empty();
   for (int c = 0; c < 3; ++c) {
     ts.Y[c].resize(L);
     ts.valid[c].resize(L);
     const float* o = obs + size_t(c) * L;
     for (int l = 0; l < L; ++l) {
       const float v = o[l];
+      const float sat = perLight ? pb.saturation[size_t(l)] : satAll;
       float m = 1;
       if (!std::isfinite(v)) {
         m = 0;
@@ -191,7 +196,10 @@ void buildDesign(const LutSet& luts, const PixelGeometry& g, const Shading& sh, 
   const int L = g.L;
   for (int k = 0; k < luts.K; ++k) {
     const Eigen::Map<const ArrayXf> sp(sh.spec.data() + size_t(k) * L, L);
-    for (int c = 0; c < 3; ++c) ts.A[k][c] = g.EPhi[c] * (luts.diffuse[k][c] * sh.ni + luts.fresnel[k][c] * sp);
+    for (int c = 0; c < 3; ++c) {
+      ts.A[k][c] = g.EPhi[c] * (luts.diffuse[k][c] * sh.ni + luts.fresnel[k][c] * sp);
+      if (luts.ambient[k][c] != 0) ts.A[k][c] += luts.ambient[k][c] * g.S[c];
+    }
   }
 }
 
@@ -219,12 +227,27 @@ void predict(int K, const ThreadScratch& ts, const double* w, ArrayXf* pred) {
   }
 }
 
-// Observations far below the prediction (summed over channels) are shadows: removed from M.
-long long shadowTest(const Problem& pb, const ThreadScratch& ts, const ArrayXf* pred, ArrayXf* M) {
+// The stray-light part of the prediction of weights w, summed over channels.
+ArrayXf strayPrediction(const LutSet& luts, const PixelGeometry& g, const double* w) {
+  ArrayXf s = ArrayXf::Zero(g.L);
+  if (!luts.anyAmbient) return s;
+  for (int c = 0; c < 3; ++c) {
+    float wa = 0;
+    for (int k = 0; k < luts.K; ++k) wa += float(w[k]) * luts.ambient[k][c];
+    if (wa != 0) s += wa * g.S[c];
+  }
+  return s;
+}
+
+// Observations far below the prediction (summed over channels) are cast shadows: removed from M.
+// The stray light is not shadowed: the test compares the direct parts (observation and prediction
+// less the predicted stray light).
+long long shadowTest(const Problem& pb, const ThreadScratch& ts, const ArrayXf* pred, const ArrayXf& stray,
+                     ArrayXf* M) {
   const float ratio = float(pb.opt->shadow_ratio);
   if (ratio <= 0) return 0;
-  const ArrayXf p = pred[0] + pred[1] + pred[2];
-  const ArrayXf y = ts.Y[0] + ts.Y[1] + ts.Y[2];
+  const ArrayXf p = pred[0] + pred[1] + pred[2] - stray;
+  const ArrayXf y = ts.Y[0] + ts.Y[1] + ts.Y[2] - stray;
   const float floor3 = 3 * float(pb.opt->noise_floor);
   long long n = 0;
   for (int l = 0; l < p.size(); ++l)
@@ -249,24 +272,37 @@ double normalResiduals(const LutSet& luts, const Problem& pb, ThreadScratch& ts,
   detail::mixturePrediction(luts, ts.geom, ts.sh2, w, out);
   double sse = 0;
   for (int c = 0; c < 3; ++c) {
-    out[c] = (ts.Y[c] - out[c]) * ts.fit[c];
+    out[c] = (ts.Y[c] - out[c]) * ts.rw[c];
     sse += out[c].square().template cast<double>().sum();
   }
   return sse;
 }
 
 // Levenberg-Marquardt on the 2 tangent-plane parameters of the normal, forward-difference Jacobian.
+// Objective: weighted data residuals plus, when `prior` is given, lambda |n - prior|^2 (a Gaussian
+// prior of `normal_prior_deg` around the initial normal; lambda = the pixel's mean squared residual
+// at the start / sigma^2, so a pixel the model explains poorly leans more on its initial normal).
 Eigen::Vector3f refineNormal(const LutSet& luts, const Problem& pb, const Eigen::Vector3f& n0in, const double* w,
-                             ThreadScratch& ts, int iterations) {
+                             ThreadScratch& ts, int iterations, const Eigen::Vector3f* prior) {
   Eigen::Vector3f n = n0in;
   double lambda = 1e-3;
   double f0 = normalResiduals(luts, pb, ts, n, w, ts.r0);
+  double lp = 0;  // prior weight
+  if (prior && pb.opt->normal_prior_deg > 0) {
+    double cnt = 0;
+    for (int c = 0; c < 3; ++c) cnt += (ts.rw[c] > 0).count();
+    const double sig = pb.opt->normal_prior_deg * kPi / 180.0;
+    lp = cnt > 0 ? (f0 / cnt) / (sig * sig) : 0.0;
+  }
+  auto priorTerm = [&](const Eigen::Vector3f& m) { return lp > 0 ? lp * double((m - *prior).squaredNorm()) : 0.0; };
+  f0 += priorTerm(n);
   const float eps = 1.5e-3f;
   for (int it = 0; it < iterations; ++it) {
     const Eigen::Vector3f t1 = n.unitOrthogonal();
     const Eigen::Vector3f t2 = n.cross(t1);
-    normalResiduals(luts, pb, ts, perturbed(n, t1, t2, eps, 0), w, ts.ra);
-    normalResiduals(luts, pb, ts, perturbed(n, t1, t2, 0, eps), w, ts.rb);
+    const Eigen::Vector3f na = perturbed(n, t1, t2, eps, 0), nb = perturbed(n, t1, t2, 0, eps);
+    normalResiduals(luts, pb, ts, na, w, ts.ra);
+    normalResiduals(luts, pb, ts, nb, w, ts.rb);
     double JtJ00 = 0, JtJ01 = 0, JtJ11 = 0, Jtr0 = 0, Jtr1 = 0;
     for (int c = 0; c < 3; ++c) {
       const ArrayXf ja = (ts.ra[c] - ts.r0[c]) * (1.0f / eps), jb = (ts.rb[c] - ts.r0[c]) * (1.0f / eps);
@@ -275,6 +311,17 @@ Eigen::Vector3f refineNormal(const LutSet& luts, const Problem& pb, const Eigen:
       JtJ11 += jb.square().template cast<double>().sum();
       Jtr0 += (ja * ts.r0[c]).template cast<double>().sum();
       Jtr1 += (jb * ts.r0[c]).template cast<double>().sum();
+    }
+    if (lp > 0) {
+      // prior residual sqrt(lp) (n - prior): Jacobian columns sqrt(lp) dn/da, dn/db; the data
+      // residuals are y - f (J = -df), the prior's m - prior (J = +dm): signs as in (J'J) d = -J'r.
+      const Eigen::Vector3d da = ((na - n) / eps).cast<double>(), db = ((nb - n) / eps).cast<double>();
+      const Eigen::Vector3d rp = (n - *prior).cast<double>();
+      JtJ00 += lp * da.dot(da);
+      JtJ01 += lp * da.dot(db);
+      JtJ11 += lp * db.dot(db);
+      Jtr0 += lp * da.dot(rp);
+      Jtr1 += lp * db.dot(rp);
     }
     if (JtJ00 + JtJ11 <= 0) break;
     bool improved = false;
@@ -286,7 +333,7 @@ Eigen::Vector3f refineNormal(const LutSet& luts, const Problem& pb, const Eigen:
         lambda *= 10;
         continue;
       }
-      // residual r = y - f(n); minimise |r0 + J delta|^2: delta = -(J'J + lambda)^-1 J'r0
+      // minimise |r0 + J delta|^2: delta = -(J'J + lambda)^-1 J'r0
       double da = -(a11 * Jtr0 - a01 * Jtr1) / det;
       double db = -(-a01 * Jtr0 + a00 * Jtr1) / det;
       const double step = std::sqrt(da * da + db * db);
@@ -300,7 +347,7 @@ Eigen::Vector3f refineNormal(const LutSet& luts, const Problem& pb, const Eigen:
         lambda *= 10;
         continue;
       }
-      const double fn = normalResiduals(luts, pb, ts, nn, w, ts.ra);
+      const double fn = normalResiduals(luts, pb, ts, nn, w, ts.ra) + priorTerm(nn);
       if (fn < f0) {
         n = nn;
         f0 = fn;
@@ -343,14 +390,25 @@ void updatePixel(const LutSet& luts, const Problem& pb, const cv::Point& px, con
   if (mode.update_weights) solveWeights(K, ts, ts.fit, w);
   if (mode.shadow_test) {
     predict(K, ts, w, ts.pred);
-    const long long ns = shadowTest(pb, ts, ts.pred, ts.fit);
+    const long long ns = shadowTest(pb, ts, ts.pred, strayPrediction(luts, ts.geom, w), ts.fit);
     st.shadow += ns;
     if (ns > 0 && mode.update_weights) solveWeights(K, ts, ts.fit, w);
   }
   bool anyW = false;
   for (int k = 0; k < K; ++k) anyW |= w[k] > 0;
   if (mode.update_normals && anyW && pb.opt->normal_iterations > 0) {
-    n = refineNormal(luts, pb, n, w, ts, pb.opt->normal_iterations);
+    for (int c = 0; c < 3; ++c) ts.rw[c] = ts.fit[c];
+    Eigen::Vector3f prior;
+    const Eigen::Vector3f* pp = nullptr;
+    if (pb.prior_normals && !pb.prior_normals->empty()) {
+      const cv::Vec3f v = pb.prior_normals->at<cv::Vec3f>(px.y, px.x);
+      prior = Eigen::Vector3f(v[0], v[1], v[2]);
+      if (prior.allFinite() && prior.norm() > 0.5f) {
+        prior.normalize();
+        pp = &prior;
+      }
+    }
+    n = refineNormal(luts, pb, n, w, ts, pb.opt->normal_iterations, pp);
     detail::shadeBases(luts, ts.geom, n, pb.view, ts.sh);
     buildDesign(luts, ts.geom, ts.sh, ts);
     if (mode.update_weights) solveWeights(K, ts, ts.fit, w);
@@ -385,7 +443,7 @@ void cvPixel(const LutSet& luts, const Problem& pb, const cv::Point& px, const f
   double w[kMaxK];
   for (int k = 0; k < K; ++k) w[k] = wIn[k];
   predict(K, ts, w, ts.pred);
-  shadowTest(pb, ts, ts.pred, ts.fit);
+  shadowTest(pb, ts, ts.pred, strayPrediction(luts, ts.geom, w), ts.fit);
   ArrayXf M[3];
   for (int f = 0; f < pb.folds; ++f) {
     for (int c = 0; c < 3; ++c) M[c] = ts.fit[c] * (1.0f - pb.foldMask[f]);
@@ -448,8 +506,8 @@ void accumulatePixel(const std::vector<Basis>& bases, const Problem& pb, const c
     if (wIn[k] > 0) active[na++] = k;
   if (na == 0) return;
   // Observations far below the current model's prediction are shadows and left out.
-  int idx[48];
-  double val[48];
+  int idx[64];
+  double val[64];
   for (int l = 0; l < L; ++l) {
     if (pb.role[l] < 0) continue;
     const Eigen::Vector3d i(ts.geom.ix[l], ts.geom.iy[l], ts.geom.iz[l]);
@@ -471,7 +529,9 @@ void accumulatePixel(const std::vector<Basis>& bases, const Problem& pb, const c
       t = x - b0;
     }
     int m = 0;
-    double pred[3] = {0, 0, 0};
+    double pred[3] = {0, 0, 0}, strayPred = 0;
+    // stray irradiance relative to the direct one (the same for all channels: both carry the LED's colour)
+    const double sRel = ts.geom.EPhi[0][l] > 0 ? double(ts.geom.S[0][l]) / ts.geom.EPhi[0][l] : 0.0;
     for (int a = 0; a < na; ++a) {
       const int k = active[a];
       const Basis& B = bases[k];
@@ -480,22 +540,29 @@ void accumulatePixel(const std::vector<Basis>& bases, const Problem& pb, const c
       const double spec = w * G / (4 * no);  // times D(h) (node values) times E Phi
       idx[m] = k * kNodeCols;
       val[m++] = w * ni / kPi;
-      idx[m] = k * kNodeCols + 1 + b0;
+      if (sRel > 0) {
+        idx[m] = k * kNodeCols + 1;
+        val[m++] = w * sRel / kPi;
+      }
+      idx[m] = k * kNodeCols + 2 + b0;
       val[m++] = spec * (1 - t);
       if (t > 0 && b0 + 1 < kNdfBins) {
-        idx[m] = k * kNodeCols + 2 + b0;
+        idx[m] = k * kNodeCols + 3 + b0;
         val[m++] = spec * t;
       }
       const double D = (1 - t) * B.ndf[b0] + (t > 0 && b0 + 1 < kNdfBins ? t * B.ndf[b0 + 1] : 0.0);
-      for (int c = 0; c < 3; ++c)
+      for (int c = 0; c < 3; ++c) {
         pred[c] += w * (B.diffuse_rgb[c] * ni / kPi + B.fresnel_rgb[c] * B.specular * D * G / (4 * no));
+        strayPred += w * B.ambient_rgb[c] / kPi * ts.geom.S[c][l];
+      }
     }
     double pl = 0, yl = 0;
     for (int c = 0; c < 3; ++c) {
       pl += ts.geom.EPhi[c][l] * pred[c];
       yl += ts.Y[c][l];
     }
-    if (pb.opt->shadow_ratio > 0 && pl > 3 * pb.opt->noise_floor && yl < pb.opt->shadow_ratio * pl)
+    // cast shadows: the direct part of the observation far below the direct prediction
+    if (pb.opt->shadow_ratio > 0 && pl > 3 * pb.opt->noise_floor && yl - strayPred < pb.opt->shadow_ratio * pl)
       continue;
     for (int c = 0; c < 3; ++c) {
       if (ts.fit[c][l] == 0) continue;
@@ -524,14 +591,14 @@ std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& p
     ro = r;
     // columns
     for (int k = 0; k < K; ++k) {
-      const int base = k * kNodeCols + 1;
+      const int base = k * kNodeCols + 2;
       for (int j = 1; j < kNdfBins; ++j) {
         out.col(base + j) += out.col(base + j - 1);
         ro(base + j) += ro(base + j - 1);
       }
     }
     for (int k = 0; k < K; ++k) {
-      const int base = k * kNodeCols + 1;
+      const int base = k * kNodeCols + 2;
       for (int j = 1; j < kNdfBins; ++j) out.row(base + j) += out.row(base + j - 1);
     }
   };
@@ -542,16 +609,16 @@ std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& p
   Eigen::MatrixXd F(K, 3);
   for (int k = 0; k < K; ++k)
     for (int c = 0; c < 3; ++c) F(k, c) = prev[k].fresnel_rgb[c];
-  Eigen::VectorXd u = Eigen::VectorXd::Zero(K * kUnk);  // [d_r d_g d_b delta(90)] per basis
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(K * kUnk);  // [d_r d_g d_b a_r a_g a_b delta(90)] per basis
   // unknown index of channel column i' (and its Fresnel scale)
   auto mapCol = [&](int ip, int c, double& scale) {
     const int k = ip / kNodeCols, rr = ip % kNodeCols;
-    if (rr == 0) {
+    if (rr < 2) {
       scale = 1;
-      return k * kUnk + c;
+      return k * kUnk + 3 * rr + c;
     }
     scale = F(k, c);
-    return k * kUnk + 3 + (rr - 1);
+    return k * kUnk + 6 + (rr - 2);
   };
   Eigen::MatrixXd H;
   Eigen::VectorXd rh;
@@ -586,35 +653,37 @@ std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& p
     for (int k = 0; k < K; ++k) {
       double acc = 0;
       for (int b = kNdfBins - 1; b >= 0; --b) {
-        acc += u(k * kUnk + 3 + b);
+        acc += u(k * kUnk + 6 + b);
         S(k, b) = acc;
       }
     }
     for (int c = 0; c < 3; ++c) {
-      // reduced columns: [diffuse_k, spec_k = sum_b S_kb node_kb]
-      Eigen::MatrixXd P = Eigen::MatrixXd::Zero(NC, 2 * K);
+      // reduced columns: [diffuse_k, ambient_k, spec_k = sum_b S_kb node_kb]
+      Eigen::MatrixXd P = Eigen::MatrixXd::Zero(NC, 3 * K);
       for (int k = 0; k < K; ++k) {
-        P(k * kNodeCols, 2 * k) = 1;
-        for (int b = 0; b < kNdfBins; ++b) P(k * kNodeCols + 1 + b, 2 * k + 1) = S(k, b);
+        P(k * kNodeCols, 3 * k) = 1;
+        P(k * kNodeCols + 1, 3 * k + 1) = 1;
+        for (int b = 0; b < kNdfBins; ++b) P(k * kNodeCols + 2 + b, 3 * k + 2) = S(k, b);
       }
       Eigen::MatrixXd Gr = P.transpose() * gram.G[c] * P;
       Eigen::VectorXd rr = P.transpose() * gram.r[c];
       const double gm = std::max(1e-300, Gr.diagonal().maxCoeff());
-      for (int i = 0; i < 2 * K; ++i) Gr(i, i) += 1e-12 * gm;
+      for (int i = 0; i < 3 * K; ++i) Gr(i, i) += 1e-12 * gm;
       const Eigen::VectorXd x = nnlsGram(Gr, rr, 1e-12).x;
       for (int k = 0; k < K; ++k) {
-        u(k * kUnk + c) = x(2 * k);
-        F(k, c) = x(2 * k + 1);  // relative to the current shape
+        u(k * kUnk + c) = x(3 * k);
+        u(k * kUnk + 3 + c) = x(3 * k + 1);
+        F(k, c) = x(3 * k + 2);  // relative to the current shape
       }
     }
     for (int k = 0; k < K; ++k) {
       const double m = F.row(k).maxCoeff();
       if (m > 0) {
         F.row(k) /= m;
-        u.segment(k * kUnk + 3, kNdfBins) *= m;
+        u.segment(k * kUnk + 6, kNdfBins) *= m;
       } else {
         F.row(k).setOnes();
-        u.segment(k * kUnk + 3, kNdfBins).setZero();
+        u.segment(k * kUnk + 6, kNdfBins).setZero();
       }
     }
   }
@@ -624,11 +693,12 @@ std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& p
     b.name = prev[k].name;
     for (int c = 0; c < 3; ++c) {
       b.diffuse_rgb[c] = u(k * kUnk + c);
+      b.ambient_rgb[c] = u(k * kUnk + 3 + c);
       b.fresnel_rgb[c] = F(k, c);
     }
     double acc = 0;
     for (int j = kNdfBins - 1; j >= 0; --j) {
-      acc += u(k * kUnk + 3 + j);
+      acc += u(k * kUnk + 6 + j);
       b.ndf[j] = acc;
     }
     b.specular = 1.0;
@@ -726,6 +796,8 @@ void FitOptions::validate() const {
   if (basis_sample_pixels < 16) bad("basis_sample_pixels", "must be >= 16");
   if (normal_iterations < 0) bad("normal_iterations", "must be >= 0");
   if (!(shadow_ratio >= 0 && shadow_ratio < 1)) bad("shadow_ratio", "must be in [0, 1)");
+  if (!(stray_zenith >= 0 && stray_zenith < 1) || !(stray_grazing >= 0 && stray_grazing < 1))
+    bad("stray", "stray-light fractions must be in [0, 1)");
 }
 
 Json FitReport::toJson() const {
@@ -856,6 +928,15 @@ void Fitter::setupLights() {
     const Light& li = rig.lights[led];
     pb_.lights.pos_or_dir.push_back(pb_.lights.directional ? li.direction.normalized() : li.position_mm);
     pb_.lights.intensity.push_back(li.intensity_rgb.cast<float>());
+    if (opt_.stray_light) {
+      // Uniform over the field: evaluated at the field centre (the simulator and the paper's
+      // calibration do the same).
+      const Eigen::Vector3d centre = rig.pixelPosition_mm((src.size().width - 1) / 2.0, (src.size().height - 1) / 2.0, 0);
+      const Eigen::Vector3d d = rig.lightDirection(size_t(led), centre);
+      const double theta = std::acos(std::clamp(d.z(), -1.0, 1.0));
+      const double frac = opt_.stray_zenith + (opt_.stray_grazing - opt_.stray_zenith) * std::min(1.0, theta / (0.5 * kPi));
+      pb_.lights.stray.push_back((frac * std::max(0.0, d.z()) * rig.falloff(size_t(led), centre) * li.intensity_rgb).cast<float>());
+    }
   }
   // Held-out lights: a fixed set (resume) or a random fraction; folds over the rest.
   pb_.role.assign(L, 0);
@@ -894,6 +975,11 @@ void Fitter::setupLights() {
       pb_.train[l] = 1;
       pb_.foldMask[pb_.role[l]][l] = 1;
     }
+  }
+  if (!in_.saturation_per_light.empty()) {
+    if (int(in_.saturation_per_light.size()) != L)
+      throw InputError("fit", "saturation_per_light", "needs one level per light");
+    for (double v : in_.saturation_per_light) pb_.saturation.push_back(float(std::max(0.0, v)));
   }
   if (f < std::max(6, opt_.cv_folds))
     throw InputError("fit", "lights", "only " + std::to_string(f) + " training lights: need at least " +
@@ -1208,6 +1294,7 @@ void Fitter::normaliseScale(std::vector<Basis>& bases, std::vector<float>& Ws, c
   }
   for (int k = 0; k < K; ++k) {
     bases[k].diffuse_rgb *= scale[k];
+    bases[k].ambient_rgb *= scale[k];
     bases[k].specular *= scale[k];
     for (size_t i = 0; i < P; ++i) Ws[i * K + k] /= float(scale[k]);
   }
@@ -1281,6 +1368,8 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
   report_.normals_init = in_.initial_normals.empty() ? "photometric stereo (Lambertian, mid-range lights)"
                                                      : in_.initial_normals_name;
   pass0();
+  // The prior applies to given (measured) initial normals, not to the crude photometric-stereo start.
+  if (!in_.initial_normals.empty()) pb_.prior_normals = &init_normals_;
 
   State st;
   int K = opt_.K;

@@ -58,10 +58,20 @@ struct FitOptions {
   int cv_sample_pixels = 8000;      // pixels on which the 10-fold CV error is computed
   bool refine_normals = true;
   int normal_iterations = 3;        // Levenberg-Marquardt steps per pixel and iteration
+  // Prior on the normal: a Gaussian of this width (degrees) around the initial normal (SH / given
+  // / photometric stereo), weighted by the pixel's residual level (0 = none). docs/svbrdf-fit.md.
+  double normal_prior_deg = 0.3;
   double shadow_ratio = 0.2;        // an observation below this fraction of its prediction is a shadow
   double noise_floor = 0.0;         // DN/s: observations below are not used as shadow evidence
   double saturation_dn_per_s = 0.0; // > 0: observations at or above are excluded as saturated
   double min_light_spread_deg = 20; // lights' directions must spread at least this much (else error)
+  // Stray light of the dome (paper Section 3.2, Fig. 7b: about 10 % of the direct light for an LED
+  // at the zenith down to about 3 % at grazing angles): diffuse, unshadowed light proportional to
+  // the lit LED's power, modelled per light as fraction(theta) cos(theta) falloff intensity (linear
+  // in the LED's polar angle theta between the two fractions) and per basis by ambient_rgb.
+  bool stray_light = false;  // measured: no gain on the simulator's sessions at 48^2 (docs)
+  double stray_zenith = 0.10;
+  double stray_grazing = 0.03;
   bool resume = false;              // continue a fit interrupted after a completed iteration
   bool write_results = true;        // (session fits) write results/ at iteration ends
   void validate() const;            // throws InputError
@@ -102,7 +112,17 @@ struct FitInput {
   std::string initial_normals_name = "given";
   std::optional<Svbrdf> resume_state;          // resume from here (its bases, weights, normals)
   std::vector<std::string> heldout_conditions;  // optional: fixed held-out set (resume)
+  // optional, per source light (DN/s, 0 = none): observations at or above are saturated and
+  // excluded (FitOptions::saturation_dn_per_s, when set, overrides). fitSession derives it from
+  // each HDR image's shortest exposure and the camera (sessionSaturationLevels).
+  std::vector<double> saturation_per_light;
 };
+
+// Per light of `src` (a session source): the HDR value above which an observation is saturated:
+// 0.97 x (0.98 x full scale - black level) / shortest exposure. The HDR merge (core/hdr) drops
+// exposures at or above 98 % of full scale and falls back to the shortest exposure's clipped value
+// when none is left, so values in the top of the shortest exposure's range are clipped highlights.
+std::vector<double> sessionSaturationLevels(const Session& s, const ObservationSource& src);
 
 struct FitResult {
   Svbrdf svbrdf;

@@ -27,7 +27,9 @@ struct LutSet {
   std::vector<char> aps;
   float diffuse[kMaxK][3] = {};  // rho_d / pi
   float fresnel[kMaxK][3] = {};
+  float ambient[kMaxK][3] = {};  // ambient_rgb / pi (response to the stray light)
   bool anyVgroove = false;
+  bool anyAmbient = false;
 
   LutSet() = default;
   explicit LutSet(const std::vector<Basis>& bases) {
@@ -48,6 +50,8 @@ struct LutSet {
       for (int c = 0; c < 3; ++c) {
         diffuse[k][c] = static_cast<float>(b.diffuse_rgb[c] * kInvPi);
         fresnel[k][c] = static_cast<float>(b.fresnel_rgb[c]);
+        ambient[k][c] = static_cast<float>(b.ambient_rgb[c] * kInvPi);
+        anyAmbient |= b.ambient_rgb[c] != 0;
       }
     }
   }
@@ -60,9 +64,11 @@ struct PixelGeometry {
   ArrayXf hx, hy, hz;  // half vector with the view
   ArrayXf oh;          // o.h
   ArrayXf EPhi[3];     // falloff * intensity per channel
+  ArrayXf S[3];        // stray irradiance per channel (same units as EPhi; 0 without a stray model)
   void resize(int n) {
     L = n;
-    for (auto* v : {&ix, &iy, &iz, &hx, &hy, &hz, &oh, &EPhi[0], &EPhi[1], &EPhi[2]}) v->resize(n);
+    for (auto* v : {&ix, &iy, &iz, &hx, &hy, &hz, &oh, &EPhi[0], &EPhi[1], &EPhi[2], &S[0], &S[1], &S[2]})
+      v->resize(n);
   }
 };
 
@@ -72,6 +78,9 @@ struct LightTable {
   std::vector<Eigen::Vector3f> intensity;  // RGB
   double ref2 = 1600.0;                    // reference_distance^2
   Eigen::Vector3d view{0, 0, 1};
+  // Stray light per light (RGB irradiance of the dome's diffuse stray light, uniform over the
+  // field and unshadowed; empty = none): stray fraction(theta_l) * cos(theta_l) * falloff * intensity.
+  std::vector<Eigen::Vector3f> stray;
 };
 
 inline void computeGeometry(const LightTable& lt, const Eigen::Vector3d& p, PixelGeometry& g) {
@@ -99,7 +108,10 @@ inline void computeGeometry(const LightTable& lt, const Eigen::Vector3d& p, Pixe
     g.hy[l] = float(h.y());
     g.hz[l] = float(h.z());
     g.oh[l] = float(o.dot(h));
-    for (int c = 0; c < 3; ++c) g.EPhi[c][l] = float(E) * lt.intensity[l][c];
+    for (int c = 0; c < 3; ++c) {
+      g.EPhi[c][l] = float(E) * lt.intensity[l][c];
+      g.S[c][l] = lt.stray.empty() ? 0.0f : lt.stray[l][c];
+    }
   }
 }
 
@@ -184,6 +196,11 @@ inline void mixturePrediction(const LutSet& luts, const PixelGeometry& g, const 
       if (wf != 0) out[c] += wf * Eigen::Map<const ArrayXf>(s.spec.data() + size_t(k) * L, L);
     }
     out[c] *= g.EPhi[c];
+    if (luts.anyAmbient) {
+      float wa = 0;
+      for (int k = 0; k < K; ++k) wa += float(w[k]) * luts.ambient[k][c];
+      if (wa != 0) out[c] += wa * g.S[c];
+    }
   }
 }
 

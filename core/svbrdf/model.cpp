@@ -221,6 +221,7 @@ Json basesToJson(const std::vector<Basis>& bases) {
     jb["diffuse_rgb"] = vec3(b.diffuse_rgb);
     jb["specular"] = b.specular;
     jb["fresnel_rgb"] = vec3(b.fresnel_rgb);
+    jb["ambient_rgb"] = vec3(b.ambient_rgb);
     jb["ndf"] = table(b.ndf);
     jb["shadowing"] = b.shadowing_from_ndf ? "aps2000" : "vgroove";
     jb["shadowing_table"] = table(b.shadowing_table);
@@ -251,6 +252,11 @@ std::vector<Basis> basesFromJson(const JsonRef& j) {
     b.specular = jb["specular"].num();
     b.fresnel_rgb = readVec3(jb["fresnel_rgb"]);
     b.ndf = readTable(jb["ndf"]);
+    if (jb.has("ambient_rgb")) {
+      b.ambient_rgb = readVec3(jb["ambient_rgb"]);
+      for (int i = 0; i < 3; ++i)
+        if (b.ambient_rgb[i] < 0) jb["ambient_rgb"].fail("must be >= 0");
+    }
     for (int i = 0; i < 3; ++i)
       if (b.diffuse_rgb[i] < 0 || b.fresnel_rgb[i] < 0) jb.fail("diffuse_rgb and fresnel_rgb must be >= 0");
     if (b.specular < 0) jb["specular"].fail("must be >= 0");

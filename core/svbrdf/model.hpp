@@ -43,6 +43,10 @@ struct Basis {
   std::array<double, kNdfBins> ndf{};                      // D at bin centres (1/sr)
   std::array<double, kNdfBins> shadowing_table{};          // derived: G1 at theta = bin centres
   bool shadowing_from_ndf = false;                         // false: V-groove G; true: shadowing_table
+  // Response to the dome's stray light (not part of the BRDF): the basis' albedo for diffuse,
+  // unshadowed ambient light, in the units of diffuse_rgb (a Lambertian basis has ambient = diffuse).
+  // The fit predicts ambient_rgb / pi * stray_l per light (FitOptions::stray_*; docs/svbrdf-fit.md).
+  Eigen::Vector3d ambient_rgb = Eigen::Vector3d::Zero();
   std::string name;                                        // optional label ("basis 0", material name)
 };
 

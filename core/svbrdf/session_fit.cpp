@@ -2,6 +2,7 @@
 // model) and fitSession (initial normals, result files, resume, provenance).
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
+#include <algorithm>
 #include <random>
 
 #include "core/session/session.hpp"
@@ -160,6 +161,26 @@ cv::Mat readNormalsIfUsable(const Session& s, const std::string& name) {
 
 std::unique_ptr<ObservationSource> openSessionSource(const Session& s) { return std::make_unique<SessionSource>(s); }
 
+std::vector<double> sessionSaturationLevels(const Session& s, const ObservationSource& src) {
+  int bits = s.rig().camera.bit_depth;
+  double black = 0;
+  const Json& dev = s.devices();
+  if (dev.is_object() && dev.contains("camera") && dev["camera"].is_object()) {
+    const Json& cam = dev["camera"];
+    if (cam.contains("bit_depth") && cam["bit_depth"].is_number()) bits = cam["bit_depth"].get<int>();
+    if (cam.contains("black_level_dn") && cam["black_level_dn"].is_number()) black = cam["black_level_dn"].get<double>();
+  }
+  const double fullScale = double((1 << std::clamp(bits, 1, 24)) - 1);
+  std::vector<double> out(size_t(src.lightCount()), 0.0);
+  for (int l = 0; l < src.lightCount(); ++l) {
+    const HdrInfo info = s.readHdrInfo(src.condition(l));
+    if (info.exposures_us.empty()) continue;
+    const double tmin = *std::min_element(info.exposures_us.begin(), info.exposures_us.end()) * 1e-6;
+    if (tmin > 0) out[size_t(l)] = 0.97 * (0.98 * fullScale - black) / tmin;
+  }
+  return out;
+}
+
 std::unique_ptr<ObservationSource> makeSyntheticSource(const Rig& rig, std::vector<Basis> bases, cv::Mat weights,
                                                        cv::Mat normals, double noise_rel, std::uint64_t seed,
                                                        bool fast) {
@@ -174,6 +195,7 @@ FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& prog
   FitInput in;
   in.source = src.get();
   in.rig = &s.rig();
+  if (opt.saturation_dn_per_s <= 0) in.saturation_per_light = sessionSaturationLevels(s, *src);
   for (const char* name : {"normals_sh", "normals_ps", "normals"}) {
     cv::Mat n = readNormalsIfUsable(s, name);
     if (!n.empty()) {
