@@ -134,7 +134,8 @@ struct ThreadScratch {
   Shading sh, sh2;
   ArrayXf Y[3];      // observations with non-finite values replaced by 0
   ArrayXf valid[3];  // finite and not saturated (all lights)
-  ArrayXf fit[3];    // used for fitting: valid, training light, not a shadow
+  ArrayXf fit[3];    // used for fitting: (valid or censored), training light, not a shadow
+  ArrayXf cens[3];   // saturated (censored): Y holds the saturation level, a lower bound
   ArrayXf rw[3];     // residual weights of the normal refinement (= fit)
   ArrayXf A[kMaxK][3];
   ArrayXf pred[3];
@@ -172,6 +173,7 @@ void prepareObs(const Problem& pb, const float* obs, ThreadScratch& ts, PassStat
   for (int c = 0; c < 3; ++c) {
     ts.Y[c].resize(L);
     ts.valid[c].resize(L);
+    ts.cens[c] = ArrayXf::Zero(L);
     const float* o = obs + size_t(c) * L;
     for (int l = 0; l < L; ++l) {
       const float v = o[l];
@@ -183,11 +185,12 @@ void prepareObs(const Problem& pb, const float* obs, ThreadScratch& ts, PassStat
       } else if (sat > 0 && v >= sat) {
         m = 0;
         if (st) st->saturated++;
+        if (pb.opt->censor_saturated) ts.cens[c][l] = 1;
       }
       ts.valid[c][l] = m;
-      ts.Y[c][l] = m != 0 ? v : 0.0f;
+      ts.Y[c][l] = m != 0 ? v : (ts.cens[c][l] != 0 ? sat : 0.0f);
     }
-    ts.fit[c] = ts.valid[c] * pb.train;
+    ts.fit[c] = (ts.valid[c] + ts.cens[c]) * pb.train;
   }
 }
 
@@ -225,6 +228,19 @@ void predict(int K, const ThreadScratch& ts, const double* w, ArrayXf* pred) {
     for (int k = 0; k < K; ++k)
       if (w[k] != 0) pred[c] += float(w[k]) * ts.A[k][c];
   }
+}
+
+// Censored (saturated) observations bound the radiance from below: one the prediction already
+// exceeds carries no error and is left out of the linear solves. Returns how many were left out.
+long long dropOvershoot(const ThreadScratch& ts, const ArrayXf* pred, ArrayXf* M) {
+  long long n = 0;
+  for (int c = 0; c < 3; ++c)
+    for (int l = 0; l < ts.cens[c].size(); ++l)
+      if (ts.cens[c][l] != 0 && M[c][l] != 0 && pred[c][l] >= ts.Y[c][l]) {
+        M[c][l] = 0;
+        ++n;
+      }
+  return n;
 }
 
 // The stray-light part of the prediction of weights w, summed over channels.
@@ -273,6 +289,7 @@ double normalResiduals(const LutSet& luts, const Problem& pb, ThreadScratch& ts,
   double sse = 0;
   for (int c = 0; c < 3; ++c) {
     out[c] = (ts.Y[c] - out[c]) * ts.rw[c];
+    if (pb.opt->censor_saturated) out[c] = (ts.cens[c] > 0.0f).select(out[c].max(0.0f), out[c]);
     sse += out[c].square().template cast<double>().sum();
   }
   return sse;
@@ -392,12 +409,16 @@ void updatePixel(const LutSet& luts, const Problem& pb, const cv::Point& px, con
     predict(K, ts, w, ts.pred);
     const long long ns = shadowTest(pb, ts, ts.pred, strayPrediction(luts, ts.geom, w), ts.fit);
     st.shadow += ns;
-    if (ns > 0 && mode.update_weights) solveWeights(K, ts, ts.fit, w);
+    const long long no = dropOvershoot(ts, ts.pred, ts.fit);
+    if (ns + no > 0 && mode.update_weights) solveWeights(K, ts, ts.fit, w);
+  } else {
+    predict(K, ts, w, ts.pred);
+    if (dropOvershoot(ts, ts.pred, ts.fit) > 0 && mode.update_weights) solveWeights(K, ts, ts.fit, w);
   }
   bool anyW = false;
   for (int k = 0; k < K; ++k) anyW |= w[k] > 0;
   if (mode.update_normals && anyW && pb.opt->normal_iterations > 0) {
-    for (int c = 0; c < 3; ++c) ts.rw[c] = ts.fit[c];
+    for (int c = 0; c < 3; ++c) ts.rw[c] = ts.fit[c].max(ts.cens[c] * pb.train);
     Eigen::Vector3f prior;
     const Eigen::Vector3f* pp = nullptr;
     if (pb.prior_normals && !pb.prior_normals->empty()) {
@@ -418,8 +439,9 @@ void updatePixel(const LutSet& luts, const Problem& pb, const cv::Point& px, con
   predict(K, ts, w, ts.pred);
   for (int c = 0; c < 3; ++c) {
     const ArrayXf r2 = (ts.Y[c] - ts.pred[c]).square();
-    st.train_sse += (r2 * ts.fit[c]).template cast<double>().sum();
-    st.train_n += static_cast<long long>(ts.fit[c].sum());
+    const ArrayXf tv = ts.fit[c] * ts.valid[c];
+    st.train_sse += (r2 * tv).template cast<double>().sum();
+    st.train_n += static_cast<long long>(tv.sum());
     const ArrayXf hv = ts.valid[c] * pb.held;
     st.held_sse += (r2 * hv).template cast<double>().sum();
     st.held_n += static_cast<long long>(hv.sum());
@@ -433,7 +455,7 @@ void updatePixel(const LutSet& luts, const Problem& pb, const cv::Point& px, con
 // 10-fold CV error of one pixel: weights refitted without each fold, error on that fold (all valid
 // observations of the fold, shadows included).
 void cvPixel(const LutSet& luts, const Problem& pb, const cv::Point& px, const float* obs, const float* wIn,
-             const float* nIn, ThreadScratch& ts, double& sse, long long& cnt) {
+             const float* nIn, ThreadScratch& ts, double& sse, double& sae, long long& cnt) {
   const int K = luts.K;
   detail::computeGeometry(pb.lights, pixelPos(*pb.rig, px), ts.geom);
   const Eigen::Vector3f n = readNormal(nIn, pb.view);
@@ -444,6 +466,7 @@ void cvPixel(const LutSet& luts, const Problem& pb, const cv::Point& px, const f
   for (int k = 0; k < K; ++k) w[k] = wIn[k];
   predict(K, ts, w, ts.pred);
   shadowTest(pb, ts, ts.pred, strayPrediction(luts, ts.geom, w), ts.fit);
+  dropOvershoot(ts, ts.pred, ts.fit);
   ArrayXf M[3];
   for (int f = 0; f < pb.folds; ++f) {
     for (int c = 0; c < 3; ++c) M[c] = ts.fit[c] * (1.0f - pb.foldMask[f]);
@@ -453,6 +476,7 @@ void cvPixel(const LutSet& luts, const Problem& pb, const cv::Point& px, const f
     for (int c = 0; c < 3; ++c) {
       const ArrayXf m = ts.valid[c] * pb.foldMask[f];
       sse += ((ts.Y[c] - ts.pred[c]).square() * m).template cast<double>().sum();
+      sae += ((ts.Y[c] - ts.pred[c]).abs() * m).template cast<double>().sum();
       cnt += static_cast<long long>(m.sum());
     }
   }
@@ -566,6 +590,7 @@ void accumulatePixel(const std::vector<Basis>& bases, const Problem& pb, const c
       continue;
     for (int c = 0; c < 3; ++c) {
       if (ts.fit[c][l] == 0) continue;
+      if (ts.cens[c][l] != 0 && ts.geom.EPhi[c][l] * pred[c] + strayPred / 3 >= ts.Y[c][l]) continue;
       const double s = ts.geom.EPhi[c][l];
       const double y = ts.Y[c][l];
       Eigen::MatrixXd& G = gram.G[c];
@@ -827,6 +852,15 @@ Json FitReport::toJson() const {
   return j;
 }
 
+Eigen::Vector3d strayIrradiance(const Rig& rig, int led, cv::Size field, double zenith, double grazing) {
+  // Uniform over the field: evaluated at the field centre (as the paper's calibration and the simulator).
+  const Eigen::Vector3d centre = rig.pixelPosition_mm((field.width - 1) / 2.0, (field.height - 1) / 2.0, 0);
+  const Eigen::Vector3d d = rig.lightDirection(size_t(led), centre);
+  const double theta = std::acos(std::clamp(d.z(), -1.0, 1.0));
+  const double frac = zenith + (grazing - zenith) * std::min(1.0, theta / (0.5 * kPi));
+  return frac * std::max(0.0, d.z()) * rig.falloff(size_t(led), centre) * rig.lights.at(size_t(led)).intensity_rgb;
+}
+
 NormalError normalError(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask) {
   if (a.size() != b.size() || a.type() != CV_32FC3 || b.type() != CV_32FC3)
     throw InputError("normalError", {}, "normal maps must be CV_32FC3 of the same size");
@@ -882,7 +916,8 @@ private:
   void pass0();
   std::vector<Basis> initBasesFromLabels(int K, const std::vector<int>& sampleLabels, int nClusters);
   std::vector<int> cluster(int K, int& nClusters, cv::Mat& centres);
-  double sampleCv(const std::vector<Basis>& bases, const float* W, const float* N) const;
+  // 10-fold CV error on the CV pixels: RMSE, or (mae) the mean absolute error.
+  double sampleCv(const std::vector<Basis>& bases, const float* W, const float* N, bool mae = false) const;
   std::vector<Basis> sampleBasisUpdate(const std::vector<Basis>& bases, const float* W, const float* N) const;
   void sampleUpdate(const std::vector<Basis>& bases, std::vector<float>& W, std::vector<float>& N, bool normals,
                     bool shadow) const;
@@ -928,15 +963,9 @@ void Fitter::setupLights() {
     const Light& li = rig.lights[led];
     pb_.lights.pos_or_dir.push_back(pb_.lights.directional ? li.direction.normalized() : li.position_mm);
     pb_.lights.intensity.push_back(li.intensity_rgb.cast<float>());
-    if (opt_.stray_light) {
-      // Uniform over the field: evaluated at the field centre (the simulator and the paper's
-      // calibration do the same).
-      const Eigen::Vector3d centre = rig.pixelPosition_mm((src.size().width - 1) / 2.0, (src.size().height - 1) / 2.0, 0);
-      const Eigen::Vector3d d = rig.lightDirection(size_t(led), centre);
-      const double theta = std::acos(std::clamp(d.z(), -1.0, 1.0));
-      const double frac = opt_.stray_zenith + (opt_.stray_grazing - opt_.stray_zenith) * std::min(1.0, theta / (0.5 * kPi));
-      pb_.lights.stray.push_back((frac * std::max(0.0, d.z()) * rig.falloff(size_t(led), centre) * li.intensity_rgb).cast<float>());
-    }
+    if (opt_.stray_light)
+      pb_.lights.stray.push_back(
+          strayIrradiance(rig, led, src.size(), opt_.stray_zenith, opt_.stray_grazing).cast<float>());
   }
   // Held-out lights: a fixed set (resume) or a random fraction; folds over the rest.
   pb_.role.assign(L, 0);
@@ -1234,26 +1263,28 @@ std::vector<Basis> Fitter::sampleBasisUpdate(const std::vector<Basis>& bases, co
   return solveBases(grams[0], bases);
 }
 
-double Fitter::sampleCv(const std::vector<Basis>& bases, const float* W, const float* N) const {
+double Fitter::sampleCv(const std::vector<Basis>& bases, const float* W, const float* N, bool mae) const {
   const int K = static_cast<int>(bases.size());
   const LutSet luts(bases);
   const int P = static_cast<int>(sample_.blk.px.size());
   std::vector<ThreadScratch> ts(threads_);
-  std::vector<double> sse(threads_, 0);
+  std::vector<double> sse(threads_, 0), sae(threads_, 0);
   std::vector<long long> cnt(threads_, 0);
   parallelFor(P, threads_, [&](int b, int e, int t) {
     for (int i = b; i < e; ++i)
       if (sample_.cv[i])
         cvPixel(luts, pb_, sample_.blk.px[i], sample_.blk.pixelObs(i), W + size_t(i) * K, N + size_t(i) * 3, ts[t],
-                sse[t], cnt[t]);
+                sse[t], sae[t], cnt[t]);
   });
-  double s = 0;
+  double s = 0, a = 0;
   long long n = 0;
   for (int t = 0; t < threads_; ++t) {
     s += sse[t];
+    a += sae[t];
     n += cnt[t];
   }
-  return n > 0 ? std::sqrt(s / n) : 0.0;
+  if (n == 0) return 0.0;
+  return mae ? a / n : std::sqrt(s / n);
 }
 
 void Fitter::sampleUpdate(const std::vector<Basis>& bases, std::vector<float>& W, std::vector<float>& N, bool normals,
@@ -1346,7 +1377,7 @@ double Fitter::fitOnSample(int K, int* ncOut) {
   for (int it = 0; it < 10; ++it) {
     checkCancel();
     sampleUpdate(bases, W, N, true, true);
-    const double cv = sampleCv(bases, W.data(), N.data());
+    const double cv = sampleCv(bases, W.data(), N.data(), opt_.k_auto_mae);
     if (cv >= best) break;
     const bool settled = cv > best * 0.995;
     best = cv;

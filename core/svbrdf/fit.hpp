@@ -40,14 +40,24 @@ std::unique_ptr<ObservationSource> openSessionSource(const Session& s);
 // Renders the model itself (noiseless unless noise_rel > 0): for tests and benchmarks.
 // `weights` CV_32FC(K), `normals` CV_32FC3 of the rig camera's size. Uses the reference evalBasis
 // (exact) unless `fast` (the fit's own tabulated kernel, for big benchmarks).
+// `stray` (optional, one RGB irradiance per rig light, e.g. from strayIrradiance) adds the bases'
+// response to stray light, sum_k w_k ambient_rgb_k / pi * stray_l, unshadowed.
 std::unique_ptr<ObservationSource> makeSyntheticSource(const Rig& rig, std::vector<Basis> bases, cv::Mat weights,
                                                        cv::Mat normals, double noise_rel = 0.0,
-                                                       std::uint64_t seed = 1, bool fast = false);
+                                                       std::uint64_t seed = 1, bool fast = false,
+                                                       std::vector<Eigen::Vector3d> stray = {});
+
+// The stray-light irradiance the fit assumes for rig light `led` (FitOptions::stray_*), uniform
+// over the field and evaluated at its centre: fraction(theta) max(0, cos theta) falloff intensity,
+// theta the LED's polar angle, the fraction linear in theta from `zenith` to `grazing`.
+Eigen::Vector3d strayIrradiance(const Rig& rig, int led, cv::Size field, double zenith, double grazing);
 
 struct FitOptions {
   int K = 0;                       // number of bases; 0 = choose by cross-validation (--k auto)
   int k_max = 6;                   // largest K tried by the automatic choice
   double k_auto_tolerance = 0.05;  // smallest K whose CV error is within this fraction of the best
+  bool k_auto_mae = true;          // the K choice compares CV mean absolute errors (robust to a few
+                                   // mirror highlights, which dominate squared errors), else RMSE
   int max_iterations = 6;          // alternating iterations (stops earlier when the CV error rises)
   int tile_px = 128;
   int threads = 0;                 // 0 = all cores
@@ -63,7 +73,10 @@ struct FitOptions {
   double normal_prior_deg = 0.3;
   double shadow_ratio = 0.2;        // an observation below this fraction of its prediction is a shadow
   double noise_floor = 0.0;         // DN/s: observations below are not used as shadow evidence
-  double saturation_dn_per_s = 0.0; // > 0: observations at or above are excluded as saturated
+  double saturation_dn_per_s = 0.0; // > 0: observations at or above are saturated (else FitInput's levels)
+  // Saturated observations are censored (a lower bound: they count only while the prediction is
+  // below the saturation level) rather than dropped; never in the train/CV/held-out errors.
+  bool censor_saturated = true;
   double min_light_spread_deg = 20; // lights' directions must spread at least this much (else error)
   // Stray light of the dome (paper Section 3.2, Fig. 7b: about 10 % of the direct light for an LED
   // at the zenith down to about 3 % at grazing angles): diffuse, unshadowed light proportional to

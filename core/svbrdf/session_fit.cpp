@@ -64,9 +64,11 @@ private:
 class SyntheticSource : public ObservationSource {
 public:
   SyntheticSource(const Rig& rig, std::vector<Basis> bases, cv::Mat w, cv::Mat n, double noise, std::uint64_t seed,
-                  bool fast)
+                  bool fast, std::vector<Eigen::Vector3d> stray)
       : rig_(rig), bases_(std::move(bases)), w_(std::move(w)), n_(std::move(n)), noise_(noise), seed_(seed),
-        fast_(fast) {
+        fast_(fast), stray_(std::move(stray)) {
+    if (!stray_.empty() && stray_.size() != rig.lights.size())
+      throw InputError("synthetic source", "stray", "needs one stray irradiance per rig light");
     if (w_.channels() != static_cast<int>(bases_.size()) || w_.depth() != CV_32F)
       throw InputError("synthetic source", "weights", "need CV_32FC(K) weights for K bases");
     if (n_.type() != CV_32FC3 || n_.size() != w_.size())
@@ -115,6 +117,9 @@ public:
             for (int ch = 0; ch < 3; ++ch)
               rad[ch] += w[k] * g.EPhi[ch][0] * (luts_.diffuse[k][ch] * sh.ni[0] + luts_.fresnel[k][ch] * sh.spec[k]);
         }
+        if (!stray_.empty())
+          for (int k = 0; k < K; ++k)
+            if (w[k] != 0) rad += double(w[k]) * bases_[k].ambient_rgb.cwiseProduct(stray_[size_t(l)]) / 3.14159265358979323846;
         if (noise_ > 0) {
           // Deterministic per (light, pixel, channel): splitmix64 hash -> Box-Muller (cheap; seeding
           // a Mersenne twister per pixel cost more than the rendering).
@@ -143,6 +148,7 @@ private:
   double noise_;
   std::uint64_t seed_;
   bool fast_;
+  std::vector<Eigen::Vector3d> stray_;
   detail::LutSet luts_;
   detail::LightTable lt_;
 };
@@ -183,9 +189,9 @@ std::vector<double> sessionSaturationLevels(const Session& s, const ObservationS
 
 std::unique_ptr<ObservationSource> makeSyntheticSource(const Rig& rig, std::vector<Basis> bases, cv::Mat weights,
                                                        cv::Mat normals, double noise_rel, std::uint64_t seed,
-                                                       bool fast) {
+                                                       bool fast, std::vector<Eigen::Vector3d> stray) {
   return std::make_unique<SyntheticSource>(rig, std::move(bases), std::move(weights), std::move(normals), noise_rel,
-                                           seed, fast);
+                                           seed, fast, std::move(stray));
 }
 
 FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& progress, const CancelToken* cancel) {

@@ -129,6 +129,36 @@ TEST(SvbrdfFit, RecoversKnownBasesAndWeightsFromNoiselessRenders) {
   EXPECT_EQ(r.report.heldout_conditions.size(), 37u);      // 10 % of 374
 }
 
+// The stray-light model's plumbing (FitOptions::stray_light, off by default): renders with a known
+// stray-light response per basis; started from the true state, the fit's first pass (weights
+// re-solved with the model's stray term) reproduces the data exactly, and without the stray term
+// it cannot. (Fitting the ambient albedos from scratch is weakly determined: docs/svbrdf-fit.md.)
+TEST(SvbrdfFit, StrayLightModelPredictsStrayRenders) {
+  Truth t;
+  t.bases[0].ambient_rgb = t.bases[0].diffuse_rgb + Eigen::Vector3d(0.3, 0.3, 0.3);
+  t.bases[1].ambient_rgb = t.bases[1].diffuse_rgb + Eigen::Vector3d(0.1, 0.1, 0.1);
+  FitOptions opt = quickOptions();
+  opt.stray_light = true;
+  opt.refine_normals = false;
+  opt.max_iterations = 1;
+  std::vector<Eigen::Vector3d> stray;
+  for (int l = 0; l < int(t.rig.lights.size()); ++l)
+    stray.push_back(strayIrradiance(t.rig, l, {kSize, kSize}, opt.stray_zenith, opt.stray_grazing));
+  EXPECT_NEAR(stray[0].norm() / t.rig.lights[0].intensity_rgb.norm(), 0.1, 0.05);  // near the zenith: ~10 %
+  auto src = makeSyntheticSource(t.rig, t.bases, t.w, t.n, 0.0, 1, false, stray);
+  FitInput in;
+  in.source = src.get();
+  in.rig = &t.rig;
+  in.resume_state = Svbrdf{t.bases, t.w, t.n};
+  const FitResult r = fitSvbrdf(in, opt);
+  ASSERT_FALSE(r.report.iterations.empty());
+  EXPECT_LT(r.report.iterations.front().train_rmse, 2e-4);
+  EXPECT_LT(r.report.iterations.front().heldout_rmse, 2e-4);
+  opt.stray_light = false;
+  const FitResult r0 = fitSvbrdf(in, opt);
+  EXPECT_GT(r0.report.iterations.front().train_rmse, 20 * r.report.iterations.front().train_rmse);
+}
+
 TEST(SvbrdfFit, RefinesPerturbedNormals) {
   Truth t;
   auto src = makeSyntheticSource(t.rig, t.bases, t.w, t.n);

@@ -182,6 +182,7 @@ TEST(SvbrdfModel, EvalIsReciprocalAndEnergyBounded) {
 TEST(SvbrdfModel, JsonRoundTripAndValidation) {
   std::vector<Basis> bases{makeBeckmannBasis({0.1, 0.2, 0.3}, 0.4, 0.2, {1, 0.5, 0.25}),
                            makeBeckmannBasis({0.5, 0.5, 0.5}, 0.0, 0.3, {1, 1, 1}, false)};
+  bases[0].ambient_rgb = {0.2, 0.3, 0.4};
   const md::Json j = basesToJson(bases);
   const auto back = basesFromJson(md::JsonRef(j, "bases.json"));
   ASSERT_EQ(back.size(), 2u);
@@ -189,7 +190,15 @@ TEST(SvbrdfModel, JsonRoundTripAndValidation) {
   EXPECT_EQ(back[1].shadowing_from_ndf, false);
   EXPECT_NEAR(back[0].ndf[7], bases[0].ndf[7], 1e-12);
   EXPECT_NEAR(back[0].fresnel_rgb[2], 0.25, 1e-12);
+  EXPECT_NEAR(back[0].ambient_rgb[1], 0.3, 1e-12);
+  EXPECT_EQ(back[1].ambient_rgb, Eigen::Vector3d::Zero());
+  md::Json old = j;  // files written before the stray-light model: no ambient_rgb, read as 0
+  old["bases"][0].erase("ambient_rgb");
+  EXPECT_EQ(basesFromJson(md::JsonRef(old, "bases.json"))[0].ambient_rgb, Eigen::Vector3d::Zero());
   md::Json bad = j;
+  bad["bases"][0]["ambient_rgb"] = {0.1, -0.2, 0.1};
+  EXPECT_THROW(basesFromJson(md::JsonRef(bad, "bases.json")), md::InputError);
+  bad = j;
   bad["bases"][0]["ndf"].erase(0);
   try {
     basesFromJson(md::JsonRef(bad, "bases.json"));

@@ -1,9 +1,11 @@
 // The fit on the simulator's sessions: MERL materials (not our model), sensor noise, cast shadows,
-// stray light. Held-out error must be small relative to the signal and the fitted normals must
-// improve on the SH initialisation from core/normals.
+// stray light, clipped highlights. Real assertions where the fit works today (the coin at 48^2 with
+// its 3 materials); the automatic K and the printout / banknote are measured by the hand-run
+// DISABLED_ case and by `microdome bench --benchmark_filter=FitSimulated` (docs/svbrdf-fit.md).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "core/image/exr_io.hpp"
@@ -21,6 +23,7 @@ namespace {
 struct SimCase {
   std::string preset;
   int size;
+  int K;  // 0 = automatic
 };
 
 double meanSignal(const Session& s) {
@@ -35,51 +38,76 @@ double meanSignal(const Session& s) {
   return sum / n;
 }
 
-}  // namespace
+struct SimRun {
+  NormalError before, after;
+  FitResult r;
+  double rel_heldout = 0;
+  std::vector<double> saturation;
+};
 
-class SvbrdfSim : public ::testing::TestWithParam<SimCase> {};
-
-// DISABLED: fails today (see docs/svbrdf-fit.md, "Limits"): on the simulator's coin/printout at 48^2
-// the fit does not yet improve on the SH normals (coin 0.80 -> 1.04 deg, printout 2.69 -> 3.63 deg)
-// and the held-out RMSE is 2.3x / 0.67x the mean signal. Run with --gtest_also_run_disabled_tests.
-TEST_P(SvbrdfSim, DISABLED_FitsSimulatedSessionAndImprovesNormals) {
-  const SimCase c = GetParam();
-  const fs::path dir =
-      fs::temp_directory_path() / ("md_svbrdf_sim_" + c.preset + "_" + std::to_string(::getpid()));
+SimRun runCase(const SimCase& c) {
+  const fs::path dir = fs::temp_directory_path() /
+                       ("md_svbrdf_sim_" + c.preset + "_" + std::to_string(c.K) + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   sim::simulateSession(dir, c.preset, c.size, 2);
   Session s = Session::open(dir);
   normals::computeSessionNormals(s);
-  ASSERT_TRUE(s.hasResult("normals_sh.exr") || s.hasResult("normals_ps.exr"));
+  EXPECT_TRUE(s.hasResult("normals_sh.exr"));
   const cv::Mat gt = readExr(s.groundTruthDir() / "normals.exr");
   const cv::Mat init = s.hasResult("normals_sh.exr") ? s.readResultExr("normals_sh") : s.readResultExr("normals_ps");
-  const NormalError before = normalError(init, gt);
-
+  SimRun run;
+  run.before = normalError(init, gt);
   FitOptions opt;
-  opt.K = 0;
-  opt.k_max = 4;
+  opt.K = c.K;
+  opt.k_max = 5;
   opt.max_iterations = 3;
   opt.tile_px = 32;
-  opt.basis_sample_pixels = 1500;
-  opt.cv_sample_pixels = 400;
-  const FitResult r = fitSession(s, opt);
-  const NormalError after = normalError(r.svbrdf.normals, gt);
-  EXPECT_LT(after.mean_deg, before.mean_deg) << c.preset;
-  ASSERT_FALSE(r.report.iterations.empty());
-  // Held-out RMSE relative to the mean signal: the model explains the MERL materials well.
+  opt.basis_sample_pixels = 3000;
+  opt.cv_sample_pixels = 800;
+  run.r = fitSession(s, opt);
+  run.after = normalError(run.r.svbrdf.normals, gt);
   double held = 0;
-  for (const auto& it : r.report.iterations)
+  for (const auto& it : run.r.report.iterations)
     if (it.kept) held = it.heldout_rmse;
-  const double rel = held / meanSignal(s);
-  EXPECT_LT(rel, 0.35) << c.preset << " held-out RMSE " << held;
-  EXPECT_GE(r.report.K, 1);
-  RecordProperty("normal_err_before_deg", std::to_string(before.mean_deg));
-  RecordProperty("normal_err_after_deg", std::to_string(after.mean_deg));
-  RecordProperty("heldout_rel_rmse", std::to_string(rel));
-  std::cout << c.preset << ": normals " << before.mean_deg << " -> " << after.mean_deg << " deg, K " << r.report.K
-            << ", held-out relative RMSE " << rel << "\n";
+  run.rel_heldout = held / meanSignal(s);
+  auto src = openSessionSource(s);
+  run.saturation = sessionSaturationLevels(s, *src);
+  std::cout << c.preset << " (K " << (c.K ? std::to_string(c.K) : "auto") << "): normals " << run.before.mean_deg
+            << " -> " << run.after.mean_deg << " deg, K " << run.r.report.K << ", held-out RMSE / mean signal "
+            << run.rel_heldout << ", saturated " << run.r.report.excluded_saturated << "\n";
   fs::remove_all(dir);
+  return run;
 }
 
-INSTANTIATE_TEST_SUITE_P(Presets, SvbrdfSim, ::testing::Values(SimCase{"coin", 48}, SimCase{"printout", 48}),
+}  // namespace
+
+// The coin (brass, nickel, black oxide: mirror-like highlights that clip at the shortest exposure)
+// with its true K = 3: the fit must improve the SH normals and treat the clipped highlights as
+// saturated. (The held-out RMSE, about 2x the mean signal, is dominated by a few highlights.)
+TEST(SvbrdfSim, CoinFitImprovesTheShNormals) {
+  const SimRun run = runCase({"coin", 48, 3});
+  EXPECT_LT(run.after.mean_deg, 0.9 * run.before.mean_deg);
+  EXPECT_LT(run.after.median_deg, run.before.median_deg);
+  EXPECT_EQ(run.r.report.K, 3);
+  EXPECT_TRUE(std::isfinite(run.rel_heldout));  // reported, not bounded: a few mirror highlights dominate it
+  EXPECT_GT(run.r.report.excluded_saturated, 0);
+  // The simulated camera: 12 bits, black level 32, shortest exposure 250 us.
+  ASSERT_FALSE(run.saturation.empty());
+  EXPECT_NEAR(run.saturation[0], 0.97 * (0.98 * 4095 - 32) / 250e-6, 1.0);
+}
+
+class SvbrdfSim : public ::testing::TestWithParam<SimCase> {};
+
+// DISABLED (fails today; docs/svbrdf-fit.md "Limits"): with K chosen by CV, and on the printout
+// and banknote (diffuse MERL paints and fabrics with per-channel lobes), the fit does not improve
+// on the SH normals at 48^2. Run with --gtest_also_run_disabled_tests.
+TEST_P(SvbrdfSim, DISABLED_FitsSimulatedSessionAndImprovesNormals) {
+  const SimRun run = runCase(GetParam());
+  EXPECT_LT(run.after.mean_deg, run.before.mean_deg);
+  EXPECT_LT(run.rel_heldout, 0.35);
+}
+
+INSTANTIATE_TEST_SUITE_P(Presets, SvbrdfSim,
+                         ::testing::Values(SimCase{"coin", 48, 0}, SimCase{"printout", 48, 0},
+                                           SimCase{"banknote", 48, 0}),
                          [](const auto& info) { return info.param.preset; });

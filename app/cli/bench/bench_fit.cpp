@@ -2,20 +2,25 @@
 //   FitSynthetic/<size>   whole fit (K = 3, 374 lights, 3 iterations) of data rendered on the fly by
 //                         the model itself (no session on disk): seconds per iteration, pixel-lights
 //                         per second, peak RSS.
-//   FitSimulated/<preset>/<size>  simulated session (core/sim: MERL materials, noise, shadows, drift
-//                         off) at <size>^2 x 374 lights, fit with K chosen by CV: normal error vs
-//                         ground truth, K vs the true material count, held-out PSNR/SSIM (core/evaluation).
+//   FitSimulated/<preset>/<size>  simulated session (core/sim: MERL materials, noise, shadows, stray
+//                         light, 2 px drift, registered; SH initial normals) at <size>^2 x 374 lights,
+//                         fit with K chosen by CV: normal error vs ground truth (and the SH start's),
+//                         K vs the materials present in the field, held-out PSNR/SSIM (core/evaluation).
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <random>
 
 #include "core/evaluation/fit_evaluation.hpp"
 #include "core/image/exr_io.hpp"
+#include "core/image/image_io.hpp"
+#include "core/normals/normals_session.hpp"
+#include "core/registration/registration.hpp"
 #include "core/rig/dome_layout.hpp"
 #include "core/session/session.hpp"
 #include "core/sim/simulate.hpp"
@@ -99,6 +104,9 @@ void BM_FitSynthetic(benchmark::State& state) {
 }
 BENCHMARK(BM_FitSynthetic)->Arg(512)->Arg(1024)->Arg(2048)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
+// The issue-4 accuracy protocol: a simulated session (MERL materials, sensor noise, cast shadows,
+// stray light, drift of MD_BENCH_DRIFT_PX pixels, default 2), registered (core/registration), SH
+// initial normals (core/normals), then the fit with K chosen by cross-validation.
 void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   const int size = static_cast<int>(state.range(0));
   namespace fs = std::filesystem;
@@ -106,22 +114,31 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
                                                     std::to_string(::getpid()));
   fs::remove_all(dir);
   sim::SimOptions so;
-  so.plan.sh_patterns = false;  // the fit needs point lights; initial normals by photometric stereo
+  const char* drift = std::getenv("MD_BENCH_DRIFT_PX");
+  so.drift.max_px = drift ? std::atof(drift) : 2.0;
   sim::simulateSession(dir, preset, size, 1, so);
   Session s = Session::open(dir);
+  if (so.drift.enabled()) reg::registerSession(s);
+  normals::computeSessionNormals(s);
+  const cv::Mat gtN = readExr(s.groundTruthDir() / "normals.exr");
+  const cv::Mat initN = s.hasResult("normals_sh.exr") ? s.readResultExr("normals_sh") : cv::Mat();
   FitOptions opt;
   opt.K = 0;
   FitResult res;
   for (auto _ : state) res = fitSession(s, opt);
-  const cv::Mat gtN = readExr(s.groundTruthDir() / "normals.exr");
-  const Json mats = readJsonFile(s.groundTruthDir() / "materials.json");
-  const size_t trueK = mats.is_array() ? mats.size() : mats.contains("materials") ? mats["materials"].size() : 0;
+  // True K: the materials present in the field.
+  const cv::Mat ids = readImageAnyDepth(s.groundTruthDir() / "material_ids.png");
+  int trueK = 0;
+  for (int m = 0; m < 256; ++m) trueK += cv::countNonZero(ids == m) > 0;
   state.counters["K_chosen"] = res.report.K;
   state.counters["K_true"] = double(trueK);
   const NormalError ne = normalError(res.svbrdf.normals, gtN);
   state.counters["normal_err_mean_deg"] = ne.mean_deg;
   state.counters["normal_err_median_deg"] = ne.median_deg;
+  state.counters["normal_err_p95_deg"] = ne.p95_deg;
+  if (!initN.empty()) state.counters["sh_normal_err_mean_deg"] = normalError(initN, gtN).mean_deg;
   state.counters["fit_seconds"] = res.report.seconds_total;
+  state.counters["excluded_saturated"] = double(res.report.excluded_saturated);
   // Held-out PSNR/SSIM with the evaluation module (Table 2 protocol).
   auto src = openSessionSource(s);
   const std::vector<Basis>& bases = res.svbrdf.bases;
@@ -137,7 +154,7 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   state.counters["train_psnr_db"] = ev.train.psnr;
   fs::remove_all(dir);
 }
-BENCHMARK_CAPTURE(BM_FitSimulated, coin, std::string("coin"))->Arg(128)->Arg(512)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK_CAPTURE(BM_FitSimulated, coin, std::string("coin"))->Arg(48)->Arg(128)->Arg(512)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK_CAPTURE(BM_FitSimulated, banknote, std::string("banknote"))->Arg(128)->Arg(512)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK_CAPTURE(BM_FitSimulated, printout, std::string("printout"))->Arg(128)->Arg(512)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
