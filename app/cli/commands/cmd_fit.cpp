@@ -26,7 +26,8 @@ const char* kUsageText =
     "  --seed S                random seed: held-out lights, folds, pixel samples (default 1)\n"
     "  --sample-pixels N       pixels in each basis update (default 30000)\n"
     "  --no-normals            keep the initial normals (no per-pixel refinement)\n"
-    "  --saturation DN         exclude observations at or above DN per second (default: none)\n"
+    "  --saturation DN         observations at or above DN per second are saturated (default: from each\n"
+    "                          HDR image's shortest exposure and the camera; censored, not fitted exactly)\n"
     "  --resume                continue an interrupted fit from its last completed iteration\n"
     "  --quiet                 no progress on stderr\n";
 
