@@ -40,14 +40,24 @@ std::unique_ptr<ObservationSource> openSessionSource(const Session& s);
 // Renders the model itself (noiseless unless noise_rel > 0): for tests and benchmarks.
 // `weights` CV_32FC(K), `normals` CV_32FC3 of the rig camera's size. Uses the reference evalBasis
 // (exact) unless `fast` (the fit's own tabulated kernel, for big benchmarks).
+// `stray` (optional, one RGB irradiance per rig light, e.g. from strayIrradiance) adds the bases'
+// response to stray light, sum_k w_k ambient_rgb_k / pi * stray_l, unshadowed.
 std::unique_ptr<ObservationSource> makeSyntheticSource(const Rig& rig, std::vector<Basis> bases, cv::Mat weights,
                                                        cv::Mat normals, double noise_rel = 0.0,
-                                                       std::uint64_t seed = 1, bool fast = false);
+                                                       std::uint64_t seed = 1, bool fast = false,
+                                                       std::vector<Eigen::Vector3d> stray = {});
+
+// The stray-light irradiance the fit assumes for rig light `led` (FitOptions::stray_*), uniform
+// over the field and evaluated at its centre: fraction(theta) max(0, cos theta) falloff intensity,
+// theta the LED's polar angle, the fraction linear in theta from `zenith` to `grazing`.
+Eigen::Vector3d strayIrradiance(const Rig& rig, int led, cv::Size field, double zenith, double grazing);
 
 struct FitOptions {
   int K = 0;                       // number of bases; 0 = choose by cross-validation (--k auto)
   int k_max = 6;                   // largest K tried by the automatic choice
   double k_auto_tolerance = 0.05;  // smallest K whose CV error is within this fraction of the best
+  bool k_auto_mae = true;          // the K choice compares CV mean absolute errors (robust to a few
+                                   // mirror highlights, which dominate squared errors), else RMSE
   int max_iterations = 6;          // alternating iterations (stops earlier when the CV error rises)
   int tile_px = 128;
   int threads = 0;                 // 0 = all cores
@@ -58,10 +68,23 @@ struct FitOptions {
   int cv_sample_pixels = 8000;      // pixels on which the 10-fold CV error is computed
   bool refine_normals = true;
   int normal_iterations = 3;        // Levenberg-Marquardt steps per pixel and iteration
+  // Prior on the normal: a Gaussian of this width (degrees) around the initial normal (SH / given
+  // / photometric stereo), weighted by the pixel's residual level (0 = none). docs/svbrdf-fit.md.
+  double normal_prior_deg = 0.3;
   double shadow_ratio = 0.2;        // an observation below this fraction of its prediction is a shadow
   double noise_floor = 0.0;         // DN/s: observations below are not used as shadow evidence
-  double saturation_dn_per_s = 0.0; // > 0: observations at or above are excluded as saturated
+  double saturation_dn_per_s = 0.0; // > 0: observations at or above are saturated (else FitInput's levels)
+  // Saturated observations are censored (a lower bound: they count only while the prediction is
+  // below the saturation level) rather than dropped; never in the train/CV/held-out errors.
+  bool censor_saturated = true;
   double min_light_spread_deg = 20; // lights' directions must spread at least this much (else error)
+  // Stray light of the dome (paper Section 3.2, Fig. 7b: about 10 % of the direct light for an LED
+  // at the zenith down to about 3 % at grazing angles): diffuse, unshadowed light proportional to
+  // the lit LED's power, modelled per light as fraction(theta) cos(theta) falloff intensity (linear
+  // in the LED's polar angle theta between the two fractions) and per basis by ambient_rgb.
+  bool stray_light = false;  // measured: no gain on the simulator's sessions at 48^2 (docs)
+  double stray_zenith = 0.10;
+  double stray_grazing = 0.03;
   bool resume = false;              // continue a fit interrupted after a completed iteration
   bool write_results = true;        // (session fits) write results/ at iteration ends
   void validate() const;            // throws InputError
@@ -102,7 +125,17 @@ struct FitInput {
   std::string initial_normals_name = "given";
   std::optional<Svbrdf> resume_state;          // resume from here (its bases, weights, normals)
   std::vector<std::string> heldout_conditions;  // optional: fixed held-out set (resume)
+  // optional, per source light (DN/s, 0 = none): observations at or above are saturated and
+  // excluded (FitOptions::saturation_dn_per_s, when set, overrides). fitSession derives it from
+  // each HDR image's shortest exposure and the camera (sessionSaturationLevels).
+  std::vector<double> saturation_per_light;
 };
+
+// Per light of `src` (a session source): the HDR value above which an observation is saturated:
+// 0.97 x (0.98 x full scale - black level) / shortest exposure. The HDR merge (core/hdr) drops
+// exposures at or above 98 % of full scale and falls back to the shortest exposure's clipped value
+// when none is left, so values in the top of the shortest exposure's range are clipped highlights.
+std::vector<double> sessionSaturationLevels(const Session& s, const ObservationSource& src);
 
 struct FitResult {
   Svbrdf svbrdf;

@@ -2,6 +2,7 @@
 // model) and fitSession (initial normals, result files, resume, provenance).
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
+#include <algorithm>
 #include <random>
 
 #include "core/session/session.hpp"
@@ -63,9 +64,11 @@ private:
 class SyntheticSource : public ObservationSource {
 public:
   SyntheticSource(const Rig& rig, std::vector<Basis> bases, cv::Mat w, cv::Mat n, double noise, std::uint64_t seed,
-                  bool fast)
+                  bool fast, std::vector<Eigen::Vector3d> stray)
       : rig_(rig), bases_(std::move(bases)), w_(std::move(w)), n_(std::move(n)), noise_(noise), seed_(seed),
-        fast_(fast) {
+        fast_(fast), stray_(std::move(stray)) {
+    if (!stray_.empty() && stray_.size() != rig.lights.size())
+      throw InputError("synthetic source", "stray", "needs one stray irradiance per rig light");
     if (w_.channels() != static_cast<int>(bases_.size()) || w_.depth() != CV_32F)
       throw InputError("synthetic source", "weights", "need CV_32FC(K) weights for K bases");
     if (n_.type() != CV_32FC3 || n_.size() != w_.size())
@@ -114,6 +117,9 @@ public:
             for (int ch = 0; ch < 3; ++ch)
               rad[ch] += w[k] * g.EPhi[ch][0] * (luts_.diffuse[k][ch] * sh.ni[0] + luts_.fresnel[k][ch] * sh.spec[k]);
         }
+        if (!stray_.empty())
+          for (int k = 0; k < K; ++k)
+            if (w[k] != 0) rad += double(w[k]) * bases_[k].ambient_rgb.cwiseProduct(stray_[size_t(l)]) / 3.14159265358979323846;
         if (noise_ > 0) {
           // Deterministic per (light, pixel, channel): splitmix64 hash -> Box-Muller (cheap; seeding
           // a Mersenne twister per pixel cost more than the rendering).
@@ -142,6 +148,7 @@ private:
   double noise_;
   std::uint64_t seed_;
   bool fast_;
+  std::vector<Eigen::Vector3d> stray_;
   detail::LutSet luts_;
   detail::LightTable lt_;
 };
@@ -160,11 +167,31 @@ cv::Mat readNormalsIfUsable(const Session& s, const std::string& name) {
 
 std::unique_ptr<ObservationSource> openSessionSource(const Session& s) { return std::make_unique<SessionSource>(s); }
 
+std::vector<double> sessionSaturationLevels(const Session& s, const ObservationSource& src) {
+  int bits = s.rig().camera.bit_depth;
+  double black = 0;
+  const Json& dev = s.devices();
+  if (dev.is_object() && dev.contains("camera") && dev["camera"].is_object()) {
+    const Json& cam = dev["camera"];
+    if (cam.contains("bit_depth") && cam["bit_depth"].is_number()) bits = cam["bit_depth"].get<int>();
+    if (cam.contains("black_level_dn") && cam["black_level_dn"].is_number()) black = cam["black_level_dn"].get<double>();
+  }
+  const double fullScale = double((1 << std::clamp(bits, 1, 24)) - 1);
+  std::vector<double> out(size_t(src.lightCount()), 0.0);
+  for (int l = 0; l < src.lightCount(); ++l) {
+    const HdrInfo info = s.readHdrInfo(src.condition(l));
+    if (info.exposures_us.empty()) continue;
+    const double tmin = *std::min_element(info.exposures_us.begin(), info.exposures_us.end()) * 1e-6;
+    if (tmin > 0) out[size_t(l)] = 0.97 * (0.98 * fullScale - black) / tmin;
+  }
+  return out;
+}
+
 std::unique_ptr<ObservationSource> makeSyntheticSource(const Rig& rig, std::vector<Basis> bases, cv::Mat weights,
                                                        cv::Mat normals, double noise_rel, std::uint64_t seed,
-                                                       bool fast) {
+                                                       bool fast, std::vector<Eigen::Vector3d> stray) {
   return std::make_unique<SyntheticSource>(rig, std::move(bases), std::move(weights), std::move(normals), noise_rel,
-                                           seed, fast);
+                                           seed, fast, std::move(stray));
 }
 
 FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& progress, const CancelToken* cancel) {
@@ -174,6 +201,7 @@ FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& prog
   FitInput in;
   in.source = src.get();
   in.rig = &s.rig();
+  if (opt.saturation_dn_per_s <= 0) in.saturation_per_light = sessionSaturationLevels(s, *src);
   for (const char* name : {"normals_sh", "normals_ps", "normals"}) {
     cv::Mat n = readNormalsIfUsable(s, name);
     if (!n.empty()) {
