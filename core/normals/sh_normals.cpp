@@ -8,6 +8,7 @@
 #include <optional>
 #include <opencv2/imgproc.hpp>
 
+#include "core/rig/cast_shadows.hpp"
 #include "core/util/error.hpp"
 #include "core/util/log.hpp"
 
@@ -64,10 +65,8 @@ LedVisibility ledVisibility(const Rig& rig, const cv::Mat& height_um, double tol
   v.bits.assign(static_cast<size_t>(R) * static_cast<size_t>(C) * static_cast<size_t>(v.words), 0);
   const double pitch = rig.camera.pixel_pitch_um;
   const bool directional = rig.light_model == LightModel::Directional;
-  const float NEG = -std::numeric_limits<float>::infinity();
   // Threads over 64-LED groups: each thread owns whole words of the bit array (no shared writes).
   cv::parallel_for_(cv::Range(0, v.words), [&](const cv::Range& wr) {
-    std::vector<float> prev, cur;
     for (int k = wr.start * 64; k < std::min(v.leds, wr.end * 64); ++k) {
       const Light& L = rig.lights[static_cast<size_t>(k)];
       const Eigen::Vector3d P = directional ? L.direction.normalized() : L.position_mm;
@@ -82,46 +81,14 @@ LedVisibility ledVisibility(const Rig& rig, const cv::Mat& height_um, double tol
           for (int c = 0; c < C; ++c) setVisible(r, c);
         continue;
       }
-      // Toward the light in pixel axes (columns right, rows down = -y).
-      const double dc = P.x() / hl, dr = -P.y() / hl;
-      const bool alongCols = std::abs(dc) >= std::abs(dr);
-      const int nLines = alongCols ? C : R, len = alongCols ? R : C;
-      const double off = alongCols ? dr / std::abs(dc) : dc / std::abs(dr);  // offset along the line per step
-      const int sgn = alongCols ? (dc > 0 ? 1 : -1) : (dr > 0 ? 1 : -1);
-      const double stepUm = std::sqrt(1.0 + off * off) * pitch;
-      prev.assign(static_cast<size_t>(len), NEG);
-      cur.assign(static_cast<size_t>(len), NEG);
-      for (int li = 0; li < nLines; ++li) {
-        const int line = sgn > 0 ? nLines - 1 - li : li;  // the line nearest the light first
-        for (int j = 0; j < len; ++j) {
-          const int r = alongCols ? j : line, c = alongCols ? line : j;
-          const float h = height_um.at<float>(r, c);
-          float M = NEG;
-          if (li > 0) {
-            const double q = j + off;
-            const int q0 = static_cast<int>(std::floor(q));
-            const double f = q - q0;
-            const float a = (q0 >= 0 && q0 < len) ? prev[static_cast<size_t>(q0)] : NEG;
-            const float b = (q0 + 1 >= 0 && q0 + 1 < len) ? prev[static_cast<size_t>(q0 + 1)] : NEG;
-            float w = NEG;
-            if (a != NEG && b != NEG) w = float(a + (b - a) * f);
-            else if (a != NEG && f < 0.5) w = a;
-            else if (b != NEG && f >= 0.5) w = b;
-            if (w != NEG) {
-              double t;
-              if (directional) t = P.z() / hl;
-              else {
-                const Eigen::Vector3d x = rig.pixelPosition_mm(c, r, h);
-                t = (P.z() - x.z()) / std::max(1e-9, std::hypot(P.x() - x.x(), P.y() - x.y()));
-              }
-              M = float(w - stepUm * t);
-            }
-          }
-          if (double(h) >= double(M) - tol_um) setVisible(r, c);
-          cur[static_cast<size_t>(j)] = std::max(h, M);
-        }
-        std::swap(prev, cur);
-      }
+      auto tanElevation = [&](int r, int c) {
+        if (directional) return P.z() / hl;
+        const Eigen::Vector3d x = rig.pixelPosition_mm(c, r, height_um.at<float>(r, c));
+        return (P.z() - x.z()) / std::max(1e-9, std::hypot(P.x() - x.x(), P.y() - x.y()));
+      };
+      sweepCastShadows(height_um, pitch, P.x(), P.y(), tanElevation, [&](int r, int c, float h, float M, double) {
+        if (double(h) >= double(M) - tol_um) setVisible(r, c);
+      });
     }
   });
   return v;

@@ -5,6 +5,7 @@
 #include <limits>
 #include <opencv2/core/utility.hpp>
 
+#include "core/rig/cast_shadows.hpp"
 #include "core/util/error.hpp"
 
 namespace md::sim {
@@ -102,7 +103,6 @@ cv::Mat Renderer::shadowVisibility(size_t k) const {
   const double hx = P.x(), hy = P.y();
   const double hl = std::hypot(hx, hy);
   if (hl < 1e-9) return vis;  // light straight above: no cast shadows
-  const double dcol = hx / hl, drow = -hy / hl;
   // tan of the light's elevation seen from a pixel
   auto tanElev = [&](int r, int c) -> double {
     const Px& p = I.px[size_t(r) * size_t(C) + size_t(c)];
@@ -110,43 +110,11 @@ cv::Mat Renderer::shadowVisibility(size_t k) const {
     const double dx = P.x() - p.x_mm, dy = P.y() - p.y_mm;
     return (P.z() - p.z_mm) / std::max(1e-9, std::hypot(dx, dy));
   };
-  const float NEG = -std::numeric_limits<float>::infinity();
-  // Sweep away from the light. M(p) = max over the ray toward the light of (h(q) - dist * tan):
-  // M(p) = max(h, M)(p + step) - |step| * tan. The previous line is interpolated linearly.
-  const bool alongCols = std::abs(dcol) >= std::abs(drow);
-  const int nLines = alongCols ? C : R, lineLen = alongCols ? R : C;
-  const double s = alongCols ? drow / std::abs(dcol) : dcol / std::abs(drow);
-  const int dirSign = alongCols ? (dcol > 0 ? 1 : -1) : (drow > 0 ? 1 : -1);
-  const double stepUm = std::sqrt(1.0 + s * s) * pitch;
-  std::vector<float> prevV(static_cast<size_t>(lineLen), NEG), curV(static_cast<size_t>(lineLen), NEG);
-  for (int li = 0; li < nLines; ++li) {
-    const int line = dirSign > 0 ? nLines - 1 - li : li;  // start next to the light
-    for (int j = 0; j < lineLen; ++j) {
-      const int r = alongCols ? j : line, c = alongCols ? line : j;
-      const float hv = h.at<float>(r, c);
-      float M = NEG;
-      if (li > 0) {
-        const double q = j + s;
-        const int q0 = int(std::floor(q));
-        const double f = q - q0;
-        float a = (q0 >= 0 && q0 < lineLen) ? prevV[size_t(q0)] : NEG;
-        float b = (q0 + 1 >= 0 && q0 + 1 < lineLen) ? prevV[size_t(q0 + 1)] : NEG;
-        float v;
-        if (a == NEG && b == NEG) v = NEG;
-        else if (a == NEG) v = (f > 0.5) ? b : NEG;
-        else if (b == NEG) v = (f < 0.5) ? a : NEG;
-        else v = float(a + (b - a) * f);
-        if (v != NEG) {
-          const double rise = stepUm * tanElev(r, c);
-          M = float(v - rise);
-          const double excess = M - hv;
-          if (excess > 0) vis.at<float>(r, c) = float(std::clamp(1.0 - excess / std::max(1e-6, rise), 0.0, 1.0));
-        }
-      }
-      curV[size_t(j)] = std::max(hv, M);
-    }
-    std::swap(prevV, curV);
-  }
+  // Soft edge: visibility falls from 1 to 0 as the occluder rises one step's worth above the pixel.
+  sweepCastShadows(h, pitch, hx, hy, tanElev, [&](int r, int c, float hv, float M, double rise) {
+    const double excess = double(M) - hv;
+    if (excess > 0) vis.at<float>(r, c) = float(std::clamp(1.0 - excess / std::max(1e-6, rise), 0.0, 1.0));
+  });
   return vis;
 }
 
