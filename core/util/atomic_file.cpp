@@ -48,20 +48,27 @@ void fsyncPath(const fs::path& p, bool directory) {
   ::close(fd);
 }
 
-void writeAll(int fd, const fs::path& tmp, const fs::path& target, std::string_view bytes) {
+// Writes all of `bytes` to fd, retrying on EINTR and short writes. Returns 0 or the errno.
+int writeFully(int fd, std::string_view bytes) {
   const char* p = bytes.data();
   size_t left = bytes.size();
   while (left > 0) {
     const ssize_t n = ::write(fd, p, left);
     if (n < 0) {
       if (errno == EINTR) continue;
-      const int err = errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throwIo(target, "cannot write", err);
+      return errno;
     }
     p += n;
     left -= static_cast<size_t>(n);
+  }
+  return 0;
+}
+
+void writeAll(int fd, const fs::path& tmp, const fs::path& target, std::string_view bytes) {
+  if (const int err = writeFully(fd, bytes)) {
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throwIo(target, "cannot write", err);
   }
 }
 }  // namespace
@@ -120,18 +127,9 @@ void appendLineDurable(const fs::path& path, std::string_view line) {
   if (fd < 0) throwIo(path, "cannot open for append", errno);
   std::string buf(line);
   buf.push_back('\n');
-  const char* p = buf.data();
-  size_t left = buf.size();
-  while (left > 0) {
-    const ssize_t n = ::write(fd, p, left);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      const int err = errno;
-      ::close(fd);
-      throwIo(path, "cannot append", err);
-    }
-    p += n;
-    left -= static_cast<size_t>(n);
+  if (const int err = writeFully(fd, buf)) {
+    ::close(fd);
+    throwIo(path, "cannot append", err);
   }
   ::fsync(fd);
   ::close(fd);
