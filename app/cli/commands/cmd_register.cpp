@@ -13,7 +13,7 @@ namespace {
 
 int runRegister(const std::vector<std::string>& argv) {
   const Args args(argv, {"no-rotation", "quiet"});
-  args.allowOnly({"no-rotation", "interpolation", "max-rotation-deg", "max-size", "quiet"});
+  args.allowOnly({"no-rotation", "interpolation", "intensity", "max-rotation-deg", "max-size", "quiet"});
   if (args.positional().size() != 1) throw UsageError("expected exactly one session folder");
   Session s = Session::open(args.positional()[0]);
   reg::RegistrationOptions opt;
@@ -24,6 +24,10 @@ int runRegister(const std::vector<std::string>& argv) {
   if (interp == "linear") opt.interpolation = reg::DriftInterpolation::Linear;
   else if (interp == "cubic") opt.interpolation = reg::DriftInterpolation::Cubic;
   else throw UsageError("--interpolation expects linear or cubic");
+  const std::string intensity = args.get("intensity", "linear");
+  if (intensity == "linear") opt.intensity = reg::IntensityTransform::Linear;
+  else if (intensity == "log") opt.intensity = reg::IntensityTransform::Log;
+  else throw UsageError("--intensity expects linear or log");
   const reg::Registration r =
       reg::registerSession(s, opt, args.has("quiet") ? ProgressFn{} : stderrProgress("register"), &interruptToken());
   std::cout << "reference " << r.reference << "; " << r.anchors.size() << " all-on anchor(s), " << r.conditions.size()
@@ -41,6 +45,8 @@ const Registrar reg({"register", "register the capture against its all-on frames
                      "  included), interpolates the drift of the other conditions in time, writes\n"
                      "  results/registration.json. Point-light images are never registered against each other.\n"
                      "  --interpolation linear|cubic   drift between all-on frames (default cubic)\n"
+                     "  --intensity linear|log         what the estimate compares (default linear; log weighs dark\n"
+                     "                                 pixels like bright ones and was biased on resampled data)\n"
                      "  --no-rotation                  translation only\n"
                      "  --max-rotation-deg D           rotation search range (10)\n"
                      "  --max-size PX                  centre crop used for the estimate (1024)\n"
