@@ -208,13 +208,23 @@ void buildDesign(const LutSet& luts, const PixelGeometry& g, const Shading& sh, 
 
 // Normal equations of the weights over observations weighted by M[c] (0/1); NNLS.
 void solveWeights(int K, const ThreadScratch& ts, const ArrayXf* M, double* w) {
+  // One pass over the lights (masked-out observations skipped); products in float as the design,
+  // sums in double.
   double G[kMaxK * kMaxK] = {0}, cv[kMaxK] = {0};
+  const int L = static_cast<int>(ts.Y[0].size());
+  float a[kMaxK];
   for (int c = 0; c < 3; ++c) {
-    const ArrayXf my = M[c] * ts.Y[c];
-    for (int i = 0; i < K; ++i) {
-      cv[i] += (ts.A[i][c] * my).template cast<double>().sum();
-      const ArrayXf ma = M[c] * ts.A[i][c];
-      for (int j = i; j < K; ++j) G[i * K + j] += (ma * ts.A[j][c]).template cast<double>().sum();
+    const float* m = M[c].data();
+    const float* y = ts.Y[c].data();
+    for (int l = 0; l < L; ++l) {
+      if (m[l] == 0.0f) continue;
+      const float my = m[l] * y[l];
+      for (int i = 0; i < K; ++i) a[i] = ts.A[i][c][l];
+      for (int i = 0; i < K; ++i) {
+        cv[i] += double(a[i] * my);
+        const float ma = m[l] * a[i];
+        for (int j = i; j < K; ++j) G[i * K + j] += double(ma * a[j]);
+      }
     }
   }
   for (int i = 0; i < K; ++i)
@@ -299,6 +309,8 @@ double normalResiduals(const LutSet& luts, const Problem& pb, ThreadScratch& ts,
 // Objective: weighted data residuals plus, when `prior` is given, lambda |n - prior|^2 (a Gaussian
 // prior of `normal_prior_deg` around the initial normal; lambda = the pixel's mean squared residual
 // at the start / sigma^2, so a pixel the model explains poorly leans more on its initial normal).
+constexpr double kNormalStepTol = 1e-4;  // radians (0.006 degrees)
+
 Eigen::Vector3f refineNormal(const LutSet& luts, const Problem& pb, const Eigen::Vector3f& n0in, const double* w,
                              ThreadScratch& ts, int iterations, const Eigen::Vector3f* prior) {
   Eigen::Vector3f n = n0in;
@@ -314,6 +326,7 @@ Eigen::Vector3f refineNormal(const LutSet& luts, const Problem& pb, const Eigen:
   auto priorTerm = [&](const Eigen::Vector3f& m) { return lp > 0 ? lp * double((m - *prior).squaredNorm()) : 0.0; };
   f0 += priorTerm(n);
   const float eps = 1.5e-3f;
+  double lastStep = 0;
   for (int it = 0; it < iterations; ++it) {
     const Eigen::Vector3f t1 = n.unitOrthogonal();
     const Eigen::Vector3f t2 = n.cross(t1);
@@ -371,11 +384,15 @@ Eigen::Vector3f refineNormal(const LutSet& luts, const Problem& pb, const Eigen:
         for (int c = 0; c < 3; ++c) std::swap(ts.r0[c], ts.ra[c]);
         lambda = std::max(1e-7, lambda * 0.3);
         improved = true;
+        lastStep = std::sqrt(da * da + db * db);
         break;
       }
       lambda *= 8;
     }
     if (!improved) break;
+    // Converged: a step below kNormalStepTol (radians) leaves the normal where it is to well under
+    // the fit's accuracy; the remaining steps (each 3+ shadings of all lights) are skipped.
+    if (lastStep < kNormalStepTol) break;
   }
   return n;
 }

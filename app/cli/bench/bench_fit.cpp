@@ -102,7 +102,7 @@ void BM_FitSynthetic(benchmark::State& state) {
   state.counters["normal_err_mean_deg"] = normalError(res.svbrdf.normals, scene.n).mean_deg;
   state.counters["heldout_rmse"] = rep.iterations.empty() ? 0 : rep.iterations.back().heldout_rmse;
 }
-BENCHMARK(BM_FitSynthetic)->Arg(512)->Arg(1024)->Arg(2048)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_FitSynthetic)->Arg(256)->Arg(512)->Arg(1024)->Arg(2048)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 // The issue-4 accuracy protocol: a simulated session (MERL materials, sensor noise, cast shadows,
 // stray light, drift of MD_BENCH_DRIFT_PX pixels, default 2), registered (core/registration), SH
