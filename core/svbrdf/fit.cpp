@@ -208,23 +208,13 @@ void buildDesign(const LutSet& luts, const PixelGeometry& g, const Shading& sh, 
 
 // Normal equations of the weights over observations weighted by M[c] (0/1); NNLS.
 void solveWeights(int K, const ThreadScratch& ts, const ArrayXf* M, double* w) {
-  // One pass over the lights (masked-out observations skipped); products in float as the design,
-  // sums in double.
   double G[kMaxK * kMaxK] = {0}, cv[kMaxK] = {0};
-  const int L = static_cast<int>(ts.Y[0].size());
-  float a[kMaxK];
   for (int c = 0; c < 3; ++c) {
-    const float* m = M[c].data();
-    const float* y = ts.Y[c].data();
-    for (int l = 0; l < L; ++l) {
-      if (m[l] == 0.0f) continue;
-      const float my = m[l] * y[l];
-      for (int i = 0; i < K; ++i) a[i] = ts.A[i][c][l];
-      for (int i = 0; i < K; ++i) {
-        cv[i] += double(a[i] * my);
-        const float ma = m[l] * a[i];
-        for (int j = i; j < K; ++j) G[i * K + j] += double(ma * a[j]);
-      }
+    const ArrayXf my = M[c] * ts.Y[c];
+    for (int i = 0; i < K; ++i) {
+      cv[i] += (ts.A[i][c] * my).template cast<double>().sum();
+      const ArrayXf ma = M[c] * ts.A[i][c];
+      for (int j = i; j < K; ++j) G[i * K + j] += (ma * ts.A[j][c]).template cast<double>().sum();
     }
   }
   for (int i = 0; i < K; ++i)

@@ -130,56 +130,6 @@ inline void lerpIndex(float u, int& i, float& f) {
   f = x - i;
 }
 
-// Per-normal constants of the shading: n.o (clamped), 1 / (4 n.o) and each APS basis's G1(n.o).
-struct ShadeConst {
-  float no = 1.0f, inv4no = 0.25f;
-  float g1o[kMaxK] = {};
-};
-
-inline ShadeConst shadeConst(const LutSet& luts, const Eigen::Vector3f& n, const Eigen::Vector3f& o) {
-  ShadeConst sc;
-  sc.no = std::max(1e-3f, n.dot(o));
-  sc.inv4no = 0.25f / sc.no;
-  int io;
-  float fo;
-  lerpIndex(std::sqrt(std::max(0.0f, 1.0f - sc.no)), io, fo);
-  const int K = luts.K;
-  for (int k = 0; k < K; ++k)
-    sc.g1o[k] = luts.G1[size_t(io) * K + k] + fo * (luts.G1[size_t(io + 1) * K + k] - luts.G1[size_t(io) * K + k]);
-  return sc;
-}
-
-// The specular terms of all K bases for one light: out[k * stride] = specular * D(h) G / (4 n.o)
-// (0 where n.i <= 0 or n.h <= 0), with ni = max(0, n.i), nh = min(1, n.h), oh = o.h.
-inline void shadeLight(const LutSet& luts, const ShadeConst& sc, float ni, float nh, float oh, float* out,
-                       size_t stride) {
-  const int K = luts.K;
-  if (ni <= 0.0f || nh <= 0.0f) {
-    for (int k = 0; k < K; ++k) out[size_t(k) * stride] = 0;
-    return;
-  }
-  int ih, ii;
-  float fh, fi;
-  lerpIndex(std::sqrt(std::max(0.0f, 1.0f - nh)), ih, fh);
-  lerpIndex(std::sqrt(std::max(0.0f, 1.0f - ni)), ii, fi);
-  const float* d0 = luts.D.data() + size_t(ih) * K;
-  const float* g0 = luts.G1.data() + size_t(ii) * K;
-  float vg = 1.0f;
-  if (luts.anyVgroove) {
-    const float ohc = std::max(1e-6f, oh);
-    vg = std::min(1.0f, std::min(2 * nh * sc.no / ohc, 2 * nh * ni / ohc));
-  }
-  for (int k = 0; k < K; ++k) {
-    const float Dv = d0[k] + fh * (d0[K + k] - d0[k]);
-    float G;
-    if (luts.aps[k])
-      G = sc.g1o[k] * (g0[k] + fi * (g0[K + k] - g0[k]));
-    else
-      G = vg;
-    out[size_t(k) * stride] = Dv * G * sc.inv4no;
-  }
-}
-
 inline void shadeBases(const LutSet& luts, const PixelGeometry& g, const Eigen::Vector3f& n, const Eigen::Vector3f& o,
                        Shading& s) {
   const int L = g.L;

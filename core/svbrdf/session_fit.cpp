@@ -89,9 +89,11 @@ public:
     const Eigen::Vector3d o = rig_.camera.view.normalized();
     const Light& li = rig_.lights.at(l);
     const int K = static_cast<int>(bases_.size());
-    const Eigen::Vector3d dirL = li.direction.normalized();
-    const Eigen::Vector3f intensity = li.intensity_rgb.cast<float>();
-    const Eigen::Vector3f of = lt_.view.cast<float>();
+    detail::LightTable one = lt_;
+    one.pos_or_dir = {lt_.directional ? li.direction.normalized() : li.position_mm};
+    one.intensity = {li.intensity_rgb.cast<float>()};
+    detail::PixelGeometry g;
+    detail::Shading sh;
     for (int r = 0; r < roi.height; ++r)
       for (int c = 0; c < roi.width; ++c) {
         const int x = roi.x + c, y = roi.y + r;
@@ -108,35 +110,12 @@ public:
             rad = f.cwiseProduct(li.intensity_rgb) * (rig_.falloff(l, p) * ni);
           }
         } else {
-          // The fit's kernel for this one light (the operations of computeGeometry and shadeBases,
-          // without their per-light arrays).
-          Eigen::Vector3d i;
-          double E = 1.0;
-          if (lt_.directional) {
-            i = dirL;
-          } else {
-            const Eigen::Vector3d d = li.position_mm - p;
-            const double r2 = d.squaredNorm();
-            i = d / std::sqrt(r2);
-            E = lt_.ref2 / r2;
-          }
-          Eigen::Vector3d h = o + i;
-          const double hn = h.norm();
-          h = hn > 1e-12 ? Eigen::Vector3d(h / hn) : o;
-          const float ix = float(i.x()), iy = float(i.y()), iz = float(i.z());
-          const float hx = float(h.x()), hy = float(h.y()), hz = float(h.z());
-          const float oh = float(o.dot(h));
-          float EPhi[3];
-          for (int ch = 0; ch < 3; ++ch) EPhi[ch] = float(E) * intensity[ch];
+          detail::computeGeometry(one, p, g);
           const Eigen::Vector3f n = Eigen::Vector3f(nv[0], nv[1], nv[2]).normalized();
-          const detail::ShadeConst sc = detail::shadeConst(luts_, n, of);
-          const float ni = std::max(n.x() * ix + n.y() * iy + n.z() * iz, 0.0f);
-          const float nh = std::min(n.x() * hx + n.y() * hy + n.z() * hz, 1.0f);
-          float spec[detail::kMaxK];
-          detail::shadeLight(luts_, sc, ni, nh, oh, spec, 1);
+          detail::shadeBases(luts_, g, n, lt_.view.cast<float>(), sh);
           for (int k = 0; k < K; ++k)
             for (int ch = 0; ch < 3; ++ch)
-              rad[ch] += w[k] * EPhi[ch] * (luts_.diffuse[k][ch] * ni + luts_.fresnel[k][ch] * spec[k]);
+              rad[ch] += w[k] * g.EPhi[ch][0] * (luts_.diffuse[k][ch] * sh.ni[0] + luts_.fresnel[k][ch] * sh.spec[k]);
         }
         if (!stray_.empty())
           for (int k = 0; k < K; ++k)
