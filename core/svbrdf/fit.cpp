@@ -299,6 +299,8 @@ double normalResiduals(const LutSet& luts, const Problem& pb, ThreadScratch& ts,
 // Objective: weighted data residuals plus, when `prior` is given, lambda |n - prior|^2 (a Gaussian
 // prior of `normal_prior_deg` around the initial normal; lambda = the pixel's mean squared residual
 // at the start / sigma^2, so a pixel the model explains poorly leans more on its initial normal).
+constexpr double kNormalStepTol = 1e-4;  // radians (0.006 degrees)
+
 Eigen::Vector3f refineNormal(const LutSet& luts, const Problem& pb, const Eigen::Vector3f& n0in, const double* w,
                              ThreadScratch& ts, int iterations, const Eigen::Vector3f* prior) {
   Eigen::Vector3f n = n0in;
@@ -314,6 +316,7 @@ Eigen::Vector3f refineNormal(const LutSet& luts, const Problem& pb, const Eigen:
   auto priorTerm = [&](const Eigen::Vector3f& m) { return lp > 0 ? lp * double((m - *prior).squaredNorm()) : 0.0; };
   f0 += priorTerm(n);
   const float eps = 1.5e-3f;
+  double lastStep = 0;
   for (int it = 0; it < iterations; ++it) {
     const Eigen::Vector3f t1 = n.unitOrthogonal();
     const Eigen::Vector3f t2 = n.cross(t1);
@@ -371,11 +374,15 @@ Eigen::Vector3f refineNormal(const LutSet& luts, const Problem& pb, const Eigen:
         for (int c = 0; c < 3; ++c) std::swap(ts.r0[c], ts.ra[c]);
         lambda = std::max(1e-7, lambda * 0.3);
         improved = true;
+        lastStep = std::sqrt(da * da + db * db);
         break;
       }
       lambda *= 8;
     }
     if (!improved) break;
+    // Converged: a step below kNormalStepTol (radians) leaves the normal where it is to well under
+    // the fit's accuracy; the remaining steps (each 3+ shadings of all lights) are skipped.
+    if (lastStep < kNormalStepTol) break;
   }
   return n;
 }
