@@ -68,10 +68,6 @@ MergeResult mergeBracket(const std::vector<cv::Mat>& frames16, const std::vector
 MergeResult mergeBracketWithDarks(const std::vector<cv::Mat>& frames16, const std::vector<double>& exposures_us,
                                   const MergeOptions& opt, const std::vector<cv::Mat>& darks32);
 
-// The largest value a half-float EXR holds (65504). mergeSession writes half floats when the image's
-// maximum fits, else full floats (short exposures of bright pixels reach ~10^7 DN/s), and says so.
-inline constexpr double kHalfMax = 65504.0;
-
 // Statistics of one mergeSession run.
 struct SessionMergeStats {
   int merged = 0, skipped_existing = 0, skipped_no_frames = 0;

@@ -153,13 +153,15 @@ cv::Mat readExr(const fs::path& path, std::optional<cv::Rect> roi, ExrHeaderInfo
       fb.insert(nch == 3 ? names3[c] : "Y", Imf::Slice(Imf::FLOAT, base + c * sizeof(float), xs, ys));
     file.setFrameBuffer(fb);
     file.readPixels(dw.min.y + r.y, dw.min.y + r.y + r.height - 1);
+    double scale = 1.0;
     if (auto sc = info.numbers.find(kExrScaleAttribute); sc != info.numbers.end()) {
       if (!std::isfinite(sc->second) || sc->second <= 0.0)
         throw InputError(path.string(), kExrScaleAttribute, "scale must be a positive finite number");
-      if (sc->second != 1.0) rows *= sc->second;
+      scale = sc->second;
     }
-    if (r.x == 0 && r.width == info.width) return rows;
-    return rows(cv::Rect(r.x, 0, r.width, r.height)).clone();
+    cv::Mat out = (r.x == 0 && r.width == info.width) ? rows : rows(cv::Rect(r.x, 0, r.width, r.height)).clone();
+    if (scale != 1.0) out *= scale;  // only the requested region
+    return out;
   } catch (const md::Error&) {
     throw;
   } catch (const std::exception& e) {

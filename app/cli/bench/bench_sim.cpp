@@ -59,33 +59,23 @@ void BM_SimSensorFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_SimSensorFrame)->Arg(512)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
-void BM_SimWriteHdrFloat(benchmark::State& state) {
+// One 512² HDR image written as an EXR: `float` is what the first sessions wrote, `half_scaled` what
+// sessions write now (half floats with a power-of-two scale for values past the half range).
+void BM_SimWriteHdr(benchmark::State& state, bool halfScaled) {
   const int n = int(state.range(0));
   cv::Mat img(n, n, CV_32FC3);
   cv::randu(img, 0, 2e6);
   const fs::path p = fs::temp_directory_path() / ("md_bench_sim_" + std::to_string(::getpid()) + ".exr");
   md::ExrWriteOptions o;
-  o.half = false;
+  o.half = halfScaled;
+  o.scale_to_fit = halfScaled;
   for (auto _ : state) md::writeExr(p, img, o);
   fs::remove(p);
 }
-BENCHMARK(BM_SimWriteHdrFloat)->Arg(512)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK_CAPTURE(BM_SimWriteHdr, float, false)->Arg(512)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK_CAPTURE(BM_SimWriteHdr, half_scaled, true)->Arg(512)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
-// What sessions write since HDR images are stored as half floats with a power-of-two scale.
-void BM_SimWriteHdrHalfScaled(benchmark::State& state) {
-  const int n = int(state.range(0));
-  cv::Mat img(n, n, CV_32FC3);
-  cv::randu(img, 0, 2e6);
-  const fs::path p = fs::temp_directory_path() / ("md_bench_sim_h_" + std::to_string(::getpid()) + ".exr");
-  md::ExrWriteOptions o;
-  o.half = true;
-  o.scale_to_fit = true;
-  for (auto _ : state) md::writeExr(p, img, o);
-  fs::remove(p);
-}
-BENCHMARK(BM_SimWriteHdrHalfScaled)->Arg(512)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
-
-// Full capture into a temporary folder (removed afterwards: 512² writes ~1.3 GB of float EXR).
+// Full capture into a temporary folder (removed afterwards: 512² writes ~450 MB of EXR).
 void BM_SimFullCapture(benchmark::State& state) {
   const int n = int(state.range(0));
   int conditions = 0, leds = 0;
