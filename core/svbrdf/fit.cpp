@@ -92,6 +92,21 @@ void loadBlockRoi(const ObservationSource& src, const cv::Rect& roi, int threads
     for (int c = roi.x; c < roi.x + roi.width; ++c) blk.px.emplace_back(c, r);
   const size_t P = blk.px.size();
   blk.obs.assign(P * L * 3, 0.0f);
+  if (src.providesAllLights()) {
+    // the source renders all lights per pixel: hand out rows
+    parallelFor(
+        roi.height, threads,
+        [&](int b, int e, int) {
+          for (int r = b; r < e; ++r) {
+            if (cancel) cancel->check();
+            const cv::Rect row(roi.x, roi.y + r, roi.width, 1);
+            if (!src.readAllLights(row, blk.obs.data() + size_t(r) * roi.width * L * 3))
+              throw InputError("observation source", {}, "readAllLights failed");
+          }
+        },
+        1);
+    return;
+  }
   parallelFor(
       L, threads,
       [&](int b, int e, int) {
@@ -131,7 +146,7 @@ struct Problem {
 
 struct ThreadScratch {
   PixelGeometry geom;
-  Shading sh, sh2;
+  detail::ShadingD sh, sh2;  // sh: at the pixel's current normal; sh2: the normal step's trial
   ArrayXf Y[3];      // observations with non-finite values replaced by 0
   ArrayXf valid[3];  // finite and not saturated (all lights)
   ArrayXf fit[3];    // used for fitting: (valid or censored), training light, not a shadow
@@ -140,6 +155,8 @@ struct ThreadScratch {
   ArrayXf A[kMaxK][3];
   ArrayXf pred[3];
   ArrayXf r0[3], ra[3], rb[3];
+  ArrayXf ja0[3], jb0[3], jaT[3], jbT[3];  // analytic Jacobian of the residuals (current, trial)
+  ArrayXf q0, q1, q2, q3;                  // temporaries of residualsD
 };
 
 struct PassStats {
@@ -207,13 +224,15 @@ void buildDesign(const LutSet& luts, const PixelGeometry& g, const Shading& sh, 
 }
 
 // Normal equations of the weights over observations weighted by M[c] (0/1); NNLS.
-void solveWeights(int K, const ThreadScratch& ts, const ArrayXf* M, double* w) {
+void solveWeights(int K, ThreadScratch& ts, const ArrayXf* M, double* w) {
   double G[kMaxK * kMaxK] = {0}, cv[kMaxK] = {0};
+  ArrayXf& my = ts.q0;
+  ArrayXf& ma = ts.q1;
   for (int c = 0; c < 3; ++c) {
-    const ArrayXf my = M[c] * ts.Y[c];
+    my = M[c] * ts.Y[c];
     for (int i = 0; i < K; ++i) {
       cv[i] += (ts.A[i][c] * my).template cast<double>().sum();
-      const ArrayXf ma = M[c] * ts.A[i][c];
+      ma = M[c] * ts.A[i][c];
       for (int j = i; j < K; ++j) G[i * K + j] += (ma * ts.A[j][c]).template cast<double>().sum();
     }
   }
@@ -276,26 +295,62 @@ long long shadowTest(const Problem& pb, const ThreadScratch& ts, const ArrayXf* 
   return n;
 }
 
-Eigen::Vector3f perturbed(const Eigen::Vector3f& n0, const Eigen::Vector3f& t1, const Eigen::Vector3f& t2, float a,
-                          float b) {
-  return (n0 + a * t1 + b * t2).normalized();
-}
-
-// Masked residuals of the mixture for normal nn; returns the sum of squares.
-double normalResiduals(const LutSet& luts, const Problem& pb, ThreadScratch& ts, const Eigen::Vector3f& nn,
-                       const double* w, ArrayXf* out) {
-  detail::shadeBases(luts, ts.geom, nn, pb.view, ts.sh2);
-  detail::mixturePrediction(luts, ts.geom, ts.sh2, w, out);
+// Masked residuals r_c = (Y_c - prediction_c) rw_c of the mixture with weights w for the shading
+// `sh` (and, with `sh` a ShadingD, their derivatives along the tangent parameters a, b: ja, jb);
+// censored observations count only while the prediction is below them. Returns the sum of squares.
+double residualsD(const LutSet& luts, const Problem& pb, ThreadScratch& ts, const detail::ShadingD& sh,
+                  const double* w, ArrayXf* r, ArrayXf* ja, ArrayXf* jb) {
+  const PixelGeometry& g = ts.geom;
+  const int L = g.L;
+  const int K = luts.K;
   double sse = 0;
   for (int c = 0; c < 3; ++c) {
-    out[c] = (ts.Y[c] - out[c]) * ts.rw[c];
-    if (pb.opt->censor_saturated) out[c] = (ts.cens[c] > 0.0f).select(out[c].max(0.0f), out[c]);
-    sse += out[c].square().template cast<double>().sum();
+    float wd = 0;
+    for (int k = 0; k < K; ++k) wd += float(w[k]) * luts.diffuse[k][c];
+    ArrayXf& pred = ts.q0;
+    ArrayXf& dA = ts.q1;
+    ArrayXf& dB = ts.q2;
+    pred = wd * sh.ni;
+    dA = wd * sh.dni_a;
+    dB = wd * sh.dni_b;
+    for (int k = 0; k < K; ++k) {
+      const float wf = float(w[k]) * luts.fresnel[k][c];
+      if (wf == 0) continue;
+      pred += wf * Eigen::Map<const ArrayXf>(sh.spec.data() + size_t(k) * L, L);
+      dA += wf * Eigen::Map<const ArrayXf>(sh.dspec_a.data() + size_t(k) * L, L);
+      dB += wf * Eigen::Map<const ArrayXf>(sh.dspec_b.data() + size_t(k) * L, L);
+    }
+    pred *= g.EPhi[c];
+    if (luts.anyAmbient) {
+      float wa = 0;
+      for (int k = 0; k < K; ++k) wa += float(w[k]) * luts.ambient[k][c];
+      if (wa != 0) pred += wa * g.S[c];
+    }
+    ArrayXf& erw = ts.q3;
+    erw = -(g.EPhi[c] * ts.rw[c]);
+    r[c] = (ts.Y[c] - pred) * ts.rw[c];
+    ja[c] = dA * erw;
+    jb[c] = dB * erw;
+    if (pb.opt->censor_saturated) {
+      // a censored observation the prediction exceeds carries neither error nor slope
+      const auto off = (ts.cens[c] > 0.0f) && (r[c] < 0.0f);
+      r[c] = off.select(0.0f, r[c]);
+      ja[c] = off.select(0.0f, ja[c]);
+      jb[c] = off.select(0.0f, jb[c]);
+    }
+    sse += r[c].square().template cast<double>().sum();
   }
   return sse;
 }
 
-// Levenberg-Marquardt on the 2 tangent-plane parameters of the normal, forward-difference Jacobian.
+void tangentFrame(const Eigen::Vector3f& n, Eigen::Vector3f& t1, Eigen::Vector3f& t2) {
+  t1 = n.unitOrthogonal();
+  t2 = n.cross(t1);
+}
+
+// Levenberg-Marquardt on the 2 tangent-plane parameters (a, b) of the normal,
+// n(a, b) = normalize(n + a t1 + b t2), with the analytic Jacobian of shadeBasesD. On entry ts.sh
+// holds the shading (with derivatives, frame tangentFrame(n0)) at n0; on return, at the result.
 // Objective: weighted data residuals plus, when `prior` is given, lambda |n - prior|^2 (a Gaussian
 // prior of `normal_prior_deg` around the initial normal; lambda = the pixel's mean squared residual
 // at the start / sigma^2, so a pixel the model explains poorly leans more on its initial normal).
@@ -303,9 +358,10 @@ constexpr double kNormalStepTol = 1e-4;  // radians (0.006 degrees)
 
 Eigen::Vector3f refineNormal(const LutSet& luts, const Problem& pb, const Eigen::Vector3f& n0in, const double* w,
                              ThreadScratch& ts, int iterations, const Eigen::Vector3f* prior) {
-  Eigen::Vector3f n = n0in;
+  Eigen::Vector3f n = n0in, t1, t2;
+  tangentFrame(n, t1, t2);
   double lambda = 1e-3;
-  double f0 = normalResiduals(luts, pb, ts, n, w, ts.r0);
+  double f0 = residualsD(luts, pb, ts, ts.sh, w, ts.r0, ts.ja0, ts.jb0);
   double lp = 0;  // prior weight
   if (prior && pb.opt->normal_prior_deg > 0) {
     double cnt = 0;
@@ -315,17 +371,11 @@ Eigen::Vector3f refineNormal(const LutSet& luts, const Problem& pb, const Eigen:
   }
   auto priorTerm = [&](const Eigen::Vector3f& m) { return lp > 0 ? lp * double((m - *prior).squaredNorm()) : 0.0; };
   f0 += priorTerm(n);
-  const float eps = 1.5e-3f;
-  double lastStep = 0;
   for (int it = 0; it < iterations; ++it) {
-    const Eigen::Vector3f t1 = n.unitOrthogonal();
-    const Eigen::Vector3f t2 = n.cross(t1);
-    const Eigen::Vector3f na = perturbed(n, t1, t2, eps, 0), nb = perturbed(n, t1, t2, 0, eps);
-    normalResiduals(luts, pb, ts, na, w, ts.ra);
-    normalResiduals(luts, pb, ts, nb, w, ts.rb);
     double JtJ00 = 0, JtJ01 = 0, JtJ11 = 0, Jtr0 = 0, Jtr1 = 0;
     for (int c = 0; c < 3; ++c) {
-      const ArrayXf ja = (ts.ra[c] - ts.r0[c]) * (1.0f / eps), jb = (ts.rb[c] - ts.r0[c]) * (1.0f / eps);
+      const ArrayXf& ja = ts.ja0[c];
+      const ArrayXf& jb = ts.jb0[c];
       JtJ00 += ja.square().template cast<double>().sum();
       JtJ01 += (ja * jb).template cast<double>().sum();
       JtJ11 += jb.square().template cast<double>().sum();
@@ -333,9 +383,9 @@ Eigen::Vector3f refineNormal(const LutSet& luts, const Problem& pb, const Eigen:
       Jtr1 += (jb * ts.r0[c]).template cast<double>().sum();
     }
     if (lp > 0) {
-      // prior residual sqrt(lp) (n - prior): Jacobian columns sqrt(lp) dn/da, dn/db; the data
+      // prior residual sqrt(lp) (n - prior): Jacobian columns sqrt(lp) t1, sqrt(lp) t2; the data
       // residuals are y - f (J = -df), the prior's m - prior (J = +dm): signs as in (J'J) d = -J'r.
-      const Eigen::Vector3d da = ((na - n) / eps).cast<double>(), db = ((nb - n) / eps).cast<double>();
+      const Eigen::Vector3d da = t1.cast<double>(), db = t2.cast<double>();
       const Eigen::Vector3d rp = (n - *prior).cast<double>();
       JtJ00 += lp * da.dot(da);
       JtJ01 += lp * da.dot(db);
@@ -344,7 +394,8 @@ Eigen::Vector3f refineNormal(const LutSet& luts, const Problem& pb, const Eigen:
       Jtr1 += lp * db.dot(rp);
     }
     if (JtJ00 + JtJ11 <= 0) break;
-    bool improved = false;
+    bool improved = false, converged = false;
+    double lastStep = 0;
     for (int tries = 0; tries < 4; ++tries) {
       const double d = lambda * (JtJ00 + JtJ11) * 0.5;
       const double a00 = JtJ00 + d, a11 = JtJ11 + d, a01 = JtJ01;
@@ -357,31 +408,46 @@ Eigen::Vector3f refineNormal(const LutSet& luts, const Problem& pb, const Eigen:
       double da = -(a11 * Jtr0 - a01 * Jtr1) / det;
       double db = -(-a01 * Jtr0 + a00 * Jtr1) / det;
       const double step = std::sqrt(da * da + db * db);
+      if (step < kNormalStepTol) {
+        // converged: the model's own step is negligible, no trial shading needed
+        converged = true;
+        break;
+      }
       const double maxStep = 0.2;  // radians (about 11 degrees) per step
       if (step > maxStep) {
         da *= maxStep / step;
         db *= maxStep / step;
       }
-      const Eigen::Vector3f nn = perturbed(n, t1, t2, float(da), float(db));
+      const Eigen::Vector3f nn = (n + float(da) * t1 + float(db) * t2).normalized();
       if (nn.dot(pb.view) <= 0.02f) {
         lambda *= 10;
         continue;
       }
-      const double fn = normalResiduals(luts, pb, ts, nn, w, ts.ra) + priorTerm(nn);
+      Eigen::Vector3f u1, u2;
+      tangentFrame(nn, u1, u2);
+      detail::shadeBasesD(luts, ts.geom, nn, pb.view, u1, u2, ts.sh2);
+      const double fn = residualsD(luts, pb, ts, ts.sh2, w, ts.ra, ts.jaT, ts.jbT) + priorTerm(nn);
       if (fn < f0) {
         n = nn;
+        t1 = u1;
+        t2 = u2;
         f0 = fn;
-        for (int c = 0; c < 3; ++c) std::swap(ts.r0[c], ts.ra[c]);
+        std::swap(ts.sh, ts.sh2);
+        for (int c = 0; c < 3; ++c) {
+          std::swap(ts.r0[c], ts.ra[c]);
+          std::swap(ts.ja0[c], ts.jaT[c]);
+          std::swap(ts.jb0[c], ts.jbT[c]);
+        }
         lambda = std::max(1e-7, lambda * 0.3);
         improved = true;
-        lastStep = std::sqrt(da * da + db * db);
+        lastStep = std::min(step, maxStep);
         break;
       }
       lambda *= 8;
     }
-    if (!improved) break;
+    if (!improved || converged) break;
     // Converged: a step below kNormalStepTol (radians) leaves the normal where it is to well under
-    // the fit's accuracy; the remaining steps (each 3+ shadings of all lights) are skipped.
+    // the fit's accuracy; the remaining steps (each a shading of all lights) are skipped.
     if (lastStep < kNormalStepTol) break;
   }
   return n;
@@ -409,7 +475,15 @@ void updatePixel(const LutSet& luts, const Problem& pb, const cv::Point& px, con
   double w[kMaxK];
   for (int k = 0; k < K; ++k) w[k] = std::max(0.0f, wOut[k]);
   prepareObs(pb, obs, ts, &st);
-  detail::shadeBases(luts, ts.geom, n, pb.view, ts.sh);
+  const bool refine = mode.update_normals && pb.opt->normal_iterations > 0;
+  if (refine) {
+    // with the derivatives the normal step starts from (the same shading serves the weights)
+    Eigen::Vector3f t1, t2;
+    tangentFrame(n, t1, t2);
+    detail::shadeBasesD(luts, ts.geom, n, pb.view, t1, t2, ts.sh);
+  } else {
+    detail::shadeBases(luts, ts.geom, n, pb.view, ts.sh);
+  }
   buildDesign(luts, ts.geom, ts.sh, ts);
   if (mode.update_weights) solveWeights(K, ts, ts.fit, w);
   if (mode.shadow_test) {
@@ -424,7 +498,7 @@ void updatePixel(const LutSet& luts, const Problem& pb, const cv::Point& px, con
   }
   bool anyW = false;
   for (int k = 0; k < K; ++k) anyW |= w[k] > 0;
-  if (mode.update_normals && anyW && pb.opt->normal_iterations > 0) {
+  if (refine && anyW) {
     for (int c = 0; c < 3; ++c) ts.rw[c] = ts.fit[c].max(ts.cens[c] * pb.train);
     Eigen::Vector3f prior;
     const Eigen::Vector3f* pp = nullptr;
@@ -436,8 +510,7 @@ void updatePixel(const LutSet& luts, const Problem& pb, const cv::Point& px, con
         pp = &prior;
       }
     }
-    n = refineNormal(luts, pb, n, w, ts, pb.opt->normal_iterations, pp);
-    detail::shadeBases(luts, ts.geom, n, pb.view, ts.sh);
+    n = refineNormal(luts, pb, n, w, ts, pb.opt->normal_iterations, pp);  // leaves ts.sh at n
     buildDesign(luts, ts.geom, ts.sh, ts);
     if (mode.update_weights) solveWeights(K, ts, ts.fit, w);
     st.normal_change_deg += std::acos(std::clamp(double(n.dot(nStart)), -1.0, 1.0)) * 180.0 / kPi;

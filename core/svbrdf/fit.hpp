@@ -30,6 +30,16 @@ public:
   virtual int led(int l) const = 0;                // index into Rig::lights
   // The `roi` of light l's image, CV_32FC3. Must be thread-safe (called from worker threads).
   virtual cv::Mat read(int l, const cv::Rect& roi) const = 0;
+  // Optional: every light of `roi` at once, written to obs[(p * 3 + c) * lightCount() + l] with
+  // p = r * roi.width + column (the fit's own layout), equal to what read() gives. A source that
+  // renders (makeSyntheticSource) does this far faster per pixel than per light. Returns false when
+  // not provided (the fit then calls read() per light). Thread-safe for disjoint rois.
+  virtual bool readAllLights(const cv::Rect& roi, float* obs) const {
+    (void)roi;
+    (void)obs;
+    return false;
+  }
+  virtual bool providesAllLights() const { return false; }
 };
 
 // Point-light conditions of a session that have an HDR image, read through md::reg::ImageSource

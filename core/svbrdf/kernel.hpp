@@ -182,6 +182,122 @@ inline void shadeBases(const LutSet& luts, const PixelGeometry& g, const Eigen::
   }
 }
 
+// shadeBases plus the derivatives of ni and spec with respect to the two tangent-plane parameters
+// (a, b) of n(a, b) = normalize(n + a t1 + b t2) at a = b = 0 (t1, t2 unit, orthogonal to n and to
+// each other), for the normal step's analytic Jacobian:
+//   dni_a[l] = d max(0, n.i)/da,   dspec_a[k*L + l] = d spec_k / da   (and the same for b).
+// The tables are piecewise linear in u = sqrt(1 - cos): d/da of a table value is its cell's slope
+// times du/da = -(d cos/da) / (2u); u is kept >= 1e-4 so the step stays bounded where the table is
+// flat (the NDF is constant below 0.5 degrees, so its first cells have zero slope). The V-groove
+// term is differentiated through whichever of its three branches is active.
+struct ShadingD : Shading {
+  ArrayXf dni_a, dni_b;
+  std::vector<float> dspec_a, dspec_b;
+};
+
+inline void shadeBasesD(const LutSet& luts, const PixelGeometry& g, const Eigen::Vector3f& n,
+                        const Eigen::Vector3f& o, const Eigen::Vector3f& t1, const Eigen::Vector3f& t2, ShadingD& s) {
+  const int L = g.L;
+  const int K = luts.K;
+  s.spec.resize(size_t(K) * L);
+  s.dspec_a.resize(size_t(K) * L);
+  s.dspec_b.resize(size_t(K) * L);
+  const float noRaw = n.dot(o);
+  const float no = std::max(1e-3f, noRaw);
+  const float inv4no = 0.25f / no;
+  // d(n.o)/da, d(n.o)/db (0 where the clamp is active)
+  const float dnoA = noRaw > 1e-3f ? t1.dot(o) : 0.0f, dnoB = noRaw > 1e-3f ? t2.dot(o) : 0.0f;
+  const float dinvA = -inv4no / no * dnoA, dinvB = -inv4no / no * dnoB;
+  const ArrayXf niRaw = n.x() * g.ix + n.y() * g.iy + n.z() * g.iz;
+  s.ni = niRaw.max(0.0f);
+  s.nh = (n.x() * g.hx + n.y() * g.hy + n.z() * g.hz).min(1.0f);
+  s.uh = (1.0f - s.nh).max(0.0f).sqrt();
+  s.ui = (1.0f - s.ni).max(0.0f).sqrt();
+  const ArrayXf tiA = t1.x() * g.ix + t1.y() * g.iy + t1.z() * g.iz;
+  const ArrayXf tiB = t2.x() * g.ix + t2.y() * g.iy + t2.z() * g.iz;
+  const ArrayXf thA = t1.x() * g.hx + t1.y() * g.hy + t1.z() * g.hz;
+  const ArrayXf thB = t2.x() * g.hx + t2.y() * g.hy + t2.z() * g.hz;
+  s.dni_a = (niRaw > 0.0f).select(tiA, 0.0f);
+  s.dni_b = (niRaw > 0.0f).select(tiB, 0.0f);
+  constexpr float kN = float(kLutN);
+  constexpr float kUMin = 1e-4f;
+  float g1o[kMaxK], dg1oA[kMaxK], dg1oB[kMaxK];
+  {
+    const float uo = std::sqrt(std::max(0.0f, 1.0f - no));
+    int io;
+    float fo;
+    lerpIndex(uo, io, fo);
+    const float duoScale = -1.0f / (2.0f * std::max(kUMin, uo));
+    for (int k = 0; k < K; ++k) {
+      const float a0 = luts.G1[size_t(io) * K + k], a1 = luts.G1[size_t(io + 1) * K + k];
+      g1o[k] = a0 + fo * (a1 - a0);
+      const float slope = io < kLutN ? (a1 - a0) * kN : 0.0f;
+      dg1oA[k] = slope * duoScale * dnoA;
+      dg1oB[k] = slope * duoScale * dnoB;
+    }
+  }
+  const float* D = luts.D.data();
+  const float* G1 = luts.G1.data();
+  float* spec = s.spec.data();
+  float* dsa = s.dspec_a.data();
+  float* dsb = s.dspec_b.data();
+  for (int l = 0; l < L; ++l) {
+    const float ni = s.ni[l];
+    const float nh = s.nh[l];
+    if (ni <= 0.0f || nh <= 0.0f) {
+      for (int k = 0; k < K; ++k) spec[size_t(k) * L + l] = dsa[size_t(k) * L + l] = dsb[size_t(k) * L + l] = 0;
+      continue;
+    }
+    const float uh = s.uh[l], ui = s.ui[l];
+    int ih, ii;
+    float fh, fi;
+    lerpIndex(uh, ih, fh);
+    lerpIndex(ui, ii, fi);
+    const float* d0 = D + size_t(ih) * K;
+    const float* g0 = G1 + size_t(ii) * K;
+    // du/da for the half vector and the light: -(d cos/da) / (2u); the table slope is per unit u.
+    const float hs = ih < kLutN ? -kN / (2.0f * std::max(kUMin, uh)) : 0.0f;
+    const float is = ii < kLutN ? -kN / (2.0f * std::max(kUMin, ui)) : 0.0f;
+    const float duhA = hs * thA[l], duhB = hs * thB[l];
+    const float duiA = is * s.dni_a[l], duiB = is * s.dni_b[l];
+    float vg = 1.0f, dvgA = 0.0f, dvgB = 0.0f;
+    if (luts.anyVgroove) {
+      const float oh = std::max(1e-6f, g.oh[l]);
+      const float m1 = 2 * nh * no / oh, m2 = 2 * nh * ni / oh;
+      if (m1 < 1.0f && m1 <= m2) {
+        vg = m1;
+        dvgA = 2 * (thA[l] * no + nh * dnoA) / oh;
+        dvgB = 2 * (thB[l] * no + nh * dnoB) / oh;
+      } else if (m2 < 1.0f) {
+        vg = m2;
+        dvgA = 2 * (thA[l] * ni + nh * s.dni_a[l]) / oh;
+        dvgB = 2 * (thB[l] * ni + nh * s.dni_b[l]) / oh;
+      }
+    }
+    for (int k = 0; k < K; ++k) {
+      const float dslope = d0[K + k] - d0[k];
+      const float Dv = d0[k] + fh * dslope;
+      const float dDA = dslope * duhA, dDB = dslope * duhB;
+      float G, dGA, dGB;
+      if (luts.aps[k]) {
+        const float gslope = g0[K + k] - g0[k];
+        const float gi = g0[k] + fi * gslope;
+        G = g1o[k] * gi;
+        dGA = dg1oA[k] * gi + g1o[k] * gslope * duiA;
+        dGB = dg1oB[k] * gi + g1o[k] * gslope * duiB;
+      } else {
+        G = vg;
+        dGA = dvgA;
+        dGB = dvgB;
+      }
+      const size_t j = size_t(k) * L + l;
+      spec[j] = Dv * G * inv4no;
+      dsa[j] = (dDA * G + Dv * dGA) * inv4no + Dv * G * dinvA;
+      dsb[j] = (dDB * G + Dv * dGB) * inv4no + Dv * G * dinvB;
+    }
+  }
+}
+
 // Mixture prediction of one channel for weights w: EPhi_c (wd_c ni + sum_k wf_kc spec_k).
 inline void mixturePrediction(const LutSet& luts, const PixelGeometry& g, const Shading& s, const double* w,
                               ArrayXf out[3]) {

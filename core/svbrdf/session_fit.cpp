@@ -79,6 +79,12 @@ public:
     lt_.directional = rig.light_model == LightModel::Directional;
     lt_.ref2 = rig.reference_distance_mm * rig.reference_distance_mm;
     lt_.view = rig.camera.view.normalized();
+    all_ = lt_;
+    for (const Light& li : rig.lights) {
+      all_.pos_or_dir.push_back(lt_.directional ? li.direction.normalized() : li.position_mm);
+      all_.intensity.push_back(li.intensity_rgb.cast<float>());
+    }
+    for (const auto& s : stray_) all_.stray.push_back(s.cast<float>());
   }
   cv::Size size() const override { return w_.size(); }
   int lightCount() const override { return static_cast<int>(rig_.lights.size()); }
@@ -92,53 +98,53 @@ public:
     detail::LightTable one = lt_;
     one.pos_or_dir = {lt_.directional ? li.direction.normalized() : li.position_mm};
     one.intensity = {li.intensity_rgb.cast<float>()};
+    if (!stray_.empty()) one.stray = {stray_[size_t(l)].cast<float>()};
     detail::PixelGeometry g;
     detail::Shading sh;
+    ArrayXf pred[3];
     for (int r = 0; r < roi.height; ++r)
       for (int c = 0; c < roi.width; ++c) {
         const int x = roi.x + c, y = roi.y + r;
         const cv::Vec3f nv = n_.at<cv::Vec3f>(y, x);
         const float* w = w_.ptr<float>(y, x);
         const Eigen::Vector3d p = rig_.pixelPosition_mm(x, y, 0);
-        Eigen::Vector3d rad = Eigen::Vector3d::Zero();
+        float rad[3] = {0, 0, 0};
         if (!fast_) {
           const Eigen::Vector3d n = Eigen::Vector3d(nv[0], nv[1], nv[2]).normalized();
           const Eigen::Vector3d i = rig_.lightDirection(l, p);
           const double ni = n.dot(i);
-          if (ni > 0) {
-            const Eigen::Vector3d f = evalMixture(bases_, w, n, o, i);
-            rad = f.cwiseProduct(li.intensity_rgb) * (rig_.falloff(l, p) * ni);
-          }
+          Eigen::Vector3d v = Eigen::Vector3d::Zero();
+          if (ni > 0) v = evalMixture(bases_, w, n, o, i).cwiseProduct(li.intensity_rgb) * (rig_.falloff(l, p) * ni);
+          if (!stray_.empty())
+            for (int k = 0; k < K; ++k)
+              if (w[k] != 0) v += double(w[k]) * bases_[k].ambient_rgb.cwiseProduct(stray_[size_t(l)]) / kPiD;
+          for (int ch = 0; ch < 3; ++ch) rad[ch] = float(v[ch]);
         } else {
-          detail::computeGeometry(one, p, g);
-          const Eigen::Vector3f n = Eigen::Vector3f(nv[0], nv[1], nv[2]).normalized();
-          detail::shadeBases(luts_, g, n, lt_.view.cast<float>(), sh);
-          for (int k = 0; k < K; ++k)
-            for (int ch = 0; ch < 3; ++ch)
-              rad[ch] += w[k] * g.EPhi[ch][0] * (luts_.diffuse[k][ch] * sh.ni[0] + luts_.fresnel[k][ch] * sh.spec[k]);
+          renderFast(one, p, nv, w, g, sh, pred);
+          for (int ch = 0; ch < 3; ++ch) rad[ch] = pred[ch][0];
         }
-        if (!stray_.empty())
-          for (int k = 0; k < K; ++k)
-            if (w[k] != 0) rad += double(w[k]) * bases_[k].ambient_rgb.cwiseProduct(stray_[size_t(l)]) / 3.14159265358979323846;
-        if (noise_ > 0) {
-          // Deterministic per (light, pixel, channel): splitmix64 hash -> Box-Muller (cheap; seeding
-          // a Mersenne twister per pixel cost more than the rendering).
-          std::uint64_t h = seed_ ^ (std::uint64_t(l) * 0x9E3779B97F4A7C15ull) ^
-                            (std::uint64_t(y) * 73856093ull + std::uint64_t(x) * 19349663ull);
-          auto next = [&h]() {
-            std::uint64_t z = (h += 0x9E3779B97F4A7C15ull);
-            z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-            z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-            return double((z ^ (z >> 31)) >> 11) * (1.0 / 9007199254740992.0);
-          };
-          for (int ch = 0; ch < 3; ++ch) {
-            const double u1 = std::max(1e-300, next()), u2 = next();
-            rad[ch] *= 1.0 + noise_ * std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
-          }
-        }
-        out.at<cv::Vec3f>(r, c) = cv::Vec3f(float(rad[0]), float(rad[1]), float(rad[2]));
+        for (int ch = 0; ch < 3; ++ch) rad[ch] *= noiseFactor(l, x, y, ch);
+        out.at<cv::Vec3f>(r, c) = cv::Vec3f(rad[0], rad[1], rad[2]);
       }
     return out;
+  }
+
+  bool providesAllLights() const override { return fast_; }
+  bool readAllLights(const cv::Rect& roi, float* obs) const override {
+    if (!fast_) return false;
+    const int L = lightCount();
+    detail::PixelGeometry g;
+    detail::Shading sh;
+    ArrayXf pred[3];
+    for (int r = 0; r < roi.height; ++r)
+      for (int c = 0; c < roi.width; ++c) {
+        const int x = roi.x + c, y = roi.y + r;
+        renderFast(all_, rig_.pixelPosition_mm(x, y, 0), n_.at<cv::Vec3f>(y, x), w_.ptr<float>(y, x), g, sh, pred);
+        float* dst = obs + (size_t(r) * roi.width + c) * L * 3;
+        for (int ch = 0; ch < 3; ++ch)
+          for (int l = 0; l < L; ++l) dst[size_t(ch) * L + l] = pred[ch][l] * noiseFactor(l, x, y, ch);
+      }
+    return true;
   }
 
 private:
@@ -150,7 +156,39 @@ private:
   bool fast_;
   std::vector<Eigen::Vector3d> stray_;
   detail::LutSet luts_;
-  detail::LightTable lt_;
+  detail::LightTable lt_;   // geometry settings (no lights)
+  detail::LightTable all_;  // every rig light, for readAllLights
+
+  static constexpr double kPiD = 3.14159265358979323846;
+  using ArrayXf = Eigen::ArrayXf;
+
+  // The fit's own tabulated kernel over the lights of `lt` for one pixel.
+  void renderFast(const detail::LightTable& lt, const Eigen::Vector3d& p, const cv::Vec3f& nv, const float* w,
+                  detail::PixelGeometry& g, detail::Shading& sh, ArrayXf* pred) const {
+    detail::computeGeometry(lt, p, g);
+    const Eigen::Vector3f n = Eigen::Vector3f(nv[0], nv[1], nv[2]).normalized();
+    detail::shadeBases(luts_, g, n, lt_.view.cast<float>(), sh);
+    double wd[detail::kMaxK];
+    for (size_t k = 0; k < bases_.size(); ++k) wd[k] = w[k];
+    detail::mixturePrediction(luts_, g, sh, wd, pred);
+  }
+
+  // Multiplicative sensor noise 1 + noise_ N(0, 1), deterministic per (light, pixel, channel): a
+  // splitmix64 hash of them, its four 16-bit quarters summed (Irwin-Hall, scaled to unit variance,
+  // tails cut at 3.5 sigma): no transcendental function per observation.
+  float noiseFactor(int l, int x, int y, int ch) const {
+    if (noise_ <= 0) return 1.0f;
+    std::uint64_t z = seed_ ^ (std::uint64_t(l) * 0x9E3779B97F4A7C15ull) ^
+                      (std::uint64_t(y) * 73856093ull + std::uint64_t(x) * 19349663ull);
+    z += 0x9E3779B97F4A7C15ull * std::uint64_t(ch + 1);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    const float s = float(z & 0xFFFF) + float((z >> 16) & 0xFFFF) + float((z >> 32) & 0xFFFF) + float(z >> 48);
+    // sum of 4 uniforms on [0, 65535]: mean 2 x 65535, variance 4 x 65536^2 / 12
+    const float gauss = (s - 131070.0f) * (1.7320508f / 65536.0f);
+    return 1.0f + float(noise_) * gauss;
+  }
 };
 
 cv::Mat readNormalsIfUsable(const Session& s, const std::string& name) {

@@ -5,6 +5,9 @@
 #include <cmath>
 #include <random>
 
+#include "core/rig/dome_layout.hpp"
+#include "core/rig/rig.hpp"
+#include "core/svbrdf/kernel.hpp"
 #include "core/svbrdf/model.hpp"
 #include "core/svbrdf/nnls.hpp"
 #include "core/util/error.hpp"
@@ -209,4 +212,61 @@ TEST(SvbrdfModel, JsonRoundTripAndValidation) {
   bad = j;
   bad["bases"][1]["specular"] = -1;
   EXPECT_THROW(basesFromJson(md::JsonRef(bad, "bases.json")), md::InputError);
+}
+
+// The normal step's analytic Jacobian (kernel.hpp shadeBasesD) against central differences of the
+// plain shading, for APS and V-groove bases, over the whole dome.
+TEST(SvbrdfKernel, AnalyticNormalDerivativesMatchFiniteDifferences) {
+  using namespace md::svbrdf::detail;
+  std::vector<Basis> bases = {makeBeckmannBasis({0.5, 0.3, 0.2}, 0.4, 0.15), makeBeckmannBasis({0.1, 0.1, 0.4}, 0.6, 0.35),
+                              makeBeckmannBasis({0.6, 0.6, 0.6}, 0.2, 0.5, Eigen::Vector3d::Ones(), /*derive_g=*/false)};
+  const LutSet luts(bases);
+  ASSERT_TRUE(luts.anyVgroove);
+  md::Rig rig;
+  rig.lights = md::defaultDomeLayout();
+  LightTable lt;
+  for (const auto& l : rig.lights) {
+    lt.pos_or_dir.push_back(l.position_mm);
+    lt.intensity.push_back(l.intensity_rgb.cast<float>());
+  }
+  PixelGeometry g;
+  computeGeometry(lt, Eigen::Vector3d(0.2, -0.1, 0.0), g);
+  const Eigen::Vector3f o(0, 0, 1);
+  int checked = 0;
+  for (const Eigen::Vector3f& n0 : {Eigen::Vector3f(0.15f, -0.1f, 1.0f), Eigen::Vector3f(-0.4f, 0.3f, 1.0f)}) {
+    const Eigen::Vector3f n = n0.normalized();
+    const Eigen::Vector3f t1 = n.unitOrthogonal(), t2 = n.cross(t1);
+    ShadingD d;
+    shadeBasesD(luts, g, n, o, t1, t2, d);
+    const float h = 2e-4f;
+    Shading sp, sm, spb, smb;
+    shadeBases(luts, g, (n + h * t1).normalized(), o, sp);
+    shadeBases(luts, g, (n - h * t1).normalized(), o, sm);
+    shadeBases(luts, g, (n + h * t2).normalized(), o, spb);
+    shadeBases(luts, g, (n - h * t2).normalized(), o, smb);
+    Shading s0;
+    shadeBases(luts, g, n, o, s0);
+    for (int k = 0; k < luts.K; ++k)
+      for (int l = 0; l < g.L; ++l) {
+        const size_t j = size_t(k) * g.L + l;
+        EXPECT_FLOAT_EQ(d.spec[j], s0.spec[j]);
+        // skip lights where a kink (a table cell edge, the V-groove's min, n.i = 0) lies between the
+        // two difference points: there the one-sided slopes differ
+        const float fa = (sp.spec[j] - sm.spec[j]) / (2 * h), fb = (spb.spec[j] - smb.spec[j]) / (2 * h);
+        const float oneA = (sp.spec[j] - s0.spec[j]) / h, twoA = (s0.spec[j] - sm.spec[j]) / h;
+        const float oneB = (spb.spec[j] - s0.spec[j]) / h, twoB = (s0.spec[j] - smb.spec[j]) / h;
+        const float scale = std::max(1e-3f, std::abs(fa)) + std::max(1e-3f, std::abs(fb));
+        if (std::abs(oneA - twoA) > 0.05f * scale || std::abs(oneB - twoB) > 0.05f * scale || d.ni[l] < 0.02f)
+          continue;
+        EXPECT_NEAR(d.dspec_a[j], fa, 0.03f * scale + 1e-4f) << "basis " << k << " light " << l;
+        EXPECT_NEAR(d.dspec_b[j], fb, 0.03f * scale + 1e-4f) << "basis " << k << " light " << l;
+        ++checked;
+      }
+    for (int l = 0; l < g.L; ++l)
+      if (d.ni[l] > 0.02f) {
+        EXPECT_NEAR(d.dni_a[l], (sp.ni[l] - sm.ni[l]) / (2 * h), 1e-3f);
+        EXPECT_NEAR(d.dni_b[l], (spb.ni[l] - smb.ni[l]) / (2 * h), 1e-3f);
+      }
+  }
+  EXPECT_GT(checked, 3 * 374);  // most lights of both normals were compared
 }
