@@ -224,6 +224,8 @@ void buildDesign(const LutSet& luts, const PixelGeometry& g, const Shading& sh, 
 }
 
 // Normal equations of the weights over observations weighted by M[c] (0/1); NNLS.
+// The sums are float reductions (Eigen's, in SIMD partial sums: relative error ~1e-7, three orders
+// below the observations' noise); the solve is in double.
 void solveWeights(int K, ThreadScratch& ts, const ArrayXf* M, double* w) {
   double G[kMaxK * kMaxK] = {0}, cv[kMaxK] = {0};
   ArrayXf& my = ts.q0;
@@ -231,9 +233,9 @@ void solveWeights(int K, ThreadScratch& ts, const ArrayXf* M, double* w) {
   for (int c = 0; c < 3; ++c) {
     my = M[c] * ts.Y[c];
     for (int i = 0; i < K; ++i) {
-      cv[i] += (ts.A[i][c] * my).template cast<double>().sum();
+      cv[i] += double((ts.A[i][c] * my).sum());
       ma = M[c] * ts.A[i][c];
-      for (int j = i; j < K; ++j) G[i * K + j] += (ma * ts.A[j][c]).template cast<double>().sum();
+      for (int j = i; j < K; ++j) G[i * K + j] += double((ma * ts.A[j][c]).sum());
     }
   }
   for (int i = 0; i < K; ++i)
@@ -518,13 +520,12 @@ void updatePixel(const LutSet& luts, const Problem& pb, const cv::Point& px, con
   }
   predict(K, ts, w, ts.pred);
   for (int c = 0; c < 3; ++c) {
-    const ArrayXf r2 = (ts.Y[c] - ts.pred[c]).square();
-    const ArrayXf tv = ts.fit[c] * ts.valid[c];
-    st.train_sse += (r2 * tv).template cast<double>().sum();
-    st.train_n += static_cast<long long>(tv.sum());
-    const ArrayXf hv = ts.valid[c] * pb.held;
-    st.held_sse += (r2 * hv).template cast<double>().sum();
-    st.held_n += static_cast<long long>(hv.sum());
+    ArrayXf& r2 = ts.q0;
+    r2 = (ts.Y[c] - ts.pred[c]).square() * ts.valid[c];
+    st.train_sse += double((r2 * ts.fit[c]).sum());
+    st.train_n += static_cast<long long>((ts.fit[c] * ts.valid[c]).sum());
+    st.held_sse += double((r2 * pb.held).sum());
+    st.held_n += static_cast<long long>((ts.valid[c] * pb.held).sum());
   }
   for (int k = 0; k < K; ++k) wOut[k] = float(w[k]);
   nOut[0] = n.x();
@@ -1047,6 +1048,7 @@ void Fitter::setupLights() {
       pb_.lights.stray.push_back(
           strayIrradiance(rig, led, src.size(), opt_.stray_zenith, opt_.stray_grazing).cast<float>());
   }
+  pb_.lights.prepare();
   // Held-out lights: a fixed set (resume) or a random fraction; folds over the rest.
   pb_.role.assign(L, 0);
   std::mt19937_64 rng(opt_.seed);

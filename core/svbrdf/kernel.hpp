@@ -81,11 +81,65 @@ struct LightTable {
   // Stray light per light (RGB irradiance of the dome's diffuse stray light, uniform over the
   // field and unshadowed; empty = none): stray fraction(theta_l) * cos(theta_l) * falloff * intensity.
   std::vector<Eigen::Vector3f> stray;
+
+  // Structure-of-arrays copies of the above for the vectorised computeGeometry (prepare() after
+  // filling the vectors; computeGeometry falls back to the scalar loop while they are stale).
+  Eigen::ArrayXd px, py, pz;
+  Eigen::ArrayXf I[3], Sa[3];
+  void prepare() {
+    const int L = static_cast<int>(pos_or_dir.size());
+    px.resize(L), py.resize(L), pz.resize(L);
+    for (int c = 0; c < 3; ++c) I[c].resize(L), Sa[c] = Eigen::ArrayXf::Zero(L);
+    for (int l = 0; l < L; ++l) {
+      px[l] = pos_or_dir[l].x(), py[l] = pos_or_dir[l].y(), pz[l] = pos_or_dir[l].z();
+      for (int c = 0; c < 3; ++c) {
+        I[c][l] = intensity[l][c];
+        if (!stray.empty()) Sa[c][l] = stray[l][c];
+      }
+    }
+  }
+  bool prepared() const { return px.size() == static_cast<Eigen::Index>(pos_or_dir.size()) && px.size() > 0; }
 };
 
 inline void computeGeometry(const LightTable& lt, const Eigen::Vector3d& p, PixelGeometry& g) {
   const int L = static_cast<int>(lt.pos_or_dir.size());
   if (g.L != L) g.resize(L);
+  if (lt.prepared()) {
+    // vectorised: differences in double (40 mm against microns), the rest in float
+    const Eigen::Vector3f o = lt.view.cast<float>();
+    ArrayXf E;
+    if (lt.directional) {
+      g.ix = lt.px.cast<float>();
+      g.iy = lt.py.cast<float>();
+      g.iz = lt.pz.cast<float>();
+      E = ArrayXf::Ones(L);
+    } else {
+      g.ix = (lt.px - p.x()).cast<float>();
+      g.iy = (lt.py - p.y()).cast<float>();
+      g.iz = (lt.pz - p.z()).cast<float>();
+      const ArrayXf r2 = g.ix.square() + g.iy.square() + g.iz.square();
+      const ArrayXf inv = r2.sqrt().inverse();
+      g.ix *= inv;
+      g.iy *= inv;
+      g.iz *= inv;
+      E = float(lt.ref2) * inv.square();
+    }
+    g.hx = g.ix + o.x();
+    g.hy = g.iy + o.y();
+    g.hz = g.iz + o.z();
+    const ArrayXf hn = (g.hx.square() + g.hy.square() + g.hz.square()).sqrt();
+    const auto ok = hn > 1e-12f;
+    const ArrayXf ih = ok.select(hn.inverse(), 0.0f);
+    g.hx = ok.select(g.hx * ih, o.x());
+    g.hy = ok.select(g.hy * ih, o.y());
+    g.hz = ok.select(g.hz * ih, o.z());
+    g.oh = o.x() * g.hx + o.y() * g.hy + o.z() * g.hz;
+    for (int c = 0; c < 3; ++c) {
+      g.EPhi[c] = E * lt.I[c];
+      g.S[c] = lt.Sa[c];
+    }
+    return;
+  }
   const Eigen::Vector3d& o = lt.view;
   for (int l = 0; l < L; ++l) {
     Eigen::Vector3d i;

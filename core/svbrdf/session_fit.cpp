@@ -85,6 +85,7 @@ public:
       all_.intensity.push_back(li.intensity_rgb.cast<float>());
     }
     for (const auto& s : stray_) all_.stray.push_back(s.cast<float>());
+    all_.prepare();
   }
   cv::Size size() const override { return w_.size(); }
   int lightCount() const override { return static_cast<int>(rig_.lights.size()); }

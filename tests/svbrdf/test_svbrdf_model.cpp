@@ -270,3 +270,37 @@ TEST(SvbrdfKernel, AnalyticNormalDerivativesMatchFiniteDifferences) {
   }
   EXPECT_GT(checked, 3 * 374);  // most lights of both normals were compared
 }
+
+// The vectorised light geometry (a prepared LightTable) equals the scalar loop, near and directional.
+TEST(SvbrdfKernel, VectorisedGeometryEqualsScalar) {
+  using namespace md::svbrdf::detail;
+  const auto leds = md::defaultDomeLayout();
+  for (bool directional : {false, true}) {
+    LightTable lt;
+    lt.directional = directional;
+    lt.view = Eigen::Vector3d(0.05, -0.02, 1.0).normalized();
+    for (const auto& l : leds) {
+      lt.pos_or_dir.push_back(directional ? Eigen::Vector3d(l.position_mm.normalized()) : l.position_mm);
+      lt.intensity.push_back(l.intensity_rgb.cast<float>());
+      lt.stray.push_back(Eigen::Vector3f(0.1f, 0.2f, 0.3f) * float(l.position_mm.z()));
+    }
+    PixelGeometry a, b;
+    const Eigen::Vector3d p(0.6, -0.4, 0.002);
+    computeGeometry(lt, p, a);  // scalar (not prepared)
+    ASSERT_FALSE(lt.prepared());
+    lt.prepare();
+    ASSERT_TRUE(lt.prepared());
+    computeGeometry(lt, p, b);
+    for (int l = 0; l < a.L; ++l) {
+      EXPECT_NEAR(a.ix[l], b.ix[l], 1e-6f);
+      EXPECT_NEAR(a.iz[l], b.iz[l], 1e-6f);
+      EXPECT_NEAR(a.hx[l], b.hx[l], 1e-6f);
+      EXPECT_NEAR(a.hy[l], b.hy[l], 1e-6f);
+      EXPECT_NEAR(a.oh[l], b.oh[l], 1e-6f);
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_NEAR(a.EPhi[c][l], b.EPhi[c][l], 2e-6f * std::abs(a.EPhi[c][l]));
+        EXPECT_EQ(a.S[c][l], b.S[c][l]);
+      }
+    }
+  }
+}
