@@ -15,6 +15,7 @@
 #include <cmath>
 #include <filesystem>
 #include <random>
+#include <set>
 
 #include "core/evaluation/fit_evaluation.hpp"
 #include "core/image/exr_io.hpp"
@@ -23,6 +24,8 @@
 #include "core/registration/registration.hpp"
 #include "core/rig/dome_layout.hpp"
 #include "core/session/session.hpp"
+#include "core/sim/render.hpp"
+#include "core/sim/sample.hpp"
 #include "core/sim/simulate.hpp"
 #include "core/svbrdf/fit.hpp"
 #include "core/util/json_util.hpp"
@@ -152,6 +155,24 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   state.counters["heldout_psnr_robust_db"] = ev.heldout.psnr_robust;
   state.counters["heldout_ssim"] = ev.heldout.ssim;
   state.counters["train_psnr_db"] = ev.train.psnr;
+  // The noise ceiling: the simulator's own noise-free render (the exact model, true normals, stray
+  // light and shadows included) against the same held-out images. No model can do better on
+  // average than this, so the fit's figures are to be read against it.
+  {
+    const sim::Sample smp = sim::makeSample(preset, size, 1);
+    const sim::Renderer truth(smp, s.rig(), so.render);
+    eval::SetMetricsAccumulator acc(eo.ssim);
+    const std::set<std::string> held = eval::heldoutConditions(s);
+    const cv::Rect full(0, 0, size, size);
+    for (int l = 0; l < src->lightCount(); ++l) {
+      if (!held.count(src->condition(l))) continue;
+      const LightCondition* c = s.plan().find(src->condition(l));
+      if (c) acc.add(src->read(l, full), truth.render(*c), eo.mask);
+    }
+    const eval::SetMetrics m = acc.result();
+    state.counters["ceiling_heldout_psnr_db"] = m.psnr;
+    state.counters["ceiling_heldout_ssim"] = m.ssim;
+  }
   fs::remove_all(dir);
 }
 BENCHMARK_CAPTURE(BM_FitSimulated, coin, std::string("coin"))->Arg(48)->Arg(128)->Arg(512)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
