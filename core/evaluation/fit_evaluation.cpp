@@ -52,6 +52,38 @@ cv::Mat sessionMask(const Session& s) {
   return m;
 }
 
+void addStrayTerm(const cv::Mat& weights, const std::vector<Eigen::Vector3d>& ambient, const Eigen::Vector3d& stray,
+              cv::Mat& predicted) {
+  const int K = static_cast<int>(ambient.size());
+  for (int r = 0; r < predicted.rows; ++r) {
+    const float* w = weights.ptr<float>(r);
+    cv::Vec3f* p = predicted.ptr<cv::Vec3f>(r);
+    for (int c = 0; c < predicted.cols; ++c) {
+      Eigen::Vector3d a = Eigen::Vector3d::Zero();
+      for (int k = 0; k < K; ++k) a += double(w[size_t(c) * K + k]) * ambient[size_t(k)];
+      for (int q = 0; q < 3; ++q) p[c][q] += float(a[q] * stray[q] / 3.14159265358979323846);
+    }
+  }
+}
+
+void strayFromFit(const Session& s, const svbrdf::Svbrdf& fit, FitEvaluationOptions& o) {
+  o.stray_rgb.clear();
+  o.ambient_rgb.clear();
+  if (!s.hasResult("svbrdf/fit.json")) return;
+  const Json fj = s.readResultJson("svbrdf/fit");
+  if (!fj.contains("options") || !fj["options"].is_object() || !fj["options"].contains("stray_light")) return;
+  const Json& sj = fj["options"]["stray_light"];
+  if (!sj.is_object() || !sj.contains("zenith") || !sj.contains("grazing") || !sj["zenith"].is_number() ||
+      !sj["grazing"].is_number())
+    throw InputError((s.resultsDir() / "svbrdf" / "fit.json").string(), "options.stray_light",
+                     "expected {\"zenith\": f, \"grazing\": f}");
+  const cv::Size field(s.rig().camera.width, s.rig().camera.height);
+  for (size_t j = 0; j < s.rig().lights.size(); ++j)
+    o.stray_rgb.push_back(svbrdf::strayIrradiance(s.rig(), static_cast<int>(j), field, sj["zenith"].get<double>(),
+                                                  sj["grazing"].get<double>()));
+  for (const auto& b : fit.bases) o.ambient_rgb.push_back(b.ambient_rgb);
+}
+
 FitEvaluation evaluateRendering(const svbrdf::ObservationSource& src, const Rig& rig, const cv::Mat& weights,
                                 const cv::Mat& normals, int K, const relight::BasisBrdfFn& brdf,
                                 const std::set<std::string>& heldout, const FitEvaluationOptions& opt,
@@ -78,8 +110,11 @@ FitEvaluation evaluateRendering(const svbrdf::ObservationSource& src, const Rig&
       if (led < 0 || led >= static_cast<int>(rig.lights.size()))
         throw InputError("evaluation", src.condition(l), "LED index " + std::to_string(led) + " not in the rig");
       const cv::Mat observed = src.read(l, full);
-      const cv::Mat predicted = relight::renderWeighted(weights, normals, K, brdf, rig,
-                                                        relight::RenderLight::fromRig(rig, static_cast<size_t>(led)), ro);
+      cv::Mat predicted = relight::renderWeighted(weights, normals, K, brdf, rig,
+                                                  relight::RenderLight::fromRig(rig, static_cast<size_t>(led)), ro);
+      if (!opt.stray_rgb.empty() && static_cast<int>(opt.ambient_rgb.size()) == K &&
+          led < static_cast<int>(opt.stray_rgb.size()))
+        addStrayTerm(weights, opt.ambient_rgb, opt.stray_rgb[static_cast<size_t>(led)], predicted);
       acc.add(observed, predicted, opt.mask);
       ++done;
       if (progress) progress(static_cast<double>(done) / static_cast<double>(total), "light " + src.condition(l));

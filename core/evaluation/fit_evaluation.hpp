@@ -27,7 +27,19 @@ struct FitEvaluationOptions {
   int max_train_lights = 0;  // > 0: evaluate an evenly strided subset of the training lights (speed)
   cv::Mat mask;              // optional CV_8UC1 (non-zero = evaluated)
   SsimOptions ssim;
+  // The fit's stray-light term (svbrdf::FitOptions::stray_light): when both are set the rendering
+  // of rig LED j gains sum_k w_k ambient_rgb[k] / pi * stray_rgb[j] (uniform, unshadowed), as the
+  // fit predicted it. One RGB irradiance per rig LED (svbrdf::strayIrradiance), one albedo per basis.
+  std::vector<Eigen::Vector3d> stray_rgb;
+  std::vector<Eigen::Vector3d> ambient_rgb;
 };
+
+// The stray term of a fit of session `s` (from results/svbrdf/fit.json "options.stray_light" and
+// the bases' ambient_rgb), or nothing when the fit had none. Fills o.stray_rgb and o.ambient_rgb.
+void strayFromFit(const Session& s, const svbrdf::Svbrdf& fit, FitEvaluationOptions& o);
+// predicted (CV_32FC3) += sum_k w_k ambient[k] / pi * stray, per channel (weights CV_32FC(K)).
+void addStrayTerm(const cv::Mat& weights, const std::vector<Eigen::Vector3d>& ambient, const Eigen::Vector3d& stray,
+                  cv::Mat& predicted);
 
 struct FitEvaluation {
   SetMetrics train, heldout;

@@ -1,5 +1,7 @@
 #include "core/relight/render.hpp"
 
+#include "core/rig/cast_shadows.hpp"
+
 #include <cmath>
 #include <opencv2/core/utility.hpp>
 
@@ -54,6 +56,32 @@ void validateSvbrdf(const svbrdf::Svbrdf& s, const std::string& where) {
   if (s.weights.size() != s.normals.size()) throw InputError(where, "weights", "size differs from the normal map");
 }
 
+cv::Mat castShadowVisibility(const cv::Mat& height_um, const Rig& gridIn, const RenderLight& light) {
+  if (height_um.type() != CV_32FC1 || height_um.empty())
+    throw InputError("render", "height_um", "cast shadows need a CV_32FC1 height map");
+  light.validate("render light");
+  Rig grid;
+  grid.camera = gridIn.camera;
+  grid.camera.width = height_um.cols;
+  grid.camera.height = height_um.rows;
+  cv::Mat vis(height_um.size(), CV_32FC1, cv::Scalar(1.0f));
+  const bool directional = light.kind == RenderLight::Kind::Directional;
+  const Eigen::Vector3d P = directional ? light.direction.normalized() : light.position_mm;
+  const double hl = std::hypot(P.x(), P.y());
+  if (hl < 1e-9) return vis;  // straight above: no cast shadows
+  auto tanElevation = [&](int r, int c) -> double {
+    if (directional) return P.z() / hl;
+    const Eigen::Vector3d x = grid.pixelPosition_mm(c, r, height_um.at<float>(r, c));
+    return (P.z() - x.z()) / std::max(1e-9, std::hypot(P.x() - x.x(), P.y() - x.y()));
+  };
+  sweepCastShadows(height_um, grid.camera.pixel_pitch_um, P.x(), P.y(), tanElevation,
+                   [&](int r, int c, float h, float M, double rise) {
+                     const double excess = double(M) - h;
+                     if (excess > 0) vis.at<float>(r, c) = float(std::clamp(1.0 - excess / std::max(1e-6, rise), 0.0, 1.0));
+                   });
+  return vis;
+}
+
 cv::Mat renderWeighted(const cv::Mat& weights, const cv::Mat& normals, int K, const BasisBrdfFn& brdf,
                        const Rig& gridIn, const RenderLight& light, const RenderOptions& opt) {
   if (K <= 0 || weights.channels() != K || weights.depth() != CV_32F)
@@ -73,6 +101,8 @@ cv::Mat renderWeighted(const cv::Mat& weights, const cv::Mat& normals, int K, co
   if (roi.area() == 0) throw InputError("render", "roi", "outside the maps");
   const Eigen::Vector3d o = opt.view.normalized();
   cv::Mat out(roi.size(), CV_32FC3, cv::Scalar::all(0));
+  const cv::Mat vis =
+      opt.cast_shadows && !opt.height_um.empty() ? castShadowVisibility(opt.height_um, grid, light) : cv::Mat();
   cv::parallel_for_(cv::Range(0, roi.height), [&](const cv::Range& rows) {
     for (int rr = rows.start; rr < rows.end; ++rr) {
       const int r = rr + roi.y;
@@ -95,7 +125,9 @@ cv::Mat renderWeighted(const cv::Mat& weights, const cv::Mat& normals, int K, co
         const float* wp = w + static_cast<size_t>(c) * K;
         for (int k = 0; k < K; ++k)
           if (wp[k] != 0.0f) f += static_cast<double>(wp[k]) * brdf(k, n, o, i);
-        const Eigen::Vector3d L = f.cwiseProduct(light.intensity_rgb) * (ni * light.falloffAt(p));
+        const double v = vis.empty() ? 1.0 : double(vis.at<float>(r, c));
+        if (v <= 0) continue;
+        const Eigen::Vector3d L = f.cwiseProduct(light.intensity_rgb) * (ni * light.falloffAt(p) * v);
         dst[cc] = cv::Vec3f(static_cast<float>(L.x()), static_cast<float>(L.y()), static_cast<float>(L.z()));
       }
     }

@@ -48,7 +48,15 @@ struct RenderOptions {
   Eigen::Vector3d view{0, 0, 1};  // unit vector from the sample toward the camera (orthographic)
   cv::Mat height_um;              // optional CV_32FC1 height map (µm) for the pixel positions
   cv::Rect roi;                   // optional: render only this part (output has the roi's size)
+  // With height_um: cast shadows of the relief (the horizon sweep of core/rig/cast_shadows.hpp,
+  // over the whole map, with the simulator's soft edge: visibility falls from 1 to 0 as the
+  // occluder rises one sweep step's worth above the pixel). Without height_um it has no effect.
+  bool cast_shadows = false;
 };
+
+// The cast-shadow visibility (CV_32FC1 in [0, 1], the maps' size) of `light` over the relief
+// `height_um` on the pixel grid of `grid` (its pitch; width and height from the map).
+cv::Mat castShadowVisibility(const cv::Mat& height_um, const Rig& grid, const RenderLight& light);
 
 // Renders the weighted sum of K bases. `weights`: CV_32FC(K) (or CV_32FC1 for K = 1); `normals`:
 // CV_32FC3; both of one size. `grid` gives the pixel pitch (its camera width/height are replaced

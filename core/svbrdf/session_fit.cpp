@@ -265,6 +265,8 @@ FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& prog
                  {"cv_folds", opt.cv_folds},
                  {"refine_normals", opt.refine_normals},
                  {"resume", opt.resume}};
+  if (opt.stray_light)  // the evaluation adds the same stray term (microdome evaluate)
+    params["stray_light"] = {{"zenith", opt.stray_zenith}, {"grazing", opt.stray_grazing}};
   auto writeState = [&](const Svbrdf& v, const FitReport& rep, const std::string& status) {
     Json fj = rep.toJson();
     fj["status"] = status;

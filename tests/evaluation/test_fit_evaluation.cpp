@@ -192,3 +192,48 @@ TEST(FitEvaluation, CliEvaluateMembers) {
   EXPECT_TRUE(j["roughness"].contains("normal_deviation_deg"));
   EXPECT_FALSE(j.contains("baselines"));  // only with --baselines
 }
+
+// A fit with the stray-light model records it in fit.json, and the evaluation adds the same term:
+// on a simulated session (which has stray light) the held-out images are then matched better.
+TEST(FitEvaluation, StrayTermOfAFitIsUsedByTheEvaluation) {
+  const fs::path dir = fixture().scratch / "stray";
+  sim::SimOptions so;
+  so.plan.sh_patterns = false;
+  so.point_lights = 120;
+  so.material_override = "green-latex";
+  sim::simulateSession(dir, "roughness-s3", 32, 3, so);
+  Session s = Session::open(dir);
+  svbrdf::FitOptions fo;
+  fo.K = 1;
+  fo.max_iterations = 2;
+  fo.stray_light = true;
+  svbrdf::fitSession(s, fo);
+  const Json fj = s.readResultJson("svbrdf/fit");
+  ASSERT_TRUE(fj["options"].contains("stray_light"));
+  const svbrdf::Svbrdf fit = svbrdf::loadSvbrdf(s);
+  eval::FitEvaluationOptions with;
+  eval::strayFromFit(s, fit, with);
+  ASSERT_EQ(with.stray_rgb.size(), s.rig().lights.size());
+  ASSERT_EQ(with.ambient_rgb.size(), 1u);
+  EXPECT_GT(with.ambient_rgb[0].sum(), 0.0);  // the fit found the stray light
+  const auto src = svbrdf::openSessionSource(s);
+  const auto& bases = fit.bases;
+  auto brdf = [&](int k, const Eigen::Vector3d& n, const Eigen::Vector3d& o, const Eigen::Vector3d& i) {
+    return svbrdf::evalBasis(bases[size_t(k)], n, o, i);
+  };
+  const auto heldout = eval::heldoutConditions(s);
+  const eval::FitEvaluation a = eval::evaluateRendering(*src, s.rig(), fit.weights, fit.normals, 1, brdf, heldout, with);
+  const eval::FitEvaluation b = eval::evaluateRendering(*src, s.rig(), fit.weights, fit.normals, 1, brdf, heldout, {});
+  EXPECT_LT(a.heldout.rmse, b.heldout.rmse);
+  // The term itself: w . ambient / pi * stray per channel.
+  cv::Mat w(1, 2, CV_32FC2, cv::Scalar(0.5, 2.0));
+  cv::Mat pred(1, 2, CV_32FC3, cv::Scalar::all(1.0));
+  eval::addStrayTerm(w, {Eigen::Vector3d(0.2, 0.4, 0.6), Eigen::Vector3d(1.0, 0.0, 0.0)}, Eigen::Vector3d(3.14159265358979, 1, 2), pred);
+  EXPECT_NEAR(pred.at<cv::Vec3f>(0, 1)[0], 1.0 + (0.5 * 0.2 + 2.0 * 1.0), 1e-5);
+  EXPECT_NEAR(pred.at<cv::Vec3f>(0, 0)[2], 1.0 + (0.5 * 0.6) * 2 / 3.14159265358979, 1e-5);
+  // A session whose fit had no stray model gives none.
+  eval::FitEvaluationOptions none;
+  eval::strayFromFit(Session::open(fixture().dir / "s3", Session::Mode::ReadOnly),
+                     svbrdf::loadSvbrdf(Session::open(fixture().dir / "s3", Session::Mode::ReadOnly)), none);
+  EXPECT_TRUE(none.stray_rgb.empty());
+}

@@ -234,3 +234,44 @@ TEST(Relight, BadLightsAndMapsAreRefused) {
   bad.weights = cv::Mat(4, 4, CV_32FC2, cv::Scalar(1, 1));
   EXPECT_THROW(render(bad, rig, RenderLight{}), InputError);
 }
+
+// Cast shadows of the relief: a 40 um wall across the field, lit from a low directional light on
+// its +x side, shades a band on its far side whose width is the wall height / tan(elevation); flat
+// normals so only the shadow changes the image. A light straight above casts none.
+TEST(Relight, CastShadowsBehindAWallHaveTheGeometricLength) {
+  const int N = 64;
+  const Rig rig = smallRig(N);  // 5 um pixels
+  svbrdf::Svbrdf s = oneBasis(N, lambert({0.5, 0.5, 0.5}));
+  flattenNormals(s);
+  cv::Mat h(N, N, CV_32FC1, cv::Scalar(0.0f));
+  h.colRange(40, 42).setTo(40.0f);  // the wall, columns 40-41
+  RenderLight light;
+  light.kind = RenderLight::Kind::Directional;
+  const double elev = 30.0 * std::numbers::pi / 180.0;
+  light.direction = Eigen::Vector3d(std::cos(elev), 0.0, std::sin(elev));  // from +x (the right)
+  RenderOptions ro;
+  ro.height_um = h;
+  const cv::Mat lit = render(s, rig, light, ro);
+  ro.cast_shadows = true;
+  const cv::Mat shadowed = render(s, rig, light, ro);
+  const cv::Mat vis = castShadowVisibility(h, rig, light);
+  // expected shadow length: 40 um / tan(30 deg) = 69.3 um = 13.9 px to the left of the wall
+  const int row = N / 2;
+  int dark = 0;
+  for (int c = 0; c < 40; ++c)
+    if (vis.at<float>(row, c) < 0.5f) ++dark;
+  EXPECT_NEAR(dark, 13.9, 1.5);
+  EXPECT_FLOAT_EQ(vis.at<float>(row, 45), 1.0f);  // the lit side
+  EXPECT_FLOAT_EQ(vis.at<float>(row, 10), 1.0f);  // beyond the shadow
+  EXPECT_EQ(shadowed.at<cv::Vec3f>(row, 35)[0], 0.0f);
+  EXPECT_GT(lit.at<cv::Vec3f>(row, 35)[0], 0.0f);
+  EXPECT_FLOAT_EQ(shadowed.at<cv::Vec3f>(row, 10)[0], lit.at<cv::Vec3f>(row, 10)[0]);
+  // straight above: nothing shadowed
+  light.direction = Eigen::Vector3d(0, 0, 1);
+  EXPECT_EQ(cv::countNonZero(castShadowVisibility(h, rig, light) < 1.0f), 0);
+  // without a height map the option has no effect
+  RenderOptions noH;
+  noH.cast_shadows = true;
+  light.direction = Eigen::Vector3d(std::cos(elev), 0.0, std::sin(elev));
+  EXPECT_EQ(cv::norm(render(s, rig, light, noH), lit, cv::NORM_INF), 0.0);
+}

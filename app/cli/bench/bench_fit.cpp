@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <cmath>
 #include <filesystem>
@@ -18,6 +19,7 @@
 #include <set>
 
 #include "core/evaluation/fit_evaluation.hpp"
+#include "core/height/height.hpp"
 #include "core/image/exr_io.hpp"
 #include "core/image/image_io.hpp"
 #include "core/normals/normals_session.hpp"
@@ -119,6 +121,7 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   sim::SimOptions so;
   const char* drift = std::getenv("MD_BENCH_DRIFT_PX");
   so.drift.max_px = drift ? std::atof(drift) : 2.0;
+  if (std::getenv("MD_BENCH_SIM_NO_STRAY")) so.render.stray_light = false;  // diagnostics (docs/benchmarks.md)
   sim::simulateSession(dir, preset, size, 1, so);
   Session s = Session::open(dir);
   if (so.drift.enabled()) reg::registerSession(s);
@@ -127,6 +130,8 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   const cv::Mat initN = s.hasResult("normals_sh.exr") ? s.readResultExr("normals_sh") : cv::Mat();
   FitOptions opt;
   opt.K = 0;
+  if (const char* k = std::getenv("MD_BENCH_K")) opt.K = std::atoi(k);
+  opt.stray_light = std::getenv("MD_BENCH_FIT_STRAY") != nullptr;
   FitResult res;
   for (auto _ : state) res = fitSession(s, opt);
   // True K: the materials present in the field.
@@ -149,6 +154,7 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
                                         const Eigen::Vector3d& i) { return evalBasis(bases[k], n, o, i); };
   eval::FitEvaluationOptions eo;
   eo.max_train_lights = 40;
+  eval::strayFromFit(s, res.svbrdf, eo);
   const eval::FitEvaluation ev = eval::evaluateRendering(*src, s.rig(), res.svbrdf.weights, res.svbrdf.normals,
                                                          res.svbrdf.K(), brdf, eval::heldoutConditions(s), eo);
   state.counters["heldout_psnr_db"] = ev.heldout.psnr;
@@ -156,22 +162,64 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   state.counters["heldout_ssim"] = ev.heldout.ssim;
   state.counters["train_psnr_db"] = ev.train.psnr;
   // The noise ceiling: the simulator's own noise-free render (the exact model, true normals, stray
-  // light and shadows included) against the same held-out images. No model can do better on
-  // average than this, so the fit's figures are to be read against it.
+  // light and shadows included) against the same held-out images, and the fit's rendering beside it
+  // on the same pixels: clipped highlights (observations at or above the session's saturation
+  // level, which no unclipped render can match) are left out of both. No model can do better on
+  // average than the ceiling, so the fit's figures are to be read against it.
   {
     const sim::Sample smp = sim::makeSample(preset, size, 1);
     const sim::Renderer truth(smp, s.rig(), so.render);
-    eval::SetMetricsAccumulator acc(eo.ssim);
+    const std::vector<double> sat = sessionSaturationLevels(s, *src);
+    eval::SetMetricsAccumulator accTruth(eo.ssim), accFit(eo.ssim), accFitShadows(eo.ssim);
+    // the relief of the fitted normals, for the fit's rendering with cast shadows
+    height::IntegrateOptions io;
+    io.pitch_um = s.rig().camera.pixel_pitch_um;
+    relight::RenderOptions roS;
+    roS.view = s.rig().camera.view;
+    roS.height_um = height::integrateNormals(res.svbrdf.normals, io);
+    roS.cast_shadows = true;
     const std::set<std::string> held = eval::heldoutConditions(s);
     const cv::Rect full(0, 0, size, size);
+    relight::RenderOptions ro;
+    ro.view = s.rig().camera.view;
     for (int l = 0; l < src->lightCount(); ++l) {
       if (!held.count(src->condition(l))) continue;
       const LightCondition* c = s.plan().find(src->condition(l));
-      if (c) acc.add(src->read(l, full), truth.render(*c), eo.mask);
+      if (!c) continue;
+      const cv::Mat obs = src->read(l, full);
+      cv::Mat mask(obs.size(), CV_8UC1, cv::Scalar(255));
+      if (sat[size_t(l)] > 0)
+        for (int y = 0; y < obs.rows; ++y)
+          for (int x = 0; x < obs.cols; ++x) {
+            const cv::Vec3f v = obs.at<cv::Vec3f>(y, x);
+            if (std::max({v[0], v[1], v[2]}) >= sat[size_t(l)]) mask.at<uint8_t>(y, x) = 0;
+          }
+      accTruth.add(obs, truth.render(*c), mask);
+      cv::Mat fit = relight::renderWeighted(res.svbrdf.weights, res.svbrdf.normals, res.svbrdf.K(), brdf,
+                                                  s.rig(), relight::RenderLight::fromRig(s.rig(), size_t(src->led(l))), ro);
+      if (!eo.stray_rgb.empty()) eval::addStrayTerm(res.svbrdf.weights, eo.ambient_rgb, eo.stray_rgb[size_t(src->led(l))], fit);
+      accFit.add(obs, fit, mask);
+      cv::Mat fitS = relight::renderWeighted(res.svbrdf.weights, res.svbrdf.normals, res.svbrdf.K(), brdf,
+                                                   s.rig(), relight::RenderLight::fromRig(s.rig(), size_t(src->led(l))), roS);
+      if (!eo.stray_rgb.empty()) eval::addStrayTerm(res.svbrdf.weights, eo.ambient_rgb, eo.stray_rgb[size_t(src->led(l))], fitS);
+      accFitShadows.add(obs, fitS, mask);
+      if (std::getenv("MD_BENCH_VERBOSE")) {
+        const cv::Mat tr = truth.render(*c);
+        const Light& li = s.rig().lights[size_t(src->led(l))];
+        std::printf("held-out %s elevation %.1f deg: SSIM fit %.3f truth %.3f, PSNR fit %.1f truth %.1f dB\n",
+                    src->condition(l).c_str(), 90.0 - std::acos(li.position_mm.normalized().z()) * 180.0 / 3.14159265,
+                    eval::ssim(obs, fit, mask, eo.ssim), eval::ssim(obs, tr, mask, eo.ssim), eval::psnr(obs, fit, mask),
+                    eval::psnr(obs, tr, mask));
+      }
     }
-    const eval::SetMetrics m = acc.result();
-    state.counters["ceiling_heldout_psnr_db"] = m.psnr;
-    state.counters["ceiling_heldout_ssim"] = m.ssim;
+    const eval::SetMetrics ms = accFitShadows.result();
+    state.counters["unclipped_shadowed_heldout_psnr_db"] = ms.psnr;
+    state.counters["unclipped_shadowed_heldout_ssim"] = ms.ssim;
+    const eval::SetMetrics mt = accTruth.result(), mf = accFit.result();
+    state.counters["ceiling_heldout_psnr_db"] = mt.psnr;
+    state.counters["ceiling_heldout_ssim"] = mt.ssim;
+    state.counters["unclipped_heldout_psnr_db"] = mf.psnr;
+    state.counters["unclipped_heldout_ssim"] = mf.ssim;
   }
   fs::remove_all(dir);
 }

@@ -43,12 +43,14 @@ const eval::FitEvaluation& ourEvaluation(const Session& s, const Args& args) {
   const auto src = svbrdf::openSessionSource(s);
   const auto heldout = eval::heldoutConditions(s);
   const auto& bases = fit.bases;
+  eval::FitEvaluationOptions eo = evalOptions(s, args);
+  eval::strayFromFit(s, fit, eo);  // the fit's own stray-light term, when it had one
   const eval::FitEvaluation e = eval::evaluateRendering(
       *src, s.rig(), fit.weights, fit.normals, fit.K(),
       [&bases](int k, const Eigen::Vector3d& n, const Eigen::Vector3d& o, const Eigen::Vector3d& i) {
         return svbrdf::evalBasis(bases[static_cast<size_t>(k)], n, o, i);
       },
-      heldout, evalOptions(s, args), stderrProgress("evaluate fit"));
+      heldout, eo, stderrProgress("evaluate fit"));
   return cache.emplace(key, e).first->second;
 }
 
