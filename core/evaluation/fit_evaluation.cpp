@@ -1,5 +1,6 @@
 #include "core/evaluation/fit_evaluation.hpp"
 
+#include "core/height/height.hpp"
 #include "core/image/image_io.hpp"
 #include "core/session/session.hpp"
 #include "core/util/error.hpp"
@@ -66,6 +67,12 @@ void addStrayTerm(const cv::Mat& weights, const std::vector<Eigen::Vector3d>& am
   }
 }
 
+cv::Mat fittedRelief(const svbrdf::Svbrdf& fit, const Rig& rig) {
+  height::IntegrateOptions io;
+  io.pitch_um = rig.camera.pixel_pitch_um;
+  return height::integrateNormals(fit.normals, io);
+}
+
 void strayFromFit(const Session& s, const svbrdf::Svbrdf& fit, FitEvaluationOptions& o) {
   o.stray_rgb.clear();
   o.ambient_rgb.clear();
@@ -104,6 +111,12 @@ FitEvaluation evaluateRendering(const svbrdf::ObservationSource& src, const Rig&
   const cv::Rect full(0, 0, normals.cols, normals.rows);
   relight::RenderOptions ro;
   ro.view = rig.camera.view;
+  if (!opt.relief_um.empty()) {
+    if (opt.relief_um.type() != CV_32FC1 || opt.relief_um.size() != normals.size())
+      throw InputError("evaluation", "relief", "expected a CV_32FC1 height map of the maps' size");
+    ro.height_um = opt.relief_um;
+    ro.cast_shadows = true;
+  }
   auto run = [&](const std::vector<int>& lights, SetMetricsAccumulator& acc) {
     for (int l : lights) {
       const int led = src.led(l);

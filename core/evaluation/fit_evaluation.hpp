@@ -32,7 +32,14 @@ struct FitEvaluationOptions {
   // fit predicted it. One RGB irradiance per rig LED (svbrdf::strayIrradiance), one albedo per basis.
   std::vector<Eigen::Vector3d> stray_rgb;
   std::vector<Eigen::Vector3d> ambient_rgb;
+  // Optional relief (CV_32FC1, µm, the maps' size): the rendering then has its cast shadows
+  // (relight::RenderOptions::cast_shadows), as the captured images do. fittedRelief gives it.
+  cv::Mat relief_um;
 };
+
+// The relief of a fit for the cast shadows of its rendering: the fitted normals integrated by the
+// DCT Poisson solver (core/height) at the rig's pixel pitch.
+cv::Mat fittedRelief(const svbrdf::Svbrdf& fit, const Rig& rig);
 
 // The stray term of a fit of session `s` (from results/svbrdf/fit.json "options.stray_light" and
 // the bases' ambient_rgb), or nothing when the fit had none. Fills o.stray_rgb and o.ambient_rgb.

@@ -353,9 +353,10 @@ void tangentFrame(const Eigen::Vector3f& n, Eigen::Vector3f& t1, Eigen::Vector3f
 // Levenberg-Marquardt on the 2 tangent-plane parameters (a, b) of the normal,
 // n(a, b) = normalize(n + a t1 + b t2), with the analytic Jacobian of shadeBasesD. On entry ts.sh
 // holds the shading (with derivatives, frame tangentFrame(n0)) at n0; on return, at the result.
-// Objective: weighted data residuals plus, when `prior` is given, lambda |n - prior|^2 (a Gaussian
-// prior of `normal_prior_deg` around the initial normal; lambda = the pixel's mean squared residual
-// at the start / sigma^2, so a pixel the model explains poorly leans more on its initial normal).
+// Objective: weighted data residuals plus, when `prior` is given, lambda |n - prior|^2 with
+// lambda = (the pixel's sum of squared residuals at the start) / sigma^2, sigma = normal_prior_deg:
+// moving the normal by sigma from its measured start costs as much as the pixel's whole starting
+// misfit, so the normal moves far only where that explains most of the misfit (docs/svbrdf-fit.md).
 constexpr double kNormalStepTol = 1e-4;  // radians (0.006 degrees)
 
 Eigen::Vector3f refineNormal(const LutSet& luts, const Problem& pb, const Eigen::Vector3f& n0in, const double* w,
@@ -364,12 +365,10 @@ Eigen::Vector3f refineNormal(const LutSet& luts, const Problem& pb, const Eigen:
   tangentFrame(n, t1, t2);
   double lambda = 1e-3;
   double f0 = residualsD(luts, pb, ts, ts.sh, w, ts.r0, ts.ja0, ts.jb0);
-  double lp = 0;  // prior weight
+  double lp = 0;  // prior weight: moving the normal by sigma costs the pixel's whole starting misfit
   if (prior && pb.opt->normal_prior_deg > 0) {
-    double cnt = 0;
-    for (int c = 0; c < 3; ++c) cnt += (ts.rw[c] > 0).count();
     const double sig = pb.opt->normal_prior_deg * kPi / 180.0;
-    lp = cnt > 0 ? (f0 / cnt) / (sig * sig) : 0.0;
+    lp = f0 / (sig * sig);
   }
   auto priorTerm = [&](const Eigen::Vector3f& m) { return lp > 0 ? lp * double((m - *prior).squaredNorm()) : 0.0; };
   f0 += priorTerm(n);
@@ -904,6 +903,7 @@ void FitOptions::validate() const {
   if (!(shadow_ratio >= 0 && shadow_ratio < 1)) bad("shadow_ratio", "must be in [0, 1)");
   if (!(stray_zenith >= 0 && stray_zenith < 1) || !(stray_grazing >= 0 && stray_grazing < 1))
     bad("stray", "stray-light fractions must be in [0, 1)");
+  if (!(normal_prior_deg >= 0 && normal_prior_deg <= 90)) bad("normal_prior_deg", "must be in [0, 90] degrees");
 }
 
 Json FitReport::toJson() const {
@@ -1139,12 +1139,15 @@ void Fitter::checkLightSpread() {
                          "from all around");
 }
 
+// Tiles are bands of whole rows holding about tile_px^2 pixels, a multiple of 16 rows: the session's
+// HDR images are scanline OpenEXR files whose ZIP blocks hold 16 rows, and a region read decodes
+// every block it touches over the whole width, so square tiles decoded each block width / tile_px
+// times per pass (19 times at 2424 px); bands decode it once.
 std::vector<cv::Rect> Fitter::tiles() const {
   std::vector<cv::Rect> out;
-  const int t = opt_.tile_px;
-  for (int y = 0; y < size_.height; y += t)
-    for (int x = 0; x < size_.width; x += t)
-      out.emplace_back(x, y, std::min(t, size_.width - x), std::min(t, size_.height - y));
+  const long long want = (static_cast<long long>(opt_.tile_px) * opt_.tile_px + size_.width - 1) / size_.width;
+  const int rows = static_cast<int>(std::max<long long>(16, (want + 15) / 16 * 16));
+  for (int y = 0; y < size_.height; y += rows) out.emplace_back(0, y, size_.width, std::min(rows, size_.height - y));
   return out;
 }
 

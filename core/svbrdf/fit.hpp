@@ -78,9 +78,10 @@ struct FitOptions {
   int cv_sample_pixels = 8000;      // pixels on which the 10-fold CV error is computed
   bool refine_normals = true;
   int normal_iterations = 3;        // Levenberg-Marquardt steps per pixel and iteration
-  // Prior on the normal: a Gaussian of this width (degrees) around the initial normal (SH / given
-  // / photometric stereo), weighted by the pixel's residual level (0 = none). docs/svbrdf-fit.md.
-  double normal_prior_deg = 0.3;
+  // Prior on the normal around the initial normal (SH / given; not the fit's own photometric
+  // stereo): moving it by this angle (degrees) costs as much as the pixel's whole starting misfit
+  // (0 = none). docs/svbrdf-fit.md.
+  double normal_prior_deg = 1.0;
   double shadow_ratio = 0.2;        // an observation below this fraction of its prediction is a shadow
   double noise_floor = 0.0;         // DN/s: observations below are not used as shadow evidence
   double saturation_dn_per_s = 0.0; // > 0: observations at or above are saturated (else FitInput's levels)

@@ -264,6 +264,7 @@ FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& prog
                  {"seed", opt.seed},
                  {"cv_folds", opt.cv_folds},
                  {"refine_normals", opt.refine_normals},
+                 {"normal_prior_deg", opt.normal_prior_deg},
                  {"resume", opt.resume}};
   if (opt.stray_light)  // the evaluation adds the same stray term (microdome evaluate)
     params["stray_light"] = {{"zenith", opt.stray_zenith}, {"grazing", opt.stray_grazing}};

@@ -96,7 +96,7 @@ TEST(SvbrdfDiag, DISABLED_Run) {
   opt.stray_light = envi("MD_DIAG_STRAYMODEL", 0) != 0;
   opt.censor_saturated = envi("MD_DIAG_CENSOR", 1) != 0;
   opt.k_auto_mae = envi("MD_DIAG_KMAE", 1) != 0;
-  opt.normal_prior_deg = std::stod(env("MD_DIAG_PRIOR", "0.3"));
+  opt.normal_prior_deg = std::stod(env("MD_DIAG_PRIOR", std::to_string(FitOptions{}.normal_prior_deg)));
   opt.refine_normals = envi("MD_DIAG_REFINE", 1) != 0;
   opt.saturation_dn_per_s = std::stod(env("MD_DIAG_SAT", "0"));
   opt.shadow_ratio = std::stod(env("MD_DIAG_SHADOW_RATIO", "0.2"));

@@ -168,10 +168,21 @@ TEST(SvbrdfFit, RefinesPerturbedNormals) {
   in.initial_normals = perturbNormals(t.n, 3.0, 5);
   const NormalError before = normalError(in.initial_normals, t.n);
   EXPECT_GT(before.mean_deg, 2.0);
-  const FitResult r = fitSvbrdf(in, quickOptions());
+  // The refinement itself, without the prior toward the (here deliberately noisy) start.
+  FitOptions opt = quickOptions();
+  opt.normal_prior_deg = 0;
+  const FitResult r = fitSvbrdf(in, opt);
   const NormalError after = normalError(r.svbrdf.normals, t.n);
   EXPECT_LT(after.mean_deg, 0.5) << "before " << before.mean_deg;
   EXPECT_LT(after.p95_deg, 1.5);
+  // With the default prior (moving 1 degree costs the whole starting misfit) the normals still
+  // improve but stay nearer their start: the prior trusts the measured normals.
+  const FitResult rp = fitSvbrdf(in, quickOptions());
+  const NormalError afterP = normalError(rp.svbrdf.normals, t.n);
+  EXPECT_LT(afterP.mean_deg, before.mean_deg);
+  EXPECT_GT(afterP.mean_deg, after.mean_deg);
+  EXPECT_LT(normalError(rp.svbrdf.normals, in.initial_normals).mean_deg,
+            normalError(r.svbrdf.normals, in.initial_normals).mean_deg);
 }
 
 TEST(SvbrdfFit, PhotometricStereoInitialisationWithoutGivenNormals) {
@@ -310,6 +321,7 @@ TEST(SvbrdfSession, InterruptedFitLeavesAValidSessionAndResumes) {
     CancelToken cancel;
     FitOptions opt = quickOptions();
     opt.max_iterations = 4;
+    opt.normal_prior_deg = 0;  // the deliberately noisy start is not to be trusted here
     // Cancel as soon as the first iteration's results are on disk.
     auto progress = [&](double, const std::string&) {
       if (fs::exists(dir / "results/svbrdf/fit.json")) cancel.cancel();
@@ -329,6 +341,7 @@ TEST(SvbrdfSession, InterruptedFitLeavesAValidSessionAndResumes) {
     FitOptions opt = quickOptions();
     opt.resume = true;
     opt.max_iterations = 2;
+    opt.normal_prior_deg = 0;
     const FitResult r = fitSession(s, opt);
     EXPECT_EQ(r.report.heldout_conditions, fj["heldout_conditions"].get<std::vector<std::string>>());
     const Json done = s.readResultJson("svbrdf/fit");

@@ -19,7 +19,6 @@
 #include <set>
 
 #include "core/evaluation/fit_evaluation.hpp"
-#include "core/height/height.hpp"
 #include "core/image/exr_io.hpp"
 #include "core/image/image_io.hpp"
 #include "core/normals/normals_session.hpp"
@@ -132,6 +131,7 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   opt.K = 0;
   if (const char* k = std::getenv("MD_BENCH_K")) opt.K = std::atoi(k);
   opt.stray_light = std::getenv("MD_BENCH_FIT_STRAY") != nullptr;
+  if (const char* p = std::getenv("MD_BENCH_PRIOR_DEG")) opt.normal_prior_deg = std::atof(p);
   FitResult res;
   for (auto _ : state) res = fitSession(s, opt);
   // True K: the materials present in the field.
@@ -154,7 +154,8 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
                                         const Eigen::Vector3d& i) { return evalBasis(bases[k], n, o, i); };
   eval::FitEvaluationOptions eo;
   eo.max_train_lights = 40;
-  eval::strayFromFit(s, res.svbrdf, eo);
+  eval::strayFromFit(s, res.svbrdf, eo);                   // as microdome evaluate does:
+  eo.relief_um = eval::fittedRelief(res.svbrdf, s.rig());  // the fit's stray term and cast shadows
   const eval::FitEvaluation ev = eval::evaluateRendering(*src, s.rig(), res.svbrdf.weights, res.svbrdf.normals,
                                                          res.svbrdf.K(), brdf, eval::heldoutConditions(s), eo);
   state.counters["heldout_psnr_db"] = ev.heldout.psnr;
@@ -170,18 +171,13 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
     const sim::Sample smp = sim::makeSample(preset, size, 1);
     const sim::Renderer truth(smp, s.rig(), so.render);
     const std::vector<double> sat = sessionSaturationLevels(s, *src);
-    eval::SetMetricsAccumulator accTruth(eo.ssim), accFit(eo.ssim), accFitShadows(eo.ssim);
-    // the relief of the fitted normals, for the fit's rendering with cast shadows
-    height::IntegrateOptions io;
-    io.pitch_um = s.rig().camera.pixel_pitch_um;
-    relight::RenderOptions roS;
-    roS.view = s.rig().camera.view;
-    roS.height_um = height::integrateNormals(res.svbrdf.normals, io);
-    roS.cast_shadows = true;
+    eval::SetMetricsAccumulator accTruth(eo.ssim), accFit(eo.ssim);
     const std::set<std::string> held = eval::heldoutConditions(s);
     const cv::Rect full(0, 0, size, size);
-    relight::RenderOptions ro;
+    relight::RenderOptions ro;  // the rendering of evaluateRendering: cast shadows of the fitted relief
     ro.view = s.rig().camera.view;
+    ro.height_um = eo.relief_um;
+    ro.cast_shadows = true;
     for (int l = 0; l < src->lightCount(); ++l) {
       if (!held.count(src->condition(l))) continue;
       const LightCondition* c = s.plan().find(src->condition(l));
@@ -194,17 +190,14 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
             const cv::Vec3f v = obs.at<cv::Vec3f>(y, x);
             if (std::max({v[0], v[1], v[2]}) >= sat[size_t(l)]) mask.at<uint8_t>(y, x) = 0;
           }
-      accTruth.add(obs, truth.render(*c), mask);
-      cv::Mat fit = relight::renderWeighted(res.svbrdf.weights, res.svbrdf.normals, res.svbrdf.K(), brdf,
-                                                  s.rig(), relight::RenderLight::fromRig(s.rig(), size_t(src->led(l))), ro);
-      if (!eo.stray_rgb.empty()) eval::addStrayTerm(res.svbrdf.weights, eo.ambient_rgb, eo.stray_rgb[size_t(src->led(l))], fit);
+      const cv::Mat tr = truth.render(*c);
+      accTruth.add(obs, tr, mask);
+      cv::Mat fit = relight::renderWeighted(res.svbrdf.weights, res.svbrdf.normals, res.svbrdf.K(), brdf, s.rig(),
+                                            relight::RenderLight::fromRig(s.rig(), size_t(src->led(l))), ro);
+      if (!eo.stray_rgb.empty())
+        eval::addStrayTerm(res.svbrdf.weights, eo.ambient_rgb, eo.stray_rgb[size_t(src->led(l))], fit);
       accFit.add(obs, fit, mask);
-      cv::Mat fitS = relight::renderWeighted(res.svbrdf.weights, res.svbrdf.normals, res.svbrdf.K(), brdf,
-                                                   s.rig(), relight::RenderLight::fromRig(s.rig(), size_t(src->led(l))), roS);
-      if (!eo.stray_rgb.empty()) eval::addStrayTerm(res.svbrdf.weights, eo.ambient_rgb, eo.stray_rgb[size_t(src->led(l))], fitS);
-      accFitShadows.add(obs, fitS, mask);
       if (std::getenv("MD_BENCH_VERBOSE")) {
-        const cv::Mat tr = truth.render(*c);
         const Light& li = s.rig().lights[size_t(src->led(l))];
         std::printf("held-out %s elevation %.1f deg: SSIM fit %.3f truth %.3f, PSNR fit %.1f truth %.1f dB\n",
                     src->condition(l).c_str(), 90.0 - std::acos(li.position_mm.normalized().z()) * 180.0 / 3.14159265,
@@ -212,9 +205,6 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
                     eval::psnr(obs, tr, mask));
       }
     }
-    const eval::SetMetrics ms = accFitShadows.result();
-    state.counters["unclipped_shadowed_heldout_psnr_db"] = ms.psnr;
-    state.counters["unclipped_shadowed_heldout_ssim"] = ms.ssim;
     const eval::SetMetrics mt = accTruth.result(), mf = accFit.result();
     state.counters["ceiling_heldout_psnr_db"] = mt.psnr;
     state.counters["ceiling_heldout_ssim"] = mt.ssim;

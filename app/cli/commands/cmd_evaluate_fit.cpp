@@ -30,6 +30,8 @@ eval::FitEvaluationOptions evalOptions(const Session& s, const Args& args) {
   const long long n = args.integer("train-lights", 0);
   if (n < 0) throw UsageError("--train-lights must be >= 0 (0 = all)");
   o.max_train_lights = static_cast<int>(n);
+  // the rendering casts the shadows of the fitted relief, as the captured images have them
+  if (!args.has("no-cast-shadows") && hasFit(s)) o.relief_um = eval::fittedRelief(svbrdf::loadSvbrdf(s), s.rig());
   return o;
 }
 
@@ -137,7 +139,7 @@ Json evalBaselines(const Session& s, const Args& args) {
            {{"train", eval::toJson(onE.train)}, {"heldout", eval::toJson(onE.heldout)}, {"bases", onParams}, {"fit", fitReportJson(onRep)}}}};
 }
 
-const EvaluatorRegistrar regTrain({"train", 40, evalTrain, {}});
+const EvaluatorRegistrar regTrain({"train", 40, evalTrain, {"no-cast-shadows"}});
 const EvaluatorRegistrar regHeldout({"heldout", 41, evalHeldout, {}});
 const EvaluatorRegistrar regBrdf({"brdf", 42, evalBrdf, {}});
 const EvaluatorRegistrar regRoughness({"roughness", 43, evalRoughness, {}});

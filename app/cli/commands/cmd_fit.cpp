@@ -28,13 +28,16 @@ const char* kUsageText =
     "  --no-normals            keep the initial normals (no per-pixel refinement)\n"
     "  --saturation DN         observations at or above DN per second are saturated (default: from each\n"
     "                          HDR image's shortest exposure and the camera; censored, not fitted exactly)\n"
+    "  --stray-light on|off    model the dome's stray light (default: see docs/svbrdf-fit.md)\n"
+    "  --normal-prior-deg D    moving a normal by D degrees from its measured start costs the pixel's\n"
+    "                          whole starting misfit (default 1; 0 = no prior)\n"
     "  --resume                continue an interrupted fit from its last completed iteration\n"
     "  --quiet                 no progress on stderr\n";
 
 int runFit(const std::vector<std::string>& argv) {
   const Args args(argv, {"no-normals", "resume", "quiet"});
   args.allowOnly({"k", "k-max", "max-iterations", "tile", "threads", "heldout-fraction", "seed", "sample-pixels",
-                  "no-normals", "saturation", "resume", "quiet"});
+                  "no-normals", "saturation", "stray-light", "normal-prior-deg", "resume", "quiet"});
   if (args.positional().size() != 1) throw UsageError("expected one session folder");
   svbrdf::FitOptions o;
   const std::string k = args.get("k", "auto");
@@ -56,6 +59,10 @@ int runFit(const std::vector<std::string>& argv) {
   o.basis_sample_pixels = int(args.integer("sample-pixels", o.basis_sample_pixels));
   o.refine_normals = !args.has("no-normals");
   o.saturation_dn_per_s = args.number("saturation", 0);
+  const std::string stray = args.get("stray-light", o.stray_light ? "on" : "off");
+  if (stray != "on" && stray != "off") throw UsageError("--stray-light expects on or off");
+  o.stray_light = stray == "on";
+  o.normal_prior_deg = args.number("normal-prior-deg", o.normal_prior_deg);
   o.resume = args.has("resume");
   try {
     o.validate();
