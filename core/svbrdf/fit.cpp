@@ -353,25 +353,16 @@ void tangentFrame(const Eigen::Vector3f& n, Eigen::Vector3f& t1, Eigen::Vector3f
 // Levenberg-Marquardt on the 2 tangent-plane parameters (a, b) of the normal,
 // n(a, b) = normalize(n + a t1 + b t2), with the analytic Jacobian of shadeBasesD. On entry ts.sh
 // holds the shading (with derivatives, frame tangentFrame(n0)) at n0; on return, at the result.
-// Objective: weighted data residuals plus, when `prior` is given, lambda |n - prior|^2 with
-// lambda = (the pixel's sum of squared residuals at the start) / sigma^2, sigma = normal_prior_deg:
-// moving the normal by sigma from its measured start costs as much as the pixel's whole starting
-// misfit, so the normal moves far only where that explains most of the misfit (docs/svbrdf-fit.md).
+// f_start / f_end: the weighted data misfit (sum of squares) at n0 and at the result.
 constexpr double kNormalStepTol = 1e-4;  // radians (0.006 degrees)
 
 Eigen::Vector3f refineNormal(const LutSet& luts, const Problem& pb, const Eigen::Vector3f& n0in, const double* w,
-                             ThreadScratch& ts, int iterations, const Eigen::Vector3f* prior) {
+                             ThreadScratch& ts, int iterations, double* f_start, double* f_end) {
   Eigen::Vector3f n = n0in, t1, t2;
   tangentFrame(n, t1, t2);
   double lambda = 1e-3;
   double f0 = residualsD(luts, pb, ts, ts.sh, w, ts.r0, ts.ja0, ts.jb0);
-  double lp = 0;  // prior weight: moving the normal by sigma costs the pixel's whole starting misfit
-  if (prior && pb.opt->normal_prior_deg > 0) {
-    const double sig = pb.opt->normal_prior_deg * kPi / 180.0;
-    lp = f0 / (sig * sig);
-  }
-  auto priorTerm = [&](const Eigen::Vector3f& m) { return lp > 0 ? lp * double((m - *prior).squaredNorm()) : 0.0; };
-  f0 += priorTerm(n);
+  if (f_start) *f_start = f0;
   for (int it = 0; it < iterations; ++it) {
     double JtJ00 = 0, JtJ01 = 0, JtJ11 = 0, Jtr0 = 0, Jtr1 = 0;
     for (int c = 0; c < 3; ++c) {
@@ -382,17 +373,6 @@ Eigen::Vector3f refineNormal(const LutSet& luts, const Problem& pb, const Eigen:
       JtJ11 += jb.square().template cast<double>().sum();
       Jtr0 += (ja * ts.r0[c]).template cast<double>().sum();
       Jtr1 += (jb * ts.r0[c]).template cast<double>().sum();
-    }
-    if (lp > 0) {
-      // prior residual sqrt(lp) (n - prior): Jacobian columns sqrt(lp) t1, sqrt(lp) t2; the data
-      // residuals are y - f (J = -df), the prior's m - prior (J = +dm): signs as in (J'J) d = -J'r.
-      const Eigen::Vector3d da = t1.cast<double>(), db = t2.cast<double>();
-      const Eigen::Vector3d rp = (n - *prior).cast<double>();
-      JtJ00 += lp * da.dot(da);
-      JtJ01 += lp * da.dot(db);
-      JtJ11 += lp * db.dot(db);
-      Jtr0 += lp * da.dot(rp);
-      Jtr1 += lp * db.dot(rp);
     }
     if (JtJ00 + JtJ11 <= 0) break;
     bool improved = false, converged = false;
@@ -427,7 +407,7 @@ Eigen::Vector3f refineNormal(const LutSet& luts, const Problem& pb, const Eigen:
       Eigen::Vector3f u1, u2;
       tangentFrame(nn, u1, u2);
       detail::shadeBasesD(luts, ts.geom, nn, pb.view, u1, u2, ts.sh2);
-      const double fn = residualsD(luts, pb, ts, ts.sh2, w, ts.ra, ts.jaT, ts.jbT) + priorTerm(nn);
+      const double fn = residualsD(luts, pb, ts, ts.sh2, w, ts.ra, ts.jaT, ts.jbT);
       if (fn < f0) {
         n = nn;
         t1 = u1;
@@ -451,7 +431,36 @@ Eigen::Vector3f refineNormal(const LutSet& luts, const Problem& pb, const Eigen:
     // the fit's accuracy; the remaining steps (each a shading of all lights) are skipped.
     if (lastStep < kNormalStepTol) break;
   }
+  if (f_end) *f_end = f0;
   return n;
+}
+
+// The weighted data misfit of the plain shading in ts.sh2 (as residualsD, without derivatives).
+double misfitAt(const LutSet& luts, const Problem& pb, ThreadScratch& ts, const Eigen::Vector3f& n, const double* w) {
+  detail::shadeBases(luts, ts.geom, n, pb.view, ts.sh2);
+  detail::mixturePrediction(luts, ts.geom, ts.sh2, w, ts.ra);
+  double sse = 0;
+  for (int c = 0; c < 3; ++c) {
+    ArrayXf& r = ts.q0;
+    r = (ts.Y[c] - ts.ra[c]) * ts.rw[c];
+    if (pb.opt->censor_saturated) r = ((ts.cens[c] > 0.0f) && (r < 0.0f)).select(0.0f, r);
+    sse += double(r.square().sum());
+  }
+  return sse;
+}
+
+// The prior toward the measured normal n_m (docs/svbrdf-fit.md): with f_m the misfit there, f_b
+// the misfit at the best-fitting normal n_b (angle D from n_m) and e_b = f_b less the part the
+// sensor's noise accounts for (FitOptions::observation_noise_rel: the model mismatch left), the
+// data misfit is taken as the bowl f_b + gain (1 - t)^2 along the arc n_m -> n_b (gain = f_m - f_b)
+// and the prior as e_b t^2 (D / sigma)^2 (moving by sigma costs the mismatch the best normal
+// leaves); the minimum is at t = gain / (gain + e_b (D / sigma)^2). A move that leaves no mismatch
+// (a wrong normal under the right model) is taken whole; one that leaves much of it is taken in part.
+double priorFraction(double gain, double f_b, double D_rad, double sigma_rad) {
+  if (!(gain > 0)) return 0.0;
+  if (!(sigma_rad > 0)) return 1.0;
+  const double q = D_rad / sigma_rad;
+  return gain / (gain + std::max(0.0, f_b) * q * q);
 }
 
 struct PixelUpdate {
@@ -511,7 +520,25 @@ void updatePixel(const LutSet& luts, const Problem& pb, const cv::Point& px, con
         pp = &prior;
       }
     }
-    n = refineNormal(luts, pb, n, w, ts, pb.opt->normal_iterations, pp);  // leaves ts.sh at n
+    double fStart = 0, fBest = 0;
+    const Eigen::Vector3f nCur = n;
+    n = refineNormal(luts, pb, n, w, ts, pb.opt->normal_iterations, &fStart, &fBest);  // leaves ts.sh at n
+    if (pp && pb.opt->normal_prior_deg > 0) {
+      const double D = std::acos(std::clamp(double(n.dot(*pp)), -1.0, 1.0));
+      if (D > 1e-6) {
+        // the misfit at the measured normal: known when the step started there (iteration 1)
+        const double fM = (nCur - *pp).squaredNorm() < 1e-12f ? fStart : misfitAt(luts, pb, ts, *pp, w);
+        // the misfit the sensor's noise explains is not model mismatch: only the excess counts
+        double yy = 0;
+        for (int c = 0; c < 3; ++c) yy += double((ts.Y[c] * ts.rw[c]).square().sum());
+        const double noise = pb.opt->observation_noise_rel * pb.opt->observation_noise_rel * yy;
+        const double t = priorFraction(fM - fBest, std::max(0.0, fBest - noise), D, pb.opt->normal_prior_deg * kPi / 180.0);
+        if (t < 0.999) {
+          n = (*pp + float(t) * (n - *pp)).normalized();  // along the arc (D is small)
+          detail::shadeBases(luts, ts.geom, n, pb.view, ts.sh);
+        }
+      }
+    }
     buildDesign(luts, ts.geom, ts.sh, ts);
     if (mode.update_weights) solveWeights(K, ts, ts.fit, w);
     st.normal_change_deg += std::acos(std::clamp(double(n.dot(nStart)), -1.0, 1.0)) * 180.0 / kPi;
@@ -904,6 +931,7 @@ void FitOptions::validate() const {
   if (!(stray_zenith >= 0 && stray_zenith < 1) || !(stray_grazing >= 0 && stray_grazing < 1))
     bad("stray", "stray-light fractions must be in [0, 1)");
   if (!(normal_prior_deg >= 0 && normal_prior_deg <= 90)) bad("normal_prior_deg", "must be in [0, 90] degrees");
+  if (!(observation_noise_rel >= 0 && observation_noise_rel < 1)) bad("observation_noise_rel", "must be in [0, 1)");
 }
 
 Json FitReport::toJson() const {

@@ -78,10 +78,14 @@ struct FitOptions {
   int cv_sample_pixels = 8000;      // pixels on which the 10-fold CV error is computed
   bool refine_normals = true;
   int normal_iterations = 3;        // Levenberg-Marquardt steps per pixel and iteration
-  // Prior on the normal around the initial normal (SH / given; not the fit's own photometric
-  // stereo): moving it by this angle (degrees) costs as much as the pixel's whole starting misfit
-  // (0 = none). docs/svbrdf-fit.md.
+  // Prior on the normal toward the initial normal (SH / given; not the fit's own photometric
+  // stereo): the refined normal moves from it toward the best-fitting normal by the fraction
+  // gain / (gain + f_b (D / normal_prior_deg)^2) (gain: the misfit the move removes, f_b: the
+  // model mismatch left at the best normal, D: their angle; 0 = no prior). docs/svbrdf-fit.md.
   double normal_prior_deg = 1.0;
+  // Expected relative noise of one observation (the HDR images' sensor noise): misfit up to this
+  // level is noise, not model mismatch, for the normal prior.
+  double observation_noise_rel = 0.01;
   double shadow_ratio = 0.2;        // an observation below this fraction of its prediction is a shadow
   double noise_floor = 0.0;         // DN/s: observations below are not used as shadow evidence
   double saturation_dn_per_s = 0.0; // > 0: observations at or above are saturated (else FitInput's levels)

@@ -184,58 +184,6 @@ inline void lerpIndex(float u, int& i, float& f) {
   f = x - i;
 }
 
-inline void shadeBases(const LutSet& luts, const PixelGeometry& g, const Eigen::Vector3f& n, const Eigen::Vector3f& o,
-                       Shading& s) {
-  const int L = g.L;
-  const int K = luts.K;
-  s.spec.resize(size_t(K) * L);
-  const float no = std::max(1e-3f, n.dot(o));
-  const float inv4no = 0.25f / no;
-  s.ni = (n.x() * g.ix + n.y() * g.iy + n.z() * g.iz).max(0.0f);
-  s.nh = (n.x() * g.hx + n.y() * g.hy + n.z() * g.hz).min(1.0f);
-  s.uh = (1.0f - s.nh).max(0.0f).sqrt();
-  s.ui = (1.0f - s.ni).max(0.0f).sqrt();
-  float g1o[kMaxK];
-  {
-    int io;
-    float fo;
-    lerpIndex(std::sqrt(std::max(0.0f, 1.0f - no)), io, fo);
-    for (int k = 0; k < K; ++k)
-      g1o[k] = luts.G1[size_t(io) * K + k] + fo * (luts.G1[size_t(io + 1) * K + k] - luts.G1[size_t(io) * K + k]);
-  }
-  const float* D = luts.D.data();
-  const float* G1 = luts.G1.data();
-  float* spec = s.spec.data();
-  for (int l = 0; l < L; ++l) {
-    const float ni = s.ni[l];
-    const float nh = s.nh[l];
-    if (ni <= 0.0f || nh <= 0.0f) {
-      for (int k = 0; k < K; ++k) spec[size_t(k) * L + l] = 0;
-      continue;
-    }
-    int ih, ii;
-    float fh, fi;
-    lerpIndex(s.uh[l], ih, fh);
-    lerpIndex(s.ui[l], ii, fi);
-    const float* d0 = D + size_t(ih) * K;
-    const float* g0 = G1 + size_t(ii) * K;
-    float vg = 1.0f;
-    if (luts.anyVgroove) {
-      const float oh = std::max(1e-6f, g.oh[l]);
-      vg = std::min(1.0f, std::min(2 * nh * no / oh, 2 * nh * ni / oh));
-    }
-    for (int k = 0; k < K; ++k) {
-      const float Dv = d0[k] + fh * (d0[K + k] - d0[k]);
-      float G;
-      if (luts.aps[k])
-        G = g1o[k] * (g0[k] + fi * (g0[K + k] - g0[k]));
-      else
-        G = vg;
-      spec[size_t(k) * L + l] = Dv * G * inv4no;
-    }
-  }
-}
-
 // shadeBases plus the derivatives of ni and spec with respect to the two tangent-plane parameters
 // (a, b) of n(a, b) = normalize(n + a t1 + b t2) at a = b = 0 (t1, t2 unit, orthogonal to n and to
 // each other), for the normal step's analytic Jacobian:
@@ -249,32 +197,38 @@ struct ShadingD : Shading {
   std::vector<float> dspec_a, dspec_b;
 };
 
-inline void shadeBasesD(const LutSet& luts, const PixelGeometry& g, const Eigen::Vector3f& n,
-                        const Eigen::Vector3f& o, const Eigen::Vector3f& t1, const Eigen::Vector3f& t2, ShadingD& s) {
+// One body for both: kDeriv adds the derivatives (then `s` is a ShadingD and t1, t2 are used).
+template <bool kDeriv, class S>
+inline void shadeImpl(const LutSet& luts, const PixelGeometry& g, const Eigen::Vector3f& n, const Eigen::Vector3f& o,
+                      const Eigen::Vector3f& t1, const Eigen::Vector3f& t2, S& s) {
   const int L = g.L;
   const int K = luts.K;
   s.spec.resize(size_t(K) * L);
-  s.dspec_a.resize(size_t(K) * L);
-  s.dspec_b.resize(size_t(K) * L);
   const float noRaw = n.dot(o);
   const float no = std::max(1e-3f, noRaw);
   const float inv4no = 0.25f / no;
-  // d(n.o)/da, d(n.o)/db (0 where the clamp is active)
-  const float dnoA = noRaw > 1e-3f ? t1.dot(o) : 0.0f, dnoB = noRaw > 1e-3f ? t2.dot(o) : 0.0f;
-  const float dinvA = -inv4no / no * dnoA, dinvB = -inv4no / no * dnoB;
   const ArrayXf niRaw = n.x() * g.ix + n.y() * g.iy + n.z() * g.iz;
   s.ni = niRaw.max(0.0f);
   s.nh = (n.x() * g.hx + n.y() * g.hy + n.z() * g.hz).min(1.0f);
   s.uh = (1.0f - s.nh).max(0.0f).sqrt();
   s.ui = (1.0f - s.ni).max(0.0f).sqrt();
-  const ArrayXf tiA = t1.x() * g.ix + t1.y() * g.iy + t1.z() * g.iz;
-  const ArrayXf tiB = t2.x() * g.ix + t2.y() * g.iy + t2.z() * g.iz;
-  const ArrayXf thA = t1.x() * g.hx + t1.y() * g.hy + t1.z() * g.hz;
-  const ArrayXf thB = t2.x() * g.hx + t2.y() * g.hy + t2.z() * g.hz;
-  s.dni_a = (niRaw > 0.0f).select(tiA, 0.0f);
-  s.dni_b = (niRaw > 0.0f).select(tiB, 0.0f);
   constexpr float kN = float(kLutN);
   constexpr float kUMin = 1e-4f;
+  // derivative terms (unused when !kDeriv; the compiler drops them)
+  float dnoA = 0, dnoB = 0, dinvA = 0, dinvB = 0;
+  ArrayXf thA, thB;
+  if constexpr (kDeriv) {
+    s.dspec_a.resize(size_t(K) * L);
+    s.dspec_b.resize(size_t(K) * L);
+    dnoA = noRaw > 1e-3f ? t1.dot(o) : 0.0f;  // 0 where the clamp is active
+    dnoB = noRaw > 1e-3f ? t2.dot(o) : 0.0f;
+    dinvA = -inv4no / no * dnoA;
+    dinvB = -inv4no / no * dnoB;
+    thA = t1.x() * g.hx + t1.y() * g.hy + t1.z() * g.hz;
+    thB = t2.x() * g.hx + t2.y() * g.hy + t2.z() * g.hz;
+    s.dni_a = (niRaw > 0.0f).select(t1.x() * g.ix + t1.y() * g.iy + t1.z() * g.iz, 0.0f);
+    s.dni_b = (niRaw > 0.0f).select(t2.x() * g.ix + t2.y() * g.iy + t2.z() * g.iz, 0.0f);
+  }
   float g1o[kMaxK], dg1oA[kMaxK], dg1oB[kMaxK];
   {
     const float uo = std::sqrt(std::max(0.0f, 1.0f - no));
@@ -293,13 +247,20 @@ inline void shadeBasesD(const LutSet& luts, const PixelGeometry& g, const Eigen:
   const float* D = luts.D.data();
   const float* G1 = luts.G1.data();
   float* spec = s.spec.data();
-  float* dsa = s.dspec_a.data();
-  float* dsb = s.dspec_b.data();
+  float* dsa = nullptr;
+  float* dsb = nullptr;
+  if constexpr (kDeriv) {
+    dsa = s.dspec_a.data();
+    dsb = s.dspec_b.data();
+  }
   for (int l = 0; l < L; ++l) {
     const float ni = s.ni[l];
     const float nh = s.nh[l];
     if (ni <= 0.0f || nh <= 0.0f) {
-      for (int k = 0; k < K; ++k) spec[size_t(k) * L + l] = dsa[size_t(k) * L + l] = dsb[size_t(k) * L + l] = 0;
+      for (int k = 0; k < K; ++k) {
+        spec[size_t(k) * L + l] = 0;
+        if constexpr (kDeriv) dsa[size_t(k) * L + l] = dsb[size_t(k) * L + l] = 0;
+      }
       continue;
     }
     const float uh = s.uh[l], ui = s.ui[l];
@@ -309,47 +270,63 @@ inline void shadeBasesD(const LutSet& luts, const PixelGeometry& g, const Eigen:
     lerpIndex(ui, ii, fi);
     const float* d0 = D + size_t(ih) * K;
     const float* g0 = G1 + size_t(ii) * K;
-    // du/da for the half vector and the light: -(d cos/da) / (2u); the table slope is per unit u.
-    const float hs = ih < kLutN ? -kN / (2.0f * std::max(kUMin, uh)) : 0.0f;
-    const float is = ii < kLutN ? -kN / (2.0f * std::max(kUMin, ui)) : 0.0f;
-    const float duhA = hs * thA[l], duhB = hs * thB[l];
-    const float duiA = is * s.dni_a[l], duiB = is * s.dni_b[l];
+    // du/da for the half vector and the light, in table cells: -N (d cos/da) / (2u)
+    float duhA = 0, duhB = 0, duiA = 0, duiB = 0;
+    if constexpr (kDeriv) {
+      const float hs = ih < kLutN ? -kN / (2.0f * std::max(kUMin, uh)) : 0.0f;
+      const float is = ii < kLutN ? -kN / (2.0f * std::max(kUMin, ui)) : 0.0f;
+      duhA = hs * thA[l], duhB = hs * thB[l];
+      duiA = is * s.dni_a[l], duiB = is * s.dni_b[l];
+    }
     float vg = 1.0f, dvgA = 0.0f, dvgB = 0.0f;
     if (luts.anyVgroove) {
       const float oh = std::max(1e-6f, g.oh[l]);
       const float m1 = 2 * nh * no / oh, m2 = 2 * nh * ni / oh;
-      if (m1 < 1.0f && m1 <= m2) {
-        vg = m1;
-        dvgA = 2 * (thA[l] * no + nh * dnoA) / oh;
-        dvgB = 2 * (thB[l] * no + nh * dnoB) / oh;
-      } else if (m2 < 1.0f) {
-        vg = m2;
-        dvgA = 2 * (thA[l] * ni + nh * s.dni_a[l]) / oh;
-        dvgB = 2 * (thB[l] * ni + nh * s.dni_b[l]) / oh;
+      vg = std::min(1.0f, std::min(m1, m2));
+      if constexpr (kDeriv) {
+        if (m1 < 1.0f && m1 <= m2) {
+          dvgA = 2 * (thA[l] * no + nh * dnoA) / oh;
+          dvgB = 2 * (thB[l] * no + nh * dnoB) / oh;
+        } else if (m2 < 1.0f) {
+          dvgA = 2 * (thA[l] * ni + nh * s.dni_a[l]) / oh;
+          dvgB = 2 * (thB[l] * ni + nh * s.dni_b[l]) / oh;
+        }
       }
     }
     for (int k = 0; k < K; ++k) {
       const float dslope = d0[K + k] - d0[k];
       const float Dv = d0[k] + fh * dslope;
-      const float dDA = dslope * duhA, dDB = dslope * duhB;
-      float G, dGA, dGB;
+      const size_t j = size_t(k) * L + l;
       if (luts.aps[k]) {
         const float gslope = g0[K + k] - g0[k];
         const float gi = g0[k] + fi * gslope;
-        G = g1o[k] * gi;
-        dGA = dg1oA[k] * gi + g1o[k] * gslope * duiA;
-        dGB = dg1oB[k] * gi + g1o[k] * gslope * duiB;
+        const float G = g1o[k] * gi;
+        spec[j] = Dv * G * inv4no;
+        if constexpr (kDeriv) {
+          const float dGA = dg1oA[k] * gi + g1o[k] * gslope * duiA;
+          const float dGB = dg1oB[k] * gi + g1o[k] * gslope * duiB;
+          dsa[j] = (dslope * duhA * G + Dv * dGA) * inv4no + Dv * G * dinvA;
+          dsb[j] = (dslope * duhB * G + Dv * dGB) * inv4no + Dv * G * dinvB;
+        }
       } else {
-        G = vg;
-        dGA = dvgA;
-        dGB = dvgB;
+        spec[j] = Dv * vg * inv4no;
+        if constexpr (kDeriv) {
+          dsa[j] = (dslope * duhA * vg + Dv * dvgA) * inv4no + Dv * vg * dinvA;
+          dsb[j] = (dslope * duhB * vg + Dv * dvgB) * inv4no + Dv * vg * dinvB;
+        }
       }
-      const size_t j = size_t(k) * L + l;
-      spec[j] = Dv * G * inv4no;
-      dsa[j] = (dDA * G + Dv * dGA) * inv4no + Dv * G * dinvA;
-      dsb[j] = (dDB * G + Dv * dGB) * inv4no + Dv * G * dinvB;
     }
   }
+}
+
+inline void shadeBases(const LutSet& luts, const PixelGeometry& g, const Eigen::Vector3f& n, const Eigen::Vector3f& o,
+                       Shading& s) {
+  shadeImpl<false>(luts, g, n, o, n, n, s);
+}
+
+inline void shadeBasesD(const LutSet& luts, const PixelGeometry& g, const Eigen::Vector3f& n,
+                        const Eigen::Vector3f& o, const Eigen::Vector3f& t1, const Eigen::Vector3f& t2, ShadingD& s) {
+  shadeImpl<true>(luts, g, n, o, t1, t2, s);
 }
 
 // Mixture prediction of one channel for weights w: EPhi_c (wd_c ni + sum_k wf_kc spec_k).

@@ -86,6 +86,8 @@ void BM_FitSynthetic(benchmark::State& state) {
   FitOptions opt;
   opt.K = 3;
   opt.max_iterations = 3;
+  if (const char* e = std::getenv("MD_BENCH_NOISE_REL")) opt.observation_noise_rel = std::atof(e);
+  if (const char* p = std::getenv("MD_BENCH_PRIOR_DEG")) opt.normal_prior_deg = std::atof(p);
   FitResult res;
   for (auto _ : state) {
     FitInput in;
