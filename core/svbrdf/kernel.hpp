@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include "core/svbrdf/model.hpp"
@@ -82,8 +83,8 @@ struct LightTable {
   // field and unshadowed; empty = none): stray fraction(theta_l) * cos(theta_l) * falloff * intensity.
   std::vector<Eigen::Vector3f> stray;
 
-  // Structure-of-arrays copies of the above for the vectorised computeGeometry (prepare() after
-  // filling the vectors; computeGeometry falls back to the scalar loop while they are stale).
+  // Structure-of-arrays copies of the above for computeGeometry (call prepare() after filling the
+  // vectors; computeGeometry refuses a table whose copies are stale).
   Eigen::ArrayXd px, py, pz;
   Eigen::ArrayXf I[3], Sa[3];
   void prepare() {
@@ -103,69 +104,40 @@ struct LightTable {
 
 inline void computeGeometry(const LightTable& lt, const Eigen::Vector3d& p, PixelGeometry& g) {
   const int L = static_cast<int>(lt.pos_or_dir.size());
+  if (!lt.prepared()) throw std::logic_error("svbrdf kernel: LightTable::prepare() was not called");
   if (g.L != L) g.resize(L);
-  if (lt.prepared()) {
-    // vectorised: differences in double (40 mm against microns), the rest in float
-    const Eigen::Vector3f o = lt.view.cast<float>();
-    ArrayXf E;
-    if (lt.directional) {
-      g.ix = lt.px.cast<float>();
-      g.iy = lt.py.cast<float>();
-      g.iz = lt.pz.cast<float>();
-      E = ArrayXf::Ones(L);
-    } else {
-      g.ix = (lt.px - p.x()).cast<float>();
-      g.iy = (lt.py - p.y()).cast<float>();
-      g.iz = (lt.pz - p.z()).cast<float>();
-      const ArrayXf r2 = g.ix.square() + g.iy.square() + g.iz.square();
-      const ArrayXf inv = r2.sqrt().inverse();
-      g.ix *= inv;
-      g.iy *= inv;
-      g.iz *= inv;
-      E = float(lt.ref2) * inv.square();
-    }
-    g.hx = g.ix + o.x();
-    g.hy = g.iy + o.y();
-    g.hz = g.iz + o.z();
-    const ArrayXf hn = (g.hx.square() + g.hy.square() + g.hz.square()).sqrt();
-    const auto ok = hn > 1e-12f;
-    const ArrayXf ih = ok.select(hn.inverse(), 0.0f);
-    g.hx = ok.select(g.hx * ih, o.x());
-    g.hy = ok.select(g.hy * ih, o.y());
-    g.hz = ok.select(g.hz * ih, o.z());
-    g.oh = o.x() * g.hx + o.y() * g.hy + o.z() * g.hz;
-    for (int c = 0; c < 3; ++c) {
-      g.EPhi[c] = E * lt.I[c];
-      g.S[c] = lt.Sa[c];
-    }
-    return;
+  // vectorised: differences in double (40 mm against microns), the rest in float
+  const Eigen::Vector3f o = lt.view.cast<float>();
+  ArrayXf E;
+  if (lt.directional) {
+    g.ix = lt.px.cast<float>();
+    g.iy = lt.py.cast<float>();
+    g.iz = lt.pz.cast<float>();
+    E = ArrayXf::Ones(L);
+  } else {
+    g.ix = (lt.px - p.x()).cast<float>();
+    g.iy = (lt.py - p.y()).cast<float>();
+    g.iz = (lt.pz - p.z()).cast<float>();
+    const ArrayXf r2 = g.ix.square() + g.iy.square() + g.iz.square();
+    const ArrayXf inv = r2.sqrt().inverse();
+    g.ix *= inv;
+    g.iy *= inv;
+    g.iz *= inv;
+    E = float(lt.ref2) * inv.square();
   }
-  const Eigen::Vector3d& o = lt.view;
-  for (int l = 0; l < L; ++l) {
-    Eigen::Vector3d i;
-    double E = 1.0;
-    if (lt.directional) {
-      i = lt.pos_or_dir[l];
-    } else {
-      const Eigen::Vector3d d = lt.pos_or_dir[l] - p;
-      const double r2 = d.squaredNorm();
-      i = d / std::sqrt(r2);
-      E = lt.ref2 / r2;
-    }
-    Eigen::Vector3d h = o + i;
-    const double hn = h.norm();
-    h = hn > 1e-12 ? Eigen::Vector3d(h / hn) : o;
-    g.ix[l] = float(i.x());
-    g.iy[l] = float(i.y());
-    g.iz[l] = float(i.z());
-    g.hx[l] = float(h.x());
-    g.hy[l] = float(h.y());
-    g.hz[l] = float(h.z());
-    g.oh[l] = float(o.dot(h));
-    for (int c = 0; c < 3; ++c) {
-      g.EPhi[c][l] = float(E) * lt.intensity[l][c];
-      g.S[c][l] = lt.stray.empty() ? 0.0f : lt.stray[l][c];
-    }
+  g.hx = g.ix + o.x();
+  g.hy = g.iy + o.y();
+  g.hz = g.iz + o.z();
+  const ArrayXf hn = (g.hx.square() + g.hy.square() + g.hz.square()).sqrt();
+  const auto ok = hn > 1e-12f;
+  const ArrayXf ih = ok.select(hn.inverse(), 0.0f);
+  g.hx = ok.select(g.hx * ih, o.x());
+  g.hy = ok.select(g.hy * ih, o.y());
+  g.hz = ok.select(g.hz * ih, o.z());
+  g.oh = o.x() * g.hx + o.y() * g.hy + o.z() * g.hz;
+  for (int c = 0; c < 3; ++c) {
+    g.EPhi[c] = E * lt.I[c];
+    g.S[c] = lt.Sa[c];
   }
 }
 

@@ -100,6 +100,7 @@ public:
     one.pos_or_dir = {lt_.directional ? li.direction.normalized() : li.position_mm};
     one.intensity = {li.intensity_rgb.cast<float>()};
     if (!stray_.empty()) one.stray = {stray_[size_t(l)].cast<float>()};
+    one.prepare();
     detail::PixelGeometry g;
     detail::Shading sh;
     ArrayXf pred[3];

@@ -229,6 +229,7 @@ TEST(SvbrdfKernel, AnalyticNormalDerivativesMatchFiniteDifferences) {
     lt.pos_or_dir.push_back(l.position_mm);
     lt.intensity.push_back(l.intensity_rgb.cast<float>());
   }
+  lt.prepare();
   PixelGeometry g;
   computeGeometry(lt, Eigen::Vector3d(0.2, -0.1, 0.0), g);
   const Eigen::Vector3f o(0, 0, 1);
@@ -271,8 +272,10 @@ TEST(SvbrdfKernel, AnalyticNormalDerivativesMatchFiniteDifferences) {
   EXPECT_GT(checked, 3 * 374);  // most lights of both normals were compared
 }
 
-// The vectorised light geometry (a prepared LightTable) equals the scalar loop, near and directional.
-TEST(SvbrdfKernel, VectorisedGeometryEqualsScalar) {
+// The light geometry (computeGeometry) against the formulas evaluated here in double: unit light
+// direction, half vector, o.h, (r0 / r)^2 falloff x intensity, stray copied; near and directional.
+// A table whose structure-of-arrays copies are stale is refused.
+TEST(SvbrdfKernel, LightGeometryMatchesTheFormulas) {
   using namespace md::svbrdf::detail;
   const auto leds = md::defaultDomeLayout();
   for (bool directional : {false, true}) {
@@ -284,22 +287,25 @@ TEST(SvbrdfKernel, VectorisedGeometryEqualsScalar) {
       lt.intensity.push_back(l.intensity_rgb.cast<float>());
       lt.stray.push_back(Eigen::Vector3f(0.1f, 0.2f, 0.3f) * float(l.position_mm.z()));
     }
-    PixelGeometry a, b;
+    PixelGeometry g;
     const Eigen::Vector3d p(0.6, -0.4, 0.002);
-    computeGeometry(lt, p, a);  // scalar (not prepared)
-    ASSERT_FALSE(lt.prepared());
+    EXPECT_THROW(computeGeometry(lt, p, g), std::logic_error);
     lt.prepare();
-    ASSERT_TRUE(lt.prepared());
-    computeGeometry(lt, p, b);
-    for (int l = 0; l < a.L; ++l) {
-      EXPECT_NEAR(a.ix[l], b.ix[l], 1e-6f);
-      EXPECT_NEAR(a.iz[l], b.iz[l], 1e-6f);
-      EXPECT_NEAR(a.hx[l], b.hx[l], 1e-6f);
-      EXPECT_NEAR(a.hy[l], b.hy[l], 1e-6f);
-      EXPECT_NEAR(a.oh[l], b.oh[l], 1e-6f);
+    computeGeometry(lt, p, g);
+    ASSERT_EQ(g.L, static_cast<int>(leds.size()));
+    for (int l = 0; l < g.L; ++l) {
+      const Eigen::Vector3d d = directional ? lt.pos_or_dir[l] : Eigen::Vector3d(lt.pos_or_dir[l] - p);
+      const Eigen::Vector3d i = d.normalized();
+      const Eigen::Vector3d h = (i + lt.view).normalized();
+      const double E = directional ? 1.0 : lt.ref2 / d.squaredNorm();
+      EXPECT_NEAR(g.ix[l], i.x(), 1e-6);
+      EXPECT_NEAR(g.iz[l], i.z(), 1e-6);
+      EXPECT_NEAR(g.hx[l], h.x(), 1e-6);
+      EXPECT_NEAR(g.hy[l], h.y(), 1e-6);
+      EXPECT_NEAR(g.oh[l], lt.view.dot(h), 1e-6);
       for (int c = 0; c < 3; ++c) {
-        EXPECT_NEAR(a.EPhi[c][l], b.EPhi[c][l], 2e-6f * std::abs(a.EPhi[c][l]));
-        EXPECT_EQ(a.S[c][l], b.S[c][l]);
+        EXPECT_NEAR(g.EPhi[c][l], E * lt.intensity[l][c], 2e-6 * E * lt.intensity[l][c]);
+        EXPECT_EQ(g.S[c][l], lt.stray[l][c]);
       }
     }
   }

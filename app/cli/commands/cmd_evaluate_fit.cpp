@@ -24,14 +24,14 @@ namespace {
 
 bool hasFit(const Session& s) { return std::filesystem::exists(s.resultsDir() / "svbrdf" / "bases.json"); }
 
-eval::FitEvaluationOptions evalOptions(const Session& s, const Args& args) {
+eval::FitEvaluationOptions evalOptions(const Session& s, const Args& args, const svbrdf::Svbrdf& fit) {
   eval::FitEvaluationOptions o;
   o.mask = eval::sessionMask(s);
   const long long n = args.integer("train-lights", 0);
   if (n < 0) throw UsageError("--train-lights must be >= 0 (0 = all)");
   o.max_train_lights = static_cast<int>(n);
   // the rendering casts the shadows of the fitted relief, as the captured images have them
-  if (!args.has("no-cast-shadows") && hasFit(s)) o.relief_um = eval::fittedRelief(svbrdf::loadSvbrdf(s), s.rig());
+  if (!args.has("no-cast-shadows")) o.relief_um = eval::fittedRelief(fit, s.rig());
   return o;
 }
 
@@ -45,7 +45,7 @@ const eval::FitEvaluation& ourEvaluation(const Session& s, const Args& args) {
   const auto src = svbrdf::openSessionSource(s);
   const auto heldout = eval::heldoutConditions(s);
   const auto& bases = fit.bases;
-  eval::FitEvaluationOptions eo = evalOptions(s, args);
+  eval::FitEvaluationOptions eo = evalOptions(s, args, fit);
   eval::strayFromFit(s, fit, eo);  // the fit's own stray-light term, when it had one
   const eval::FitEvaluation e = eval::evaluateRendering(
       *src, s.rig(), fit.weights, fit.normals, fit.K(),
@@ -101,7 +101,7 @@ Json evalBaselines(const Session& s, const Args& args) {
   const svbrdf::Svbrdf fit = svbrdf::loadSvbrdf(s);
   const auto src = svbrdf::openSessionSource(s);
   const auto heldout = eval::heldoutConditions(s);
-  const eval::FitEvaluationOptions eo = evalOptions(s, args);
+  const eval::FitEvaluationOptions eo = evalOptions(s, args, fit);
   const Rig& rig = s.rig();
   // Observations from the training lights only.
   std::vector<int> train;
