@@ -1,5 +1,7 @@
 #include "core/evaluation/fit_evaluation.hpp"
 
+#include <opencv2/core.hpp>
+
 #include "core/height/height.hpp"
 #include "core/image/image_io.hpp"
 #include "core/session/session.hpp"
@@ -105,7 +107,10 @@ FitEvaluation evaluateRendering(const svbrdf::ObservationSource& src, const Rig&
     for (int j = 0; j < opt.max_train_lights; ++j) sub.push_back(train[static_cast<size_t>(j * step)]);
     train = sub;
   }
-  SetMetricsAccumulator accTrain(opt.ssim), accTest(opt.ssim);
+  SetMetricsAccumulator accTrain(opt.ssim), accTest(opt.ssim), accTrainU(opt.ssim), accTestU(opt.ssim);
+  const bool unclipped = !opt.saturation_per_light.empty();
+  if (unclipped && static_cast<int>(opt.saturation_per_light.size()) != src.lightCount())
+    throw InputError("evaluation", "saturation", "needs one level per light of the source");
   const size_t total = train.size() + test.size();
   size_t done = 0;
   const cv::Rect full(0, 0, normals.cols, normals.rows);
@@ -117,7 +122,7 @@ FitEvaluation evaluateRendering(const svbrdf::ObservationSource& src, const Rig&
     ro.height_um = opt.relief_um;
     ro.cast_shadows = true;
   }
-  auto run = [&](const std::vector<int>& lights, SetMetricsAccumulator& acc) {
+  auto run = [&](const std::vector<int>& lights, SetMetricsAccumulator& acc, SetMetricsAccumulator& accU) {
     for (int l : lights) {
       const int led = src.led(l);
       if (led < 0 || led >= static_cast<int>(rig.lights.size()))
@@ -129,13 +134,29 @@ FitEvaluation evaluateRendering(const svbrdf::ObservationSource& src, const Rig&
           led < static_cast<int>(opt.stray_rgb.size()))
         addStrayTerm(weights, opt.ambient_rgb, opt.stray_rgb[static_cast<size_t>(led)], predicted);
       acc.add(observed, predicted, opt.mask);
+      if (unclipped)
+        accU.add(observed, predicted, unclippedMask(observed, opt.saturation_per_light[static_cast<size_t>(l)], opt.mask));
       ++done;
       if (progress) progress(static_cast<double>(done) / static_cast<double>(total), "light " + src.condition(l));
     }
   };
-  run(train, accTrain);
-  run(test, accTest);
-  return {accTrain.result(), accTest.result()};
+  run(train, accTrain, accTrainU);
+  run(test, accTest, accTestU);
+  FitEvaluation e{accTrain.result(), accTest.result(), {}, {}};
+  if (unclipped) {
+    e.train_unclipped = accTrainU.result();
+    e.heldout_unclipped = accTestU.result();
+  }
+  return e;
+}
+
+cv::Mat unclippedMask(const cv::Mat& observed, double level, const cv::Mat& base) {
+  cv::Mat mask = base.empty() ? cv::Mat(observed.size(), CV_8UC1, cv::Scalar(255)) : (base != 0);
+  if (!(level > 0)) return mask;
+  cv::Mat peak = (observed.isContinuous() ? observed : observed.clone()).reshape(1, observed.rows * observed.cols);
+  cv::reduce(peak, peak, 1, cv::REDUCE_MAX);
+  mask.setTo(0, peak.reshape(1, observed.rows) >= level);
+  return mask;
 }
 
 Json toJson(const SetMetrics& m) {

@@ -35,7 +35,15 @@ struct FitEvaluationOptions {
   // Optional relief (CV_32FC1, µm, the maps' size): the rendering then has its cast shadows
   // (relight::RenderOptions::cast_shadows), as the captured images do. fittedRelief gives it.
   cv::Mat relief_um;
+  // Optional, per source light (DN/s, 0 = none, e.g. svbrdf::sessionSaturationLevels): the
+  // evaluation then also reports the metrics without the clipped highlights (observations at or
+  // above the level, which no unclipped rendering can match): FitEvaluation::*_unclipped.
+  std::vector<double> saturation_per_light;
 };
+
+// `base` (CV_8UC1 or empty = all) less the pixels of `observed` (CV_32FC1/3) whose largest channel
+// is at or above `level` (no change when level <= 0). CV_8UC1 0/255.
+cv::Mat unclippedMask(const cv::Mat& observed, double level, const cv::Mat& base = cv::Mat());
 
 // The relief of a fit for the cast shadows of its rendering: the fitted normals integrated by the
 // DCT Poisson solver (core/height) at the rig's pixel pitch.
@@ -50,6 +58,7 @@ void addStrayTerm(const cv::Mat& weights, const std::vector<Eigen::Vector3d>& am
 
 struct FitEvaluation {
   SetMetrics train, heldout;
+  SetMetrics train_unclipped, heldout_unclipped;  // with saturation_per_light only (else images = 0)
 };
 
 // Renders with `brdf` (K bases sharing `weights` and `normals`) for each light of `src`, compares

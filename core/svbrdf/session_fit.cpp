@@ -101,33 +101,29 @@ public:
     one.intensity = {li.intensity_rgb.cast<float>()};
     if (!stray_.empty()) one.stray = {stray_[size_t(l)].cast<float>()};
     one.prepare();
-    detail::PixelGeometry g;
-    detail::Shading sh;
-    ArrayXf pred[3];
-    for (int r = 0; r < roi.height; ++r)
-      for (int c = 0; c < roi.width; ++c) {
-        const int x = roi.x + c, y = roi.y + r;
-        const cv::Vec3f nv = n_.at<cv::Vec3f>(y, x);
-        const float* w = w_.ptr<float>(y, x);
-        const Eigen::Vector3d p = rig_.pixelPosition_mm(x, y, 0);
-        float rad[3] = {0, 0, 0};
-        if (!fast_) {
-          const Eigen::Vector3d n = Eigen::Vector3d(nv[0], nv[1], nv[2]).normalized();
-          const Eigen::Vector3d i = rig_.lightDirection(l, p);
-          const double ni = n.dot(i);
-          Eigen::Vector3d v = Eigen::Vector3d::Zero();
-          if (ni > 0) v = evalMixture(bases_, w, n, o, i).cwiseProduct(li.intensity_rgb) * (rig_.falloff(l, p) * ni);
-          if (!stray_.empty())
-            for (int k = 0; k < K; ++k)
-              if (w[k] != 0) v += double(w[k]) * bases_[k].ambient_rgb.cwiseProduct(stray_[size_t(l)]) / kPiD;
-          for (int ch = 0; ch < 3; ++ch) rad[ch] = float(v[ch]);
-        } else {
-          renderFast(one, p, nv, w, g, sh, pred);
-          for (int ch = 0; ch < 3; ++ch) rad[ch] = pred[ch][0];
-        }
-        for (int ch = 0; ch < 3; ++ch) rad[ch] *= noiseFactor(l, x, y, ch);
-        out.at<cv::Vec3f>(r, c) = cv::Vec3f(rad[0], rad[1], rad[2]);
+    Scratch sc;
+    forPixels(roi, [&](int r, int c, int x, int y) {
+      const cv::Vec3f nv = n_.at<cv::Vec3f>(y, x);
+      const float* w = w_.ptr<float>(y, x);
+      const Eigen::Vector3d p = rig_.pixelPosition_mm(x, y, 0);
+      float rad[3] = {0, 0, 0};
+      if (!fast_) {
+        const Eigen::Vector3d n = Eigen::Vector3d(nv[0], nv[1], nv[2]).normalized();
+        const Eigen::Vector3d i = rig_.lightDirection(l, p);
+        const double ni = n.dot(i);
+        Eigen::Vector3d v = Eigen::Vector3d::Zero();
+        if (ni > 0) v = evalMixture(bases_, w, n, o, i).cwiseProduct(li.intensity_rgb) * (rig_.falloff(l, p) * ni);
+        if (!stray_.empty())
+          for (int k = 0; k < K; ++k)
+            if (w[k] != 0) v += double(w[k]) * bases_[k].ambient_rgb.cwiseProduct(stray_[size_t(l)]) / kPiD;
+        for (int ch = 0; ch < 3; ++ch) rad[ch] = float(v[ch]);
+      } else {
+        renderFast(one, p, nv, w, sc);
+        for (int ch = 0; ch < 3; ++ch) rad[ch] = sc.pred[ch][0];
       }
+      for (int ch = 0; ch < 3; ++ch) rad[ch] *= noiseFactor(l, x, y, ch);
+      out.at<cv::Vec3f>(r, c) = cv::Vec3f(rad[0], rad[1], rad[2]);
+    });
     return out;
   }
 
@@ -135,17 +131,13 @@ public:
   bool readAllLights(const cv::Rect& roi, float* obs) const override {
     if (!fast_) return false;
     const int L = lightCount();
-    detail::PixelGeometry g;
-    detail::Shading sh;
-    ArrayXf pred[3];
-    for (int r = 0; r < roi.height; ++r)
-      for (int c = 0; c < roi.width; ++c) {
-        const int x = roi.x + c, y = roi.y + r;
-        renderFast(all_, rig_.pixelPosition_mm(x, y, 0), n_.at<cv::Vec3f>(y, x), w_.ptr<float>(y, x), g, sh, pred);
-        float* dst = obs + (size_t(r) * roi.width + c) * L * 3;
-        for (int ch = 0; ch < 3; ++ch)
-          for (int l = 0; l < L; ++l) dst[size_t(ch) * L + l] = pred[ch][l] * noiseFactor(l, x, y, ch);
-      }
+    Scratch sc;
+    forPixels(roi, [&](int r, int c, int x, int y) {
+      renderFast(all_, rig_.pixelPosition_mm(x, y, 0), n_.at<cv::Vec3f>(y, x), w_.ptr<float>(y, x), sc);
+      float* dst = obs + (size_t(r) * roi.width + c) * L * 3;
+      for (int ch = 0; ch < 3; ++ch)
+        for (int l = 0; l < L; ++l) dst[size_t(ch) * L + l] = sc.pred[ch][l] * noiseFactor(l, x, y, ch);
+    });
     return true;
   }
 
@@ -164,15 +156,27 @@ private:
   static constexpr double kPiD = 3.14159265358979323846;
   using ArrayXf = Eigen::ArrayXf;
 
-  // The fit's own tabulated kernel over the lights of `lt` for one pixel.
+  struct Scratch {
+    detail::PixelGeometry g;
+    detail::Shading sh;
+    ArrayXf pred[3];
+  };
+  // fn(r, c, x, y) for every pixel of roi: (r, c) in the roi, (x, y) in the image
+  template <class Fn>
+  static void forPixels(const cv::Rect& roi, Fn&& fn) {
+    for (int r = 0; r < roi.height; ++r)
+      for (int c = 0; c < roi.width; ++c) fn(r, c, roi.x + c, roi.y + r);
+  }
+
+  // The fit's own tabulated kernel over the lights of `lt` for one pixel: sc.pred[channel][light].
   void renderFast(const detail::LightTable& lt, const Eigen::Vector3d& p, const cv::Vec3f& nv, const float* w,
-                  detail::PixelGeometry& g, detail::Shading& sh, ArrayXf* pred) const {
-    detail::computeGeometry(lt, p, g);
+                  Scratch& sc) const {
+    detail::computeGeometry(lt, p, sc.g);
     const Eigen::Vector3f n = Eigen::Vector3f(nv[0], nv[1], nv[2]).normalized();
-    detail::shadeBases(luts_, g, n, lt_.view.cast<float>(), sh);
+    detail::shadeBases(luts_, sc.g, n, lt_.view.cast<float>(), sc.sh);
     double wd[detail::kMaxK];
     for (size_t k = 0; k < bases_.size(); ++k) wd[k] = w[k];
-    detail::mixturePrediction(luts_, g, sh, wd, pred);
+    detail::mixturePrediction(luts_, sc.g, sc.sh, wd, sc.pred);
   }
 
   // Multiplicative sensor noise 1 + noise_ N(0, 1), deterministic per (light, pixel, channel): a

@@ -237,3 +237,37 @@ TEST(FitEvaluation, StrayTermOfAFitIsUsedByTheEvaluation) {
                      svbrdf::loadSvbrdf(Session::open(fixture().dir / "s3", Session::Mode::ReadOnly)), none);
   EXPECT_TRUE(none.stray_rgb.empty());
 }
+
+// Clipped highlights: a pixel whose largest channel reaches the level leaves the mask; the base
+// mask is kept; no level, no change. With levels, the evaluation reports the unclipped metrics too.
+TEST(FitEvaluation, UnclippedMaskAndMetrics) {
+  cv::Mat img(2, 2, CV_32FC3, cv::Scalar(1, 2, 3));
+  img.at<cv::Vec3f>(0, 1) = cv::Vec3f(1, 9, 3);
+  cv::Mat base(2, 2, CV_8UC1, cv::Scalar(255));
+  base.at<uint8_t>(1, 1) = 0;
+  const cv::Mat m = eval::unclippedMask(img, 5.0, base);
+  EXPECT_EQ(m.at<uint8_t>(0, 0), 255);
+  EXPECT_EQ(m.at<uint8_t>(0, 1), 0);
+  EXPECT_EQ(m.at<uint8_t>(1, 1), 0);
+  EXPECT_EQ(cv::countNonZero(eval::unclippedMask(img, 0.0)), 4);
+  const Session s = Session::open(fixture().dir / "s3", Session::Mode::ReadOnly);
+  const svbrdf::Svbrdf fit = svbrdf::loadSvbrdf(s);
+  const auto src = svbrdf::openSessionSource(s);
+  eval::FitEvaluationOptions o;
+  o.saturation_per_light = svbrdf::sessionSaturationLevels(s, *src);
+  const auto& bases = fit.bases;
+  const eval::FitEvaluation e = eval::evaluateRendering(
+      *src, s.rig(), fit.weights, fit.normals, fit.K(),
+      [&](int k, const Eigen::Vector3d& n, const Eigen::Vector3d& v, const Eigen::Vector3d& i) {
+        return svbrdf::evalBasis(bases[size_t(k)], n, v, i);
+      },
+      eval::heldoutConditions(s), o);
+  EXPECT_EQ(e.heldout_unclipped.images, e.heldout.images);
+  EXPECT_GT(e.heldout_unclipped.psnr, 0.0);
+  o.saturation_per_light.pop_back();
+  EXPECT_THROW(eval::evaluateRendering(*src, s.rig(), fit.weights, fit.normals, fit.K(),
+                                       [&](int k, const Eigen::Vector3d& n, const Eigen::Vector3d& v,
+                                           const Eigen::Vector3d& i) { return svbrdf::evalBasis(bases[size_t(k)], n, v, i); },
+                                       eval::heldoutConditions(s), o),
+               InputError);
+}

@@ -8,10 +8,10 @@ if(TARGET microdome_core_sim AND TARGET microdome_core_normals)
     LIBS microdome_core_svbrdf microdome_core_sim microdome_core_normals microdome_core_session microdome_core_image
     TIMEOUT 600)
 endif()
-if(TARGET microdome_core_sim AND TARGET microdome_core_normals)
+if(TARGET microdome_core_sim AND TARGET microdome_core_normals AND TARGET microdome_core_relight)
   # Hand-run diagnostics (DISABLED_ tests only; docs/svbrdf-fit.md "Diagnosing a fit").
   microdome_add_test(NAME test_svbrdf_diag
     SOURCES test_svbrdf_diag.cpp
-    LIBS microdome_core_svbrdf microdome_core_sim microdome_core_normals microdome_core_session microdome_core_image
+    LIBS microdome_core_svbrdf microdome_core_relight microdome_core_sim microdome_core_normals microdome_core_session microdome_core_image
     TIMEOUT 600)
 endif()

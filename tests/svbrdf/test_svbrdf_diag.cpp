@@ -14,6 +14,7 @@
 #include "core/image/exr_io.hpp"
 #include "core/image/image_io.hpp"
 #include "core/normals/normals_session.hpp"
+#include "core/relight/render.hpp"
 #include "core/session/session.hpp"
 #include "core/sim/simulate.hpp"
 #include "core/sim/render.hpp"
@@ -131,25 +132,20 @@ TEST(SvbrdfDiag, DISABLED_Run) {
   for (const auto& b : r.svbrdf.bases)
     std::cout << "  basis diff " << b.diffuse_rgb.transpose() << " amb " << b.ambient_rgb.transpose() << " spec " << b.specular << " F "
               << b.fresnel_rgb.transpose() << " D0 " << b.ndf[0] << " D5 " << b.ndf[5] << " D20 " << b.ndf[20] << "\n";
-  // Per light: RMSE of the fitted model (reference evalMixture), worst lights.
+  // Per light: RMSE of the fitted model (relight::render, the reference evalBasis), worst lights.
   {
     const Rig& rig = s.rig();
     const Eigen::Vector3d o = rig.camera.view.normalized();
+    auto renderFit = [&](int led) { return relight::render(r.svbrdf, rig, relight::RenderLight::fromRig(rig, size_t(led))); };
     std::vector<std::tuple<double, int, double, double, double>> per;
     for (int l = 0; l < src->lightCount(); ++l) {
       const cv::Mat m = src->read(l, cv::Rect(0, 0, size, size));
       const int led = src->led(l);
+      const cv::Mat pm = renderFit(led);
       double sse = 0, sig = 0, worst = 0;
       for (int y = 0; y < size; ++y)
         for (int x = 0; x < size; ++x) {
-          const Eigen::Vector3d p = rig.pixelPosition_mm(x, y, 0);
-          const cv::Vec3f nv = r.svbrdf.normals.at<cv::Vec3f>(y, x);
-          const Eigen::Vector3d n(nv[0], nv[1], nv[2]);
-          const Eigen::Vector3d i = rig.lightDirection(led, p);
-          Eigen::Vector3d pred = Eigen::Vector3d::Zero();
-          if (n.dot(i) > 0)
-            pred = evalMixture(r.svbrdf.bases, r.svbrdf.weights.ptr<float>(y, x), n, o, i)
-                       .cwiseProduct(rig.lights[led].intensity_rgb) * (rig.falloff(led, p) * n.dot(i));
+          const cv::Vec3f pred = pm.at<cv::Vec3f>(y, x);
           const cv::Vec3f ov = m.at<cv::Vec3f>(y, x);
           for (int c = 0; c < 3; ++c) {
             const double d = ov[c] - pred[c];
@@ -168,6 +164,7 @@ TEST(SvbrdfDiag, DISABLED_Run) {
       const int led = src->led(l);
       const cv::Mat m = src->read(l, cv::Rect(0, 0, size, size));
       const cv::Mat idsm = readImageAnyDepth(s.groundTruthDir() / "material_ids.png");
+      const cv::Mat pm = renderFit(led);
       std::vector<std::tuple<double, int, int, double, double, double, double>> px;
       for (int y = 0; y < size; ++y)
         for (int x = 0; x < size; ++x) {
@@ -175,10 +172,7 @@ TEST(SvbrdfDiag, DISABLED_Run) {
           const cv::Vec3f nv = r.svbrdf.normals.at<cv::Vec3f>(y, x), gv = gt.at<cv::Vec3f>(y, x);
           const Eigen::Vector3d n(nv[0], nv[1], nv[2]), ng(gv[0], gv[1], gv[2]);
           const Eigen::Vector3d i = rig.lightDirection(led, p);
-          Eigen::Vector3d pred = Eigen::Vector3d::Zero();
-          if (n.dot(i) > 0)
-            pred = evalMixture(r.svbrdf.bases, r.svbrdf.weights.ptr<float>(y, x), n, o, i)
-                       .cwiseProduct(rig.lights[led].intensity_rgb) * (rig.falloff(led, p) * n.dot(i));
+          const cv::Vec3f pred = pm.at<cv::Vec3f>(y, x);
           const cv::Vec3f ov = m.at<cv::Vec3f>(y, x);
           const Eigen::Vector3d h = (i + o).normalized();
           px.emplace_back(std::abs(ov[1] - pred[1]), x, y, ov[1], pred[1], std::acos(std::min(1.0, n.dot(h))) * 57.3,

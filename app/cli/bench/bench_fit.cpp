@@ -158,25 +158,27 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   eo.max_train_lights = 40;
   eval::strayFromFit(s, res.svbrdf, eo);                   // as microdome evaluate does:
   eo.relief_um = eval::fittedRelief(res.svbrdf, s.rig());  // the fit's stray term and cast shadows
+  eo.saturation_per_light = sessionSaturationLevels(s, *src);  // also without clipped highlights
   const eval::FitEvaluation ev = eval::evaluateRendering(*src, s.rig(), res.svbrdf.weights, res.svbrdf.normals,
                                                          res.svbrdf.K(), brdf, eval::heldoutConditions(s), eo);
   state.counters["heldout_psnr_db"] = ev.heldout.psnr;
   state.counters["heldout_psnr_robust_db"] = ev.heldout.psnr_robust;
   state.counters["heldout_ssim"] = ev.heldout.ssim;
   state.counters["train_psnr_db"] = ev.train.psnr;
+  state.counters["unclipped_heldout_psnr_db"] = ev.heldout_unclipped.psnr;
+  state.counters["unclipped_heldout_ssim"] = ev.heldout_unclipped.ssim;
   // The noise ceiling: the simulator's own noise-free render (the exact model, true normals, stray
-  // light and shadows included) against the same held-out images, and the fit's rendering beside it
-  // on the same pixels: clipped highlights (observations at or above the session's saturation
-  // level, which no unclipped render can match) are left out of both. No model can do better on
-  // average than the ceiling, so the fit's figures are to be read against it.
+  // light and shadows included) against the same held-out images on the same pixels as the fit's
+  // unclipped figures (clipped highlights, which no unclipped render can match, left out). No model
+  // can do better on average than the ceiling, so the fit's figures are to be read against it.
   {
     const sim::Sample smp = sim::makeSample(preset, size, 1);
     const sim::Renderer truth(smp, s.rig(), so.render);
-    const std::vector<double> sat = sessionSaturationLevels(s, *src);
-    eval::SetMetricsAccumulator accTruth(eo.ssim), accFit(eo.ssim);
+    eval::SetMetricsAccumulator accTruth(eo.ssim);
     const std::set<std::string> held = eval::heldoutConditions(s);
     const cv::Rect full(0, 0, size, size);
-    relight::RenderOptions ro;  // the rendering of evaluateRendering: cast shadows of the fitted relief
+    const bool verbose = std::getenv("MD_BENCH_VERBOSE") != nullptr;
+    relight::RenderOptions ro;  // (verbose only) the rendering of evaluateRendering
     ro.view = s.rig().camera.view;
     ro.height_um = eo.relief_um;
     ro.cast_shadows = true;
@@ -185,21 +187,14 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
       const LightCondition* c = s.plan().find(src->condition(l));
       if (!c) continue;
       const cv::Mat obs = src->read(l, full);
-      cv::Mat mask(obs.size(), CV_8UC1, cv::Scalar(255));
-      if (sat[size_t(l)] > 0)
-        for (int y = 0; y < obs.rows; ++y)
-          for (int x = 0; x < obs.cols; ++x) {
-            const cv::Vec3f v = obs.at<cv::Vec3f>(y, x);
-            if (std::max({v[0], v[1], v[2]}) >= sat[size_t(l)]) mask.at<uint8_t>(y, x) = 0;
-          }
+      const cv::Mat mask = eval::unclippedMask(obs, eo.saturation_per_light[size_t(l)], eo.mask);
       const cv::Mat tr = truth.render(*c);
       accTruth.add(obs, tr, mask);
-      cv::Mat fit = relight::renderWeighted(res.svbrdf.weights, res.svbrdf.normals, res.svbrdf.K(), brdf, s.rig(),
-                                            relight::RenderLight::fromRig(s.rig(), size_t(src->led(l))), ro);
-      if (!eo.stray_rgb.empty())
-        eval::addStrayTerm(res.svbrdf.weights, eo.ambient_rgb, eo.stray_rgb[size_t(src->led(l))], fit);
-      accFit.add(obs, fit, mask);
-      if (std::getenv("MD_BENCH_VERBOSE")) {
+      if (verbose) {
+        cv::Mat fit = relight::renderWeighted(res.svbrdf.weights, res.svbrdf.normals, res.svbrdf.K(), brdf, s.rig(),
+                                              relight::RenderLight::fromRig(s.rig(), size_t(src->led(l))), ro);
+        if (!eo.stray_rgb.empty())
+          eval::addStrayTerm(res.svbrdf.weights, eo.ambient_rgb, eo.stray_rgb[size_t(src->led(l))], fit);
         const Light& li = s.rig().lights[size_t(src->led(l))];
         std::printf("held-out %s elevation %.1f deg: SSIM fit %.3f truth %.3f, PSNR fit %.1f truth %.1f dB\n",
                     src->condition(l).c_str(), 90.0 - std::acos(li.position_mm.normalized().z()) * 180.0 / 3.14159265,
@@ -207,11 +202,9 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
                     eval::psnr(obs, tr, mask));
       }
     }
-    const eval::SetMetrics mt = accTruth.result(), mf = accFit.result();
+    const eval::SetMetrics mt = accTruth.result();
     state.counters["ceiling_heldout_psnr_db"] = mt.psnr;
     state.counters["ceiling_heldout_ssim"] = mt.ssim;
-    state.counters["unclipped_heldout_psnr_db"] = mf.psnr;
-    state.counters["unclipped_heldout_ssim"] = mf.ssim;
   }
   fs::remove_all(dir);
 }
