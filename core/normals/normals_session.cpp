@@ -85,8 +85,15 @@ SessionNormalsReport computeSessionNormals(Session& s, const SessionNormalsOptio
     };
     if (shadows != ShShadows::None) {
       cv::Mat first;
-      if (shadows == ShShadows::FromPs) first = photometricStereo(rig, leds, ids, read, size, opt.ps, cv::Mat(), sub(0, share), cancel).normals;
-      else first = shNormals(rig, s.plan(), read, size, opt.sh, sub(0, share), cancel).normals;
+      if (shadows == ShShadows::FromPs) {
+        // The photometric-stereo normals are kept as well: the SVBRDF fit uses them beside the SH
+        // normals (a second candidate for its prior, docs/svbrdf-fit.md).
+        PsResult pr = photometricStereo(rig, leds, ids, read, size, opt.ps, cv::Mat(), sub(0, share), cancel);
+        first = pr.normals;
+        s.writeResultExr("normals_ps", pr.normals, {{"microdome.method", "ps"}});
+        s.writeResultExr("albedo_ps", pr.albedo, {{"microdome.method", "ps"}});
+        summary["ps_normals_written"] = true;
+      } else first = shNormals(rig, s.plan(), read, size, opt.sh, sub(0, share), cancel).normals;
       height::IntegrateOptions io;
       io.pitch_um = rig.camera.pixel_pitch_um;
       height_um = height::integrateNormals(first, io);

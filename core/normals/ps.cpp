@@ -24,29 +24,60 @@ void PsOptions::validate() const {
 }
 
 namespace {
-bool fitSubset(const Eigen::VectorXf& v, const Eigen::Matrix3Xf& s, const std::vector<uint8_t>& used, Eigen::Vector3f& b) {
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d y = Eigen::Vector3d::Zero();
+constexpr double kMaxStrayTilt = 15.0 * 3.14159265358979323846 / 180.0;  // radians
+
+// Least squares of b on the lights in `used`; with t also the stray amplitude a, kept only when it
+// is positive and leaves a sound normal (below), else a = 0.
+bool fitSubset(const Eigen::VectorXf& v, const Eigen::Matrix3Xf& s, const std::vector<uint8_t>& used,
+               const Eigen::VectorXf* t, Eigen::Vector3f& b, float& a) {
+  const int m = t ? 4 : 3;
+  Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d y = Eigen::Vector4d::Zero();
   int n = 0;
   for (Eigen::Index k = 0; k < v.size(); ++k) {
     if (!used[static_cast<size_t>(k)]) continue;
-    const Eigen::Vector3d sk = s.col(k).cast<double>();
+    Eigen::Vector4d sk(s(0, k), s(1, k), s(2, k), t ? double((*t)[k]) : 0.0);
     A += sk * sk.transpose();
     y += sk * static_cast<double>(v[k]);
     ++n;
   }
-  if (n < 3) return false;
-  Eigen::LDLT<Eigen::Matrix3d> ldlt(A);
-  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-12 * ldlt.vectorD().maxCoeff())) return false;
-  b = ldlt.solve(y).cast<float>();
+  if (n < m) return false;
+  auto solve = [&](int dim, Eigen::Vector4d& x) {
+    x.setZero();
+    auto run = [&](const auto& ldlt, auto rhs) {
+      if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-12 * ldlt.vectorD().maxCoeff())) return false;
+      x.head(rhs.size()) = ldlt.solve(rhs);
+      return x.allFinite();
+    };
+    if (dim == 3) return run(Eigen::LDLT<Eigen::Matrix3d>(A.topLeftCorner<3, 3>()), Eigen::Vector3d(y.head<3>()));
+    return run(Eigen::LDLT<Eigen::Matrix4d>(A), Eigen::Vector4d(y));
+  };
+  Eigen::Vector4d x, x3;
+  if (!solve(3, x3)) return false;
+  x = x3;
+  if (m == 4) {
+    // The stray column is close to the z column (both follow cos(theta)): a solution that puts
+    // the light into the stray term at the cost of a normal facing away, or one that tilts the
+    // normal far from the plain fit (the stray light only pulls slopes toward the zenith by a few
+    // degrees), is ill-conditioned and the plain fit is kept.
+    Eigen::Vector4d x4;
+    if (solve(4, x4) && x4[3] > 0 && x4[2] > 0) {
+      const double c = x4.head<3>().normalized().dot(x3.head<3>().normalized());
+      if (c > std::cos(kMaxStrayTilt)) x = x4;
+    }
+  }
+  b = x.head<3>().cast<float>();
+  a = float(x[3]);
   return b.allFinite();
 }
 }  // namespace
 
 bool solvePixelLambertian(const Eigen::VectorXf& values, const Eigen::Matrix3Xf& s, const PsOptions& opt,
-                          Eigen::Vector3f& b, std::vector<uint8_t>& used) {
+                          Eigen::Vector3f& b, std::vector<uint8_t>& used, const Eigen::VectorXf* t, float* aOut) {
   const Eigen::Index K = values.size();
   used.assign(static_cast<size_t>(K), 0);
+  float a = 0;
+  auto pred = [&](Eigen::Index k, const Eigen::Vector3f& bb, float aa) { return s.col(k).dot(bb) + (t ? aa * (*t)[k] : 0.f); };
   // Brightness relative to each light's strength ranks shadows and highlights fairly.
   std::vector<std::pair<float, int>> rel;
   rel.reserve(static_cast<size_t>(K));
@@ -61,7 +92,7 @@ bool solvePixelLambertian(const Eigen::VectorXf& values, const Eigen::Matrix3Xf&
   size_t hi = n - static_cast<size_t>(std::floor(opt.bright_fraction * static_cast<double>(n)));
   if (hi <= lo + 3) { lo = 0; hi = n; }
   for (size_t i = lo; i < hi; ++i) used[static_cast<size_t>(rel[i].second)] = 1;
-  if (!fitSubset(values, s, used, b)) return false;
+  if (!fitSubset(values, s, used, t, b, a)) return false;
 
   std::vector<float> res;
   std::vector<uint8_t> next(static_cast<size_t>(K));
@@ -71,7 +102,7 @@ bool solvePixelLambertian(const Eigen::VectorXf& values, const Eigen::Matrix3Xf&
     double meanAbs = 0;
     for (Eigen::Index k = 0; k < K; ++k)
       if (used[static_cast<size_t>(k)]) {
-        res.push_back(std::abs(values[k] - s.col(k).dot(b)));
+        res.push_back(std::abs(values[k] - pred(k, b, a)));
         meanAbs += std::abs(values[k]);
       }
     meanAbs /= static_cast<double>(res.size());
@@ -81,21 +112,24 @@ bool solvePixelLambertian(const Eigen::VectorXf& values, const Eigen::Matrix3Xf&
     const float sigma = std::max(1.4826f * res[res.size() / 2], static_cast<float>(1e-3 * meanAbs) + 1e-30f);
     int count = 0;
     for (Eigen::Index k = 0; k < K; ++k) {
-      const float pred = s.col(k).dot(b);
-      const bool lit = pred > 0.05f * bn * s.col(k).norm();  // attached shadow (or grazing) excluded
-      const bool ok = std::isfinite(values[k]) && lit && std::abs(values[k] - pred) <= opt.outlier_scale * sigma;
+      const float direct = s.col(k).dot(b);
+      const bool lit = direct > 0.05f * bn * s.col(k).norm();  // attached shadow (or grazing) excluded
+      const bool ok = std::isfinite(values[k]) && lit && std::abs(values[k] - pred(k, b, a)) <= opt.outlier_scale * sigma;
       next[static_cast<size_t>(k)] = ok ? 1 : 0;
       count += ok;
     }
     if (count < opt.min_lights) break;  // keep the previous set
     if (next == used) break;
     Eigen::Vector3f nb;
-    if (!fitSubset(values, s, next, nb)) break;
+    float na = 0;
+    if (!fitSubset(values, s, next, t, nb, na)) break;
     used = next;
     b = nb;
+    a = na;
   }
   int count = 0;
   for (auto u : used) count += u;
+  if (aOut) *aOut = a;
   return count >= opt.min_lights && b.norm() > 0;
 }
 
@@ -140,9 +174,10 @@ PsResult photometricStereo(const Rig& rig, const std::vector<int>& leds, const s
           throw InputError(conditions[static_cast<size_t>(k)], "", "image part has the wrong size or type");
       }
       cv::parallel_for_(cv::Range(rows.start, rows.end), [&](const cv::Range& rr) {
-        Eigen::VectorXf v(K);
+        Eigen::VectorXf v(K), tv(K);
         Eigen::Matrix3Xf s(3, K);
         std::vector<uint8_t> used;
+        const bool stray = opt.stray_light && rig.light_model == LightModel::Point;
         for (int r = rr.start; r < rr.end; ++r) {
           const int lr = r - rows.start;
           for (int c = 0; c < size.width; ++c) {
@@ -151,25 +186,35 @@ PsResult photometricStereo(const Rig& rig, const std::vector<int>& leds, const s
             for (int k = 0; k < K; ++k) {
               const size_t li = static_cast<size_t>(leds[static_cast<size_t>(k)]);
               s.col(k) = (rig.lightDirection(li, x) * (power[static_cast<size_t>(k)] * rig.falloff(li, x))).cast<float>();
+              if (stray) tv[k] = float(power[static_cast<size_t>(k)] * rig.strayIrradiance(li, x, opt.stray_zenith, opt.stray_grazing));
               const cv::Vec3f px = rgb[static_cast<size_t>(k)].at<cv::Vec3f>(lr, c);
               v[k] = (px[0] + px[1] + px[2]) * (1.f / 3.f);
             }
             Eigen::Vector3f b;
             cv::Vec3f nOut(0, 0, 1), aOut(0, 0, 0);
             int nUsed = 0;
-            if (solvePixelLambertian(v, s, opt, b, used)) {
+            float strayAmp = 0;
+            if (solvePixelLambertian(v, s, opt, b, used, stray ? &tv : nullptr, &strayAmp)) {
               const Eigen::Vector3f n = b.normalized();
               nOut = cv::Vec3f(n.x(), n.y(), n.z());
-              // Per-channel albedo with the normal fixed: rho_c = sum I_c (s.n) / sum (s.n)^2.
-              double den = 0, num[3] = {0, 0, 0};
+              // Per-channel albedo with the normal fixed: rho_c = sum I'_c (s.n) / sum (s.n)^2, I' the
+              // observation less the stray light in the channel's share of the grey fit.
+              double den = 0, num[3] = {0, 0, 0}, bright[3] = {0, 0, 0}, grey = 0;
               for (int k = 0; k < K; ++k) {
                 if (!used[static_cast<size_t>(k)]) continue;
                 const double sn = s.col(k).dot(n);
                 const cv::Vec3f px = rgb[static_cast<size_t>(k)].at<cv::Vec3f>(lr, c);
                 den += sn * sn;
-                for (int ch = 0; ch < 3; ++ch) num[ch] += px[ch] * sn;
+                for (int ch = 0; ch < 3; ++ch) num[ch] += px[ch] * sn, bright[ch] += px[ch];
+                grey += v[k];
                 ++nUsed;
               }
+              if (stray && strayAmp > 0 && grey > 0)
+                for (int k = 0; k < K; ++k) {
+                  if (!used[static_cast<size_t>(k)]) continue;
+                  const double sn = s.col(k).dot(n);
+                  for (int ch = 0; ch < 3; ++ch) num[ch] -= strayAmp * tv[k] * (bright[ch] / grey) * sn;
+                }
               if (den > 0) aOut = cv::Vec3f(float(num[0] / den), float(num[1] / den), float(num[2] / den));
             } else {
               failed.fetch_add(1);

@@ -24,6 +24,11 @@ struct PsOptions {
   int min_lights = 4;             // fewer usable lights -> the pixel fails (normal 0,0,1, albedo 0)
   int near_field_passes = 1;      // 2: re-solve at the integrated heights (point rigs only)
   int tile_rows = 64;             // rows read at a time (memory ~ lights x tile)
+  // The dome's stray light (Rig::strayIrradiance, paper Section 3.2) as a fourth, non-negative
+  // unknown: I_k = b . s_k + a t_k. Unmodelled, this normal-independent light pulls the normals of
+  // slopes toward the zenith (docs/normals-and-heights.md).
+  bool stray_light = false;
+  double stray_zenith = 0.10, stray_grazing = 0.027;
   void validate() const;          // InputError naming the field
 };
 
@@ -36,8 +41,10 @@ struct PsResult {
 
 // One pixel (exposed for tests): values[k] of light k with unit-power direction vectors s_k
 // (3 x K: Phi_k falloff_k l_k). Returns false when too few lights are usable.
+// With `t` (the stray light's response per light, or null) the fit has the fourth unknown `a`.
 bool solvePixelLambertian(const Eigen::VectorXf& values, const Eigen::Matrix3Xf& s, const PsOptions& opt,
-                          Eigen::Vector3f& b, std::vector<uint8_t>& used);
+                          Eigen::Vector3f& b, std::vector<uint8_t>& used, const Eigen::VectorXf* t = nullptr,
+                          float* a = nullptr);
 
 // `leds[i]` is the rig light of condition `conditions[i]`. `height_um` (optional, CV_32F) gives the
 // pixels' heights for the near-field geometry. Throws InputError for mismatched inputs.

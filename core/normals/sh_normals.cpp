@@ -124,8 +124,7 @@ struct PixelModel {
       // Stray light (PIPELINE-NOTES, paper Section 3.2): a diffuse ambient of 10 % of the direct
       // light for an LED at the zenith down to 2.7 % at grazing, in proportion to its irradiance on
       // the stage; its amplitude (the albedo) is free.
-      const double theta = std::acos(std::clamp(l.z(), 0.0, 1.0));
-      T[k] = float(pf[k] * std::max(0.0, l.z()) * (0.10 + (0.027 - 0.10) * theta / (0.5 * kPi)));
+      T[k] = float(power[static_cast<size_t>(k)] * rig.strayIrradiance(static_cast<size_t>(k), x, 0.10, 0.027));
       if (vis && !vis->visible(row, col, k)) pf[k] = 0;
     }
   }

@@ -1,7 +1,9 @@
 #include "core/rig/rig.hpp"
 
-#include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+
+#include <Eigen/Geometry>
 
 #include "core/util/error.hpp"
 
@@ -23,6 +25,13 @@ double Rig::falloff(size_t index, const Eigen::Vector3d& point_mm) const {
   if (light_model == LightModel::Directional) return 1.0;
   const double r2 = (lights.at(index).position_mm - point_mm).squaredNorm();
   return reference_distance_mm * reference_distance_mm / r2;
+}
+
+double Rig::strayIrradiance(size_t index, const Eigen::Vector3d& point_mm, double zenith, double grazing) const {
+  const Eigen::Vector3d d = lightDirection(index, point_mm);
+  const double theta = std::acos(std::clamp(d.z(), -1.0, 1.0));
+  const double frac = zenith + (grazing - zenith) * std::min(1.0, theta / (0.5 * 3.14159265358979323846));
+  return frac * std::max(0.0, d.z()) * falloff(index, point_mm);
 }
 
 namespace {

@@ -47,6 +47,12 @@ struct Rig {
   // Irradiance per unit of intensity_rgb on a surface facing the light at `point_mm`
   // (the 1/r^2 falloff relative to the reference distance; 1 for directional lights).
   double falloff(size_t index, const Eigen::Vector3d& point_mm) const;
+  // The dome's diffuse stray light per unit of intensity_rgb at `point_mm` (paper Section 3.2,
+  // Fig. 7b: about 10 % of an LED's direct light at the zenith down to about 3 % at grazing):
+  // fraction(theta) cos(theta) falloff, the fraction linear in the LED's polar angle theta from
+  // `zenith` to `grazing`. Unshadowed and independent of the surface normal. Shared by the normal
+  // estimators (SH, photometric stereo) and the SVBRDF fit's optional stray term.
+  double strayIrradiance(size_t index, const Eigen::Vector3d& point_mm, double zenith, double grazing) const;
 
   Json toJson() const;
   // Parses and validates (positions finite, directions non-zero, intensities >= 0, sizes > 0).

@@ -56,11 +56,16 @@ TEST(NormalsSession, ShAndPsWriteResultsHistoryAndEvaluate) {
   EXPECT_TRUE(rsh.summary.contains("shadow_relief_seconds"));
   EXPECT_TRUE(s.hasResult("normals_sh.exr"));
   EXPECT_TRUE(s.hasResult("normals.exr"));
+  // the photometric-stereo normals computed for the cast shadows are kept for the SVBRDF fit
+  EXPECT_TRUE(s.hasResult("normals_ps.exr"));
+  EXPECT_TRUE(rsh.summary.value("ps_normals_written", false));
+  const cv::Mat psBySh = s.readResultExr("normals_ps");
   SessionNormalsOptions ps;
   ps.method = Method::Ps;
   computeSessionNormals(s, ps);
   EXPECT_TRUE(s.hasResult("normals_ps.exr"));
   EXPECT_TRUE(s.hasResult("albedo_ps.exr"));
+  EXPECT_EQ(cv::norm(s.readResultExr("normals_ps"), psBySh, cv::NORM_INF), 0.0);  // the same PS either way
   EXPECT_EQ(s.history().back().step, "normals");
   EXPECT_EQ(s.history().back().parameters["method"], "ps");
 

@@ -141,3 +141,41 @@ TEST(PhotometricStereo, PixelSolverAndBadInput) {
   bad.min_lights = 2;
   EXPECT_THROW(photometricStereo(rig, leds, ids, st.reader(), {16, 16}, bad), InputError);
 }
+
+// The dome's stray light (normal-independent, Rig::strayIrradiance) pulls Lambertian photometric
+// stereo's slopes toward the zenith; with PsOptions::stray_light the fourth unknown removes it.
+TEST(PhotometricStereo, StrayLightTermRemovesTheTiltBias) {
+  const Rig rig = mdtest::domeRig(48);
+  const cv::Mat truth = mdtest::sphereNormals(48, 50);
+  std::vector<int> leds;
+  std::vector<std::string> ids;
+  pointLights(rig, leds, ids);
+  ImageStore st = render(rig, leds, truth, Material{0.6, 0, 0});
+  for (size_t i = 0; i < leds.size(); ++i) {
+    cv::Mat& img = st.images[ids[i]];
+    const size_t k = static_cast<size_t>(leds[i]);
+    for (int r = 0; r < img.rows; ++r)
+      for (int c = 0; c < img.cols; ++c) {
+        // the stray light returned with the Lambertian albedo: 1000 rho / pi per unit irradiance
+        const double E = rig.lights[k].intensity_rgb.mean() * rig.strayIrradiance(k, rig.pixelPosition_mm(c, r), 0.10, 0.027);
+        img.at<cv::Vec3f>(r, c) += cv::Vec3f::all(static_cast<float>(1000.0 * 0.6 / 3.14159265 * E));
+      }
+  }
+  PsOptions plain;
+  PsOptions stray;
+  stray.stray_light = true;
+  const PsResult r0 = photometricStereo(rig, leds, ids, st.reader(), {48, 48}, plain);
+  const PsResult r1 = photometricStereo(rig, leds, ids, st.reader(), {48, 48}, stray);
+  // Tilt bias without the term: the estimated normals lean toward the zenith.
+  double tiltTruth = 0, tiltPlain = 0;
+  for (int r = 0; r < 48; ++r)
+    for (int c = 0; c < 48; ++c) {
+      tiltTruth += std::acos(truth.at<cv::Vec3f>(r, c)[2]);
+      tiltPlain += std::acos(r0.normals.at<cv::Vec3f>(r, c)[2]);
+    }
+  EXPECT_LT(tiltPlain, 0.97 * tiltTruth);
+  const double e0 = angularError(r0.normals, truth).mean_deg, e1 = angularError(r1.normals, truth).mean_deg;
+  EXPECT_GT(e0, 0.5);
+  EXPECT_LT(e1, 0.05);
+  EXPECT_LT(e1, 0.1 * e0);
+}

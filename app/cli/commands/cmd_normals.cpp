@@ -12,8 +12,8 @@ namespace md::cli {
 namespace {
 
 int runNormals(const std::vector<std::string>& argv) {
-  const Args args(argv, {"no-hole-correction", "no-outliers", "quiet", "keep-current"});
-  args.allowOnly({"method", "no-hole-correction", "no-outliers", "quiet", "keep-current", "lm-iterations",
+  const Args args(argv, {"no-hole-correction", "no-outliers", "quiet", "keep-current", "ps-stray"});
+  args.allowOnly({"method", "no-hole-correction", "no-outliers", "quiet", "keep-current", "ps-stray", "lm-iterations",
                   "dark-fraction", "bright-fraction", "near-field-passes", "ring-weight", "shadows"});
   if (args.positional().size() != 1) throw UsageError("expected exactly one session folder");
   Session s = Session::open(args.positional()[0]);
@@ -27,6 +27,7 @@ int runNormals(const std::vector<std::string>& argv) {
   o.ps.dark_fraction = args.number("dark-fraction", o.ps.dark_fraction);
   o.ps.bright_fraction = args.number("bright-fraction", o.ps.bright_fraction);
   o.ps.near_field_passes = int(args.integer("near-field-passes", o.ps.near_field_passes));
+  o.ps.stray_light = args.has("ps-stray");
   o.write_current = !args.has("keep-current");
   const auto rep = normals::computeSessionNormals(s, o, args.has("quiet") ? ProgressFn{} : stderrProgress("normals"),
                                                   &interruptToken());
@@ -43,7 +44,8 @@ const Registrar reg({"normals", "initial normals from the SH patterns (or Lamber
                      "  sh (default when the plan has SH patterns): shape from specular reflection with a\n"
                      "     diffuse lobe, fitted per pixel to the 16 SH responses predicted over the dome's actual\n"
                      "     LEDs; zenith-hole correction from the ring of point lights around the hole.\n"
-                     "     Writes results/normals_sh.exr.\n"
+                     "     Writes results/normals_sh.exr, and the photometric-stereo normals it computes for\n"
+                     "     the cast shadows as results/normals_ps.exr (the SVBRDF fit uses both).\n"
                      "  ps: robust Lambertian photometric stereo from the point-light images (shadows and\n"
                      "     highlights rejected). Writes results/normals_ps.exr and results/albedo_ps.exr.\n"
                      "  Both also write results/normals.exr (the current best normals) unless --keep-current.\n"
@@ -56,6 +58,8 @@ const Registrar reg({"normals", "initial normals from the SH patterns (or Lamber
                      "  --dark-fraction F      ps: darkest fraction left out first (0.25)\n"
                      "  --bright-fraction F    ps: brightest fraction left out first (0.10)\n"
                      "  --near-field-passes N  ps: 2 = re-solve at the integrated heights (1)\n"
+                     "  --ps-stray             ps: the dome's stray light as a fourth unknown (helps metals,\n"
+                     "                         hurts fabrics and paints: docs/normals-and-heights.md)\n"
                      "  --quiet                no progress on stderr",
                      runNormals});
 
