@@ -141,6 +141,7 @@ struct Problem {
   Eigen::Vector3f view{0, 0, 1};
   const Rig* rig = nullptr;
   const cv::Mat* prior_normals = nullptr;  // the initial normals (CV_32FC3), the normal prior's centre
+  std::vector<const cv::Mat*> candidates;  // further measured maps: per pixel the best-explained is the centre
   std::vector<float> saturation;           // per light, DN/s (0 = none)
 };
 
@@ -167,7 +168,9 @@ struct PassStats {
   double normal_change_deg = 0;
   long long normal_n = 0;
   long long nonfinite = 0, shadow = 0, saturated = 0;
+  long long centre_other = 0;  // pixels whose prior centre was a candidate map (choosePriorCentre)
   void add(const PassStats& o) {
+    centre_other += o.centre_other;
     train_sse += o.train_sse;
     train_n += o.train_n;
     held_sse += o.held_sse;
@@ -463,6 +466,58 @@ double priorFraction(double gain, double f_b, double D_rad, double sigma_rad) {
   return gain / (gain + std::max(0.0, f_b) * q * q);
 }
 
+// The misfit at normal n with the weights re-solved there (on the current fitting mask); leaves
+// ts.A at n and the weights in w.
+double misfitWithWeights(const LutSet& luts, const Problem& pb, ThreadScratch& ts, const Eigen::Vector3f& n, double* w) {
+  detail::shadeBases(luts, ts.geom, n, pb.view, ts.sh2);
+  buildDesign(luts, ts.geom, ts.sh2, ts);
+  solveWeights(luts.K, ts, ts.fit, w);
+  return misfitAt(luts, pb, ts, n, w);
+}
+
+// Several measured normal maps (pb.prior_normals and pb.candidates): the prior's centre becomes a
+// candidate when the current model explains the data with it by the fraction sh_choice_margin
+// better (weights re-solved at each); when the centre also explains the data better than the
+// current normal, the refinement starts from it.
+bool choosePriorCentre(const LutSet& luts, const Problem& pb, const cv::Point& px, ThreadScratch& ts,
+                       Eigen::Vector3f& prior, Eigen::Vector3f& n, double* w) {
+  const int K = luts.K;
+  double wBest[kMaxK], wTry[kMaxK];
+  for (int k = 0; k < K; ++k) wBest[k] = wTry[k] = w[k];
+  Eigen::Vector3f centre = prior;
+  bool other = false;
+  double fCentre = misfitWithWeights(luts, pb, ts, prior, wBest);
+  for (const cv::Mat* m : pb.candidates) {
+    const cv::Vec3f a = m->at<cv::Vec3f>(px.y, px.x);
+    Eigen::Vector3f c(a[0], a[1], a[2]);
+    if (!c.allFinite() || !(c.norm() > 0.5f)) continue;
+    c.normalize();
+    for (int k = 0; k < K; ++k) wTry[k] = w[k];
+    const double f = misfitWithWeights(luts, pb, ts, c, wTry);
+    if (f < (1.0 - pb.opt->sh_choice_margin) * fCentre) {
+      fCentre = f;
+      centre = c;
+      other = true;
+      for (int k = 0; k < K; ++k) wBest[k] = wTry[k];
+    }
+  }
+  prior = centre;
+  for (int k = 0; k < K; ++k) wTry[k] = w[k];
+  const double fCur = (n - centre).squaredNorm() < 1e-12f ? fCentre : misfitWithWeights(luts, pb, ts, n, wTry);
+  if (fCentre <= fCur) {
+    n = centre;
+    for (int k = 0; k < K; ++k) w[k] = wBest[k];
+  } else {
+    for (int k = 0; k < K; ++k) w[k] = wTry[k];
+  }
+  // the refinement starts from n: its shading with derivatives and the design there
+  Eigen::Vector3f t1, t2;
+  tangentFrame(n, t1, t2);
+  detail::shadeBasesD(luts, ts.geom, n, pb.view, t1, t2, ts.sh);
+  buildDesign(luts, ts.geom, ts.sh, ts);
+  return other;
+}
+
 struct PixelUpdate {
   bool update_weights = true;
   bool update_normals = true;
@@ -520,6 +575,7 @@ void updatePixel(const LutSet& luts, const Problem& pb, const cv::Point& px, con
         pp = &prior;
       }
     }
+    if (pp && !pb.candidates.empty()) st.centre_other += choosePriorCentre(luts, pb, px, ts, prior, n, w);
     double fStart = 0, fBest = 0;
     const Eigen::Vector3f nCur = n;
     n = refineNormal(luts, pb, n, w, ts, pb.opt->normal_iterations, &fStart, &fBest);  // leaves ts.sh at n
@@ -931,6 +987,7 @@ void FitOptions::validate() const {
   if (!(stray_zenith >= 0 && stray_zenith < 1) || !(stray_grazing >= 0 && stray_grazing < 1))
     bad("stray", "stray-light fractions must be in [0, 1)");
   if (!(normal_prior_deg >= 0 && normal_prior_deg <= 90)) bad("normal_prior_deg", "must be in [0, 90] degrees");
+  if (!(sh_choice_margin >= 0 && sh_choice_margin <= 1)) bad("sh_choice_margin", "must be in [0, 1]");
   if (!(observation_noise_rel >= 0 && observation_noise_rel < 1)) bad("observation_noise_rel", "must be in [0, 1)");
 }
 
@@ -949,11 +1006,13 @@ Json FitReport::toJson() const {
                    {"heldout_rmse", it.heldout_rmse},
                    {"seconds", it.seconds},
                    {"mean_normal_change_deg", it.mean_normal_change_deg},
+                   {"centre_sh_pixels", it.centre_sh_pixels},
                    {"kept", it.kept}});
   j["iterations"] = its;
   j["heldout_conditions"] = heldout_conditions;
   j["warnings"] = warnings;
   j["normals_init"] = normals_init;
+  j["normals_fused"] = normals_fused;
   j["excluded"] = {{"nonfinite", excluded_nonfinite}, {"shadow", excluded_shadow}, {"saturated", excluded_saturated}};
   j["seconds_total"] = seconds_total;
   j["pixel_lights_per_second"] = pixel_lights_per_second;
@@ -964,10 +1023,26 @@ Json FitReport::toJson() const {
 Eigen::Vector3d strayIrradiance(const Rig& rig, int led, cv::Size field, double zenith, double grazing) {
   // Uniform over the field: evaluated at the field centre (as the paper's calibration and the simulator).
   const Eigen::Vector3d centre = rig.pixelPosition_mm((field.width - 1) / 2.0, (field.height - 1) / 2.0, 0);
-  const Eigen::Vector3d d = rig.lightDirection(size_t(led), centre);
-  const double theta = std::acos(std::clamp(d.z(), -1.0, 1.0));
-  const double frac = zenith + (grazing - zenith) * std::min(1.0, theta / (0.5 * kPi));
-  return frac * std::max(0.0, d.z()) * rig.falloff(size_t(led), centre) * rig.lights.at(size_t(led)).intensity_rgb;
+  return rig.strayIrradiance(size_t(led), centre, zenith, grazing) * rig.lights.at(size_t(led)).intensity_rgb;
+}
+
+long long fuseNormals(cv::Mat& n, const cv::Mat& other) {
+  long long fused = 0;
+  for (int r = 0; r < n.rows; ++r) {
+    cv::Vec3f* a = n.ptr<cv::Vec3f>(r);
+    const cv::Vec3f* b = other.ptr<cv::Vec3f>(r);
+    for (int c = 0; c < n.cols; ++c) {
+      const Eigen::Vector3f u(a[c][0], a[c][1], a[c][2]), v(b[c][0], b[c][1], b[c][2]);
+      const bool okU = u.allFinite() && u.norm() > 0.5f, okV = v.allFinite() && v.norm() > 0.5f;
+      if (!okV) continue;
+      const Eigen::Vector3f m = okU ? (u.normalized() + v.normalized()) : v.normalized();
+      if (!(m.norm() > 1e-3f)) continue;
+      const Eigen::Vector3f mn = m.normalized();
+      a[c] = cv::Vec3f(mn.x(), mn.y(), mn.z());
+      fused += okU;
+    }
+  }
+  return fused;
 }
 
 NormalError normalError(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask) {
@@ -1048,6 +1123,7 @@ private:
   cv::Size size_;
   Sample sample_;
   cv::Mat init_normals_;  // CV_32FC3
+  cv::Mat given_normals_; // CV_32FC3, the first measured map as given (with a second map)
   cv::Mat features_;      // CV_32FC(kFeat) full image
   FitReport report_;
   double pixelLights_ = 0;
@@ -1201,6 +1277,12 @@ void Fitter::pass0() {
     if (in_.initial_normals.size() != size_ || in_.initial_normals.type() != CV_32FC3)
       throw InputError(in_.initial_normals_name, {}, "initial normals must be an RGB float map of the image size");
     init_normals_ = in_.initial_normals.clone();
+    if (!in_.alternative_normals.empty()) {
+      if (in_.alternative_normals.size() != size_ || in_.alternative_normals.type() != CV_32FC3)
+        throw InputError(in_.alternative_normals_name, {}, "the second normal map must be an RGB float map of the image size");
+      given_normals_ = in_.initial_normals;
+      report_.normals_fused = fuseNormals(init_normals_, in_.alternative_normals);
+    }
   } else {
     init_normals_ = cv::Mat(size_, CV_32FC3, cv::Scalar(0, 0, 1));
   }
@@ -1510,10 +1592,15 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
   checkLightSpread();
   report_.K_requested = opt_.K;
   report_.normals_init = in_.initial_normals.empty() ? "photometric stereo (Lambertian, mid-range lights)"
-                                                     : in_.initial_normals_name;
+                       : in_.alternative_normals.empty()
+                           ? in_.initial_normals_name
+                           : "mean of " + in_.initial_normals_name + " and " + in_.alternative_normals_name;
   pass0();
   // The prior applies to given (measured) initial normals, not to the crude photometric-stereo start.
   if (!in_.initial_normals.empty()) pb_.prior_normals = &init_normals_;
+  // With two measured maps the centre is their mean, or the first (SH) map where it explains the
+  // data clearly better (FitOptions::sh_choice_margin).
+  if (pb_.prior_normals && !given_normals_.empty() && opt_.sh_choice_margin < 1) pb_.candidates.push_back(&given_normals_);
 
   State st;
   int K = opt_.K;
@@ -1650,6 +1737,7 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
     ir.heldout_rmse = total.held_n ? std::sqrt(total.held_sse / total.held_n) : 0;
     ir.cv_rmse = sampleCv(st.bases, sample_.w.data(), sample_.n.data());
     ir.mean_normal_change_deg = total.normal_n ? total.normal_change_deg / total.normal_n : 0;
+    ir.centre_sh_pixels = total.centre_other;
     report_.excluded_shadow = total.shadow;
     report_.excluded_saturated = total.saturated;
     if (ir.cv_rmse > prevCv * (1 + 1e-6) && haveKept) {

@@ -83,6 +83,13 @@ struct FitOptions {
   // gain / (gain + f_b (D / normal_prior_deg)^2) (gain: the misfit the move removes, f_b: the
   // model mismatch left at the best normal, D: their angle; 0 = no prior). docs/svbrdf-fit.md.
   double normal_prior_deg = 1.0;
+  // fitSession: when the session has both results/normals_sh.exr and normals_ps.exr (`microdome
+  // normals` writes both), start from their per-pixel mean (FitInput::alternative_normals).
+  bool fuse_ps_normals = true;
+  // With two measured maps: per pixel and iteration the first map (the SH normals) replaces their
+  // mean as the prior's centre where the model explains the data with it at least this fraction
+  // better (the SH normals follow the highlights, which a mean may not; 1 = always the mean).
+  double sh_choice_margin = 0.3;
   // Expected relative noise of one observation (the HDR images' sensor noise): misfit up to this
   // level is noise, not model mismatch, for the normal prior.
   double observation_noise_rel = 0.01;
@@ -112,6 +119,7 @@ struct IterationReport {
   double heldout_rmse = 0;  // over the held-out lights (all pixels)
   double seconds = 0;
   double mean_normal_change_deg = 0;
+  long long centre_sh_pixels = 0;  // two measured maps: pixels whose prior centre was the SH map
   bool kept = true;         // false: the CV error rose; this iteration's state was discarded
 };
 
@@ -123,6 +131,7 @@ struct FitReport {
   std::vector<std::string> heldout_conditions;
   std::vector<std::string> warnings;
   std::string normals_init;          // "results/normals_sh.exr", "photometric stereo", "given", ...
+  long long normals_fused = 0;       // pixels whose start is the mean of two measured maps
   long long excluded_nonfinite = 0;  // observations
   long long excluded_shadow = 0;
   long long excluded_saturated = 0;
@@ -138,6 +147,12 @@ struct FitInput {
   const Rig* rig = nullptr;
   cv::Mat initial_normals;  // optional CV_32FC3 (else photometric stereo from the data)
   std::string initial_normals_name = "given";
+  // optional CV_32FC3 (with initial_normals): a second measured normal map, e.g. the Lambertian
+  // photometric-stereo normals beside the SH normals. The fit starts from, and its prior holds
+  // toward, their per-pixel normalised mean, or the first map where it explains the data clearly
+  // better (FitOptions::sh_choice_margin; docs/svbrdf-fit.md, "Two measured normal maps").
+  cv::Mat alternative_normals;
+  std::string alternative_normals_name = "given";
   std::optional<Svbrdf> resume_state;          // resume from here (its bases, weights, normals)
   std::vector<std::string> heldout_conditions;  // optional: fixed held-out set (resume)
   // optional, per source light (DN/s, 0 = none): observations at or above are saturated and
@@ -174,5 +189,10 @@ FitResult fitSession(Session& s, const FitOptions& opt, const ProgressFn& progre
 // Angle between two unit-normal maps (degrees): mean, median, 95th percentile over `mask` (or all).
 struct NormalError { double mean_deg = 0, median_deg = 0, p95_deg = 0; };
 NormalError normalError(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask = cv::Mat());
+
+// Two measured normal maps (CV_32FC3, same size; SH and photometric stereo, say): `n` becomes their
+// per-pixel normalised mean where both are usable (their errors differ in kind: docs/svbrdf-fit.md),
+// else the usable one. Returns the number of pixels where both were averaged.
+long long fuseNormals(cv::Mat& n, const cv::Mat& other);
 
 }  // namespace md::svbrdf

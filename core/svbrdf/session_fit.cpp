@@ -254,6 +254,14 @@ FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& prog
       break;
     }
   }
+  // Lambertian photometric stereo beside the SH normals: a second candidate for the prior's centre.
+  if (opt.fuse_ps_normals && in.initial_normals_name == "results/normals_sh.exr") {
+    cv::Mat n = readNormalsIfUsable(s, "normals_ps");
+    if (!n.empty()) {
+      in.alternative_normals = n;
+      in.alternative_normals_name = "results/normals_ps.exr";
+    }
+  }
   // Resume: a fit.json with status "running" or "stopped" and a complete saved state.
   if (opt.resume) {
     if (!s.hasResult("svbrdf/fit.json") || !s.hasResult("svbrdf/bases.json"))
@@ -270,6 +278,8 @@ FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& prog
                  {"cv_folds", opt.cv_folds},
                  {"refine_normals", opt.refine_normals},
                  {"normal_prior_deg", opt.normal_prior_deg},
+                 {"fuse_ps_normals", opt.fuse_ps_normals},
+                 {"sh_choice_margin", opt.sh_choice_margin},
                  {"resume", opt.resume}};
   if (opt.stray_light)  // the evaluation adds the same stray term (microdome evaluate)
     params["stray_light"] = {{"zenith", opt.stray_zenith}, {"grazing", opt.stray_grazing}};

@@ -185,6 +185,80 @@ TEST(SvbrdfFit, RefinesPerturbedNormals) {
             normalError(r.svbrdf.normals, in.initial_normals).mean_deg);
 }
 
+namespace {
+// The mirror image of each normal of `a` about the true normal: errors of the same size, opposite.
+cv::Mat mirrorAbout(const cv::Mat& a, const cv::Mat& truth) {
+  cv::Mat out(a.size(), CV_32FC3);
+  for (int r = 0; r < a.rows; ++r)
+    for (int c = 0; c < a.cols; ++c) {
+      const cv::Vec3f u = a.at<cv::Vec3f>(r, c), n = truth.at<cv::Vec3f>(r, c);
+      out.at<cv::Vec3f>(r, c) = cv::normalize(2.f * u.dot(n) * n - u);
+    }
+  return out;
+}
+}  // namespace
+
+// Two measured maps (SH and photometric stereo): the fit starts from their per-pixel mean, so
+// errors of opposite sign cancel; a pixel with one unusable map takes the other.
+TEST(SvbrdfFit, TwoMeasuredNormalMapsStartFromTheirMean) {
+  Truth t;
+  auto src = makeSyntheticSource(t.rig, t.bases, t.w, t.n);
+  FitInput in;
+  in.source = src.get();
+  in.rig = &t.rig;
+  in.initial_normals = perturbNormals(t.n, 3.0, 5);
+  in.alternative_normals = mirrorAbout(in.initial_normals, t.n);
+  in.initial_normals.at<cv::Vec3f>(3, 4) = cv::Vec3f(0, 0, 0);  // unusable in the first map
+  EXPECT_GT(normalError(in.initial_normals, t.n).mean_deg, 2.0);
+  EXPECT_GT(normalError(in.alternative_normals, t.n).mean_deg, 2.0);
+  FitOptions opt = quickOptions();
+  opt.refine_normals = false;  // the start itself is the result
+  opt.max_iterations = 1;
+  const FitResult r = fitSvbrdf(in, opt);
+  EXPECT_LT(normalError(r.svbrdf.normals, t.n).mean_deg, 0.01);
+  EXPECT_EQ(r.report.normals_fused, (long long)kSize * kSize - 1);
+  EXPECT_NE(r.report.normals_init.find("mean of"), std::string::npos) << r.report.normals_init;
+  // A second map of the wrong size is a clear error.
+  in.alternative_normals = cv::Mat(8, 8, CV_32FC3, cv::Scalar(0, 0, 1));
+  EXPECT_THROW(fitSvbrdf(in, opt), InputError);
+}
+
+// Where the SH map explains the data clearly better than the mean of the two maps, it becomes the
+// prior's centre (FitOptions::sh_choice_margin); where the mean is right, the mean stays.
+TEST(SvbrdfFit, ShMapReplacesTheMeanWhereItExplainsTheDataClearlyBetter) {
+  Truth t;
+  auto src = makeSyntheticSource(t.rig, t.bases, t.w, t.n);
+  FitInput in;
+  in.source = src.get();
+  in.rig = &t.rig;
+  FitOptions opt = quickOptions();
+  opt.max_iterations = 1;
+  // The true bases and weights, the normals at the maps' mean: the misfit is a fair judge.
+  auto setMaps = [&](const cv::Mat& sh, const cv::Mat& ps) {
+    in.initial_normals = sh;
+    in.alternative_normals = ps;
+    cv::Mat mean = sh.clone();
+    fuseNormals(mean, ps);
+    in.resume_state = Svbrdf{t.bases, t.w, mean};
+  };
+  const cv::Mat off = perturbNormals(t.n, 3.0, 5);
+  const long long P = (long long)kSize * kSize;
+  // The SH map is right, the PS map 3 degrees off: the mean is 1.5 degrees off.
+  setMaps(t.n, off);
+  const FitResult right = fitSvbrdf(in, opt);
+  EXPECT_GT(right.report.iterations.front().centre_sh_pixels, P * 9 / 10);
+  EXPECT_LT(normalError(right.svbrdf.normals, t.n).mean_deg, 0.05);
+  opt.sh_choice_margin = 1.0;  // never: the mean is the centre everywhere
+  const FitResult never = fitSvbrdf(in, opt);
+  EXPECT_EQ(never.report.iterations.front().centre_sh_pixels, 0);
+  // The SH map is off, the PS map its mirror about the truth: the mean is right and stays.
+  opt.sh_choice_margin = 0.3;
+  setMaps(off, mirrorAbout(off, t.n));
+  const FitResult wrong = fitSvbrdf(in, opt);
+  EXPECT_LT(wrong.report.iterations.front().centre_sh_pixels, P / 10);
+  EXPECT_LT(normalError(wrong.svbrdf.normals, t.n).mean_deg, 0.05);
+}
+
 TEST(SvbrdfFit, PhotometricStereoInitialisationWithoutGivenNormals) {
   Truth t;
   auto src = makeSyntheticSource(t.rig, t.bases, t.w, t.n);
@@ -308,6 +382,28 @@ TEST(SvbrdfSession, SessionWithoutHdrImagesIsAClearError) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("no HDR images"), std::string::npos) << e.what();
   }
+  fs::remove_all(dir);
+}
+
+// fitSession takes results/normals_ps.exr beside normals_sh.exr (FitOptions::fuse_ps_normals).
+TEST(SvbrdfSession, UsesThePhotometricStereoNormalsBesideTheShNormals) {
+  Truth t;
+  const fs::path dir = tempDir("fuse");
+  Session s = makeSession(dir, t);
+  const cv::Mat sh = perturbNormals(t.n, 3.0, 9);
+  s.writeResultExr("normals_sh", sh);
+  s.writeResultExr("normals_ps", mirrorAbout(sh, t.n));
+  FitOptions opt = quickOptions();
+  opt.refine_normals = false;
+  opt.max_iterations = 1;
+  const FitResult fused = fitSession(s, opt);
+  EXPECT_EQ(fused.report.normals_init, "mean of results/normals_sh.exr and results/normals_ps.exr");
+  EXPECT_LT(normalError(fused.svbrdf.normals, t.n).mean_deg, 0.05);
+  EXPECT_TRUE(s.readResultJson("svbrdf/fit")["options"]["fuse_ps_normals"].get<bool>());
+  opt.fuse_ps_normals = false;
+  const FitResult alone = fitSession(s, opt);
+  EXPECT_EQ(alone.report.normals_init, "results/normals_sh.exr");
+  EXPECT_GT(normalError(alone.svbrdf.normals, t.n).mean_deg, 2.0);
   fs::remove_all(dir);
 }
 

@@ -129,7 +129,9 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   normals::computeSessionNormals(s);
   const cv::Mat gtN = readExr(s.groundTruthDir() / "normals.exr");
   const cv::Mat initN = s.hasResult("normals_sh.exr") ? s.readResultExr("normals_sh") : cv::Mat();
+  const cv::Mat psN = s.hasResult("normals_ps.exr") ? s.readResultExr("normals_ps") : cv::Mat();
   FitOptions opt;
+  opt.fuse_ps_normals = std::getenv("MD_BENCH_NO_FUSE") == nullptr;  // diagnostics: the SH start alone
   opt.K = 0;
   if (const char* k = std::getenv("MD_BENCH_K")) opt.K = std::atoi(k);
   opt.stray_light = std::getenv("MD_BENCH_FIT_STRAY") != nullptr;
@@ -147,6 +149,12 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   state.counters["normal_err_median_deg"] = ne.median_deg;
   state.counters["normal_err_p95_deg"] = ne.p95_deg;
   if (!initN.empty()) state.counters["sh_normal_err_mean_deg"] = normalError(initN, gtN).mean_deg;
+  if (!psN.empty()) state.counters["ps_normal_err_mean_deg"] = normalError(psN, gtN).mean_deg;
+  if (!initN.empty() && !psN.empty()) {  // the fit's start: their per-pixel mean
+    cv::Mat fused = initN.clone();
+    fuseNormals(fused, psN);
+    state.counters["mean_start_normal_err_mean_deg"] = normalError(fused, gtN).mean_deg;
+  }
   state.counters["fit_seconds"] = res.report.seconds_total;
   state.counters["excluded_saturated"] = double(res.report.excluded_saturated);
   // Held-out PSNR/SSIM with the evaluation module (Table 2 protocol).

@@ -31,13 +31,18 @@ const char* kUsageText =
     "  --stray-light on|off    model the dome's stray light (default: see docs/svbrdf-fit.md)\n"
     "  --normal-prior-deg D    moving a normal by D degrees from its measured start costs the pixel's\n"
     "                          whole starting misfit (default 1; 0 = no prior)\n"
+    "  --no-ps-normals         start from the SH normals alone (default: the per-pixel mean of\n"
+    "                          results/normals_sh.exr and normals_ps.exr when both exist)\n"
+    "  --sh-choice-margin F    with both maps: a pixel's SH normal replaces the mean where it explains\n"
+    "                          the data at least the fraction F better (default 0.3; 1 = never)\n"
     "  --resume                continue an interrupted fit from its last completed iteration\n"
     "  --quiet                 no progress on stderr\n";
 
 int runFit(const std::vector<std::string>& argv) {
-  const Args args(argv, {"no-normals", "resume", "quiet"});
+  const Args args(argv, {"no-normals", "no-ps-normals", "resume", "quiet"});
   args.allowOnly({"k", "k-max", "max-iterations", "tile", "threads", "heldout-fraction", "seed", "sample-pixels",
-                  "no-normals", "saturation", "stray-light", "normal-prior-deg", "resume", "quiet"});
+                  "no-normals", "no-ps-normals", "sh-choice-margin", "saturation", "stray-light",
+                  "normal-prior-deg", "resume", "quiet"});
   if (args.positional().size() != 1) throw UsageError("expected one session folder");
   svbrdf::FitOptions o;
   const std::string k = args.get("k", "auto");
@@ -63,6 +68,8 @@ int runFit(const std::vector<std::string>& argv) {
   if (stray != "on" && stray != "off") throw UsageError("--stray-light expects on or off");
   o.stray_light = stray == "on";
   o.normal_prior_deg = args.number("normal-prior-deg", o.normal_prior_deg);
+  o.fuse_ps_normals = !args.has("no-ps-normals");
+  o.sh_choice_margin = args.number("sh-choice-margin", o.sh_choice_margin);
   o.resume = args.has("resume");
   try {
     o.validate();
