@@ -92,6 +92,7 @@ SessionNormalsReport computeSessionNormals(Session& s, const SessionNormalsOptio
         first = pr.normals;
         s.writeResultExr("normals_ps", pr.normals, {{"microdome.method", "ps"}});
         s.writeResultExr("albedo_ps", pr.albedo, {{"microdome.method", "ps"}});
+        s.writeResultExr("residual_ps", pr.residual, {{"microdome.method", "ps"}});
         summary["ps_normals_written"] = true;
       } else first = shNormals(rig, s.plan(), read, size, opt.sh, sub(0, share), cancel).normals;
       height::IntegrateOptions io;
@@ -122,6 +123,7 @@ SessionNormalsReport computeSessionNormals(Session& s, const SessionNormalsOptio
     normals = r.normals;
     s.writeResultExr("normals_ps", normals, {{"microdome.method", "ps"}});
     s.writeResultExr("albedo_ps", r.albedo, {{"microdome.method", "ps"}});
+    s.writeResultExr("residual_ps", r.residual, {{"microdome.method", "ps"}});
     summary["lights"] = ids.size();
     summary["missing_lights"] = missing;
     summary["failed_pixels"] = r.failed;

@@ -160,6 +160,7 @@ PsResult photometricStereo(const Rig& rig, const std::vector<int>& leds, const s
     out.normals.create(size, CV_32FC3);
     out.albedo.create(size, CV_32FC3);
     out.lights_used.create(size, CV_16U);
+    out.residual.create(size, CV_32F);
     std::atomic<long long> failed{0};
     const auto tiles = rowTiles(size.height, tileRows);
     for (size_t t = 0; t < tiles.size(); ++t) {
@@ -193,6 +194,7 @@ PsResult photometricStereo(const Rig& rig, const std::vector<int>& leds, const s
             Eigen::Vector3f b;
             cv::Vec3f nOut(0, 0, 1), aOut(0, 0, 0);
             int nUsed = 0;
+            float relRes = 1;
             float strayAmp = 0;
             if (solvePixelLambertian(v, s, opt, b, used, stray ? &tv : nullptr, &strayAmp)) {
               const Eigen::Vector3f n = b.normalized();
@@ -216,12 +218,23 @@ PsResult photometricStereo(const Rig& rig, const std::vector<int>& leds, const s
                   for (int ch = 0; ch < 3; ++ch) num[ch] -= strayAmp * tv[k] * (bright[ch] / grey) * sn;
                 }
               if (den > 0) aOut = cv::Vec3f(float(num[0] / den), float(num[1] / den), float(num[2] / den));
+              double rr = 0, vv = 0;
+              int nr = 0;
+              for (int k = 0; k < K; ++k) {
+                if (!used[static_cast<size_t>(k)]) continue;
+                const double pr = s.col(k).dot(b) + (stray ? strayAmp * tv[k] : 0.f);
+                rr += (v[k] - pr) * (v[k] - pr);
+                vv += v[k];
+                ++nr;
+              }
+              if (nr > 0 && vv > 0) relRes = float(std::sqrt(rr / nr) / (vv / nr));
             } else {
               failed.fetch_add(1);
             }
             out.normals.at<cv::Vec3f>(r, c) = nOut;
             out.albedo.at<cv::Vec3f>(r, c) = aOut;
             out.lights_used.at<uint16_t>(r, c) = static_cast<uint16_t>(nUsed);
+            out.residual.at<float>(r, c) = relRes;
           }
         }
       });

@@ -36,6 +36,9 @@ struct PsResult {
   cv::Mat normals;   // CV_32FC3
   cv::Mat albedo;    // CV_32FC3 (RGB albedo x the rig's radiometric scale)
   cv::Mat lights_used;  // CV_16U: lights in the final fit
+  // CV_32F: RMS residual of the Lambertian fit over the lights used, relative to their mean value
+  // (how well the pixel behaves like a Lambertian surface on those lights; 1 where it failed)
+  cv::Mat residual;
   long long failed = 0;  // pixels without enough usable lights
 };
 

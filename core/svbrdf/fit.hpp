@@ -90,6 +90,12 @@ struct FitOptions {
   // mean as the prior's centre where the model explains the data with it at least this fraction
   // better (the SH normals follow the highlights, which a mean may not; 1 = always the mean).
   double sh_choice_margin = 0.3;
+  // With FitInput::alternative_residual: the second map's share of the mean is 1/2 up to the
+  // residual ps_residual_full and falls linearly to 0 at ps_residual_none (measured per material on
+  // the simulator: 0.02-0.06 on the fabrics, paints, plastics and brass where PS beats SH; 0.10 on
+  // nickel, 0.27-0.30 on the black oxide and black plastic where it does not).
+  double ps_residual_full = 0.06;
+  double ps_residual_none = 0.09;
   // Expected relative noise of one observation (the HDR images' sensor noise): misfit up to this
   // level is noise, not model mismatch, for the normal prior.
   double observation_noise_rel = 0.01;
@@ -153,6 +159,10 @@ struct FitInput {
   // better (FitOptions::sh_choice_margin; docs/svbrdf-fit.md, "Two measured normal maps").
   cv::Mat alternative_normals;
   std::string alternative_normals_name = "given";
+  // optional CV_32F beside alternative_normals: the photometric-stereo fit's relative residual
+  // (PsResult::residual). Where it is high the pixel is not Lambertian on the lights PS used
+  // (glossy or dark materials) and the mean leans to the first map (FitOptions::ps_residual_*).
+  cv::Mat alternative_residual;
   std::optional<Svbrdf> resume_state;          // resume from here (its bases, weights, normals)
   std::vector<std::string> heldout_conditions;  // optional: fixed held-out set (resume)
   // optional, per source light (DN/s, 0 = none): observations at or above are saturated and
@@ -192,7 +202,10 @@ NormalError normalError(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask 
 
 // Two measured normal maps (CV_32FC3, same size; SH and photometric stereo, say): `n` becomes their
 // per-pixel normalised mean where both are usable (their errors differ in kind: docs/svbrdf-fit.md),
-// else the usable one. Returns the number of pixels where both were averaged.
-long long fuseNormals(cv::Mat& n, const cv::Mat& other);
+// else the usable one. Returns the number of pixels where both entered the mean.
+// With `residual` (CV_32F, optional) the second map's share is 1/2 up to residual `full`, falling
+// linearly to 0 at `none` (a weighted mean).
+long long fuseNormals(cv::Mat& n, const cv::Mat& other, const cv::Mat& residual = cv::Mat(), double full = 0.06,
+                      double none = 0.09);
 
 }  // namespace md::svbrdf

@@ -260,6 +260,11 @@ FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& prog
     if (!n.empty()) {
       in.alternative_normals = n;
       in.alternative_normals_name = "results/normals_ps.exr";
+      if (s.hasResult("residual_ps.exr")) {
+        cv::Mat r = s.readResultExr("residual_ps");
+        if (r.type() == CV_32FC3) cv::extractChannel(r, r, 0);
+        if (r.type() == CV_32F && r.size() == n.size()) in.alternative_residual = r;
+      }
     }
   }
   // Resume: a fit.json with status "running" or "stopped" and a complete saved state.
@@ -280,6 +285,7 @@ FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& prog
                  {"normal_prior_deg", opt.normal_prior_deg},
                  {"fuse_ps_normals", opt.fuse_ps_normals},
                  {"sh_choice_margin", opt.sh_choice_margin},
+                 {"ps_residual", {opt.ps_residual_full, opt.ps_residual_none}},
                  {"resume", opt.resume}};
   if (opt.stray_light)  // the evaluation adds the same stray term (microdome evaluate)
     params["stray_light"] = {{"zenith", opt.stray_zenith}, {"grazing", opt.stray_grazing}};

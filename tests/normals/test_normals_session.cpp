@@ -58,6 +58,7 @@ TEST(NormalsSession, ShAndPsWriteResultsHistoryAndEvaluate) {
   EXPECT_TRUE(s.hasResult("normals.exr"));
   // the photometric-stereo normals computed for the cast shadows are kept for the SVBRDF fit
   EXPECT_TRUE(s.hasResult("normals_ps.exr"));
+  EXPECT_TRUE(s.hasResult("residual_ps.exr"));
   EXPECT_TRUE(rsh.summary.value("ps_normals_written", false));
   const cv::Mat psBySh = s.readResultExr("normals_ps");
   SessionNormalsOptions ps;

@@ -50,6 +50,8 @@ TEST(PhotometricStereo, RecoversLambertianSphereExactlyWithoutNoise) {
   EXPECT_LT(e.mean_deg, 0.01);
   EXPECT_LT(e.p95_deg, 0.02);
   EXPECT_EQ(r.failed, 0);
+  // a Lambertian surface: the fit's relative residual is at rounding level
+  EXPECT_LT(cv::norm(r.residual, cv::NORM_INF), 1e-3);
   // albedo: the rendered scale is 1000 * rho / pi per unit irradiance
   EXPECT_NEAR(r.albedo.at<cv::Vec3f>(32, 32)[1], 1000 * 0.6 / 3.14159265, 0.5);
 }
@@ -178,4 +180,21 @@ TEST(PhotometricStereo, StrayLightTermRemovesTheTiltBias) {
   EXPECT_GT(e0, 0.5);
   EXPECT_LT(e1, 0.05);
   EXPECT_LT(e1, 0.1 * e0);
+}
+
+// The relative residual tells a pixel that behaves like a Lambertian surface on the lights PS used
+// from a glossy one (the fit uses it to weigh PS against SH normals).
+TEST(PhotometricStereo, ResidualIsHighWhereTheSurfaceIsGlossy) {
+  const Rig rig = mdtest::domeRig(32);
+  const cv::Mat truth = mdtest::bumpNormals(32, 20);
+  std::vector<int> leds;
+  std::vector<std::string> ids;
+  pointLights(rig, leds, ids);
+  const PsResult matte = photometricStereo(rig, leds, ids, render(rig, leds, truth, Material{0.6, 0, 0}, 0.5).reader(), {32, 32});
+  const PsResult glossy =
+      photometricStereo(rig, leds, ids, render(rig, leds, truth, Material{0.2, 0.6, 0.3}, 0.5).reader(), {32, 32});
+  const double m = cv::mean(matte.residual)[0], g = cv::mean(glossy.residual)[0];
+  EXPECT_LT(m, 0.02);
+  EXPECT_GT(g, 0.06);
+  EXPECT_GT(g, 4 * m);
 }

@@ -4,7 +4,9 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include "core/session/session.hpp"
 #include "core/svbrdf/fit.hpp"
@@ -383,6 +385,22 @@ TEST(SvbrdfSession, SessionWithoutHdrImagesIsAClearError) {
     EXPECT_NE(std::string(e.what()).find("no HDR images"), std::string::npos) << e.what();
   }
   fs::remove_all(dir);
+}
+
+// With the photometric-stereo residual the second map's share falls from 1/2 to 0 between the two
+// residual levels (glossy or dark pixels keep the SH normal).
+TEST(SvbrdfFit, FuseNormalsWeighsTheSecondMapByItsResidual) {
+  const float d = float(4.0 * 3.14159265 / 180.0);
+  cv::Mat a(1, 4, CV_32FC3, cv::Scalar(0, 0, 1)), b(1, 4, CV_32FC3, cv::Scalar(std::sin(d), 0, std::cos(d)));
+  cv::Mat res = (cv::Mat_<float>(1, 4) << 0.02f, 0.075f, 0.2f, std::numeric_limits<float>::quiet_NaN());
+  const long long n = fuseNormals(a, b, res, 0.06, 0.09);
+  auto tiltDeg = [&](int c) { return std::acos(double(a.at<cv::Vec3f>(0, c)[2])) * 180.0 / 3.14159265; };
+  EXPECT_NEAR(tiltDeg(0), 2.0, 1e-3);   // low residual: the plain mean
+  EXPECT_NEAR(tiltDeg(1), 1.0, 0.02);   // half-way: a quarter share
+  EXPECT_NEAR(tiltDeg(2), 0.0, 1e-6);   // glossy: the first map as it was
+  EXPECT_NEAR(tiltDeg(3), 0.0, 1e-6);   // no residual known: not trusted
+  EXPECT_EQ(n, 2);
+  EXPECT_THROW(fuseNormals(a, b, cv::Mat(2, 2, CV_32F, cv::Scalar(0))), InputError);
 }
 
 // fitSession takes results/normals_ps.exr beside normals_sh.exr (FitOptions::fuse_ps_normals).

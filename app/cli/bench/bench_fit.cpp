@@ -152,7 +152,9 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   if (!psN.empty()) state.counters["ps_normal_err_mean_deg"] = normalError(psN, gtN).mean_deg;
   if (!initN.empty() && !psN.empty()) {  // the fit's start: their per-pixel mean
     cv::Mat fused = initN.clone();
-    fuseNormals(fused, psN);
+    cv::Mat res = s.hasResult("residual_ps.exr") ? s.readResultExr("residual_ps") : cv::Mat();
+    if (!res.empty() && res.channels() == 3) cv::extractChannel(res, res, 0);
+    fuseNormals(fused, psN, res, opt.ps_residual_full, opt.ps_residual_none);
     state.counters["mean_start_normal_err_mean_deg"] = normalError(fused, gtN).mean_deg;
   }
   state.counters["fit_seconds"] = res.report.seconds_total;
