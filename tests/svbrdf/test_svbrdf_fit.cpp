@@ -198,16 +198,24 @@ cv::Mat mirrorAbout(const cv::Mat& a, const cv::Mat& truth) {
     }
   return out;
 }
+// The truth, its rendering and a fit input reading it.
+struct Synthetic {
+  Truth t;
+  std::unique_ptr<ObservationSource> src = makeSyntheticSource(t.rig, t.bases, t.w, t.n);
+  FitInput in;
+  Synthetic() {
+    in.source = src.get();
+    in.rig = &t.rig;
+  }
+};
 }  // namespace
 
 // Two measured maps (SH and photometric stereo): the fit starts from their per-pixel mean, so
 // errors of opposite sign cancel; a pixel with one unusable map takes the other.
 TEST(SvbrdfFit, TwoMeasuredNormalMapsStartFromTheirMean) {
-  Truth t;
-  auto src = makeSyntheticSource(t.rig, t.bases, t.w, t.n);
-  FitInput in;
-  in.source = src.get();
-  in.rig = &t.rig;
+  Synthetic x;
+  const Truth& t = x.t;
+  FitInput& in = x.in;
   in.initial_normals = perturbNormals(t.n, 3.0, 5);
   in.alternative_normals = mirrorAbout(in.initial_normals, t.n);
   in.initial_normals.at<cv::Vec3f>(3, 4) = cv::Vec3f(0, 0, 0);  // unusable in the first map
@@ -228,11 +236,9 @@ TEST(SvbrdfFit, TwoMeasuredNormalMapsStartFromTheirMean) {
 // Where the SH map explains the data clearly better than the mean of the two maps, it becomes the
 // prior's centre (FitOptions::sh_choice_margin); where the mean is right, the mean stays.
 TEST(SvbrdfFit, ShMapReplacesTheMeanWhereItExplainsTheDataClearlyBetter) {
-  Truth t;
-  auto src = makeSyntheticSource(t.rig, t.bases, t.w, t.n);
-  FitInput in;
-  in.source = src.get();
-  in.rig = &t.rig;
+  Synthetic x;
+  const Truth& t = x.t;
+  FitInput& in = x.in;
   FitOptions opt = quickOptions();
   opt.max_iterations = 1;
   // The true bases and weights, the normals at the maps' mean: the misfit is a fair judge.
