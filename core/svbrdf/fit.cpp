@@ -439,17 +439,22 @@ Eigen::Vector3f refineNormal(const LutSet& luts, const Problem& pb, const Eigen:
 }
 
 // The weighted data misfit of the plain shading in ts.sh2 (as residualsD, without derivatives).
-double misfitAt(const LutSet& luts, const Problem& pb, ThreadScratch& ts, const Eigen::Vector3f& n, const double* w) {
-  detail::shadeBases(luts, ts.geom, n, pb.view, ts.sh2);
-  detail::mixturePrediction(luts, ts.geom, ts.sh2, w, ts.ra);
+// The weighted misfit of a prediction (censored observations count only while under-predicted).
+double weightedMisfit(const Problem& pb, ThreadScratch& ts, const ArrayXf* pred) {
   double sse = 0;
   for (int c = 0; c < 3; ++c) {
     ArrayXf& r = ts.q0;
-    r = (ts.Y[c] - ts.ra[c]) * ts.rw[c];
+    r = (ts.Y[c] - pred[c]) * ts.rw[c];
     if (pb.opt->censor_saturated) r = ((ts.cens[c] > 0.0f) && (r < 0.0f)).select(0.0f, r);
     sse += double(r.square().sum());
   }
   return sse;
+}
+
+double misfitAt(const LutSet& luts, const Problem& pb, ThreadScratch& ts, const Eigen::Vector3f& n, const double* w) {
+  detail::shadeBases(luts, ts.geom, n, pb.view, ts.sh2);
+  detail::mixturePrediction(luts, ts.geom, ts.sh2, w, ts.ra);
+  return weightedMisfit(pb, ts, ts.ra);
 }
 
 // The prior toward the measured normal n_m (docs/svbrdf-fit.md): with f_m the misfit there, f_b
@@ -472,7 +477,8 @@ double misfitWithWeights(const LutSet& luts, const Problem& pb, ThreadScratch& t
   detail::shadeBases(luts, ts.geom, n, pb.view, ts.sh2);
   buildDesign(luts, ts.geom, ts.sh2, ts);
   solveWeights(luts.K, ts, ts.fit, w);
-  return misfitAt(luts, pb, ts, n, w);
+  predict(luts.K, ts, w, ts.pred);  // from the design just built: no second shading
+  return weightedMisfit(pb, ts, ts.pred);
 }
 
 // Several measured normal maps (pb.prior_normals and pb.candidates): the prior's centre becomes a
