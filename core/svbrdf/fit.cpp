@@ -141,7 +141,7 @@ struct Problem {
   Eigen::Vector3f view{0, 0, 1};
   const Rig* rig = nullptr;
   const cv::Mat* prior_normals = nullptr;  // the initial normals (CV_32FC3), the normal prior's centre
-  std::vector<const cv::Mat*> candidates;  // further measured maps: per pixel the best-explained is the centre
+  const cv::Mat* sh_normals = nullptr;     // with two measured maps: the SH map, the centre where it fits clearly better
   std::vector<float> saturation;           // per light, DN/s (0 = none)
 };
 
@@ -168,9 +168,9 @@ struct PassStats {
   double normal_change_deg = 0;
   long long normal_n = 0;
   long long nonfinite = 0, shadow = 0, saturated = 0;
-  long long centre_other = 0;  // pixels whose prior centre was a candidate map (choosePriorCentre)
+  long long centre_sh = 0;  // pixels whose prior centre was the SH map (choosePriorCentre)
   void add(const PassStats& o) {
-    centre_other += o.centre_other;
+    centre_sh += o.centre_sh;
     train_sse += o.train_sse;
     train_n += o.train_n;
     held_sse += o.held_sse;
@@ -481,29 +481,27 @@ double misfitWithWeights(const LutSet& luts, const Problem& pb, ThreadScratch& t
   return weightedMisfit(pb, ts, ts.pred);
 }
 
-// Several measured normal maps (pb.prior_normals and pb.candidates): the prior's centre becomes a
-// candidate when the current model explains the data with it by the fraction sh_choice_margin
-// better (weights re-solved at each); when the centre also explains the data better than the
-// current normal, the refinement starts from it.
+// Two measured normal maps: the prior's centre (their mean, pb.prior_normals) gives way to the SH
+// normal (pb.sh_normals) where the current model explains the data with it by the fraction
+// sh_choice_margin better (weights re-solved at each); when the centre also explains the data better
+// than the current normal, the refinement starts from it. Returns whether the SH normal was chosen.
 bool choosePriorCentre(const LutSet& luts, const Problem& pb, const cv::Point& px, ThreadScratch& ts,
                        Eigen::Vector3f& prior, Eigen::Vector3f& n, double* w) {
   const int K = luts.K;
   double wBest[kMaxK], wTry[kMaxK];
   for (int k = 0; k < K; ++k) wBest[k] = wTry[k] = w[k];
   Eigen::Vector3f centre = prior;
-  bool other = false;
   double fCentre = misfitWithWeights(luts, pb, ts, prior, wBest);
-  for (const cv::Mat* m : pb.candidates) {
-    const cv::Vec3f a = m->at<cv::Vec3f>(px.y, px.x);
-    Eigen::Vector3f c(a[0], a[1], a[2]);
-    if (!c.allFinite() || !(c.norm() > 0.5f)) continue;
-    c.normalize();
-    for (int k = 0; k < K; ++k) wTry[k] = w[k];
-    const double f = misfitWithWeights(luts, pb, ts, c, wTry);
+  const cv::Vec3f a = pb.sh_normals->at<cv::Vec3f>(px.y, px.x);
+  Eigen::Vector3f sh(a[0], a[1], a[2]);
+  bool useSh = false;
+  if (sh.allFinite() && sh.norm() > 0.5f) {
+    sh.normalize();
+    const double f = misfitWithWeights(luts, pb, ts, sh, wTry);
     if (f < (1.0 - pb.opt->sh_choice_margin) * fCentre) {
       fCentre = f;
-      centre = c;
-      other = true;
+      centre = sh;
+      useSh = true;
       for (int k = 0; k < K; ++k) wBest[k] = wTry[k];
     }
   }
@@ -521,7 +519,7 @@ bool choosePriorCentre(const LutSet& luts, const Problem& pb, const cv::Point& p
   tangentFrame(n, t1, t2);
   detail::shadeBasesD(luts, ts.geom, n, pb.view, t1, t2, ts.sh);
   buildDesign(luts, ts.geom, ts.sh, ts);
-  return other;
+  return useSh;
 }
 
 struct PixelUpdate {
@@ -581,7 +579,7 @@ void updatePixel(const LutSet& luts, const Problem& pb, const cv::Point& px, con
         pp = &prior;
       }
     }
-    if (pp && !pb.candidates.empty()) st.centre_other += choosePriorCentre(luts, pb, px, ts, prior, n, w);
+    if (pp && pb.sh_normals) st.centre_sh += choosePriorCentre(luts, pb, px, ts, prior, n, w);
     double fStart = 0, fBest = 0;
     const Eigen::Vector3f nCur = n;
     n = refineNormal(luts, pb, n, w, ts, pb.opt->normal_iterations, &fStart, &fBest);  // leaves ts.sh at n
@@ -1618,7 +1616,7 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
   if (!in_.initial_normals.empty()) pb_.prior_normals = &init_normals_;
   // With two measured maps the centre is their mean, or the first (SH) map where it explains the
   // data clearly better (FitOptions::sh_choice_margin).
-  if (pb_.prior_normals && !given_normals_.empty() && opt_.sh_choice_margin < 1) pb_.candidates.push_back(&given_normals_);
+  if (pb_.prior_normals && !given_normals_.empty() && opt_.sh_choice_margin < 1) pb_.sh_normals = &given_normals_;
 
   State st;
   int K = opt_.K;
@@ -1755,7 +1753,7 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
     ir.heldout_rmse = total.held_n ? std::sqrt(total.held_sse / total.held_n) : 0;
     ir.cv_rmse = sampleCv(st.bases, sample_.w.data(), sample_.n.data());
     ir.mean_normal_change_deg = total.normal_n ? total.normal_change_deg / total.normal_n : 0;
-    ir.centre_sh_pixels = total.centre_other;
+    ir.centre_sh_pixels = total.centre_sh;
     report_.excluded_shadow = total.shadow;
     report_.excluded_saturated = total.saturated;
     if (ir.cv_rmse > prevCv * (1 + 1e-6) && haveKept) {

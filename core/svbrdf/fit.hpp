@@ -193,6 +193,12 @@ FitResult fitSvbrdf(const FitInput& in, const FitOptions& opt, const ProgressFn&
 // results/normals_sh.exr (else normals_ps.exr, normals.exr, else photometric stereo); writes
 // results/svbrdf/{bases.json, weights_<k>.exr, normals.exr, fit.json, heldout.json} and
 // results/normals.exr at each kept iteration's end (atomic), and a "fit" history entry at the end.
+// The measured starting normals of a session, as fitSession takes them: results/normals_sh.exr,
+// else normals_ps.exr, else normals.exr; with the SH normals (and FitOptions::fuse_ps_normals)
+// normals_ps.exr and residual_ps.exr as the second map. Fills in.initial_normals and, when present,
+// in.alternative_normals / alternative_residual (with their names).
+void loadSessionStartNormals(const Session& s, const FitOptions& opt, FitInput& in);
+
 FitResult fitSession(Session& s, const FitOptions& opt, const ProgressFn& progress = {},
                      const CancelToken* cancel = nullptr);
 

@@ -238,14 +238,7 @@ std::unique_ptr<ObservationSource> makeSyntheticSource(const Rig& rig, std::vect
                                            seed, fast, std::move(stray));
 }
 
-FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& progress, const CancelToken* cancel) {
-  FitOptions opt = optIn;
-  opt.validate();
-  auto src = openSessionSource(s);
-  FitInput in;
-  in.source = src.get();
-  in.rig = &s.rig();
-  if (opt.saturation_dn_per_s <= 0) in.saturation_per_light = sessionSaturationLevels(s, *src);
+void loadSessionStartNormals(const Session& s, const FitOptions& opt, FitInput& in) {
   for (const char* name : {"normals_sh", "normals_ps", "normals"}) {
     cv::Mat n = readNormalsIfUsable(s, name);
     if (!n.empty()) {
@@ -254,7 +247,7 @@ FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& prog
       break;
     }
   }
-  // Lambertian photometric stereo beside the SH normals: a second candidate for the prior's centre.
+  // Lambertian photometric stereo beside the SH normals: the second map, weighted by its residual.
   if (opt.fuse_ps_normals && in.initial_normals_name == "results/normals_sh.exr") {
     cv::Mat n = readNormalsIfUsable(s, "normals_ps");
     if (!n.empty()) {
@@ -267,6 +260,17 @@ FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& prog
       }
     }
   }
+}
+
+FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& progress, const CancelToken* cancel) {
+  FitOptions opt = optIn;
+  opt.validate();
+  auto src = openSessionSource(s);
+  FitInput in;
+  in.source = src.get();
+  in.rig = &s.rig();
+  if (opt.saturation_dn_per_s <= 0) in.saturation_per_light = sessionSaturationLevels(s, *src);
+  loadSessionStartNormals(s, opt, in);
   // Resume: a fit.json with status "running" or "stopped" and a complete saved state.
   if (opt.resume) {
     if (!s.hasResult("svbrdf/fit.json") || !s.hasResult("svbrdf/bases.json"))

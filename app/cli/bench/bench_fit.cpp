@@ -150,11 +150,11 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   state.counters["normal_err_p95_deg"] = ne.p95_deg;
   if (!initN.empty()) state.counters["sh_normal_err_mean_deg"] = normalError(initN, gtN).mean_deg;
   if (!psN.empty()) state.counters["ps_normal_err_mean_deg"] = normalError(psN, gtN).mean_deg;
-  if (!initN.empty() && !psN.empty()) {  // the fit's start: their per-pixel mean
-    cv::Mat fused = initN.clone();
-    cv::Mat res = s.hasResult("residual_ps.exr") ? s.readResultExr("residual_ps") : cv::Mat();
-    if (!res.empty() && res.channels() == 3) cv::extractChannel(res, res, 0);
-    fuseNormals(fused, psN, res, opt.ps_residual_full, opt.ps_residual_none);
+  FitInput start;  // the fit's start: the two maps' weighted mean (as fitSession takes them)
+  loadSessionStartNormals(s, opt, start);
+  if (!start.alternative_normals.empty()) {
+    cv::Mat fused = start.initial_normals.clone();
+    fuseNormals(fused, start.alternative_normals, start.alternative_residual, opt.ps_residual_full, opt.ps_residual_none);
     state.counters["mean_start_normal_err_mean_deg"] = normalError(fused, gtN).mean_deg;
   }
   state.counters["fit_seconds"] = res.report.seconds_total;
