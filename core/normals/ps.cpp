@@ -201,7 +201,7 @@ PsResult photometricStereo(const Rig& rig, const std::vector<int>& leds, const s
               nOut = cv::Vec3f(n.x(), n.y(), n.z());
               // Per-channel albedo with the normal fixed: rho_c = sum I'_c (s.n) / sum (s.n)^2, I' the
               // observation less the stray light in the channel's share of the grey fit.
-              double den = 0, num[3] = {0, 0, 0}, bright[3] = {0, 0, 0}, grey = 0, rr = 0;
+              double den = 0, num[3] = {0, 0, 0}, bright[3] = {0, 0, 0}, grey = 0, rr = 0, tsn = 0;
               for (int k = 0; k < K; ++k) {
                 if (!used[static_cast<size_t>(k)]) continue;
                 const double sn = s.col(k).dot(n);
@@ -209,6 +209,7 @@ PsResult photometricStereo(const Rig& rig, const std::vector<int>& leds, const s
                 den += sn * sn;
                 for (int ch = 0; ch < 3; ++ch) num[ch] += px[ch] * sn, bright[ch] += px[ch];
                 grey += v[k];
+                if (stray) tsn += tv[k] * sn;
                 const double e = v[k] - (s.col(k).dot(b) + (stray ? strayAmp * tv[k] : 0.f));
                 rr += e * e;
                 ++nUsed;
@@ -216,11 +217,7 @@ PsResult photometricStereo(const Rig& rig, const std::vector<int>& leds, const s
               // the fit's relative residual: RMS over the lights used / their mean value
               if (nUsed > 0 && grey > 0) relRes = float(std::sqrt(rr / nUsed) / (grey / nUsed));
               if (stray && strayAmp > 0 && grey > 0)
-                for (int k = 0; k < K; ++k) {
-                  if (!used[static_cast<size_t>(k)]) continue;
-                  const double sn = s.col(k).dot(n);
-                  for (int ch = 0; ch < 3; ++ch) num[ch] -= strayAmp * tv[k] * (bright[ch] / grey) * sn;
-                }
+                for (int ch = 0; ch < 3; ++ch) num[ch] -= strayAmp * (bright[ch] / grey) * tsn;
               if (den > 0) aOut = cv::Vec3f(float(num[0] / den), float(num[1] / den), float(num[2] / den));
             } else {
               failed.fetch_add(1);

@@ -438,7 +438,6 @@ Eigen::Vector3f refineNormal(const LutSet& luts, const Problem& pb, const Eigen:
   return n;
 }
 
-// The weighted data misfit of the plain shading in ts.sh2 (as residualsD, without derivatives).
 // The weighted misfit of a prediction (censored observations count only while under-predicted).
 double weightedMisfit(const Problem& pb, ThreadScratch& ts, const ArrayXf* pred) {
   double sse = 0;
@@ -451,6 +450,7 @@ double weightedMisfit(const Problem& pb, ThreadScratch& ts, const ArrayXf* pred)
   return sse;
 }
 
+// The weighted data misfit of the plain shading at n, in ts.sh2 (as residualsD, without derivatives).
 double misfitAt(const LutSet& luts, const Problem& pb, ThreadScratch& ts, const Eigen::Vector3f& n, const double* w) {
   detail::shadeBases(luts, ts.geom, n, pb.view, ts.sh2);
   detail::mixturePrediction(luts, ts.geom, ts.sh2, w, ts.ra);
@@ -471,27 +471,34 @@ double priorFraction(double gain, double f_b, double D_rad, double sigma_rad) {
   return gain / (gain + std::max(0.0, f_b) * q * q);
 }
 
-// The misfit at normal n with the weights re-solved there (on the current fitting mask); leaves
-// ts.A at n and the weights in w.
-double misfitWithWeights(const LutSet& luts, const Problem& pb, ThreadScratch& ts, const Eigen::Vector3f& n, double* w) {
-  detail::shadeBases(luts, ts.geom, n, pb.view, ts.sh2);
-  buildDesign(luts, ts.geom, ts.sh2, ts);
+// The misfit of shading `sh` with the weights re-solved for it (on the current fitting mask);
+// leaves ts.A at that shading and the weights in w.
+double misfitWithWeights(const LutSet& luts, const Problem& pb, ThreadScratch& ts, const detail::Shading& sh, double* w) {
+  buildDesign(luts, ts.geom, sh, ts);
   solveWeights(luts.K, ts, ts.fit, w);
   predict(luts.K, ts, w, ts.pred);  // from the design just built: no second shading
   return weightedMisfit(pb, ts, ts.pred);
+}
+
+// The same at normal n (shaded into ts.sh2).
+double misfitWithWeights(const LutSet& luts, const Problem& pb, ThreadScratch& ts, const Eigen::Vector3f& n, double* w) {
+  detail::shadeBases(luts, ts.geom, n, pb.view, ts.sh2);
+  return misfitWithWeights(luts, pb, ts, ts.sh2, w);
 }
 
 // Two measured normal maps: the prior's centre (their mean, pb.prior_normals) gives way to the SH
 // normal (pb.sh_normals) where the current model explains the data with it by the fraction
 // sh_choice_margin better (weights re-solved at each); when the centre also explains the data better
 // than the current normal, the refinement starts from it. Returns whether the SH normal was chosen.
+// On entry ts.sh holds the shading (with derivatives) at n; on return again, at the new n.
 bool choosePriorCentre(const LutSet& luts, const Problem& pb, const cv::Point& px, ThreadScratch& ts,
                        Eigen::Vector3f& prior, Eigen::Vector3f& n, double* w) {
   const int K = luts.K;
   double wBest[kMaxK], wTry[kMaxK];
   for (int k = 0; k < K; ++k) wBest[k] = wTry[k] = w[k];
   Eigen::Vector3f centre = prior;
-  double fCentre = misfitWithWeights(luts, pb, ts, prior, wBest);
+  const bool atPrior = (n - prior).squaredNorm() < 1e-12f;
+  double fCentre = atPrior ? misfitWithWeights(luts, pb, ts, ts.sh, wBest) : misfitWithWeights(luts, pb, ts, prior, wBest);
   const cv::Vec3f a = pb.sh_normals->at<cv::Vec3f>(px.y, px.x);
   Eigen::Vector3f sh(a[0], a[1], a[2]);
   bool useSh = false;
@@ -507,17 +514,18 @@ bool choosePriorCentre(const LutSet& luts, const Problem& pb, const cv::Point& p
   }
   prior = centre;
   for (int k = 0; k < K; ++k) wTry[k] = w[k];
-  const double fCur = (n - centre).squaredNorm() < 1e-12f ? fCentre : misfitWithWeights(luts, pb, ts, n, wTry);
-  if (fCentre <= fCur) {
+  const bool atCentre = (n - centre).squaredNorm() < 1e-12f;
+  const double fCur = atCentre ? fCentre : misfitWithWeights(luts, pb, ts, ts.sh, wTry);
+  const bool move = !atCentre && fCentre <= fCur;
+  for (int k = 0; k < K; ++k) w[k] = fCentre <= fCur ? wBest[k] : wTry[k];
+  // the refinement starts from n: its shading with derivatives (kept in ts.sh when n stays) and
+  // the design there (the candidates' designs overwrote it)
+  if (move) {
     n = centre;
-    for (int k = 0; k < K; ++k) w[k] = wBest[k];
-  } else {
-    for (int k = 0; k < K; ++k) w[k] = wTry[k];
+    Eigen::Vector3f t1, t2;
+    tangentFrame(n, t1, t2);
+    detail::shadeBasesD(luts, ts.geom, n, pb.view, t1, t2, ts.sh);
   }
-  // the refinement starts from n: its shading with derivatives and the design there
-  Eigen::Vector3f t1, t2;
-  tangentFrame(n, t1, t2);
-  detail::shadeBasesD(luts, ts.geom, n, pb.view, t1, t2, ts.sh);
   buildDesign(luts, ts.geom, ts.sh, ts);
   return useSh;
 }
@@ -1138,7 +1146,6 @@ private:
   cv::Size size_;
   Sample sample_;
   cv::Mat init_normals_;  // CV_32FC3
-  cv::Mat given_normals_; // CV_32FC3, the first measured map as given (with a second map)
   cv::Mat features_;      // CV_32FC(kFeat) full image
   FitReport report_;
   double pixelLights_ = 0;
@@ -1295,7 +1302,6 @@ void Fitter::pass0() {
     if (!in_.alternative_normals.empty()) {
       if (in_.alternative_normals.size() != size_ || in_.alternative_normals.type() != CV_32FC3)
         throw InputError(in_.alternative_normals_name, {}, "the second normal map must be an RGB float map of the image size");
-      given_normals_ = in_.initial_normals;
       report_.normals_fused = fuseNormals(init_normals_, in_.alternative_normals, in_.alternative_residual,
                                           opt_.ps_residual_full, opt_.ps_residual_none);
     }
@@ -1616,7 +1622,8 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
   if (!in_.initial_normals.empty()) pb_.prior_normals = &init_normals_;
   // With two measured maps the centre is their mean, or the first (SH) map where it explains the
   // data clearly better (FitOptions::sh_choice_margin).
-  if (pb_.prior_normals && !given_normals_.empty() && opt_.sh_choice_margin < 1) pb_.sh_normals = &given_normals_;
+  if (pb_.prior_normals && !in_.alternative_normals.empty() && opt_.sh_choice_margin < 1)
+    pb_.sh_normals = &in_.initial_normals;
 
   State st;
   int K = opt_.K;

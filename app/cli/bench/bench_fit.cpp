@@ -128,9 +128,11 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   if (so.drift.enabled()) reg::registerSession(s);
   normals::computeSessionNormals(s);
   const cv::Mat gtN = readExr(s.groundTruthDir() / "normals.exr");
-  const cv::Mat initN = s.hasResult("normals_sh.exr") ? s.readResultExr("normals_sh") : cv::Mat();
-  const cv::Mat psN = s.hasResult("normals_ps.exr") ? s.readResultExr("normals_ps") : cv::Mat();
   FitOptions opt;
+  FitInput start;  // the starting maps as fitSession reads them (both, for the counters)
+  loadSessionStartNormals(s, opt, start);
+  const cv::Mat initN = start.initial_normals_name == "results/normals_sh.exr" ? start.initial_normals : cv::Mat();
+  const cv::Mat& psN = start.alternative_normals;
   opt.fuse_ps_normals = std::getenv("MD_BENCH_NO_FUSE") == nullptr;  // diagnostics: the SH start alone
   opt.K = 0;
   if (const char* k = std::getenv("MD_BENCH_K")) opt.K = std::atoi(k);
@@ -150,11 +152,9 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   state.counters["normal_err_p95_deg"] = ne.p95_deg;
   if (!initN.empty()) state.counters["sh_normal_err_mean_deg"] = normalError(initN, gtN).mean_deg;
   if (!psN.empty()) state.counters["ps_normal_err_mean_deg"] = normalError(psN, gtN).mean_deg;
-  FitInput start;  // the fit's start: the two maps' weighted mean (as fitSession takes them)
-  loadSessionStartNormals(s, opt, start);
-  if (!start.alternative_normals.empty()) {
-    cv::Mat fused = start.initial_normals.clone();
-    fuseNormals(fused, start.alternative_normals, start.alternative_residual, opt.ps_residual_full, opt.ps_residual_none);
+  if (!initN.empty() && !psN.empty() && opt.fuse_ps_normals) {  // the fit's start: the maps' weighted mean
+    cv::Mat fused = initN.clone();
+    fuseNormals(fused, psN, start.alternative_residual, opt.ps_residual_full, opt.ps_residual_none);
     state.counters["mean_start_normal_err_mean_deg"] = normalError(fused, gtN).mean_deg;
   }
   state.counters["fit_seconds"] = res.report.seconds_total;
