@@ -809,7 +809,24 @@ std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& p
   Eigen::MatrixXd F(K, 3);
   for (int k = 0; k < K; ++k)
     for (int c = 0; c < 3; ++c) F(k, c) = prev[k].fresnel_rgb[c];
-  Eigen::VectorXd u = Eigen::VectorXd::Zero(K * kUnk);  // [d_r d_g d_b a_r a_g a_b delta(90)] per basis
+  // [d_r d_g d_b a_r a_g a_b delta(90)] per basis, warm-started from `prev` (Fresnel's largest
+  // channel carries the NDF scale): every block step below is an exact minimisation, so the solve
+  // never ends above the previous bases' error.
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(K * kUnk);
+  for (int k = 0; k < K; ++k) {
+    const double m = F.row(k).maxCoeff();
+    if (m > 0) F.row(k) /= m;
+    else F.row(k).setOnes();
+    for (int c = 0; c < 3; ++c) {
+      u(k * kUnk + c) = std::max(0.0, prev[k].diffuse_rgb[c]);
+      u(k * kUnk + 3 + c) = std::max(0.0, prev[k].ambient_rgb[c]);
+    }
+    const double sc = std::max(0.0, prev[k].specular) * std::max(0.0, m);
+    for (int j = 0; j < kNdfBins; ++j) {
+      const double next = j + 1 < kNdfBins ? prev[k].ndf[j + 1] : 0.0;
+      u(k * kUnk + 6 + j) = std::max(0.0, sc * (prev[k].ndf[j] - next));
+    }
+  }
   // unknown index of channel column i' (and its Fresnel scale)
   auto mapCol = [&](int ip, int c, double& scale) {
     const int k = ip / kNodeCols, rr = ip % kNodeCols;
@@ -838,15 +855,23 @@ std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& p
       }
     }
     const double dmax = std::max(1e-300, H.diagonal().maxCoeff());
-    for (int i = 0; i < K * kUnk; ++i) H(i, i) += 1e-10 * dmax;
-    // Block Gauss-Seidel over bases, each block an exact NNLS.
-    for (int sweep = 0; sweep < (K == 1 ? 1 : 6); ++sweep) {
+    // A relative ridge per unknown: the columns differ by many orders of magnitude (diffuse against
+    // sharp NDF steps), so one ridge scaled by the largest diagonal would bias the small ones.
+    for (int i = 0; i < K * kUnk; ++i) H(i, i) += 1e-10 * std::max(H(i, i), 1e-20 * dmax);
+    // Block Gauss-Seidel over bases, each block an exact NNLS, until the objective settles.
+    auto quad = [&] { return u.dot(H * u) - 2 * u.dot(rh); };
+    double fPrev = quad();
+    for (int sweep = 0; sweep < (K == 1 ? 1 : 60); ++sweep) {
       for (int k = 0; k < K; ++k) {
         Eigen::VectorXd rk = rh.segment(k * kUnk, kUnk);
         for (int j = 0; j < K; ++j)
           if (j != k) rk -= H.block(k * kUnk, j * kUnk, kUnk, kUnk) * u.segment(j * kUnk, kUnk);
         u.segment(k * kUnk, kUnk) = nnlsGram(H.block(k * kUnk, k * kUnk, kUnk, kUnk), rk, 1e-12).x;
       }
+      const double f = quad();
+      const bool settled = fPrev - f <= 1e-7 * (std::abs(f) + gram.yy);
+      fPrev = f;
+      if (settled) break;
     }
     // --- Fresnel colour (and diffuse) with the NDF shape fixed, per channel ---
     Eigen::MatrixXd S(K, kNdfBins);  // node values D_b = sum_{j>=b} delta_j
@@ -868,7 +893,7 @@ std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& p
       Eigen::MatrixXd Gr = P.transpose() * gram.G[c] * P;
       Eigen::VectorXd rr = P.transpose() * gram.r[c];
       const double gm = std::max(1e-300, Gr.diagonal().maxCoeff());
-      for (int i = 0; i < 3 * K; ++i) Gr(i, i) += 1e-12 * gm;
+      for (int i = 0; i < 3 * K; ++i) Gr(i, i) += 1e-12 * std::max(Gr(i, i), 1e-20 * gm);
       const Eigen::VectorXd x = nnlsGram(Gr, rr, 1e-12).x;
       for (int k = 0; k < K; ++k) {
         u(k * kUnk + c) = x(3 * k);
@@ -902,6 +927,8 @@ std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& p
       b.ndf[j] = acc;
     }
     b.specular = 1.0;
+  }
+  for (auto& b : out) {
     normaliseNdf(b);
     refreshShadowing(b);
   }
@@ -1009,13 +1036,14 @@ Json FitReport::toJson() const {
   j["K"] = K;
   j["K_requested"] = K_requested == 0 ? Json("auto") : Json(K_requested);
   Json kc = Json::array();
-  for (auto& [k, e] : k_cv) kc.push_back({{"K", k}, {"cv_rmse", e}});
+  for (auto& [k, e] : k_cv) kc.push_back({{"K", k}, {"cv_error", e}});
   j["k_selection"] = kc;
   Json its = Json::array();
   for (const auto& it : iterations)
     its.push_back({{"iteration", it.iteration},
                    {"train_rmse", it.train_rmse},
                    {"cv_rmse", it.cv_rmse},
+                   {"cv_mae", it.cv_mae},
                    {"heldout_rmse", it.heldout_rmse},
                    {"seconds", it.seconds},
                    {"mean_normal_change_deg", it.mean_normal_change_deg},
@@ -1123,8 +1151,11 @@ private:
   void pass0();
   std::vector<Basis> initBasesFromLabels(int K, const std::vector<int>& sampleLabels, int nClusters);
   std::vector<int> cluster(int K, int& nClusters, cv::Mat& centres);
-  // 10-fold CV error on the CV pixels: RMSE, or (mae) the mean absolute error.
-  double sampleCv(const std::vector<Basis>& bases, const float* W, const float* N, bool mae = false) const;
+  // 10-fold CV error on the CV pixels: RMSE and mean absolute error.
+  struct CvError {
+    double rmse = 0, mae = 0;
+  };
+  CvError sampleCv(const std::vector<Basis>& bases, const float* W, const float* N) const;
   std::vector<Basis> sampleBasisUpdate(const std::vector<Basis>& bases, const float* W, const float* N) const;
   void sampleUpdate(const std::vector<Basis>& bases, std::vector<float>& W, std::vector<float>& N, bool normals,
                     bool shadow) const;
@@ -1480,7 +1511,7 @@ std::vector<Basis> Fitter::sampleBasisUpdate(const std::vector<Basis>& bases, co
   return solveBases(grams[0], bases);
 }
 
-double Fitter::sampleCv(const std::vector<Basis>& bases, const float* W, const float* N, bool mae) const {
+Fitter::CvError Fitter::sampleCv(const std::vector<Basis>& bases, const float* W, const float* N) const {
   const int K = static_cast<int>(bases.size());
   const LutSet luts(bases);
   const int P = static_cast<int>(sample_.blk.px.size());
@@ -1500,8 +1531,8 @@ double Fitter::sampleCv(const std::vector<Basis>& bases, const float* W, const f
     a += sae[t];
     n += cnt[t];
   }
-  if (n == 0) return 0.0;
-  return mae ? a / n : std::sqrt(s / n);
+  if (n == 0) return {};
+  return {std::sqrt(s / n), a / n};
 }
 
 void Fitter::sampleUpdate(const std::vector<Basis>& bases, std::vector<float>& W, std::vector<float>& N, bool normals,
@@ -1594,7 +1625,8 @@ double Fitter::fitOnSample(int K, int* ncOut) {
   for (int it = 0; it < 10; ++it) {
     checkCancel();
     sampleUpdate(bases, W, N, true, true);
-    const double cv = sampleCv(bases, W.data(), N.data(), opt_.k_auto_mae);
+    const CvError ce = sampleCv(bases, W.data(), N.data());
+    const double cv = opt_.k_auto_mae ? ce.mae : ce.rmse;
     if (cv >= best) break;
     const bool settled = cv > best * 0.995;
     best = cv;
@@ -1758,12 +1790,17 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
     ir.iteration = it;
     ir.train_rmse = total.train_n ? std::sqrt(total.train_sse / total.train_n) : 0;
     ir.heldout_rmse = total.held_n ? std::sqrt(total.held_sse / total.held_n) : 0;
-    ir.cv_rmse = sampleCv(st.bases, sample_.w.data(), sample_.n.data());
+    const CvError ce = sampleCv(st.bases, sample_.w.data(), sample_.n.data());
+    ir.cv_rmse = ce.rmse;
+    ir.cv_mae = ce.mae;
+    // Stopping compares CV RMSE (the held-out PSNR's measure). Stopping on the CV MAE was measured
+    // (printout 256^2, K 5): two iterations more, held-out 49.2 -> 47.4 dB, normals unchanged.
+    const double cvStop = ce.rmse;
     ir.mean_normal_change_deg = total.normal_n ? total.normal_change_deg / total.normal_n : 0;
     ir.centre_sh_pixels = total.centre_sh;
     report_.excluded_shadow = total.shadow;
     report_.excluded_saturated = total.saturated;
-    if (ir.cv_rmse > prevCv * (1 + 1e-6) && haveKept) {
+    if (cvStop > prevCv * (1 + 1e-6) && haveKept) {
       ir.kept = false;
       ir.seconds = secondsSince(ti0);
       report_.iterations.push_back(ir);
@@ -1778,7 +1815,7 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
     kept.W = st.W.clone();
     kept.N = st.N.clone();
     haveKept = true;
-    prevCv = ir.cv_rmse;
+    prevCv = cvStop;
     // Basis update for the next iteration from the sample (weights and normals just fitted).
     if (it < opt_.max_iterations) st.bases = sampleBasisUpdate(st.bases, sample_.w.data(), sample_.n.data());
     ir.seconds = secondsSince(ti0);

@@ -122,6 +122,7 @@ struct IterationReport {
   int iteration = 0;
   double train_rmse = 0;    // over training lights (all pixels)
   double cv_rmse = 0;       // 10-fold over the training lights (sample pixels)
+  double cv_mae = 0;        // the same folds, mean absolute error
   double heldout_rmse = 0;  // over the held-out lights (all pixels)
   double seconds = 0;
   double mean_normal_change_deg = 0;

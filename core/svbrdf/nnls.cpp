@@ -77,8 +77,11 @@ int lawsonHanson(int n, GetG g, GetC cvec, double* xOut, double tol, int maxIter
         cp(a) = cvec(idx[a]);
         for (int b = 0; b < m; ++b) Gp(a, b) = g(idx[a], idx[b]);
       }
-      // A tiny relative ridge keeps rank-deficient sub-problems solvable.
-      for (int a = 0; a < m; ++a) Gp(a, a) += 1e-13 * std::max(gmax, 1e-300);
+      // A tiny ridge relative to each diagonal keeps rank-deficient sub-problems solvable. Relative
+      // to each unknown's own scale: columns may differ by many orders of magnitude (a diffuse
+      // term beside a mirror lobe's NDF), and a ridge scaled by the largest diagonal biased the
+      // small ones (issue 4: the basis update then ended above its starting error).
+      for (int a = 0; a < m; ++a) Gp(a, a) += 1e-13 * std::max(Gp(a, a), 1e-20 * std::max(gmax, 1e-300));
       Eigen::LDLT<MatT> ldlt(Gp);
       VecT zp = ldlt.solve(cp);
       for (int i = 0; i < n; ++i) z[i] = 0;

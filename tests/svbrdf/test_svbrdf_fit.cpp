@@ -131,6 +131,31 @@ TEST(SvbrdfFit, RecoversKnownBasesAndWeightsFromNoiselessRenders) {
   EXPECT_EQ(r.report.heldout_conditions.size(), 37u);      // 10 % of 374
 }
 
+// A glossy basis (a lobe under one degree, alpha 0.008) beside a matte one: the basis update's
+// columns differ by orders of magnitude. With the normals fixed, every step of an iteration
+// (weights, bases) is a least-squares descent, so the training error must not rise from iteration
+// to iteration. (The biased ridge that broke this on the simulated sessions, issue 4, is caught by
+// SvbrdfNnls.ExactWhenColumnScalesDifferByManyOrders; at this test's size its bias stays small.)
+TEST(SvbrdfFit, BasisUpdateLowersTheTrainingErrorWithAGlossyLobe) {
+  Truth t;
+  t.bases[0] = makeBeckmannBasis({0.05, 0.04, 0.03}, 1.0, 0.008, {1.0, 0.85, 0.6});
+  t.bases[1] = makeBeckmannBasis({0.5, 0.45, 0.4}, 0.05, 0.4, {1.0, 1.0, 1.0});
+  auto src = makeSyntheticSource(t.rig, t.bases, t.w, t.n, 0.005, 5);
+  FitInput in;
+  in.source = src.get();
+  in.rig = &t.rig;
+  in.initial_normals = t.n;
+  FitOptions opt = quickOptions();
+  opt.refine_normals = false;
+  opt.max_iterations = 4;
+  const FitResult r = fitSvbrdf(in, opt);
+  const auto& its = r.report.iterations;
+  ASSERT_GE(its.size(), 2u);
+  for (size_t i = 1; i < its.size(); ++i)
+    EXPECT_LE(its[i].train_rmse, its[i - 1].train_rmse * (1 + 1e-3)) << "iteration " << its[i].iteration;
+  EXPECT_LT(its.back().train_rmse, its.front().train_rmse);
+}
+
 // The stray-light model's plumbing (FitOptions::stray_light, off by default): renders with a known
 // stray-light response per basis; started from the true state, the fit's first pass (weights
 // re-solved with the model's stray term) reproduces the data exactly, and without the stray term

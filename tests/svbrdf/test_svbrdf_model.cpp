@@ -83,6 +83,33 @@ TEST(SvbrdfNnls, RecoversExactNonNegativeSolution) {
   EXPECT_LT((r.x - x0).norm(), 1e-8);
 }
 
+// Columns of very different scale (a diffuse term beside a mirror lobe's NDF nodes in the basis
+// update): the solution must be exact in every column, the small ones included. A ridge scaled by
+// the largest diagonal biased the small column by tens of percent (issue 4).
+TEST(SvbrdfNnls, ExactWhenColumnScalesDifferByManyOrders) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> U(0.1, 1.0);
+  const int m = 200;
+  Eigen::MatrixXd A(m, 3);
+  for (int i = 0; i < m; ++i) {
+    A(i, 0) = U(rng);          // diffuse-like
+    A(i, 1) = 1e6 * U(rng);    // a sharp lobe's node, in the same units
+    A(i, 2) = 1e3 * U(rng);
+  }
+  Eigen::VectorXd x0(3);
+  x0 << 0.8, 2e-6, 3e-4;
+  const Eigen::VectorXd b = A * x0;
+  const NnlsResult r = nnls(A, b);
+  ASSERT_TRUE(r.converged);
+  for (int j = 0; j < 3; ++j) EXPECT_NEAR(r.x(j) / x0(j), 1.0, 1e-6) << "column " << j;
+  // and the fixed-size per-pixel solver
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> G = A.transpose() * A;
+  const Eigen::VectorXd c = A.transpose() * b;
+  double xs[3];
+  nnlsSmall(3, G.data(), c.data(), xs);
+  for (int j = 0; j < 3; ++j) EXPECT_NEAR(xs[j] / x0(j), 1.0, 1e-6) << "column " << j;
+}
+
 TEST(SvbrdfNnls, RejectsMismatchedSizes) {
   EXPECT_THROW(nnlsGram(Eigen::MatrixXd::Identity(3, 3), Eigen::VectorXd::Ones(2)), md::InputError);
 }

@@ -94,7 +94,7 @@ int runFit(const std::vector<std::string>& argv) {
             << rep.pixel_lights_per_second / 1e6 << " M pixel-lights/s); " << rep.stopped_because << "\n";
   for (const auto& it : rep.iterations)
     std::cerr << "  iteration " << it.iteration << ": train RMSE " << std::setprecision(5) << it.train_rmse
-              << ", CV RMSE " << it.cv_rmse << ", held-out RMSE " << it.heldout_rmse << (it.kept ? "" : " (discarded)")
+              << ", CV RMSE " << it.cv_rmse << " (MAE " << it.cv_mae << "), held-out RMSE " << it.heldout_rmse << (it.kept ? "" : " (discarded)")
               << "\n";
   for (const auto& w : rep.warnings) std::cerr << "fit: warning: " << w << "\n";
   std::cout << (s.resultsDir() / "svbrdf").string() << "\n";
