@@ -1036,7 +1036,10 @@ Json FitReport::toJson() const {
   j["K"] = K;
   j["K_requested"] = K_requested == 0 ? Json("auto") : Json(K_requested);
   Json kc = Json::array();
-  for (auto& [k, e] : k_cv) kc.push_back({{"K", k}, {"cv_error", e}});
+  for (size_t i = 0; i < k_cv.size(); ++i)
+    kc.push_back({{"K", k_cv[i].first},
+                  {"cv_error", k_cv[i].second},
+                  {"start", i < k_split.size() && k_split[i] ? "split of K-1" : "k-means"}});
   j["k_selection"] = kc;
   Json its = Json::array();
   for (const auto& it : iterations)
@@ -1160,7 +1163,18 @@ private:
   void sampleUpdate(const std::vector<Basis>& bases, std::vector<float>& W, std::vector<float>& N, bool normals,
                     bool shadow) const;
   void normaliseScale(std::vector<Basis>& bases, std::vector<float>& Wsample, cv::Mat* Wfull, std::vector<std::string>& warn);
-  double fitOnSample(int K, int* ncOut);
+  // The automatic K's fit on (a stride of) the sample: from k-means labels, or from the previous
+  // K's result with its worst-fitting cluster split in two; the better by CV.
+  struct SampleFit {
+    double cv = 1e300;
+    int nc = 0;                 // distinct clusters (bases)
+    std::vector<int> labels;    // per subsample pixel: the basis of largest weight
+    std::vector<Basis> bases;
+    bool split = false;         // this fit started from the split of the previous K's clusters
+  };
+  SampleFit fitOnSample(int K, const SampleFit* previous);
+  SampleFit fitSampleFrom(const std::vector<int>& labels, int nc);
+  std::vector<int> splitWorstCluster(const SampleFit& prev) const;
   void progress(double f, const std::string& t) const {
     if (progress_) progress_(std::clamp(f, 0.0, 1.0), t);
   }
@@ -1178,6 +1192,7 @@ private:
   Sample sample_;
   cv::Mat init_normals_;  // CV_32FC3
   cv::Mat features_;      // CV_32FC(kFeat) full image
+  std::vector<Basis> sweepBases_;  // automatic K: the chosen split fit's bases (else empty)
   FitReport report_;
   double pixelLights_ = 0;
 };
@@ -1586,8 +1601,100 @@ void Fitter::normaliseScale(std::vector<Basis>& bases, std::vector<float>& Ws, c
   (void)warn;
 }
 
-// A fit on the sample only (for the automatic K): init from clusters, a few iterations, best CV.
-double Fitter::fitOnSample(int K, int* ncOut) {
+// A fit on the sample only (for the automatic K): from the given labels, iterated until its CV error
+// (MAE or RMSE, FitOptions::k_auto_mae) settles; the state of the best CV.
+Fitter::SampleFit Fitter::fitSampleFrom(const std::vector<int>& labels, int nc) {
+  SampleFit r;
+  r.nc = nc;
+  std::vector<Basis> bases = initBasesFromLabels(nc, labels, nc);
+  std::vector<float> W = sample_.w, N = sample_.n;
+  // Sample-only iterations are cheap: run until the CV error stops improving by 0.5 %.
+  for (int it = 0; it < 10; ++it) {
+    checkCancel();
+    sampleUpdate(bases, W, N, true, true);
+    const CvError ce = sampleCv(bases, W.data(), N.data());
+    const double cv = opt_.k_auto_mae ? ce.mae : ce.rmse;
+    if (cv >= r.cv) break;
+    const bool settled = cv > r.cv * 0.995;
+    r.cv = cv;
+    r.bases = bases;
+    r.labels.assign(sample_.blk.px.size(), 0);
+    for (size_t i = 0; i < r.labels.size(); ++i)
+      r.labels[i] = int(std::max_element(W.begin() + i * nc, W.begin() + (i + 1) * nc) - (W.begin() + i * nc));
+    if (settled) break;
+    bases = sampleBasisUpdate(bases, W.data(), N.data());
+  }
+  return r;
+}
+
+// Labels for K = previous K + 1: the previous fit's clusters (largest weight), with the one whose
+// pixels the model explains worst (sum of the pixels' CV mean absolute error relative to their mean
+// observation) split in two by k-means on the appearance features. Empty when nothing can be split.
+std::vector<int> Fitter::splitWorstCluster(const SampleFit& prev) const {
+  const int K = prev.nc;
+  const int P = static_cast<int>(sample_.blk.px.size());
+  if (prev.labels.size() != size_t(P) || prev.bases.empty()) return {};
+  // weights of the previous fit, re-solved (the CV pass below needs them)
+  std::vector<float> W(size_t(P) * K, 0.0f), N = sample_.n;
+  for (int i = 0; i < P; ++i) W[size_t(i) * K + prev.labels[i]] = 1.0f;
+  sampleUpdate(prev.bases, W, N, false, true);
+  const LutSet luts(prev.bases);
+  std::vector<double> score(K, 0.0);
+  std::vector<int> count(K, 0);
+  std::vector<ThreadScratch> ts(threads_);
+  std::vector<std::vector<double>> part(threads_, std::vector<double>(K, 0.0));
+  const size_t L3 = size_t(sample_.blk.L) * 3;
+  parallelFor(P, threads_, [&](int b, int e, int t) {
+    for (int i = b; i < e; ++i) {
+      double sse = 0, sae = 0;
+      long long cnt = 0;
+      cvPixel(luts, pb_, sample_.blk.px[i], sample_.blk.pixelObs(i), W.data() + size_t(i) * K, N.data() + size_t(i) * 3,
+              ts[t], sse, sae, cnt);
+      const float* o = sample_.blk.pixelObs(i);
+      double m = 0;
+      for (size_t j = 0; j < L3; ++j)
+        if (std::isfinite(o[j])) m += std::abs(o[j]);
+      m /= double(L3);
+      if (cnt > 0 && m > 0) part[t][prev.labels[i]] += sae / cnt / m;
+    }
+  });
+  for (const auto& v : part)
+    for (int k = 0; k < K; ++k) score[k] += v[k];
+  for (int l : prev.labels) count[l]++;
+  const int minCount = std::max(8, P / 100);
+  int worst = -1;
+  for (int k = 0; k < K; ++k)
+    if (count[k] >= 2 * minCount && (worst < 0 || score[k] > score[worst])) worst = k;
+  if (worst < 0) return {};
+  // k-means (2) on the worst cluster's standardised features
+  cv::Mat F(P, kFeat, CV_32F);
+  for (int i = 0; i < P; ++i) {
+    const float* f = features_.ptr<float>(sample_.blk.px[i].y, sample_.blk.px[i].x);
+    for (int k = 0; k < kFeat; ++k) F.at<float>(i, k) = f[k];
+  }
+  for (int k = 0; k < kFeat; ++k) {
+    cv::Scalar mu, sd;
+    cv::meanStdDev(F.col(k), mu, sd);
+    F.col(k) = (F.col(k) - mu[0]) / std::max(1e-3, sd[0]);
+  }
+  std::vector<int> rows;
+  for (int i = 0; i < P; ++i)
+    if (prev.labels[i] == worst) rows.push_back(i);
+  cv::Mat Fw(static_cast<int>(rows.size()), kFeat, CV_32F);
+  for (size_t j = 0; j < rows.size(); ++j) F.row(rows[j]).copyTo(Fw.row(static_cast<int>(j)));
+  cv::Mat lab, centres;
+  cv::setRNGSeed(static_cast<int>(opt_.seed & 0x7fffffff));
+  cv::kmeans(Fw, 2, lab, cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4), 4,
+             cv::KMEANS_PP_CENTERS, centres);
+  std::vector<int> labels = prev.labels;
+  int moved = 0;
+  for (size_t j = 0; j < rows.size(); ++j)
+    if (lab.at<int>(static_cast<int>(j)) == 1) labels[rows[j]] = K, ++moved;
+  if (moved < minCount || int(rows.size()) - moved < minCount) return {};
+  return labels;
+}
+
+Fitter::SampleFit Fitter::fitOnSample(int K, const SampleFit* previous) {
   // The sweep over K uses every m-th sample pixel (at most ~6000; the sample is in tile order, so a
   // stride keeps it spread over the image).
   Sample full;
@@ -1617,21 +1724,14 @@ double Fitter::fitOnSample(int K, int* ncOut) {
   int nc = 0;
   cv::Mat centres;
   const std::vector<int> labels = cluster(K, nc, centres);
-  if (ncOut) *ncOut = nc;
-  std::vector<Basis> bases = initBasesFromLabels(nc, labels, nc);
-  std::vector<float> W = sample_.w, N = sample_.n;
-  double best = 1e300;
-  // Sample-only iterations are cheap: run until the CV error stops improving by 0.5 %.
-  for (int it = 0; it < 10; ++it) {
-    checkCancel();
-    sampleUpdate(bases, W, N, true, true);
-    const CvError ce = sampleCv(bases, W.data(), N.data());
-    const double cv = opt_.k_auto_mae ? ce.mae : ce.rmse;
-    if (cv >= best) break;
-    const bool settled = cv > best * 0.995;
-    best = cv;
-    if (settled) break;
-    bases = sampleBasisUpdate(bases, W.data(), N.data());
+  SampleFit best = fitSampleFrom(labels, nc);
+  if (previous && previous->nc == K - 1) {
+    const std::vector<int> split = splitWorstCluster(*previous);
+    if (!split.empty()) {
+      SampleFit s = fitSampleFrom(split, K);
+      s.split = true;
+      if (s.cv < best.cv) best = std::move(s);
+    }
   }
   return best;
 }
@@ -1681,24 +1781,41 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
     if (K == 0) {
       // Automatic K by 10-fold CV on the sample: the smallest K within tolerance of the best.
       std::vector<double> errs;
+      std::vector<SampleFit> fits;
       for (int k = 1; k <= opt_.k_max; ++k) {
         progress(0.1 + 0.2 * (k - 1) / opt_.k_max, "choosing K: trying K = " + std::to_string(k));
-        int nc = 0;
-        const double e = fitOnSample(k, &nc);
-        report_.k_cv.emplace_back(nc, e);
-        errs.push_back(e);
-        log::info(kLog, "K = " + std::to_string(k) + " (" + std::to_string(nc) + " distinct clusters): CV RMSE " +
-                            std::to_string(e));
-        if (nc < k) break;  // the data holds no more distinct clusters
+        SampleFit f = fitOnSample(k, fits.empty() ? nullptr : &fits.back());
+        report_.k_cv.emplace_back(f.nc, f.cv);
+        report_.k_split.push_back(f.split);
+        errs.push_back(f.cv);
+        log::info(kLog, "K = " + std::to_string(k) + " (" + std::to_string(f.nc) + " distinct clusters" +
+                            (f.split ? ", from the previous K's split" : "") + "): CV " +
+                            (opt_.k_auto_mae ? "MAE " : "RMSE ") + std::to_string(f.cv));
+        const bool more = f.nc >= k;
+        fits.push_back(std::move(f));
+        if (!more) break;  // the data holds no more distinct clusters
       }
       double best = *std::min_element(errs.begin(), errs.end());
-      K = 1;
+      size_t chosen = 0;
       for (size_t j = 0; j < errs.size(); ++j)
         if (errs[j] <= best * (1 + opt_.k_auto_tolerance)) {
-          K = report_.k_cv[j].first;
+          chosen = j;
           break;
         }
+      K = report_.k_cv[chosen].first;
+      // The full fit starts from the chosen fit's bases (the first pixel pass solves the weights).
+      if (fits[chosen].split) sweepBases_ = fits[chosen].bases;
     }
+    if (!sweepBases_.empty()) {
+      // The automatic K chose a fit that started from the previous K's split: its bases (fitted on
+      // the subsample) start the full fit; the first pixel pass solves every pixel's weights.
+      K = static_cast<int>(sweepBases_.size());
+      report_.K = K;
+      st.bases = sweepBases_;
+      sample_.w.assign(P * K, 0.0f);
+      st.W = cv::Mat(size_, CV_32FC(K), cv::Scalar::all(0));
+      st.N = init_normals_.clone();
+    } else {
     int nc = 0;
     cv::Mat centres;
     const std::vector<int> labels = cluster(K, nc, centres);
@@ -1743,6 +1860,7 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
         }
     }
     st.N = init_normals_.clone();
+    }
   }
   features_.release();
 

@@ -65,7 +65,7 @@ Eigen::Vector3d strayIrradiance(const Rig& rig, int led, cv::Size field, double 
 struct FitOptions {
   int K = 0;                       // number of bases; 0 = choose by cross-validation (--k auto)
   int k_max = 6;                   // largest K tried by the automatic choice
-  double k_auto_tolerance = 0.05;  // smallest K whose CV error is within this fraction of the best
+  double k_auto_tolerance = 0.02;  // smallest K whose CV error is within this fraction of the best
   bool k_auto_mae = true;          // the K choice compares CV mean absolute errors (robust to a few
                                    // mirror highlights, which dominate squared errors), else RMSE
   int max_iterations = 6;          // alternating iterations (stops earlier when the CV error rises)
@@ -133,7 +133,8 @@ struct IterationReport {
 struct FitReport {
   int K = 0;
   int K_requested = 0;
-  std::vector<std::pair<int, double>> k_cv;  // automatic K: (K, CV RMSE)
+  std::vector<std::pair<int, double>> k_cv;  // automatic K: (K, CV error: MAE or RMSE, k_auto_mae)
+  std::vector<bool> k_split;                 // automatic K: that K's fit started from the previous K's split
   std::vector<IterationReport> iterations;
   std::vector<std::string> heldout_conditions;
   std::vector<std::string> warnings;

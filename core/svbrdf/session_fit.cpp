@@ -280,6 +280,9 @@ FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& prog
     if (fj.contains("heldout_conditions")) in.heldout_conditions = fj["heldout_conditions"].get<std::vector<std::string>>();
   }
   Json params = {{"K", opt.K == 0 ? Json("auto") : Json(opt.K)},
+                 {"k_max", opt.k_max},
+                 {"k_auto_tolerance", opt.k_auto_tolerance},
+                 {"k_auto_metric", opt.k_auto_mae ? "cv_mae" : "cv_rmse"},
                  {"max_iterations", opt.max_iterations},
                  {"tile_px", opt.tile_px},
                  {"heldout_fraction", opt.heldout_fraction},
