@@ -65,7 +65,7 @@ Eigen::Vector3d strayIrradiance(const Rig& rig, int led, cv::Size field, double 
 struct FitOptions {
   int K = 0;                       // number of bases; 0 = choose by cross-validation (--k auto)
   int k_max = 6;                   // largest K tried by the automatic choice
-  double k_auto_tolerance = 0.02;  // smallest K whose CV error is within this fraction of the best
+  double k_auto_tolerance = 0.03;  // smallest K whose CV error is within this fraction of the best
   bool k_auto_mae = true;          // the K choice compares CV mean absolute errors (robust to a few
                                    // mirror highlights, which dominate squared errors), else RMSE
   int max_iterations = 6;          // alternating iterations (stops earlier when the CV error rises)

@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <random>
 #include <set>
 
@@ -145,6 +146,8 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   int trueK = 0;
   for (int m = 0; m < 256; ++m) trueK += cv::countNonZero(ids == m) > 0;
   state.counters["K_chosen"] = res.report.K;
+  for (const auto& [k, e] : res.report.k_cv)  // the automatic K's CV error per K (docs/svbrdf-fit.md)
+    state.counters["k_cv_" + std::to_string(k)] = e;
   state.counters["K_true"] = double(trueK);
   const NormalError ne = normalError(res.svbrdf.normals, gtN);
   state.counters["normal_err_mean_deg"] = ne.mean_deg;
@@ -215,6 +218,10 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
     const eval::SetMetrics mt = accTruth.result();
     state.counters["ceiling_heldout_psnr_db"] = mt.psnr;
     state.counters["ceiling_heldout_ssim"] = mt.ssim;
+  }
+  if (std::getenv("MD_BENCH_KEEP_SESSION")) {  // diagnostics: keep the simulated, fitted session
+    std::cerr << "FitSimulated: session kept in " << dir << "\n";
+    return;
   }
   fs::remove_all(dir);
 }
