@@ -1154,6 +1154,7 @@ private:
   void pass0();
   std::vector<Basis> initBasesFromLabels(int K, const std::vector<int>& sampleLabels, int nClusters);
   std::vector<int> cluster(int K, int& nClusters, cv::Mat& centres);
+  cv::Mat sampleFeatures() const;
   // 10-fold CV error on the CV pixels: RMSE and mean absolute error.
   struct CvError {
     double rmse = 0, mae = 0;
@@ -1428,19 +1429,25 @@ void Fitter::pass0() {
 
 // k-means (cv::kmeans) on standardised features of the sample; clusters with under 0.5 % of the
 // pixels or centres closer than 0.35 standard deviations are merged away: K shrinks.
-std::vector<int> Fitter::cluster(int K, int& nClusters, cv::Mat& centres) {
+// The sample pixels' appearance features, each standardised over the sample (one row per pixel).
+cv::Mat Fitter::sampleFeatures() const {
   const int P = static_cast<int>(sample_.blk.px.size());
   cv::Mat F(P, kFeat, CV_32F);
   for (int i = 0; i < P; ++i) {
     const float* f = features_.ptr<float>(sample_.blk.px[i].y, sample_.blk.px[i].x);
     for (int k = 0; k < kFeat; ++k) F.at<float>(i, k) = f[k];
   }
-  cv::Mat mean, sd;
   for (int k = 0; k < kFeat; ++k) {
     cv::Scalar mu, s;
     cv::meanStdDev(F.col(k), mu, s);
     F.col(k) = (F.col(k) - mu[0]) / std::max(1e-3, s[0]);
   }
+  return F;
+}
+
+std::vector<int> Fitter::cluster(int K, int& nClusters, cv::Mat& centres) {
+  const int P = static_cast<int>(sample_.blk.px.size());
+  const cv::Mat F = sampleFeatures();
   std::vector<int> labels(P, 0);
   nClusters = 1;
   if (K <= 1 || P < 2 * K) {
@@ -1667,16 +1674,7 @@ std::vector<int> Fitter::splitWorstCluster(const SampleFit& prev) const {
     if (count[k] >= 2 * minCount && (worst < 0 || score[k] > score[worst])) worst = k;
   if (worst < 0) return {};
   // k-means (2) on the worst cluster's standardised features
-  cv::Mat F(P, kFeat, CV_32F);
-  for (int i = 0; i < P; ++i) {
-    const float* f = features_.ptr<float>(sample_.blk.px[i].y, sample_.blk.px[i].x);
-    for (int k = 0; k < kFeat; ++k) F.at<float>(i, k) = f[k];
-  }
-  for (int k = 0; k < kFeat; ++k) {
-    cv::Scalar mu, sd;
-    cv::meanStdDev(F.col(k), mu, sd);
-    F.col(k) = (F.col(k) - mu[0]) / std::max(1e-3, sd[0]);
-  }
+  const cv::Mat F = sampleFeatures();
   std::vector<int> rows;
   for (int i = 0; i < P; ++i)
     if (prev.labels[i] == worst) rows.push_back(i);
@@ -1725,7 +1723,8 @@ Fitter::SampleFit Fitter::fitOnSample(int K, const SampleFit* previous) {
   cv::Mat centres;
   const std::vector<int> labels = cluster(K, nc, centres);
   SampleFit best = fitSampleFrom(labels, nc);
-  if (previous && previous->nc == K - 1) {
+  // (From K = 1 the split is k-means (2) over all pixels: the first start already.)
+  if (previous && previous->nc == K - 1 && K > 2) {
     const std::vector<int> split = splitWorstCluster(*previous);
     if (!split.empty()) {
       SampleFit s = fitSampleFrom(split, K);
