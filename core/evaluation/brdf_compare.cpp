@@ -207,15 +207,24 @@ std::vector<double> sliceValues(const LocalBrdf& f, const SliceSpec& spec) {
 
 SliceError sliceError(const LocalBrdf& est, const LocalBrdf& truth, const SliceSpec& spec) {
   const auto a = sliceValues(est, spec), b = sliceValues(truth, spec);
-  double num = 0, den = 0, lg = 0;
+  double num = 0, den = 0, lg = 0, numC = 0, denC = 0, numM = 0, denM = 0;
   for (size_t j = 0; j < a.size(); ++j) {
-    num += (a[j] - b[j]) * (a[j] - b[j]);
-    den += b[j] * b[j];
+    const double e2 = (a[j] - b[j]) * (a[j] - b[j]), t2 = b[j] * b[j];
+    num += e2;
+    den += t2;
+    const double t = spec.from_deg + spec.step_deg * static_cast<double>(j);
+    if (std::abs(t) <= 10.0) numC += e2, denC += t2;
+    if (t > 20.0) numM += e2, denM += t2;
     const double d = std::log10(std::max(a[j], 0.0) + 1e-3) - std::log10(std::max(b[j], 0.0) + 1e-3);
     lg += d * d;
   }
   SliceError e;
-  e.relative_rms = den > 0 ? std::sqrt(num / den) : (num > 0 ? std::numeric_limits<double>::infinity() : 0.0);
+  auto rel = [](double n, double d) {
+    return d > 0 ? std::sqrt(n / d) : (n > 0 ? std::numeric_limits<double>::infinity() : 0.0);
+  };
+  e.relative_rms = rel(num, den);
+  e.central_relative_rms = rel(numC, denC);
+  e.mirror_side_relative_rms = rel(numM, denM);
   e.log_rms = a.empty() ? 0 : std::sqrt(lg / static_cast<double>(a.size()));
   return e;
 }

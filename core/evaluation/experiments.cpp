@@ -105,6 +105,8 @@ MerlSummary runMerlExperiment(const std::vector<std::string>& materialsIn, const
       const SliceError se = sliceError(est, truth);
       row.slice_error = se.relative_rms;
       row.slice_log_rms = se.log_rms;
+      row.slice_error_central = se.central_relative_rms;
+      row.slice_error_mirror_side = se.mirror_side_relative_rms;
       row.brdf_error = relativeRmsError(est, truth, comparisonDirections());
       row.slice_truth = sliceValues(truth);
       row.slice_fit = sliceValues(est);
@@ -122,11 +124,15 @@ MerlSummary runMerlExperiment(const std::vector<std::string>& materialsIn, const
     log::info("evaluation", "MERL " + name + ": slice error " + std::to_string(row.slice_error));
     sum.rows.push_back(std::move(row));
   }
-  std::vector<double> se, be;
+  std::vector<double> se, be, sc, sm;
   for (const auto& r : sum.rows) {
     se.push_back(r.slice_error);
     be.push_back(r.brdf_error);
+    sc.push_back(r.slice_error_central);
+    sm.push_back(r.slice_error_mirror_side);
   }
+  sum.median_slice_error_central = medianOf(sc);
+  sum.median_slice_error_mirror_side = medianOf(sm);
   sum.median_slice_error = medianOf(se);
   sum.median_brdf_error = medianOf(be);
   sum.mean_slice_error = se.empty() ? std::nan("") : std::accumulate(se.begin(), se.end(), 0.0) / static_cast<double>(se.size());
@@ -139,6 +145,7 @@ Json MerlSummary::toJson(bool with_slices) const {
   Json rs = Json::array();
   for (const auto& r : rows) {
     Json j{{"material", r.material},         {"slice_error", r.slice_error}, {"slice_log_rms", r.slice_log_rms},
+           {"slice_error_central", r.slice_error_central}, {"slice_error_mirror_side", r.slice_error_mirror_side},
            {"brdf_error", r.brdf_error},     {"heldout_rmse", r.heldout_rmse}, {"seconds", r.seconds}};
     if (with_slices) {
       j["slice_truth"] = r.slice_truth;
@@ -153,6 +160,10 @@ Json MerlSummary::toJson(bool with_slices) const {
           {"median_slice_error", median_slice_error},
           {"mean_slice_error", mean_slice_error},
           {"max_slice_error", max_slice_error},
+          {"median_slice_error_central", median_slice_error_central},
+          {"median_slice_error_mirror_side", median_slice_error_mirror_side},
+          {"slice_parts", "central: |t| <= 10 deg (theta_h = theta_d as the dome shows a flat pixel); mirror_side: "
+                          "t > 20 deg (theta_h near 0 at theta_d 32-62 deg, never observed: extrapolated)"},
           {"median_brdf_error", median_brdf_error},
           {"rows", rs}};
 }

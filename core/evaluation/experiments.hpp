@@ -36,6 +36,8 @@ struct MerlRow {
   std::string material;
   double slice_error = 0;   // relative RMS along the 135 degree slice (green)
   double slice_log_rms = 0;
+  double slice_error_central = 0;      // views within 10 degrees of the normal (SliceError)
+  double slice_error_mirror_side = 0;  // views beyond 20 degrees on the mirror side
   double brdf_error = 0;    // relative RMS over comparisonDirections(), all channels
   double heldout_rmse = 0;  // of the fit (its own report)
   double seconds = 0;       // simulate + fit + compare
@@ -45,6 +47,7 @@ struct MerlRow {
 struct MerlSummary {
   std::vector<MerlRow> rows;
   double median_slice_error = 0, mean_slice_error = 0, max_slice_error = 0;
+  double median_slice_error_central = 0, median_slice_error_mirror_side = 0;
   double median_brdf_error = 0;
   Json toJson(bool with_slices = false) const;
 };

@@ -153,7 +153,9 @@ Json BrdfReport::toJson() const {
                     {"basis_error", finite(m.basis_error)},
                     {"mixture_error", finite(m.mixture_error)},
                     {"slice_error", finite(m.slice.relative_rms)},
-                    {"slice_log_rms", finite(m.slice.log_rms)}});
+                    {"slice_log_rms", finite(m.slice.log_rms)},
+                    {"slice_error_central", finite(m.slice.central_relative_rms)},
+                    {"slice_error_mirror_side", finite(m.slice.mirror_side_relative_rms)}});
   return {{"radiometric_scale", scale},
           {"radiometric_scale_source", scale_source},
           {"basis_to_material", matching.basis_to_material},

@@ -27,6 +27,17 @@ TEST(BrdfCompare, SliceOfAMaterialWithItselfIsZeroAndWithAnotherIsNot) {
   };
   EXPECT_NEAR(sliceError(bright, localBrdf(steel)).relative_rms, 0.1, 1e-12);
   EXPECT_NEAR(relativeRmsError(bright, localBrdf(steel), comparisonDirections()), 0.1, 1e-12);
+  // The parts of the slice: a BRDF wrong only on the mirror side (views beyond 20 degrees there)
+  // keeps its central error (views within 10 degrees of the normal) at 0.
+  const LocalBrdf mirrorOff = [&](const Eigen::Vector3d& o, const Eigen::Vector3d& i) -> Eigen::Vector3d {
+    const double t = std::atan2(o.x(), o.z()) * 180 / std::numbers::pi;
+    return (t > 15 ? 2.0 : 1.0) * steel.eval(Eigen::Vector3d(0, 0, 1), o, i);
+  };
+  const SliceError part = sliceError(mirrorOff, localBrdf(steel));
+  EXPECT_EQ(part.central_relative_rms, 0.0);
+  EXPECT_NEAR(part.mirror_side_relative_rms, 1.0, 1e-12);
+  EXPECT_GT(part.relative_rms, 0.5);
+  EXPECT_NEAR(sliceError(bright, localBrdf(steel)).central_relative_rms, 0.1, 1e-12);
 }
 
 TEST(BrdfCompare, SliceGeometryPutsTheMirrorAt135Degrees) {
