@@ -50,20 +50,26 @@ void scaleNormalSlopes(svbrdf::Svbrdf& s, double sx, double sy) {
 void editNdf(svbrdf::Basis& b, double scale, double shift_deg) {
   if (!std::isfinite(scale) || scale <= 0) throw InputError("editNdf", "ndf_theta_scale", "must be positive");
   if (!std::isfinite(shift_deg) || shift_deg < 0 || shift_deg >= 90) throw InputError("editNdf", "ndf_shift_deg", "must be in [0, 90)");
-  const double before = svbrdf::ndfProjectedIntegral(b.ndf);
-  std::array<double, svbrdf::kNdfBins> out{};
   const double shift = shift_deg * std::numbers::pi / 180.0;
-  for (int i = 0; i < svbrdf::kNdfBins; ++i) {
-    const double th = svbrdf::ndfBinCentre_rad(i);
-    const double src = std::max(0.0, th - shift) / scale;
-    out[static_cast<size_t>(i)] = src >= std::numbers::pi / 2 ? 0.0 : svbrdf::ndfAt(b, src);
-  }
-  // Monotone by construction (a monotone function of a monotone argument); enforce against rounding.
-  for (int i = 1; i < svbrdf::kNdfBins; ++i) out[static_cast<size_t>(i)] = std::min(out[static_cast<size_t>(i)], out[static_cast<size_t>(i - 1)]);
-  const double after = svbrdf::ndfProjectedIntegral(out);
-  if (after > 0 && before > 0)
-    for (double& v : out) v *= before / after;
-  b.ndf = out;
+  // the same remapping of theta_h for each table the basis has (one, or one per colour channel)
+  auto remap = [&](const std::array<double, svbrdf::kNdfBins>& in) {
+    const double before = svbrdf::ndfProjectedIntegral(in);
+    std::array<double, svbrdf::kNdfBins> out{};
+    for (int i = 0; i < svbrdf::kNdfBins; ++i) {
+      const double th = svbrdf::ndfBinCentre_rad(i);
+      const double src = std::max(0.0, th - shift) / scale;
+      out[static_cast<size_t>(i)] = src >= std::numbers::pi / 2 ? 0.0 : svbrdf::tableAt(in, src);
+    }
+    // Monotone by construction (a monotone function of a monotone argument); enforce against rounding.
+    for (int i = 1; i < svbrdf::kNdfBins; ++i) out[static_cast<size_t>(i)] = std::min(out[static_cast<size_t>(i)], out[static_cast<size_t>(i - 1)]);
+    const double after = svbrdf::ndfProjectedIntegral(out);
+    if (after > 0 && before > 0)
+      for (double& v : out) v *= before / after;
+    return out;
+  };
+  b.ndf = remap(b.ndf);
+  if (b.ndf_per_channel)
+    for (auto& t : b.ndf_rgb) t = remap(t);
   if (b.shadowing_from_ndf) svbrdf::refreshShadowing(b);
 }
 

@@ -217,13 +217,19 @@ void prepareObs(const Problem& pb, const float* obs, ThreadScratch& ts, PassStat
 // Design of the weights: A[k][c][l] = radiance of basis k (unit weight).
 void buildDesign(const LutSet& luts, const PixelGeometry& g, const Shading& sh, ThreadScratch& ts) {
   const int L = g.L;
-  for (int k = 0; k < luts.K; ++k) {
-    const Eigen::Map<const ArrayXf> sp(sh.spec.data() + size_t(k) * L, L);
+  for (int k = 0; k < luts.K; ++k)
+    for (int c = 0; c < 3; ++c) ts.A[k][c] = luts.diffuse[k][c] * sh.ni;
+  for (int j = 0; j < luts.nLobes; ++j) {
+    const Eigen::Map<const ArrayXf> sp(sh.spec.data() + size_t(j) * L, L);
+    const int k = luts.lobeBasis[j];
+    for (int c = 0; c < 3; ++c)
+      if (luts.lobeFresnel[j][c] != 0) ts.A[k][c] += luts.lobeFresnel[j][c] * sp;
+  }
+  for (int k = 0; k < luts.K; ++k)
     for (int c = 0; c < 3; ++c) {
-      ts.A[k][c] = g.EPhi[c] * (luts.diffuse[k][c] * sh.ni + luts.fresnel[k][c] * sp);
+      ts.A[k][c] *= g.EPhi[c];
       if (luts.ambient[k][c] != 0) ts.A[k][c] += luts.ambient[k][c] * g.S[c];
     }
-  }
 }
 
 // Normal equations of the weights over observations weighted by M[c] (0/1); NNLS.
@@ -318,12 +324,12 @@ double residualsD(const LutSet& luts, const Problem& pb, ThreadScratch& ts, cons
     pred = wd * sh.ni;
     dA = wd * sh.dni_a;
     dB = wd * sh.dni_b;
-    for (int k = 0; k < K; ++k) {
-      const float wf = float(w[k]) * luts.fresnel[k][c];
+    for (int j = 0; j < luts.nLobes; ++j) {
+      const float wf = float(w[luts.lobeBasis[j]]) * luts.lobeFresnel[j][c];
       if (wf == 0) continue;
-      pred += wf * Eigen::Map<const ArrayXf>(sh.spec.data() + size_t(k) * L, L);
-      dA += wf * Eigen::Map<const ArrayXf>(sh.dspec_a.data() + size_t(k) * L, L);
-      dB += wf * Eigen::Map<const ArrayXf>(sh.dspec_b.data() + size_t(k) * L, L);
+      pred += wf * Eigen::Map<const ArrayXf>(sh.spec.data() + size_t(j) * L, L);
+      dA += wf * Eigen::Map<const ArrayXf>(sh.dspec_a.data() + size_t(j) * L, L);
+      dB += wf * Eigen::Map<const ArrayXf>(sh.dspec_b.data() + size_t(j) * L, L);
     }
     pred *= g.EPhi[c];
     if (luts.anyAmbient) {
@@ -706,7 +712,7 @@ void accumulatePixel(const std::vector<Basis>& bases, const Problem& pb, const c
   if (na == 0) return;
   // Observations far below the current model's prediction are shadows and left out.
   int idx[64];
-  double val[64];
+  double val[64][3];
   for (int l = 0; l < L; ++l) {
     if (pb.role[l] < 0) continue;
     const Eigen::Vector3d i(ts.geom.ix[l], ts.geom.iy[l], ts.geom.iz[l]);
@@ -734,24 +740,30 @@ void accumulatePixel(const std::vector<Basis>& bases, const Problem& pb, const c
     for (int a = 0; a < na; ++a) {
       const int k = active[a];
       const Basis& B = bases[k];
-      const double G = shadowingG(B, n, o, i);
       const double w = wIn[k];
-      const double spec = w * G / (4 * no);  // times D(h) (node values) times E Phi
-      idx[m] = k * kNodeCols;
-      val[m++] = w * ni / kPi;
+      // the NDF node columns of channel c: w G_c / (4 n.o) (times D nodes, times E Phi); G_c is the
+      // same for all channels unless the basis has one NDF per channel
+      double spec[3];
+      if (B.ndf_per_channel)
+        for (int c = 0; c < 3; ++c) spec[c] = w * shadowingG(B, n, o, i, c) / (4 * no);
+      else
+        spec[0] = spec[1] = spec[2] = w * shadowingG(B, n, o, i) / (4 * no);
+      for (int c = 0; c < 3; ++c) val[m][c] = w * ni / kPi;
+      idx[m++] = k * kNodeCols;
       if (sRel > 0) {
-        idx[m] = k * kNodeCols + 1;
-        val[m++] = w * sRel / kPi;
+        for (int c = 0; c < 3; ++c) val[m][c] = w * sRel / kPi;
+        idx[m++] = k * kNodeCols + 1;
       }
-      idx[m] = k * kNodeCols + 2 + b0;
-      val[m++] = spec * (1 - t);
+      for (int c = 0; c < 3; ++c) val[m][c] = spec[c] * (1 - t);
+      idx[m++] = k * kNodeCols + 2 + b0;
       if (t > 0 && b0 + 1 < kNdfBins) {
-        idx[m] = k * kNodeCols + 3 + b0;
-        val[m++] = spec * t;
+        for (int c = 0; c < 3; ++c) val[m][c] = spec[c] * t;
+        idx[m++] = k * kNodeCols + 3 + b0;
       }
-      const double D = (1 - t) * B.ndf[b0] + (t > 0 && b0 + 1 < kNdfBins ? t * B.ndf[b0 + 1] : 0.0);
       for (int c = 0; c < 3; ++c) {
-        pred[c] += w * (B.diffuse_rgb[c] * ni / kPi + B.fresnel_rgb[c] * B.specular * D * G / (4 * no));
+        const auto& nd = ndfTable(B, c);
+        const double D = (1 - t) * nd[b0] + (t > 0 && b0 + 1 < kNdfBins ? t * nd[b0 + 1] : 0.0);
+        pred[c] += w * B.diffuse_rgb[c] * ni / kPi + B.fresnel_rgb[c] * B.specular * D * spec[c];
         strayPred += w * B.ambient_rgb[c] / kPi * ts.geom.S[c][l];
       }
     }
@@ -771,14 +783,76 @@ void accumulatePixel(const std::vector<Basis>& bases, const Problem& pb, const c
       Eigen::MatrixXd& G = gram.G[c];
       Eigen::VectorXd& r = gram.r[c];
       for (int p = 0; p < m; ++p) {
-        const double vp = val[p] * s;
+        const double vp = val[p][c] * s;
         r(idx[p]) += vp * y;
-        for (int q = 0; q < m; ++q) G(idx[p], idx[q]) += vp * val[q] * s;
+        for (int q = 0; q < m; ++q) G(idx[p], idx[q]) += vp * val[q][c] * s;
       }
       gram.yy += y * y;
       gram.n++;
     }
   }
+}
+
+// Per-channel bases (Basis::ndf_per_channel): the channels decouple, and each channel's unknowns per
+// basis are its diffuse and ambient albedo and its own NDF steps (specular * Fresnel folded in):
+// the node-space Gram of the channel itself, solved in step space by exact block NNLS, warm-started
+// from `prev`.
+std::vector<Basis> solveBasesPerChannel(const BasisGram& gram, const std::vector<Basis>& prev,
+                                        const Eigen::MatrixXd* Gs, const Eigen::VectorXd* rs) {
+  const int K = gram.K;
+  const int NC = K * kNodeCols;
+  std::vector<Basis> out(K);
+  for (int k = 0; k < K; ++k) {
+    out[k].name = prev[k].name;
+    out[k].ndf_per_channel = true;
+    out[k].specular = 1.0;
+    out[k].fresnel_rgb.setOnes();
+  }
+  for (int c = 0; c < 3; ++c) {
+    Eigen::MatrixXd H = Gs[c];
+    const double dmax = std::max(1e-300, H.diagonal().maxCoeff());
+    for (int i = 0; i < NC; ++i) H(i, i) += 1e-10 * std::max(H(i, i), 1e-20 * dmax);
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(NC);
+    for (int k = 0; k < K; ++k) {
+      u(k * kNodeCols) = std::max(0.0, prev[k].diffuse_rgb[c]);
+      u(k * kNodeCols + 1) = std::max(0.0, prev[k].ambient_rgb[c]);
+      const auto& nd = ndfTable(prev[k], c);
+      const double sc = std::max(0.0, prev[k].specular * prev[k].fresnel_rgb[c]);
+      for (int j = 0; j < kNdfBins; ++j) {
+        const double next = j + 1 < kNdfBins ? nd[j + 1] : 0.0;
+        u(k * kNodeCols + 2 + j) = std::max(0.0, sc * (nd[j] - next));
+      }
+    }
+    auto quad = [&] { return u.dot(H * u) - 2 * u.dot(rs[c]); };
+    double fPrev = quad();
+    for (int sweep = 0; sweep < (K == 1 ? 1 : 60); ++sweep) {
+      for (int k = 0; k < K; ++k) {
+        Eigen::VectorXd rk = rs[c].segment(k * kNodeCols, kNodeCols);
+        for (int j = 0; j < K; ++j)
+          if (j != k) rk -= H.block(k * kNodeCols, j * kNodeCols, kNodeCols, kNodeCols) * u.segment(j * kNodeCols, kNodeCols);
+        u.segment(k * kNodeCols, kNodeCols) = nnlsGram(H.block(k * kNodeCols, k * kNodeCols, kNodeCols, kNodeCols), rk, 1e-12).x;
+      }
+      const double f = quad();
+      const bool settled = fPrev - f <= 1e-7 * (std::abs(f) + gram.yy);
+      fPrev = f;
+      if (settled) break;
+    }
+    for (int k = 0; k < K; ++k) {
+      Basis& b = out[k];
+      b.diffuse_rgb[c] = u(k * kNodeCols);
+      b.ambient_rgb[c] = u(k * kNodeCols + 1);
+      double acc = 0;
+      for (int j = kNdfBins - 1; j >= 0; --j) {
+        acc += u(k * kNodeCols + 2 + j);
+        b.ndf_rgb[c][j] = acc;
+      }
+    }
+  }
+  for (auto& b : out) {
+    normaliseNdf(b);
+    refreshShadowing(b);
+  }
+  return out;
 }
 
 // Solves the bases from the accumulated Gram. `prev` gives the Fresnel colours to start from.
@@ -805,6 +879,7 @@ std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& p
   Eigen::MatrixXd Gs[3];
   Eigen::VectorXd rs[3];
   for (int c = 0; c < 3; ++c) toSteps(gram.G[c], Gs[c], gram.r[c], rs[c]);
+  if (K > 0 && prev[0].ndf_per_channel) return solveBasesPerChannel(gram, prev, Gs, rs);
 
   Eigen::MatrixXd F(K, 3);
   for (int k = 0; k < K; ++k)
@@ -1427,8 +1502,6 @@ void Fitter::pass0() {
   }
 }
 
-// k-means (cv::kmeans) on standardised features of the sample; clusters with under 0.5 % of the
-// pixels or centres closer than 0.35 standard deviations are merged away: K shrinks.
 // The sample pixels' appearance features, each standardised over the sample (one row per pixel).
 cv::Mat Fitter::sampleFeatures() const {
   const int P = static_cast<int>(sample_.blk.px.size());
@@ -1445,6 +1518,8 @@ cv::Mat Fitter::sampleFeatures() const {
   return F;
 }
 
+// k-means (cv::kmeans) on standardised features of the sample; clusters with under 0.5 % of the
+// pixels or centres closer than 0.35 standard deviations are merged away: K shrinks.
 std::vector<int> Fitter::cluster(int K, int& nClusters, cv::Mat& centres) {
   const int P = static_cast<int>(sample_.blk.px.size());
   const cv::Mat F = sampleFeatures();
@@ -1507,6 +1582,7 @@ std::vector<Basis> Fitter::initBasesFromLabels(int K, const std::vector<int>& la
   std::vector<Basis> start(K);
   for (int k = 0; k < K; ++k) {
     start[k] = makeBeckmannBasis(Eigen::Vector3d::Constant(0.5), 0.0, 0.3, Eigen::Vector3d::Ones(), false);
+    if (opt_.ndf_per_channel) makePerChannel(start[k]);
     start[k].name = "basis " + std::to_string(k);
   }
   // First basis solve with the V-groove G (shadowing_from_ndf == false); no shadow test yet

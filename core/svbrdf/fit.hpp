@@ -111,6 +111,10 @@ struct FitOptions {
   // the lit LED's power, modelled per light as fraction(theta) cos(theta) falloff intensity (linear
   // in the LED's polar angle theta between the two fractions) and per basis by ambient_rgb.
   bool stray_light = false;  // measured: no gain on the simulator's sessions at 48^2 (docs)
+  // One NDF per colour channel in every basis (Basis::ndf_per_channel; an extension of the paper's
+  // model, which has one monochrome NDF and a constant RGB Fresnel colour): measured materials have
+  // lobes of different widths per channel. Costs about twice the shading time (docs/svbrdf-fit.md).
+  bool ndf_per_channel = false;
   double stray_zenith = 0.10;
   double stray_grazing = 0.03;
   bool resume = false;              // continue a fit interrupted after a completed iteration

@@ -21,13 +21,21 @@ inline constexpr int kMaxK = 16;
 
 using ArrayXf = Eigen::ArrayXf;
 
+// The tables are per *lobe*: a paper-model basis has one lobe (its NDF, coloured by fresnel_rgb), a
+// per-channel basis (Basis::ndf_per_channel) three, one per colour channel, each seen in its own
+// channel only. Shading produces one specular term per lobe; lobe j belongs to basis lobeBasis[j]
+// and contributes lobeFresnel[j][c] times its term to channel c.
+inline constexpr int kMaxLobes = 3 * kMaxK;
+
 struct LutSet {
   int K = 0;
-  std::vector<float> D;   // (kLutN + 2) * K: D(theta(u)) * specular
-  std::vector<float> G1;  // (kLutN + 2) * K: APS G1(theta(u)) (1 for V-groove bases)
-  std::vector<char> aps;
+  int nLobes = 0;
+  std::vector<float> D;   // (kLutN + 2) * nLobes: D(theta(u)) * specular
+  std::vector<float> G1;  // (kLutN + 2) * nLobes: APS G1(theta(u)) (1 for V-groove bases)
+  std::vector<char> aps;  // per lobe
+  int lobeBasis[kMaxLobes] = {};
+  float lobeFresnel[kMaxLobes][3] = {};
   float diffuse[kMaxK][3] = {};  // rho_d / pi
-  float fresnel[kMaxK][3] = {};
   float ambient[kMaxK][3] = {};  // ambient_rgb / pi (response to the stray light)
   bool anyVgroove = false;
   bool anyAmbient = false;
@@ -35,22 +43,33 @@ struct LutSet {
   LutSet() = default;
   explicit LutSet(const std::vector<Basis>& bases) {
     K = static_cast<int>(bases.size());
-    D.assign(size_t(kLutN + 2) * K, 0.0f);
-    G1.assign(size_t(kLutN + 2) * K, 1.0f);
-    aps.assign(K, 0);
+    if (K > kMaxK) throw std::invalid_argument("svbrdf kernel: at most 16 bases");
+    nLobes = 0;
+    for (const Basis& b : bases) nLobes += b.ndf_per_channel ? 3 : 1;
+    D.assign(size_t(kLutN + 2) * nLobes, 0.0f);
+    G1.assign(size_t(kLutN + 2) * nLobes, 1.0f);
+    aps.assign(nLobes, 0);
+    int j = 0;
     for (int k = 0; k < K; ++k) {
       const Basis& b = bases[k];
-      aps[k] = b.shadowing_from_ndf;
       anyVgroove |= !b.shadowing_from_ndf;
-      for (int j = 0; j <= kLutN + 1; ++j) {
-        const double u = std::min(1.0, double(j) / kLutN);
-        const double theta = std::acos(std::clamp(1.0 - u * u, -1.0, 1.0));
-        D[size_t(j) * K + k] = static_cast<float>(ndfAt(b, theta) * b.specular);
-        G1[size_t(j) * K + k] = static_cast<float>(b.shadowing_from_ndf ? tableAt(b.shadowing_table, theta) : 1.0);
+      const int nl = b.ndf_per_channel ? 3 : 1;
+      for (int q = 0; q < nl; ++q, ++j) {
+        lobeBasis[j] = k;
+        aps[j] = b.shadowing_from_ndf;
+        for (int c = 0; c < 3; ++c)
+          lobeFresnel[j][c] = (nl == 1 || c == q) ? static_cast<float>(b.fresnel_rgb[c]) : 0.0f;
+        const auto& nd = ndfTable(b, nl == 1 ? 0 : q);
+        const auto& sh = shadowingTable(b, nl == 1 ? 0 : q);
+        for (int i = 0; i <= kLutN + 1; ++i) {
+          const double u = std::min(1.0, double(i) / kLutN);
+          const double theta = std::acos(std::clamp(1.0 - u * u, -1.0, 1.0));
+          D[size_t(i) * nLobes + j] = static_cast<float>(tableAt(nd, theta) * b.specular);
+          G1[size_t(i) * nLobes + j] = static_cast<float>(b.shadowing_from_ndf ? tableAt(sh, theta) : 1.0);
+        }
       }
       for (int c = 0; c < 3; ++c) {
         diffuse[k][c] = static_cast<float>(b.diffuse_rgb[c] * kInvPi);
-        fresnel[k][c] = static_cast<float>(b.fresnel_rgb[c]);
         ambient[k][c] = static_cast<float>(b.ambient_rgb[c] * kInvPi);
         anyAmbient |= b.ambient_rgb[c] != 0;
       }
@@ -141,10 +160,11 @@ inline void computeGeometry(const LightTable& lt, const Eigen::Vector3d& p, Pixe
   }
 }
 
-// Per-basis shading terms for one normal over all lights of a pixel:
+// Per-lobe shading terms for one normal over all lights of a pixel:
 //   ni[l]            = max(0, n.i)
-//   spec[k*L + l]    = specular * D(h) G / (4 n.o)   (the cosine n.i cancels; 0 where n.i <= 0)
-// so that the radiance of basis k in channel c is  EPhi_c[l] (diffuse_kc ni + F_kc spec).
+//   spec[j*L + l]    = specular * D_j(h) G_j / (4 n.o)   (the cosine n.i cancels; 0 where n.i <= 0)
+// so that the radiance of basis k in channel c is  EPhi_c[l] (diffuse_kc ni + sum over the lobes j of
+// k of lobeFresnel_jc spec_j).
 struct Shading {
   ArrayXf ni, nh, uh, ui;
   std::vector<float> spec;
@@ -174,7 +194,7 @@ template <bool kDeriv, class S>
 inline void shadeImpl(const LutSet& luts, const PixelGeometry& g, const Eigen::Vector3f& n, const Eigen::Vector3f& o,
                       const Eigen::Vector3f& t1, const Eigen::Vector3f& t2, S& s) {
   const int L = g.L;
-  const int K = luts.K;
+  const int K = luts.nLobes;  // the loops below run over lobes (one per basis for the paper's model)
   s.spec.resize(size_t(K) * L);
   const float noRaw = n.dot(o);
   const float no = std::max(1e-3f, noRaw);
@@ -201,7 +221,7 @@ inline void shadeImpl(const LutSet& luts, const PixelGeometry& g, const Eigen::V
     s.dni_a = (niRaw > 0.0f).select(t1.x() * g.ix + t1.y() * g.iy + t1.z() * g.iz, 0.0f);
     s.dni_b = (niRaw > 0.0f).select(t2.x() * g.ix + t2.y() * g.iy + t2.z() * g.iz, 0.0f);
   }
-  float g1o[kMaxK], dg1oA[kMaxK], dg1oB[kMaxK];
+  float g1o[kMaxLobes], dg1oA[kMaxLobes], dg1oB[kMaxLobes];
   {
     const float uo = std::sqrt(std::max(0.0f, 1.0f - no));
     int io;
@@ -310,9 +330,9 @@ inline void mixturePrediction(const LutSet& luts, const PixelGeometry& g, const 
     float wd = 0;
     for (int k = 0; k < K; ++k) wd += float(w[k]) * luts.diffuse[k][c];
     out[c] = wd * s.ni;
-    for (int k = 0; k < K; ++k) {
-      const float wf = float(w[k]) * luts.fresnel[k][c];
-      if (wf != 0) out[c] += wf * Eigen::Map<const ArrayXf>(s.spec.data() + size_t(k) * L, L);
+    for (int j = 0; j < luts.nLobes; ++j) {
+      const float wf = float(w[luts.lobeBasis[j]]) * luts.lobeFresnel[j][c];
+      if (wf != 0) out[c] += wf * Eigen::Map<const ArrayXf>(s.spec.data() + size_t(j) * L, L);
     }
     out[c] *= g.EPhi[c];
     if (luts.anyAmbient) {

@@ -77,6 +77,20 @@ double tableAt(const std::array<double, kNdfBins>& table, double theta_rad) {
 
 double ndfAt(const Basis& b, double theta_h_rad) { return tableAt(b.ndf, theta_h_rad); }
 
+const std::array<double, kNdfBins>& ndfTable(const Basis& b, int c) {
+  return b.ndf_per_channel ? b.ndf_rgb[static_cast<size_t>(c)] : b.ndf;
+}
+const std::array<double, kNdfBins>& shadowingTable(const Basis& b, int c) {
+  return b.ndf_per_channel ? b.shadowing_rgb[static_cast<size_t>(c)] : b.shadowing_table;
+}
+
+void makePerChannel(Basis& b) {
+  if (b.ndf_per_channel) return;
+  b.ndf_per_channel = true;
+  b.ndf_rgb.fill(b.ndf);
+  b.shadowing_rgb.fill(b.shadowing_table);
+}
+
 double shadowingAt(const Basis& b, double theta_rad) {
   if (b.shadowing_from_ndf) return tableAt(b.shadowing_table, theta_rad);
   return theta_rad < kPi / 2 ? 1.0 : 0.0;
@@ -97,6 +111,14 @@ double shadowingG(const Basis& b, const Eigen::Vector3d& n, const Eigen::Vector3
   return tableAt(b.shadowing_table, to) * tableAt(b.shadowing_table, ti);
 }
 
+double shadowingG(const Basis& b, const Eigen::Vector3d& n, const Eigen::Vector3d& o, const Eigen::Vector3d& i, int c) {
+  if (!b.shadowing_from_ndf || !b.ndf_per_channel) return shadowingG(b, n, o, i);
+  const auto& t = shadowingTable(b, c);
+  const double to = std::acos(std::clamp(n.dot(o), -1.0, 1.0));
+  const double ti = std::acos(std::clamp(n.dot(i), -1.0, 1.0));
+  return tableAt(t, to) * tableAt(t, ti);
+}
+
 double ndfProjectedIntegral(const std::array<double, kNdfBins>& ndf) {
   const Quadrature& q = quad();
   double s = 0;
@@ -105,6 +127,34 @@ double ndfProjectedIntegral(const std::array<double, kNdfBins>& ndf) {
 }
 
 void normaliseNdf(Basis& b) {
+  if (b.ndf_per_channel) {
+    Eigen::Vector3d scale;
+    for (int c = 0; c < 3; ++c) {
+      auto& t = b.ndf_rgb[static_cast<size_t>(c)];
+      const double I = ndfProjectedIntegral(t);
+      if (!(I > 0) || !std::isfinite(I)) {
+        t.fill(0.0);
+        scale[c] = 0;
+        continue;
+      }
+      for (double& v : t) v /= I;
+      scale[c] = b.specular * b.fresnel_rgb[c] * I;
+    }
+    const double m = scale.maxCoeff();
+    b.specular = m > 0 ? m : 0.0;
+    b.fresnel_rgb = m > 0 ? Eigen::Vector3d(scale / m) : Eigen::Vector3d::Ones();
+    // the mean of the normalised tables (channels without a lobe left out) is normalised too
+    b.ndf.fill(0.0);
+    int n = 0;
+    for (int c = 0; c < 3; ++c)
+      if (scale[c] > 0) {
+        for (int j = 0; j < kNdfBins; ++j) b.ndf[static_cast<size_t>(j)] += b.ndf_rgb[static_cast<size_t>(c)][static_cast<size_t>(j)];
+        ++n;
+      }
+    if (n > 0)
+      for (double& v : b.ndf) v /= n;
+    return;
+  }
   const double I = ndfProjectedIntegral(b.ndf);
   if (!(I > 0) || !std::isfinite(I)) {
     b.ndf.fill(0.0);
@@ -136,6 +186,8 @@ std::array<double, kNdfBins> shadowingFromNdf(const std::array<double, kNdfBins>
 
 void refreshShadowing(Basis& b) {
   b.shadowing_table = shadowingFromNdf(b.ndf);
+  if (b.ndf_per_channel)
+    for (int c = 0; c < 3; ++c) b.shadowing_rgb[static_cast<size_t>(c)] = shadowingFromNdf(b.ndf_rgb[static_cast<size_t>(c)]);
   b.shadowing_from_ndf = true;
 }
 
@@ -182,6 +234,18 @@ BasisTerms basisTerms(const Basis& b, const Eigen::Vector3d& n, const Eigen::Vec
 }
 
 Eigen::Vector3d evalBasis(const Basis& b, const Eigen::Vector3d& n, const Eigen::Vector3d& o, const Eigen::Vector3d& i) {
+  if (b.ndf_per_channel) {
+    const double no = n.dot(o), ni = n.dot(i);
+    if (no <= 0 || ni <= 0) return Eigen::Vector3d::Zero();
+    const Eigen::Vector3d h = (o + i).normalized();
+    const double th = std::acos(std::clamp(n.dot(h), -1.0, 1.0));
+    Eigen::Vector3d f = b.diffuse_rgb / kPi;
+    for (int c = 0; c < 3; ++c) {
+      const double D = tableAt(ndfTable(b, c), th);
+      if (D > 0) f[c] += b.specular * b.fresnel_rgb[c] * D * shadowingG(b, n, o, i, c) / (4 * no * ni);
+    }
+    return f;
+  }
   const BasisTerms t = basisTerms(b, n, o, i);
   return b.diffuse_rgb * t.diffuse + b.fresnel_rgb * (b.specular * t.specular_shape);
 }
@@ -225,6 +289,15 @@ Json basesToJson(const std::vector<Basis>& bases) {
     jb["ndf"] = table(b.ndf);
     jb["shadowing"] = b.shadowing_from_ndf ? "aps2000" : "vgroove";
     jb["shadowing_table"] = table(b.shadowing_table);
+    if (b.ndf_per_channel) {
+      Json n = Json::array(), g = Json::array();
+      for (int c = 0; c < 3; ++c) {
+        n.push_back(table(b.ndf_rgb[static_cast<size_t>(c)]));
+        g.push_back(table(b.shadowing_rgb[static_cast<size_t>(c)]));
+      }
+      jb["ndf_rgb"] = n;
+      jb["shadowing_rgb"] = g;
+    }
     arr.push_back(jb);
   }
   Json doc;
@@ -269,6 +342,25 @@ std::vector<Basis> basesFromJson(const JsonRef& j) {
       if (allZero(b.shadowing_table)) b.shadowing_table = shadowingFromNdf(b.ndf);
     } else if (sh != "vgroove") {
       jb["shadowing"].fail("expected \"vgroove\" or \"aps2000\"");
+    }
+    if (jb.has("ndf_rgb")) {
+      const JsonRef nr = jb["ndf_rgb"];
+      nr.requireArray();
+      if (nr.size() != 3) nr.fail("expected 3 tables (R, G, B)");
+      b.ndf_per_channel = true;
+      for (size_t c = 0; c < 3; ++c) {
+        b.ndf_rgb[c] = readTable(nr[c]);
+        for (double v : b.ndf_rgb[c])
+          if (v < 0) nr[c].fail("NDF values must be >= 0");
+      }
+      for (size_t c = 0; c < 3; ++c) {
+        b.shadowing_rgb[c] = b.shadowing_table;
+        if (b.shadowing_from_ndf) {
+          const bool given = jb.has("shadowing_rgb") && jb["shadowing_rgb"].size() == 3;
+          b.shadowing_rgb[c] = given ? readTable(jb["shadowing_rgb"][c]) : shadowingFromNdf(b.ndf_rgb[c]);
+          if (allZero(b.shadowing_rgb[c])) b.shadowing_rgb[c] = shadowingFromNdf(b.ndf_rgb[c]);
+        }
+      }
     }
     out.push_back(b);
   }

@@ -48,7 +48,23 @@ struct Basis {
   // The fit predicts ambient_rgb / pi * stray_l per light (FitOptions::stray_*; docs/svbrdf-fit.md).
   Eigen::Vector3d ambient_rgb = Eigen::Vector3d::Zero();
   std::string name;                                        // optional label ("basis 0", material name)
+  // Extension beyond the paper's model (FitOptions::ndf_per_channel): one NDF per colour channel.
+  // When set, channel c has the lobe specular * fresnel_rgb[c] * ndf_rgb[c] (each table normalised
+  // like `ndf`, so fresnel_rgb carries each channel's lobe scale) and the APS shadowing derived from
+  // it (shadowing_rgb[c]); `ndf` and `shadowing_table` then hold the mean of the three (for display
+  // and for code that wants one lobe). Measured materials (MERL) have lobes of different widths per
+  // channel, which one monochrome NDF cannot represent: docs/svbrdf-fit.md.
+  bool ndf_per_channel = false;
+  std::array<std::array<double, kNdfBins>, 3> ndf_rgb{};
+  std::array<std::array<double, kNdfBins>, 3> shadowing_rgb{};
 };
+
+// The NDF table and the shadowing table a basis uses for channel c (ndf / shadowing_table unless
+// ndf_per_channel).
+const std::array<double, kNdfBins>& ndfTable(const Basis& b, int c);
+const std::array<double, kNdfBins>& shadowingTable(const Basis& b, int c);
+// A paper-model basis as a per-channel one (the three channels start equal to `ndf`).
+void makePerChannel(Basis& b);
 
 // Bin centre of bin b in radians.
 double ndfBinCentre_rad(int b);
@@ -62,15 +78,20 @@ double shadowingAt(const Basis& b, double theta_rad);
 double vgrooveG(const Eigen::Vector3d& n, const Eigen::Vector3d& o, const Eigen::Vector3d& i);
 // The full G used by evalBasis (V-groove or APS product, per shadowing_from_ndf).
 double shadowingG(const Basis& b, const Eigen::Vector3d& n, const Eigen::Vector3d& o, const Eigen::Vector3d& i);
+// The same for channel c (differs only for a per-channel basis).
+double shadowingG(const Basis& b, const Eigen::Vector3d& n, const Eigen::Vector3d& o, const Eigen::Vector3d& i, int c);
 
 // integral D(h) (h.n) dw_h over the hemisphere (numerically, with the table's interpolation).
 double ndfProjectedIntegral(const std::array<double, kNdfBins>& ndf);
 // Scales the NDF so that ndfProjectedIntegral == 1 and folds the factor into `specular`
 // (the product specular * D is unchanged). A zero NDF becomes specular = 0, D = 0.
+// A per-channel basis: each channel's table is normalised, the factors go into specular *
+// fresnel_rgb (largest channel of fresnel_rgb 1), and `ndf` becomes the mean of the three.
 void normaliseNdf(Basis& b);
 // APS 2000 G1 table from an NDF (normalised internally): G1(theta_k) at the 90 bin centres.
 std::array<double, kNdfBins> shadowingFromNdf(const std::array<double, kNdfBins>& ndf);
-// Recomputes b.shadowing_table from b.ndf and sets shadowing_from_ndf = true.
+// Recomputes b.shadowing_table from b.ndf (and shadowing_rgb from ndf_rgb) and sets
+// shadowing_from_ndf = true.
 void refreshShadowing(Basis& b);
 
 // Beckmann NDF (normalised: integral D cos = 1), slope RMS `alpha`; and the Smith G1 that
@@ -100,7 +121,8 @@ struct Svbrdf {
 
 // bases.json: {"model": "microdome-nam2016", "ndf_bins": 90, "ndf_bin_deg": 1, "fresnel": "constant-rgb",
 //              "bases": [{"name", "diffuse_rgb": [3], "specular", "fresnel_rgb": [3], "ndf": [90],
-//                         "shadowing": "vgroove" | "aps2000", "shadowing_table": [90]}]}
+//                         "shadowing": "vgroove" | "aps2000", "shadowing_table": [90]
+//                         [, "ndf_rgb": [[90] x 3], "shadowing_rgb": [[90] x 3]]}]}   (per-channel bases)
 Json basesToJson(const std::vector<Basis>&);
 std::vector<Basis> basesFromJson(const JsonRef&);
 // results/svbrdf/: bases.json, weights_<k>.exr (Y, float), normals.exr (RGB, float).

@@ -204,6 +204,17 @@ TEST(Relight, NdfEditKeepsAlbedoAndMonotonicity) {
   EXPECT_GT(svbrdf::ndfAt(b, 10 * std::numbers::pi / 180), at10);  // a wider lobe
   EXPECT_LT(b.ndf[0], at0);                                          // with a lower peak
   EXPECT_THROW(editNdf(b, -1.0, 0.0), InputError);
+  // a basis with one NDF per colour channel: every channel's lobe is widened the same way
+  svbrdf::Basis pc = svbrdf::makeBeckmannBasis({0.1, 0.1, 0.1}, 1.0, 0.1);
+  svbrdf::makePerChannel(pc);
+  pc.ndf_rgb[2] = svbrdf::makeBeckmannBasis({0.1, 0.1, 0.1}, 1.0, 0.3).ndf;
+  svbrdf::refreshShadowing(pc);
+  const double peakR = pc.ndf_rgb[0][0], peakB = pc.ndf_rgb[2][0];
+  editNdf(pc, 2.0, 0.0);
+  EXPECT_LT(pc.ndf_rgb[0][0], peakR);
+  EXPECT_LT(pc.ndf_rgb[2][0], peakB);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(svbrdf::ndfProjectedIntegral(pc.ndf_rgb[size_t(c)]), 1.0, 1e-3) << c;
+  EXPECT_GT(pc.ndf_rgb[0][0], pc.ndf_rgb[2][0]);  // red stays the narrower lobe
 }
 
 TEST(Relight, BadEditFilesGiveClearErrors) {

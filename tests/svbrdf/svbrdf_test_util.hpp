@@ -27,6 +27,17 @@ inline std::vector<Basis> twoBases() {
   return {a, b};
 }
 
+// A basis with one Beckmann lobe per colour channel (Basis::ndf_per_channel), slope RMS alpha[c].
+inline Basis perChannelBeckmann(const Eigen::Vector3d& diffuse, double specular, const Eigen::Vector3d& alpha,
+                                const Eigen::Vector3d& fresnel) {
+  Basis b = makeBeckmannBasis(diffuse, specular, alpha[0], fresnel);
+  makePerChannel(b);
+  for (int c = 1; c < 3; ++c) b.ndf_rgb[c] = makeBeckmannBasis(diffuse, specular, alpha[c]).ndf;
+  normaliseNdf(b);
+  refreshShadowing(b);
+  return b;
+}
+
 // Left third basis 0, right third basis 1, middle third a 0.7/0.3 mixture.
 inline cv::Mat twoWeights(int size) {
   cv::Mat w(size, size, CV_32FC2);

@@ -156,6 +156,52 @@ TEST(SvbrdfFit, BasisUpdateLowersTheTrainingErrorWithAGlossyLobe) {
   EXPECT_LT(its.back().train_rmse, its.front().train_rmse);
 }
 
+// Bases whose lobes differ per colour channel (as the MERL fits' do): the paper's model (one NDF per
+// basis) cannot fit them and its refined normals drift to absorb the misfit; with one NDF per
+// channel (FitOptions::ndf_per_channel) the fit recovers each channel's lobe and keeps the normals.
+TEST(SvbrdfFit, PerChannelNdfsFitLobesThatDifferPerChannel) {
+  Truth t;
+  t.bases[0] = perChannelBeckmann({0.3, 0.15, 0.08}, 0.5, {0.07, 0.2, 0.4}, {1.0, 0.9, 0.8});
+  t.bases[1] = perChannelBeckmann({0.08, 0.2, 0.35}, 0.7, {0.35, 0.15, 0.1}, {0.8, 1.0, 0.9});
+  auto src = makeSyntheticSource(t.rig, t.bases, t.w, t.n);
+  FitInput in;
+  in.source = src.get();
+  in.rig = &t.rig;
+  in.initial_normals = t.n;
+  FitOptions opt = quickOptions();
+  opt.max_iterations = 6;
+  const FitResult mono = fitSvbrdf(in, opt);
+  opt.ndf_per_channel = true;
+  const FitResult rgb = fitSvbrdf(in, opt);
+  ASSERT_EQ(rgb.svbrdf.K(), 2);
+  const double eMono = mono.report.iterations.back().train_rmse, eRgb = rgb.report.iterations.back().train_rmse;
+  // measured: 0.00034 against 0.065 (the per-channel fit still converging at iteration 6)
+  EXPECT_LT(eRgb, 0.02 * eMono) << "train RMSE: per channel " << eRgb << ", one NDF " << eMono;
+  const double nMono = normalError(mono.svbrdf.normals, t.n).mean_deg;
+  const double nRgb = normalError(rgb.svbrdf.normals, t.n).mean_deg;
+  EXPECT_LT(nRgb, 0.05) << "normal error: per channel " << nRgb << ", one NDF " << nMono;
+
+  const auto m = matchBases(rgb.svbrdf.bases, t.bases);
+  ASSERT_NE(m[0], m[1]);
+  for (int k = 0; k < 2; ++k) {
+    const Basis& f = rgb.svbrdf.bases[m[k]];
+    const Basis& g = t.bases[k];
+    ASSERT_TRUE(f.ndf_per_channel);
+    for (int c = 0; c < 3; ++c) {
+      // each channel's lobe (specular * F_c * D_c) over the well-observed theta_h range (the first
+      // bins, theta_h < 4 degrees, are seen by few pixel-light pairs: a broad lobe's peak there trades
+      // with the diffuse term, 9 % on the red lobe of alpha 0.35)
+      const double peak = g.specular * g.fresnel_rgb[c] * g.ndf_rgb[c][0];
+      for (int b = 4; b < 30; ++b)
+        EXPECT_NEAR(f.specular * f.fresnel_rgb[c] * f.ndf_rgb[c][b], g.specular * g.fresnel_rgb[c] * g.ndf_rgb[c][b],
+                    0.05 * peak)
+            << "basis " << k << " channel " << c << " bin " << b;
+      for (int b = 1; b < kNdfBins; ++b) EXPECT_LE(f.ndf_rgb[c][b], f.ndf_rgb[c][b - 1] + 1e-12);
+      EXPECT_NEAR(ndfProjectedIntegral(f.ndf_rgb[c]), 1.0, 1e-6);
+    }
+  }
+}
+
 // The stray-light model's plumbing (FitOptions::stray_light, off by default): renders with a known
 // stray-light response per basis; started from the true state, the fit's first pass (weights
 // re-solved with the model's stray term) reproduces the data exactly, and without the stray term

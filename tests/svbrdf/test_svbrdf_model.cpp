@@ -11,6 +11,7 @@
 #include "core/svbrdf/model.hpp"
 #include "core/svbrdf/nnls.hpp"
 #include "core/util/error.hpp"
+#include "svbrdf_test_util.hpp"
 
 using namespace md::svbrdf;
 
@@ -239,6 +240,102 @@ TEST(SvbrdfModel, JsonRoundTripAndValidation) {
   bad = j;
   bad["bases"][1]["specular"] = -1;
   EXPECT_THROW(basesFromJson(md::JsonRef(bad, "bases.json")), md::InputError);
+}
+
+// A basis with one NDF per colour channel (Basis::ndf_per_channel): channel c of it is channel c of
+// the paper-model basis with that channel's lobe; normalising moves each table's scale into
+// specular * fresnel_rgb without changing the BRDF; bases.json keeps the three tables.
+TEST(SvbrdfModel, PerChannelNdfEvaluatesEachChannelsOwnLobe) {
+  using md::svbrdf::testing::perChannelBeckmann;
+  const Eigen::Vector3d diffuse(0.3, 0.2, 0.1), alpha(0.1, 0.25, 0.5), fresnel(1.0, 0.8, 0.6);
+  const Basis b = perChannelBeckmann(diffuse, 0.4, alpha, fresnel);
+  ASSERT_TRUE(b.ndf_per_channel);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(ndfProjectedIntegral(b.ndf_rgb[c]), 1.0, 1e-9) << c;
+  EXPECT_NEAR(ndfProjectedIntegral(b.ndf), 1.0, 1e-9);  // the mean kept for display
+  EXPECT_NEAR(b.specular, 0.4, 1e-9);
+  EXPECT_NEAR(b.fresnel_rgb[2], 0.6, 1e-9);
+  const Eigen::Vector3d n = Eigen::Vector3d(0.1, -0.05, 1).normalized(), o(0, 0, 1);
+  int compared = 0;
+  for (double th : {0.05, 0.2, 0.4, 0.7, 1.1})
+    for (double ph : {0.3, 2.0, 4.0}) {
+      const Eigen::Vector3d i(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+      const Eigen::Vector3d f = evalBasis(b, n, o, i);
+      for (int c = 0; c < 3; ++c) {
+        const Eigen::Vector3d ref = evalBasis(makeBeckmannBasis(diffuse, 0.4, alpha[c], fresnel), n, o, i);
+        EXPECT_NEAR(f[c], ref[c], 1e-9 * (1 + ref[c])) << "theta " << th << " phi " << ph << " channel " << c;
+        ++compared;
+      }
+      // reciprocity holds per channel as well
+      EXPECT_LT((f - evalBasis(b, n, i, o)).norm(), 1e-9 * (1 + f.norm()));
+    }
+  EXPECT_EQ(compared, 45);
+  // the widest lobe (blue) reflects more at wide half-angles than the narrowest (red) would
+  const Eigen::Vector3d wide(std::sin(0.9), 0, std::cos(0.9));
+  const Eigen::Vector3d fw = evalBasis(b, Eigen::Vector3d(0, 0, 1), o, wide) - diffuse / M_PI;
+  EXPECT_GT(fw[2] / fresnel[2], 10 * fw[0] / fresnel[0]);
+  // normalising an unnormalised table leaves the BRDF unchanged
+  Basis u = b;
+  for (double& v : u.ndf_rgb[1]) v *= 3.0;
+  u.specular = 0.4;
+  u.fresnel_rgb = fresnel;
+  const Eigen::Vector3d i(0.3, 0.1, 0.95);
+  const Eigen::Vector3d before = evalBasis(u, n, o, i.normalized());
+  normaliseNdf(u);
+  EXPECT_LT((evalBasis(u, n, o, i.normalized()) - before).norm(), 1e-9 * before.norm());
+  EXPECT_NEAR(u.fresnel_rgb.maxCoeff(), 1.0, 1e-12);
+  // bases.json keeps the three tables and their shadowing
+  const md::Json j = basesToJson({b});
+  ASSERT_TRUE(j["bases"][0].contains("ndf_rgb"));
+  const auto back = basesFromJson(md::JsonRef(j, "bases.json"));
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_TRUE(back[0].ndf_per_channel);
+  EXPECT_LT((evalBasis(back[0], n, o, i.normalized()) - evalBasis(b, n, o, i.normalized())).norm(), 1e-12);
+  md::Json bad = j;
+  bad["bases"][0]["ndf_rgb"].erase(2);
+  EXPECT_THROW(basesFromJson(md::JsonRef(bad, "bases.json")), md::InputError);
+}
+
+// The fit's tabulated kernel (lobes: one per paper-model basis, three per per-channel basis) predicts
+// what the reference evalBasis does, for a mixture of both kinds.
+TEST(SvbrdfKernel, MixturePredictionMatchesEvalBasisWithPerChannelLobes) {
+  using namespace md::svbrdf::detail;
+  using md::svbrdf::testing::perChannelBeckmann;
+  const std::vector<Basis> bases = {makeBeckmannBasis({0.5, 0.3, 0.2}, 0.4, 0.15, {1, 0.9, 0.7}),
+                                    perChannelBeckmann({0.1, 0.2, 0.3}, 0.6, {0.08, 0.2, 0.45}, {0.7, 1.0, 0.5})};
+  const LutSet luts(bases);
+  ASSERT_EQ(luts.nLobes, 4);
+  md::Rig rig;
+  rig.lights = md::defaultDomeLayout();
+  LightTable lt;
+  for (const auto& l : rig.lights) {
+    lt.pos_or_dir.push_back(l.position_mm);
+    lt.intensity.push_back(l.intensity_rgb.cast<float>());
+  }
+  lt.prepare();
+  PixelGeometry g;
+  const Eigen::Vector3d p(0.2, -0.1, 0.0);
+  computeGeometry(lt, p, g);
+  const Eigen::Vector3f n = Eigen::Vector3f(0.15f, -0.1f, 1.0f).normalized(), o(0, 0, 1);
+  Shading s;
+  shadeBases(luts, g, n, o, s);
+  const double w[2] = {0.4, 0.6};
+  const float wf[2] = {0.4f, 0.6f};
+  ArrayXf pred[3];
+  mixturePrediction(luts, g, s, w, pred);
+  double worst = 0, peak = 0;
+  for (int l = 0; l < g.L; ++l) {
+    const Eigen::Vector3d i(g.ix[l], g.iy[l], g.iz[l]);
+    const double ni = n.cast<double>().dot(i);
+    const Eigen::Vector3d ref =
+        ni > 0 ? Eigen::Vector3d(evalMixture(bases, wf, n.cast<double>(), o.cast<double>(), i) * ni) : Eigen::Vector3d::Zero();
+    for (int c = 0; c < 3; ++c) {
+      const double r = ref[c] * g.EPhi[c][l];
+      peak = std::max(peak, std::abs(r));
+      worst = std::max(worst, std::abs(pred[c][l] - r));
+    }
+  }
+  ASSERT_GT(peak, 0);
+  EXPECT_LT(worst, 2e-3 * peak);  // the tables' resampling and float arithmetic
 }
 
 // The normal step's analytic Jacobian (kernel.hpp shadeBasesD) against central differences of the

@@ -49,6 +49,8 @@ void BM_EvalMerl(benchmark::State& st) {
   o.size = static_cast<int>(st.range(0));
   o.point_lights = st.range(2) > 0 ? static_cast<int>(st.range(2)) : -1;
   o.work_dir = scratchDir("merl");
+  const char* ndf = std::getenv("MD_BENCH_NDF");  // rgb: one NDF per colour channel
+  o.fit.ndf_per_channel = ndf && std::string(ndf) == "rgb";
   o.keep_sessions = false;
   const auto& table = md::sim::merlMaterials();
   const size_t n = std::min(table.size(), static_cast<size_t>(st.range(1)));
@@ -62,6 +64,8 @@ void BM_EvalMerl(benchmark::State& st) {
   st.counters["mean_slice_error"] = sum.mean_slice_error;
   st.counters["max_slice_error"] = sum.max_slice_error;
   st.counters["median_brdf_error"] = sum.median_brdf_error;
+  st.counters["median_slice_error_central"] = sum.median_slice_error_central;
+  st.counters["median_slice_error_mirror_side"] = sum.median_slice_error_mirror_side;
   double le10 = 0;
   for (const auto& r : sum.rows) le10 += r.slice_error <= 0.10 ? 1 : 0;
   st.counters["fraction_le_10pct"] = sum.rows.empty() ? 0 : le10 / static_cast<double>(sum.rows.size());

@@ -37,6 +37,12 @@ namespace {
 using namespace md;
 using namespace md::svbrdf;
 
+// MD_BENCH_NDF=rgb: the fits use one NDF per colour channel (FitOptions::ndf_per_channel).
+bool benchNdfPerChannel() {
+  const char* e = std::getenv("MD_BENCH_NDF");
+  return e && std::string(e) == "rgb";
+}
+
 double peakRssMb() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
@@ -89,6 +95,7 @@ void BM_FitSynthetic(benchmark::State& state) {
   opt.max_iterations = 3;
   if (const char* e = std::getenv("MD_BENCH_NOISE_REL")) opt.observation_noise_rel = std::atof(e);
   if (const char* p = std::getenv("MD_BENCH_PRIOR_DEG")) opt.normal_prior_deg = std::atof(p);
+  opt.ndf_per_channel = benchNdfPerChannel();
   FitResult res;
   for (auto _ : state) {
     FitInput in;
@@ -138,6 +145,7 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   opt.K = 0;
   if (const char* k = std::getenv("MD_BENCH_K")) opt.K = std::atoi(k);
   opt.stray_light = std::getenv("MD_BENCH_FIT_STRAY") != nullptr;
+  opt.ndf_per_channel = benchNdfPerChannel();
   if (const char* p = std::getenv("MD_BENCH_PRIOR_DEG")) opt.normal_prior_deg = std::atof(p);
   FitResult res;
   for (auto _ : state) res = fitSession(s, opt);
@@ -149,17 +157,29 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   for (const auto& [k, e] : res.report.k_cv)  // the automatic K's CV error per K (docs/svbrdf-fit.md)
     state.counters["k_cv_" + std::to_string(k)] = e;
   state.counters["K_true"] = double(trueK);
+  // Per material (ground-truth ids): the start's and the fit's mean normal error and the share of
+  // the field, named by material index (the preset's materials.json names them).
+  cv::Mat fused;  // the fit's start with two maps: their weighted mean
+  if (!initN.empty() && !psN.empty() && opt.fuse_ps_normals) {
+    fused = initN.clone();
+    fuseNormals(fused, psN, start.alternative_residual, opt.ps_residual_full, opt.ps_residual_none);
+  }
+  for (int m = 0; m < 256; ++m) {
+    const cv::Mat mask = ids == m;
+    const int count = cv::countNonZero(mask);
+    if (count == 0) continue;
+    const std::string tag = "mat" + std::to_string(m);
+    state.counters[tag + "_share"] = double(count) / double(ids.total());
+    state.counters[tag + "_fit_deg"] = normalError(res.svbrdf.normals, gtN, mask).mean_deg;
+    if (!fused.empty()) state.counters[tag + "_start_deg"] = normalError(fused, gtN, mask).mean_deg;
+  }
   const NormalError ne = normalError(res.svbrdf.normals, gtN);
   state.counters["normal_err_mean_deg"] = ne.mean_deg;
   state.counters["normal_err_median_deg"] = ne.median_deg;
   state.counters["normal_err_p95_deg"] = ne.p95_deg;
   if (!initN.empty()) state.counters["sh_normal_err_mean_deg"] = normalError(initN, gtN).mean_deg;
   if (!psN.empty()) state.counters["ps_normal_err_mean_deg"] = normalError(psN, gtN).mean_deg;
-  if (!initN.empty() && !psN.empty() && opt.fuse_ps_normals) {  // the fit's start: the maps' weighted mean
-    cv::Mat fused = initN.clone();
-    fuseNormals(fused, psN, start.alternative_residual, opt.ps_residual_full, opt.ps_residual_none);
-    state.counters["mean_start_normal_err_mean_deg"] = normalError(fused, gtN).mean_deg;
-  }
+  if (!fused.empty()) state.counters["mean_start_normal_err_mean_deg"] = normalError(fused, gtN).mean_deg;
   state.counters["fit_seconds"] = res.report.seconds_total;
   state.counters["excluded_saturated"] = double(res.report.excluded_saturated);
   // Held-out PSNR/SSIM with the evaluation module (Table 2 protocol).

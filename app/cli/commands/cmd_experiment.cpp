@@ -23,6 +23,7 @@ const char* kMerlUsage =
     "  --iterations N     fit iterations (default the fit's)\n"
     "  --init sh|ps       initial normals: SH-pattern normals (default, the paper's pipeline) or the\n"
     "                     fit's own photometric stereo (no SH patterns simulated; faster)\n"
+    "  --ndf mono|rgb     one NDF per basis (the paper's model, default) or one per colour channel\n"
     "  --no-stray, --no-shadows  simulate without stray light / cast shadows (diagnostics)\n"
     "  --discard-sessions remove each session after measuring it\n";
 
@@ -38,6 +39,7 @@ const char* kRoughUsage =
     "  --iterations N     fit iterations (default the fit's)\n"
     "  --init sh|ps       initial normals: SH-pattern normals (default, the paper's pipeline) or the\n"
     "                     fit's own photometric stereo (no SH patterns simulated; faster)\n"
+    "  --ndf mono|rgb     one NDF per basis (the paper's model, default) or one per colour channel\n"
     "  --no-stray, --no-shadows  simulate without stray light / cast shadows (diagnostics)\n"
     "  --discard-sessions remove each session after measuring it\n";
 
@@ -65,6 +67,9 @@ eval::ExperimentOptions commonOptions(const Args& args) {
   o.sim.render.shadows = !args.has("no-shadows");
   o.initial_normals = args.get("init", "sh");
   if (o.initial_normals != "sh" && o.initial_normals != "ps") throw UsageError("--init expects sh or ps");
+  const std::string ndf = args.get("ndf", "mono");
+  if (ndf != "mono" && ndf != "rgb") throw UsageError("--ndf expects mono or rgb");
+  o.fit.ndf_per_channel = ndf == "rgb";
   return o;
 }
 
@@ -88,7 +93,7 @@ std::vector<std::string> parseMaterials(const std::string& s) {
 
 int runMerl(const std::vector<std::string>& argv) {
   const Args args(argv, {"discard-sessions", "no-stray", "no-shadows"});
-  args.allowOnly({"out", "materials", "size", "lights", "seed", "iterations", "discard-sessions", "init", "no-stray", "no-shadows"});
+  args.allowOnly({"out", "materials", "size", "lights", "seed", "iterations", "discard-sessions", "init", "no-stray", "no-shadows", "ndf"});
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional()[0] + "'");
   const eval::ExperimentOptions o = commonOptions(args);
   const auto materials = parseMaterials(args.get("materials", "all"));
@@ -101,14 +106,15 @@ int runMerl(const std::vector<std::string>& argv) {
     std::cout << std::left << std::setw(28) << r.material << std::right << std::fixed << std::setprecision(4) << std::setw(12)
               << r.slice_error << std::setw(12) << r.brdf_error << std::setprecision(1) << std::setw(10) << r.seconds << "\n";
   std::cout << "median slice error " << std::setprecision(4) << sum.median_slice_error << " over " << sum.rows.size()
-            << " materials (mean " << sum.mean_slice_error << ", max " << sum.max_slice_error << "); results in "
+            << " materials (mean " << sum.mean_slice_error << ", max " << sum.max_slice_error << "); views within 10 deg of the normal "
+            << sum.median_slice_error_central << ", mirror side beyond 20 deg " << sum.median_slice_error_mirror_side << "; results in "
             << (o.work_dir / "merl.json").string() << "\n";
   return kOk;
 }
 
 int runRoughness(const std::vector<std::string>& argv) {
   const Args args(argv, {"discard-sessions", "no-stray", "no-shadows"});
-  args.allowOnly({"out", "size", "lights", "seed", "k", "iterations", "discard-sessions", "init", "no-stray", "no-shadows"});
+  args.allowOnly({"out", "size", "lights", "seed", "k", "iterations", "discard-sessions", "init", "no-stray", "no-shadows", "ndf"});
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional()[0] + "'");
   eval::ExperimentOptions o = commonOptions(args);
   const long long k = args.integer("k", 1);

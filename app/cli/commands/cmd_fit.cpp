@@ -29,6 +29,7 @@ const char* kUsageText =
     "  --saturation DN         observations at or above DN per second are saturated (default: from each\n"
     "                          HDR image's shortest exposure and the camera; censored, not fitted exactly)\n"
     "  --stray-light on|off    model the dome's stray light (default: see docs/svbrdf-fit.md)\n"
+    "  --ndf mono|rgb          one NDF per basis (the paper's model, default) or one per colour channel\n"
     "  --normal-prior-deg D    moving a normal by D degrees from its measured start costs the pixel's\n"
     "                          whole starting misfit (default 1; 0 = no prior)\n"
     "  --no-ps-normals         start from the SH normals alone (default: the per-pixel mean of\n"
@@ -41,7 +42,7 @@ const char* kUsageText =
 int runFit(const std::vector<std::string>& argv) {
   const Args args(argv, {"no-normals", "no-ps-normals", "resume", "quiet"});
   args.allowOnly({"k", "k-max", "max-iterations", "tile", "threads", "heldout-fraction", "seed", "sample-pixels",
-                  "no-normals", "no-ps-normals", "sh-choice-margin", "saturation", "stray-light",
+                  "no-normals", "no-ps-normals", "sh-choice-margin", "saturation", "stray-light", "ndf",
                   "normal-prior-deg", "resume", "quiet"});
   if (args.positional().size() != 1) throw UsageError("expected one session folder");
   svbrdf::FitOptions o;
@@ -67,6 +68,9 @@ int runFit(const std::vector<std::string>& argv) {
   const std::string stray = args.get("stray-light", o.stray_light ? "on" : "off");
   if (stray != "on" && stray != "off") throw UsageError("--stray-light expects on or off");
   o.stray_light = stray == "on";
+  const std::string ndf = args.get("ndf", o.ndf_per_channel ? "rgb" : "mono");
+  if (ndf != "mono" && ndf != "rgb") throw UsageError("--ndf expects mono or rgb");
+  o.ndf_per_channel = ndf == "rgb";
   o.normal_prior_deg = args.number("normal-prior-deg", o.normal_prior_deg);
   o.fuse_ps_normals = !args.has("no-ps-normals");
   o.sh_choice_margin = args.number("sh-choice-margin", o.sh_choice_margin);
