@@ -546,7 +546,7 @@ public:
       const double fx = A(0, 0) * x + A(0, 1) * y + A(0, 2), fy = A(1, 0) * x + A(1, 1) * y + A(1, 2);
       minx = std::min(minx, fx), maxx = std::max(maxx, fx), miny = std::min(miny, fy), maxy = std::max(maxy, fy);
     }
-    const int margin = 5;  // Lanczos support (4) + rounding
+    const int margin = 3;  // bicubic support (2) + rounding
     auto clampi = [](double v, int lo, int hi) { return std::clamp(int(v), lo, hi); };
     const int x0 = clampi(std::floor(minx) - margin, 0, size_.width - 1), x1 = clampi(std::ceil(maxx) + margin, 0, size_.width - 1);
     const int y0 = clampi(std::floor(miny) - margin, 0, size_.height - 1), y1 = clampi(std::ceil(maxy) + margin, 0, size_.height - 1);
@@ -556,8 +556,8 @@ public:
     const cv::Matx33d Tin(1, 0, roi.x, 0, 1, roi.y, 0, 0, 1), Tout(1, 0, -region.x, 0, 1, -region.y, 0, 0, 1);
     const cv::Mat M = to23(Tout * A * Tin);
     cv::Mat out;
-    cv::warpAffine(src, out, M, roi.size(), cv::INTER_LANCZOS4 | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
-    cv::max(out, 0.0, out);  // Lanczos overshoot next to highlights; HDR data are non-negative
+    cv::warpAffine(src, out, M, roi.size(), cv::INTER_CUBIC | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
+    cv::max(out, 0.0, out);  // bicubic overshoot next to highlights; HDR data are non-negative
     return out;
   }
 

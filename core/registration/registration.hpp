@@ -111,7 +111,7 @@ public: virtual ~ImageSource() = default;
   virtual bool registered() const = 0;
 };
 // Reads through Session::readHdr (ROI plus a margin covering the drift and the interpolation kernel)
-// and warps back into the reference frame with cv::warpAffine (INTER_LANCZOS4, border replicate).
+// and warps back into the reference frame with cv::warpAffine (INTER_CUBIC, border replicate).
 // Pass-through when the session has no results/registration.json. The Session must outlive the source.
 std::unique_ptr<ImageSource> openImageSource(const Session& s);
 

@@ -337,7 +337,7 @@ TEST(RegisterSession, ImageSourceShiftedFrameAlignsWithReference) {
   TempDir tmp;
   const cv::Size sz(96, 96);
   Session s = makeSession(tmp.path, sz);
-  const Texture tex(5, 2.0);  // well-sampled blobs: pixel-wise comparison after Lanczos resampling
+  const Texture tex(5, 2.0);  // well-sampled blobs: pixel-wise comparison after bicubic resampling
   const RigidTransform shift{7.3, -4.6, 0};
   s.writeHdr({"ALLON_000", {1000}, 0, 0, 0}, render(tex, sz, {}, 0, 1), false);
   s.writeHdr({"L000", {1000}, 25, 0, 0}, render(tex, sz, shift, 0, 1), false);
@@ -350,14 +350,14 @@ TEST(RegisterSession, ImageSourceShiftedFrameAlignsWithReference) {
   const auto src = openImageSource(s);
   const cv::Mat ref = render(tex, sz, {}, 0, 1);
   const cv::Mat aligned = src->read("L000");
-  // Pixel-wise: interior equals the reference up to the interpolation error.
+  // Pixel-wise: interior equals the reference up to the bicubic interpolation error.
   const cv::Rect inner(12, 12, 72, 72);
   cv::Mat rel;
   cv::divide(aligned(inner) - ref(inner), ref(inner), rel);
   double mx;
   cv::Mat absRel = cv::abs(rel);
   cv::minMaxLoc(absRel.reshape(1), nullptr, &mx);
-  EXPECT_LT(mx, 0.1);                       // steep flanks: interpolation + 1/32 px coordinate resolution
+  EXPECT_LT(mx, 0.1);                       // steep flanks: bicubic + 1/32 px coordinate resolution
   EXPECT_LT(cv::mean(absRel)[0], 0.02);     // typical pixel (a 0.1 px misalignment gives ~5 % here)
   const RigidTransform residual = registerImages(ref(inner).clone(), aligned(inner).clone());
   EXPECT_LT(std::hypot(residual.dx_px, residual.dy_px), 0.1);
