@@ -217,19 +217,16 @@ void prepareObs(const Problem& pb, const float* obs, ThreadScratch& ts, PassStat
 // Design of the weights: A[k][c][l] = radiance of basis k (unit weight).
 void buildDesign(const LutSet& luts, const PixelGeometry& g, const Shading& sh, ThreadScratch& ts) {
   const int L = g.L;
-  for (int k = 0; k < luts.K; ++k)
-    for (int c = 0; c < 3; ++c) ts.A[k][c] = luts.diffuse[k][c] * sh.ni;
-  for (int j = 0; j < luts.nLobes; ++j) {
-    const Eigen::Map<const ArrayXf> sp(sh.spec.data() + size_t(j) * L, L);
-    const int k = luts.lobeBasis[j];
-    for (int c = 0; c < 3; ++c)
-      if (luts.lobeFresnel[j][c] != 0) ts.A[k][c] += luts.lobeFresnel[j][c] * sp;
-  }
-  for (int k = 0; k < luts.K; ++k)
+  auto lobe = [&](int j) { return Eigen::Map<const ArrayXf>(sh.spec.data() + size_t(j) * L, L); };
+  for (int k = 0; k < luts.K; ++k) {
+    const int j0 = luts.lobeFirst[k];
     for (int c = 0; c < 3; ++c) {
-      ts.A[k][c] *= g.EPhi[c];
+      // the paper's model: one lobe; one NDF per channel: channel c sees only its own lobe
+      const int j = luts.lobeCount[k] == 1 ? j0 : j0 + c;
+      ts.A[k][c] = g.EPhi[c] * (luts.diffuse[k][c] * sh.ni + luts.lobeFresnel[j][c] * lobe(j));
       if (luts.ambient[k][c] != 0) ts.A[k][c] += luts.ambient[k][c] * g.S[c];
     }
+  }
 }
 
 // Normal equations of the weights over observations weighted by M[c] (0/1); NNLS.

@@ -35,6 +35,7 @@ struct LutSet {
   std::vector<char> aps;  // per lobe
   int lobeBasis[kMaxLobes] = {};
   float lobeFresnel[kMaxLobes][3] = {};
+  int lobeFirst[kMaxK] = {}, lobeCount[kMaxK] = {};  // basis k's lobes: lobeFirst[k] .. + lobeCount[k]
   float diffuse[kMaxK][3] = {};  // rho_d / pi
   float ambient[kMaxK][3] = {};  // ambient_rgb / pi (response to the stray light)
   bool anyVgroove = false;
@@ -54,6 +55,8 @@ struct LutSet {
       const Basis& b = bases[k];
       anyVgroove |= !b.shadowing_from_ndf;
       const int nl = b.ndf_per_channel ? 3 : 1;
+      lobeFirst[k] = j;
+      lobeCount[k] = nl;
       for (int q = 0; q < nl; ++q, ++j) {
         lobeBasis[j] = k;
         aps[j] = b.shadowing_from_ndf;
