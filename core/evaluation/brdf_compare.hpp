@@ -63,9 +63,9 @@ std::vector<double> sliceValues(const LocalBrdf& f, const SliceSpec& spec = {});
 // Relative RMS error along the slice (the experiment's figure of merit) and the RMS of the
 // difference of log10(f + eps), eps = 1e-3 (a secondary, shape-oriented figure).
 // Also the relative RMS over two parts of the slice: views within 10 degrees of the normal
-// (`central`: there h and the light-view angle are those a flat pixel shows the dome's fixed camera,
-// theta_h = theta_d, which the fit observes) and views beyond 20 degrees on the mirror side
-// (`mirror_side`: theta_d 32-62 degrees with theta_h near 0, a combination the dome never shows a
+// (`central`: theta_h and theta_d close to the theta_h = theta_d a flat pixel shows the dome's fixed
+// camera, which the fit observes) and views beyond 20 degrees on the mirror side
+// (`mirror_side`: theta_d 32-62 degrees with theta_h 0-18 degrees, a combination the dome never shows a
 // near-flat pixel, so the model extrapolates there). docs/evaluation.md
 struct SliceError {
   double relative_rms = 0;

@@ -162,8 +162,8 @@ Json MerlSummary::toJson(bool with_slices) const {
           {"max_slice_error", max_slice_error},
           {"median_slice_error_central", median_slice_error_central},
           {"median_slice_error_mirror_side", median_slice_error_mirror_side},
-          {"slice_parts", "central: |t| <= 10 deg (theta_h = theta_d as the dome shows a flat pixel); mirror_side: "
-                          "t > 20 deg (theta_h near 0 at theta_d 32-62 deg, never observed: extrapolated)"},
+          {"slice_parts", "central: |t| <= 10 deg (close to theta_h = theta_d, what the dome shows a flat pixel); "
+                          "mirror_side: t > 20 deg (theta_h 0-18 deg at theta_d 32-62 deg, never observed: extrapolated)"},
           {"median_brdf_error", median_brdf_error},
           {"rows", rs}};
 }
