@@ -790,6 +790,35 @@ void accumulatePixel(const std::vector<Basis>& bases, const Problem& pb, const c
   }
 }
 
+// A ridge relative to each unknown's own diagonal (floored at 1e-20 of the largest): the basis
+// update's columns differ by many orders of magnitude (diffuse against sharp NDF steps), so one
+// ridge scaled by the largest diagonal would bias the small ones.
+void addRelativeRidge(Eigen::MatrixXd& H, double rel) {
+  const double dmax = std::max(1e-300, H.diagonal().maxCoeff());
+  for (Eigen::Index i = 0; i < H.rows(); ++i) H(i, i) += rel * std::max(H(i, i), 1e-20 * dmax);
+}
+
+// Minimises u'Hu - 2u'r over u >= 0 by block Gauss-Seidel over K blocks of n unknowns (one per
+// basis), each block an exact NNLS, starting from u and sweeping until the objective settles
+// (relative to yy, the data's sum of squares). Every block step is an exact minimisation, so the
+// result never ends above the start's objective.
+void solveBlocksNnls(const Eigen::MatrixXd& H, const Eigen::VectorXd& r, int K, int n, double yy, Eigen::VectorXd& u) {
+  auto quad = [&] { return u.dot(H * u) - 2 * u.dot(r); };
+  double fPrev = quad();
+  for (int sweep = 0; sweep < (K == 1 ? 1 : 60); ++sweep) {
+    for (int k = 0; k < K; ++k) {
+      Eigen::VectorXd rk = r.segment(k * n, n);
+      for (int j = 0; j < K; ++j)
+        if (j != k) rk -= H.block(k * n, j * n, n, n) * u.segment(j * n, n);
+      u.segment(k * n, n) = nnlsGram(H.block(k * n, k * n, n, n), rk, 1e-12).x;
+    }
+    const double f = quad();
+    const bool settled = fPrev - f <= 1e-7 * (std::abs(f) + yy);
+    fPrev = f;
+    if (settled) break;
+  }
+}
+
 // Per-channel bases (Basis::ndf_per_channel): the channels decouple, and each channel's unknowns per
 // basis are its diffuse and ambient albedo and its own NDF steps (specular * Fresnel folded in):
 // the node-space Gram of the channel itself, solved in step space by exact block NNLS, warm-started
@@ -807,8 +836,7 @@ std::vector<Basis> solveBasesPerChannel(const BasisGram& gram, const std::vector
   }
   for (int c = 0; c < 3; ++c) {
     Eigen::MatrixXd H = Gs[c];
-    const double dmax = std::max(1e-300, H.diagonal().maxCoeff());
-    for (int i = 0; i < NC; ++i) H(i, i) += 1e-10 * std::max(H(i, i), 1e-20 * dmax);
+    addRelativeRidge(H, 1e-10);
     Eigen::VectorXd u = Eigen::VectorXd::Zero(NC);
     for (int k = 0; k < K; ++k) {
       u(k * kNodeCols) = std::max(0.0, prev[k].diffuse_rgb[c]);
@@ -820,20 +848,7 @@ std::vector<Basis> solveBasesPerChannel(const BasisGram& gram, const std::vector
         u(k * kNodeCols + 2 + j) = std::max(0.0, sc * (nd[j] - next));
       }
     }
-    auto quad = [&] { return u.dot(H * u) - 2 * u.dot(rs[c]); };
-    double fPrev = quad();
-    for (int sweep = 0; sweep < (K == 1 ? 1 : 60); ++sweep) {
-      for (int k = 0; k < K; ++k) {
-        Eigen::VectorXd rk = rs[c].segment(k * kNodeCols, kNodeCols);
-        for (int j = 0; j < K; ++j)
-          if (j != k) rk -= H.block(k * kNodeCols, j * kNodeCols, kNodeCols, kNodeCols) * u.segment(j * kNodeCols, kNodeCols);
-        u.segment(k * kNodeCols, kNodeCols) = nnlsGram(H.block(k * kNodeCols, k * kNodeCols, kNodeCols, kNodeCols), rk, 1e-12).x;
-      }
-      const double f = quad();
-      const bool settled = fPrev - f <= 1e-7 * (std::abs(f) + gram.yy);
-      fPrev = f;
-      if (settled) break;
-    }
+    solveBlocksNnls(H, rs[c], K, kNodeCols, gram.yy, u);
     for (int k = 0; k < K; ++k) {
       Basis& b = out[k];
       b.diffuse_rgb[c] = u(k * kNodeCols);
@@ -926,25 +941,8 @@ std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& p
           if (sc[j] != 0) H(map[i], map[j]) += sc[i] * sc[j] * Gs[c](i, j);
       }
     }
-    const double dmax = std::max(1e-300, H.diagonal().maxCoeff());
-    // A relative ridge per unknown: the columns differ by many orders of magnitude (diffuse against
-    // sharp NDF steps), so one ridge scaled by the largest diagonal would bias the small ones.
-    for (int i = 0; i < K * kUnk; ++i) H(i, i) += 1e-10 * std::max(H(i, i), 1e-20 * dmax);
-    // Block Gauss-Seidel over bases, each block an exact NNLS, until the objective settles.
-    auto quad = [&] { return u.dot(H * u) - 2 * u.dot(rh); };
-    double fPrev = quad();
-    for (int sweep = 0; sweep < (K == 1 ? 1 : 60); ++sweep) {
-      for (int k = 0; k < K; ++k) {
-        Eigen::VectorXd rk = rh.segment(k * kUnk, kUnk);
-        for (int j = 0; j < K; ++j)
-          if (j != k) rk -= H.block(k * kUnk, j * kUnk, kUnk, kUnk) * u.segment(j * kUnk, kUnk);
-        u.segment(k * kUnk, kUnk) = nnlsGram(H.block(k * kUnk, k * kUnk, kUnk, kUnk), rk, 1e-12).x;
-      }
-      const double f = quad();
-      const bool settled = fPrev - f <= 1e-7 * (std::abs(f) + gram.yy);
-      fPrev = f;
-      if (settled) break;
-    }
+    addRelativeRidge(H, 1e-10);
+    solveBlocksNnls(H, rh, K, kUnk, gram.yy, u);
     // --- Fresnel colour (and diffuse) with the NDF shape fixed, per channel ---
     Eigen::MatrixXd S(K, kNdfBins);  // node values D_b = sum_{j>=b} delta_j
     for (int k = 0; k < K; ++k) {
@@ -964,8 +962,7 @@ std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& p
       }
       Eigen::MatrixXd Gr = P.transpose() * gram.G[c] * P;
       Eigen::VectorXd rr = P.transpose() * gram.r[c];
-      const double gm = std::max(1e-300, Gr.diagonal().maxCoeff());
-      for (int i = 0; i < 3 * K; ++i) Gr(i, i) += 1e-12 * std::max(Gr(i, i), 1e-20 * gm);
+      addRelativeRidge(Gr, 1e-12);
       const Eigen::VectorXd x = nnlsGram(Gr, rr, 1e-12).x;
       for (int k = 0; k < K; ++k) {
         u(k * kUnk + c) = x(3 * k);

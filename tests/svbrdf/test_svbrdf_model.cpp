@@ -242,6 +242,19 @@ TEST(SvbrdfModel, JsonRoundTripAndValidation) {
   EXPECT_THROW(basesFromJson(md::JsonRef(bad, "bases.json")), md::InputError);
 }
 
+namespace {
+// The default dome's point lights as the fit's kernel takes them.
+md::svbrdf::detail::LightTable domeLightTable() {
+  md::svbrdf::detail::LightTable lt;
+  for (const auto& l : md::defaultDomeLayout()) {
+    lt.pos_or_dir.push_back(l.position_mm);
+    lt.intensity.push_back(l.intensity_rgb.cast<float>());
+  }
+  lt.prepare();
+  return lt;
+}
+}  // namespace
+
 // A basis with one NDF per colour channel (Basis::ndf_per_channel): channel c of it is channel c of
 // the paper-model basis with that channel's lobe; normalising moves each table's scale into
 // specular * fresnel_rgb without changing the BRDF; bases.json keeps the three tables.
@@ -304,14 +317,7 @@ TEST(SvbrdfKernel, MixturePredictionMatchesEvalBasisWithPerChannelLobes) {
                                     perChannelBeckmann({0.1, 0.2, 0.3}, 0.6, {0.08, 0.2, 0.45}, {0.7, 1.0, 0.5})};
   const LutSet luts(bases);
   ASSERT_EQ(luts.nLobes, 4);
-  md::Rig rig;
-  rig.lights = md::defaultDomeLayout();
-  LightTable lt;
-  for (const auto& l : rig.lights) {
-    lt.pos_or_dir.push_back(l.position_mm);
-    lt.intensity.push_back(l.intensity_rgb.cast<float>());
-  }
-  lt.prepare();
+  const LightTable lt = domeLightTable();
   PixelGeometry g;
   const Eigen::Vector3d p(0.2, -0.1, 0.0);
   computeGeometry(lt, p, g);
@@ -346,14 +352,7 @@ TEST(SvbrdfKernel, AnalyticNormalDerivativesMatchFiniteDifferences) {
                               makeBeckmannBasis({0.6, 0.6, 0.6}, 0.2, 0.5, Eigen::Vector3d::Ones(), /*derive_g=*/false)};
   const LutSet luts(bases);
   ASSERT_TRUE(luts.anyVgroove);
-  md::Rig rig;
-  rig.lights = md::defaultDomeLayout();
-  LightTable lt;
-  for (const auto& l : rig.lights) {
-    lt.pos_or_dir.push_back(l.position_mm);
-    lt.intensity.push_back(l.intensity_rgb.cast<float>());
-  }
-  lt.prepare();
+  const LightTable lt = domeLightTable();
   PixelGeometry g;
   computeGeometry(lt, Eigen::Vector3d(0.2, -0.1, 0.0), g);
   const Eigen::Vector3f o(0, 0, 1);
