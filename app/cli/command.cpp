@@ -73,6 +73,16 @@ long long Args::integer(const std::string& key, long long fallback) const {
   return v;
 }
 
+std::string Args::oneOf(const std::string& key, const std::vector<std::string>& choices,
+                        const std::string& fallback) const {
+  const std::string v = get(key, fallback);
+  if (std::find(choices.begin(), choices.end(), v) != choices.end()) return v;
+  std::string list;
+  for (size_t i = 0; i < choices.size(); ++i)
+    list += (i == 0 ? "" : i + 1 == choices.size() ? " or " : ", ") + choices[i];
+  throw UsageError("--" + key + " expects " + list);
+}
+
 void Args::allowOnly(const std::vector<std::string>& known) const {
   for (const auto& [k, v] : opts_)
     if (std::find(known.begin(), known.end(), k) == known.end()) throw UsageError("unknown option --" + k);

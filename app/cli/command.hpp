@@ -39,6 +39,8 @@ public:
   std::string require(const std::string& key) const;  // throws UsageError
   double number(const std::string& key, double fallback) const;
   long long integer(const std::string& key, long long fallback) const;
+  // The value of --key, which must be one of `choices` (UsageError "--key expects a or b" otherwise).
+  std::string oneOf(const std::string& key, const std::vector<std::string>& choices, const std::string& fallback) const;
   const std::vector<std::string>& positional() const { return positional_; }
   // Throws UsageError if an option not in `known` was given.
   void allowOnly(const std::vector<std::string>& known) const;

@@ -217,13 +217,10 @@ void prepareObs(const Problem& pb, const float* obs, ThreadScratch& ts, PassStat
 // Design of the weights: A[k][c][l] = radiance of basis k (unit weight).
 void buildDesign(const LutSet& luts, const PixelGeometry& g, const Shading& sh, ThreadScratch& ts) {
   const int L = g.L;
-  auto lobe = [&](int j) { return Eigen::Map<const ArrayXf>(sh.spec.data() + size_t(j) * L, L); };
   for (int k = 0; k < luts.K; ++k) {
-    const int j0 = luts.lobeFirst[k];
     for (int c = 0; c < 3; ++c) {
-      // the paper's model: one lobe; one NDF per channel: channel c sees only its own lobe
-      const int j = luts.lobeCount[k] == 1 ? j0 : j0 + c;
-      ts.A[k][c] = g.EPhi[c] * (luts.diffuse[k][c] * sh.ni + luts.lobeFresnel[j][c] * lobe(j));
+      const Eigen::Map<const ArrayXf> sp(sh.spec.data() + size_t(luts.lobeOf[k][c]) * L, L);
+      ts.A[k][c] = g.EPhi[c] * (luts.diffuse[k][c] * sh.ni + luts.fresnel[k][c] * sp);
       if (luts.ambient[k][c] != 0) ts.A[k][c] += luts.ambient[k][c] * g.S[c];
     }
   }
@@ -321,12 +318,13 @@ double residualsD(const LutSet& luts, const Problem& pb, ThreadScratch& ts, cons
     pred = wd * sh.ni;
     dA = wd * sh.dni_a;
     dB = wd * sh.dni_b;
-    for (int j = 0; j < luts.nLobes; ++j) {
-      const float wf = float(w[luts.lobeBasis[j]]) * luts.lobeFresnel[j][c];
+    for (int k = 0; k < K; ++k) {
+      const float wf = float(w[k]) * luts.fresnel[k][c];
       if (wf == 0) continue;
-      pred += wf * Eigen::Map<const ArrayXf>(sh.spec.data() + size_t(j) * L, L);
-      dA += wf * Eigen::Map<const ArrayXf>(sh.dspec_a.data() + size_t(j) * L, L);
-      dB += wf * Eigen::Map<const ArrayXf>(sh.dspec_b.data() + size_t(j) * L, L);
+      const size_t j = size_t(luts.lobeOf[k][c]);
+      pred += wf * Eigen::Map<const ArrayXf>(sh.spec.data() + j * L, L);
+      dA += wf * Eigen::Map<const ArrayXf>(sh.dspec_a.data() + j * L, L);
+      dB += wf * Eigen::Map<const ArrayXf>(sh.dspec_b.data() + j * L, L);
     }
     pred *= g.EPhi[c];
     if (luts.anyAmbient) {

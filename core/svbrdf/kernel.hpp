@@ -21,10 +21,10 @@ inline constexpr int kMaxK = 16;
 
 using ArrayXf = Eigen::ArrayXf;
 
-// The tables are per *lobe*: a paper-model basis has one lobe (its NDF, coloured by fresnel_rgb), a
-// per-channel basis (Basis::ndf_per_channel) three, one per colour channel, each seen in its own
-// channel only. Shading produces one specular term per lobe; lobe j belongs to basis lobeBasis[j]
-// and contributes lobeFresnel[j][c] times its term to channel c.
+// The tables are per *lobe*: a paper-model basis has one lobe (its NDF), a per-channel basis
+// (Basis::ndf_per_channel) three, one per colour channel. Shading produces one specular term per
+// lobe; channel c of basis k sees lobe lobeOf[k][c] (the same lobe for all three channels of a
+// paper-model basis), coloured by fresnel[k][c].
 inline constexpr int kMaxLobes = 3 * kMaxK;
 
 struct LutSet {
@@ -33,10 +33,9 @@ struct LutSet {
   std::vector<float> D;   // (kLutN + 2) * nLobes: D(theta(u)) * specular
   std::vector<float> G1;  // (kLutN + 2) * nLobes: APS G1(theta(u)) (1 for V-groove bases)
   std::vector<char> aps;  // per lobe
-  int lobeBasis[kMaxLobes] = {};
-  float lobeFresnel[kMaxLobes][3] = {};
-  int lobeFirst[kMaxK] = {}, lobeCount[kMaxK] = {};  // basis k's lobes: lobeFirst[k] .. + lobeCount[k]
+  int lobeOf[kMaxK][3] = {};     // the lobe channel c of basis k sees
   float diffuse[kMaxK][3] = {};  // rho_d / pi
+  float fresnel[kMaxK][3] = {};
   float ambient[kMaxK][3] = {};  // ambient_rgb / pi (response to the stray light)
   bool anyVgroove = false;
   bool anyAmbient = false;
@@ -55,13 +54,9 @@ struct LutSet {
       const Basis& b = bases[k];
       anyVgroove |= !b.shadowing_from_ndf;
       const int nl = b.ndf_per_channel ? 3 : 1;
-      lobeFirst[k] = j;
-      lobeCount[k] = nl;
+      for (int c = 0; c < 3; ++c) lobeOf[k][c] = j + (nl == 1 ? 0 : c);
       for (int q = 0; q < nl; ++q, ++j) {
-        lobeBasis[j] = k;
         aps[j] = b.shadowing_from_ndf;
-        for (int c = 0; c < 3; ++c)
-          lobeFresnel[j][c] = (nl == 1 || c == q) ? static_cast<float>(b.fresnel_rgb[c]) : 0.0f;
         const auto& nd = ndfTable(b, nl == 1 ? 0 : q);
         const auto& sh = shadowingTable(b, nl == 1 ? 0 : q);
         for (int i = 0; i <= kLutN + 1; ++i) {
@@ -73,6 +68,7 @@ struct LutSet {
       }
       for (int c = 0; c < 3; ++c) {
         diffuse[k][c] = static_cast<float>(b.diffuse_rgb[c] * kInvPi);
+        fresnel[k][c] = static_cast<float>(b.fresnel_rgb[c]);
         ambient[k][c] = static_cast<float>(b.ambient_rgb[c] * kInvPi);
         anyAmbient |= b.ambient_rgb[c] != 0;
       }
@@ -166,8 +162,7 @@ inline void computeGeometry(const LightTable& lt, const Eigen::Vector3d& p, Pixe
 // Per-lobe shading terms for one normal over all lights of a pixel:
 //   ni[l]            = max(0, n.i)
 //   spec[j*L + l]    = specular * D_j(h) G_j / (4 n.o)   (the cosine n.i cancels; 0 where n.i <= 0)
-// so that the radiance of basis k in channel c is  EPhi_c[l] (diffuse_kc ni + sum over the lobes j of
-// k of lobeFresnel_jc spec_j).
+// so that the radiance of basis k in channel c is  EPhi_c[l] (diffuse_kc ni + F_kc spec_j), j = lobeOf[k][c].
 struct Shading {
   ArrayXf ni, nh, uh, ui;
   std::vector<float> spec;
@@ -333,9 +328,9 @@ inline void mixturePrediction(const LutSet& luts, const PixelGeometry& g, const 
     float wd = 0;
     for (int k = 0; k < K; ++k) wd += float(w[k]) * luts.diffuse[k][c];
     out[c] = wd * s.ni;
-    for (int j = 0; j < luts.nLobes; ++j) {
-      const float wf = float(w[luts.lobeBasis[j]]) * luts.lobeFresnel[j][c];
-      if (wf != 0) out[c] += wf * Eigen::Map<const ArrayXf>(s.spec.data() + size_t(j) * L, L);
+    for (int k = 0; k < K; ++k) {
+      const float wf = float(w[k]) * luts.fresnel[k][c];
+      if (wf != 0) out[c] += wf * Eigen::Map<const ArrayXf>(s.spec.data() + size_t(luts.lobeOf[k][c]) * L, L);
     }
     out[c] *= g.EPhi[c];
     if (luts.anyAmbient) {

@@ -104,19 +104,22 @@ double vgrooveG(const Eigen::Vector3d& n, const Eigen::Vector3d& o, const Eigen:
   return std::clamp(std::min(2 * nh * n.dot(o) / oh, 2 * nh * n.dot(i) / oh), 0.0, 1.0);
 }
 
-double shadowingG(const Basis& b, const Eigen::Vector3d& n, const Eigen::Vector3d& o, const Eigen::Vector3d& i) {
-  if (!b.shadowing_from_ndf) return vgrooveG(n, o, i);
+namespace {
+// The APS product G1(o) G1(i) from a G1 table.
+double apsG(const std::array<double, kNdfBins>& g1, const Eigen::Vector3d& n, const Eigen::Vector3d& o,
+            const Eigen::Vector3d& i) {
   const double to = std::acos(std::clamp(n.dot(o), -1.0, 1.0));
   const double ti = std::acos(std::clamp(n.dot(i), -1.0, 1.0));
-  return tableAt(b.shadowing_table, to) * tableAt(b.shadowing_table, ti);
+  return tableAt(g1, to) * tableAt(g1, ti);
+}
+}  // namespace
+
+double shadowingG(const Basis& b, const Eigen::Vector3d& n, const Eigen::Vector3d& o, const Eigen::Vector3d& i) {
+  return b.shadowing_from_ndf ? apsG(b.shadowing_table, n, o, i) : vgrooveG(n, o, i);
 }
 
 double shadowingG(const Basis& b, const Eigen::Vector3d& n, const Eigen::Vector3d& o, const Eigen::Vector3d& i, int c) {
-  if (!b.shadowing_from_ndf || !b.ndf_per_channel) return shadowingG(b, n, o, i);
-  const auto& t = shadowingTable(b, c);
-  const double to = std::acos(std::clamp(n.dot(o), -1.0, 1.0));
-  const double ti = std::acos(std::clamp(n.dot(i), -1.0, 1.0));
-  return tableAt(t, to) * tableAt(t, ti);
+  return b.shadowing_from_ndf ? apsG(shadowingTable(b, c), n, o, i) : vgrooveG(n, o, i);
 }
 
 double ndfProjectedIntegral(const std::array<double, kNdfBins>& ndf) {

@@ -65,11 +65,8 @@ eval::ExperimentOptions commonOptions(const Args& args) {
   o.keep_sessions = !args.has("discard-sessions");
   o.sim.render.stray_light = !args.has("no-stray");
   o.sim.render.shadows = !args.has("no-shadows");
-  o.initial_normals = args.get("init", "sh");
-  if (o.initial_normals != "sh" && o.initial_normals != "ps") throw UsageError("--init expects sh or ps");
-  const std::string ndf = args.get("ndf", "mono");
-  if (ndf != "mono" && ndf != "rgb") throw UsageError("--ndf expects mono or rgb");
-  o.fit.ndf_per_channel = ndf == "rgb";
+  o.initial_normals = args.oneOf("init", {"sh", "ps"}, "sh");
+  o.fit.ndf_per_channel = args.oneOf("ndf", {"mono", "rgb"}, "mono") == "rgb";
   return o;
 }
 

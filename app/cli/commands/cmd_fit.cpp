@@ -65,12 +65,8 @@ int runFit(const std::vector<std::string>& argv) {
   o.basis_sample_pixels = int(args.integer("sample-pixels", o.basis_sample_pixels));
   o.refine_normals = !args.has("no-normals");
   o.saturation_dn_per_s = args.number("saturation", 0);
-  const std::string stray = args.get("stray-light", o.stray_light ? "on" : "off");
-  if (stray != "on" && stray != "off") throw UsageError("--stray-light expects on or off");
-  o.stray_light = stray == "on";
-  const std::string ndf = args.get("ndf", o.ndf_per_channel ? "rgb" : "mono");
-  if (ndf != "mono" && ndf != "rgb") throw UsageError("--ndf expects mono or rgb");
-  o.ndf_per_channel = ndf == "rgb";
+  o.stray_light = args.oneOf("stray-light", {"on", "off"}, o.stray_light ? "on" : "off") == "on";
+  o.ndf_per_channel = args.oneOf("ndf", {"mono", "rgb"}, o.ndf_per_channel ? "rgb" : "mono") == "rgb";
   o.normal_prior_deg = args.number("normal-prior-deg", o.normal_prior_deg);
   o.fuse_ps_normals = !args.has("no-ps-normals");
   o.sh_choice_margin = args.number("sh-choice-margin", o.sh_choice_margin);
