@@ -5,6 +5,7 @@
 
 #include "core/image/exr_io.hpp"
 #include "core/image/image_io.hpp"
+#include "core/normals/normals.hpp"
 #include "core/session/session.hpp"
 #include "core/util/error.hpp"
 
@@ -173,6 +174,31 @@ RoughnessReport compareRoughness(const cv::Mat& normals, const cv::Mat& truth, c
   r.ours_deg = normalDeviationDeg(normals, mask);
   r.truth_deg = normalDeviationDeg(truth, mask);
   return r;
+}
+
+Json normalErrorByMaterial(const cv::Mat& normals, const GroundTruth& gt, const cv::Mat& mask) {
+  if (gt.normals.empty()) throw InputError("normal error by material", "ground_truth/normals.exr", "missing");
+  if (normals.size() != gt.normals.size() || normals.type() != CV_32FC3)
+    throw InputError("normal error by material", "normals", "expected CV_32FC3 of the ground truth's size");
+  if (gt.material_ids.size() != normals.size())
+    throw InputError("normal error by material", "ground_truth/material_ids.png", "size differs from the normal map");
+  cv::Mat inside = mask.empty() ? cv::Mat(normals.size(), CV_8U, cv::Scalar(255)) : (mask != 0);
+  const double total = static_cast<double>(cv::countNonZero(inside));
+  Json out = Json::array();
+  for (size_t id = 0; id < gt.materials.size(); ++id) {
+    const cv::Mat m = (gt.material_ids == static_cast<int>(id)) & inside;
+    const int count = cv::countNonZero(m);
+    if (count == 0) continue;
+    const normals::AngularStats a = normals::angularError(normals, gt.normals, m);
+    out.push_back({{"id", static_cast<int>(id)},
+                   {"name", gt.materials[id].name},
+                   {"pixel_fraction", total > 0 ? count / total : 0.0},
+                   {"mean_deg", a.mean_deg},
+                   {"median_deg", a.median_deg},
+                   {"p95_deg", a.p95_deg},
+                   {"pixels", a.pixels}});
+  }
+  return out;
 }
 
 Json RoughnessReport::toJson() const {

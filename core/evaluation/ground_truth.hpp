@@ -66,4 +66,10 @@ struct RoughnessReport {
 };
 RoughnessReport compareRoughness(const cv::Mat& normals, const cv::Mat& truth_normals, const cv::Mat& mask = cv::Mat());
 
+// Angular error of a normal map against gt.normals, by ground-truth material: one entry per
+// material present in the field (inside `mask` when given), in id order:
+// {"id", "name", "pixel_fraction" (of the pixels compared), "mean_deg", "median_deg", "p95_deg",
+//  "pixels"}. Where the error of a whole map comes from (docs/evaluation.md).
+Json normalErrorByMaterial(const cv::Mat& normals, const GroundTruth& gt, const cv::Mat& mask = cv::Mat());
+
 }  // namespace md::eval

@@ -12,6 +12,7 @@
 #include "core/evaluation/experiments.hpp"
 #include "core/evaluation/fit_evaluation.hpp"
 #include "core/evaluation/ground_truth.hpp"
+#include "core/normals/normals.hpp"
 #include "core/session/session.hpp"
 #include "core/util/error.hpp"
 
@@ -139,6 +140,43 @@ TEST(FitEvaluation, MatchingOnAMultiMaterialSample) {
   EXPECT_GE(rep.matching.agreement_majority + 1e-12, largest * 0.999);
 }
 
+// The per-material normal errors partition the whole map's: fractions add to one, and the
+// pixel-weighted mean of the materials' means is the map's mean; a mask keeps only its materials.
+TEST(FitEvaluation, NormalErrorByMaterialPartitionsTheMap) {
+  const Session s = Session::open(fixture().dir / "coin", Session::Mode::ReadOnly);
+  const eval::GroundTruth gt = eval::loadGroundTruth(s);
+  const cv::Mat n = svbrdf::loadSvbrdf(s).normals;
+  const Json j = eval::normalErrorByMaterial(n, gt);
+  ASSERT_TRUE(j.is_array());
+  ASSERT_GE(j.size(), 2u);
+  const normals::AngularStats whole = normals::angularError(n, gt.normals);
+  double frac = 0, weighted = 0;
+  long long pixels = 0;
+  for (const auto& m : j) {
+    const int id = m["id"].get<int>();
+    EXPECT_EQ(m["name"].get<std::string>(), gt.materials[size_t(id)].name);
+    EXPECT_EQ(m["pixels"].get<long long>(), cv::countNonZero(gt.material_ids == id));
+    EXPECT_LE(m["median_deg"].get<double>(), m["p95_deg"].get<double>());
+    frac += m["pixel_fraction"].get<double>();
+    weighted += m["pixel_fraction"].get<double>() * m["mean_deg"].get<double>();
+    pixels += m["pixels"].get<long long>();
+  }
+  EXPECT_NEAR(frac, 1.0, 1e-12);
+  EXPECT_EQ(pixels, whole.pixels);
+  EXPECT_GT(whole.mean_deg, 0.0);
+  EXPECT_NEAR(weighted, whole.mean_deg, 1e-6 * whole.mean_deg);
+  // The truth against itself: no error anywhere.
+  for (const auto& m : eval::normalErrorByMaterial(gt.normals, gt)) EXPECT_LT(m["mean_deg"].get<double>(), 1e-3);
+  // A mask of one material's pixels: only that material, all of the compared pixels.
+  const int first = j[0]["id"].get<int>();
+  const Json one = eval::normalErrorByMaterial(n, gt, gt.material_ids == first);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one[0]["id"].get<int>(), first);
+  EXPECT_DOUBLE_EQ(one[0]["pixel_fraction"].get<double>(), 1.0);
+  EXPECT_NEAR(one[0]["mean_deg"].get<double>(), j[0]["mean_deg"].get<double>(), 1e-9);
+  EXPECT_THROW(eval::normalErrorByMaterial(cv::Mat(4, 4, CV_32FC3, cv::Scalar(0, 0, 1)), gt), InputError);
+}
+
 TEST(FitEvaluation, MissingFitOrGroundTruthIsAClearError) {
   const fs::path dir = fixture().scratch / "empty";
   Rig rig;
@@ -190,6 +228,11 @@ TEST(FitEvaluation, CliEvaluateMembers) {
   EXPECT_TRUE(j["brdf"].contains("weight_map_agreement"));
   ASSERT_TRUE(j.contains("roughness"));
   EXPECT_TRUE(j["roughness"].contains("normal_deviation_deg"));
+  ASSERT_TRUE(j.contains("normals"));  // the fit's normals, by ground-truth material
+  ASSERT_TRUE(j["normals"].contains("materials"));
+  ASSERT_EQ(j["normals"]["materials"].size(), 1u);
+  EXPECT_EQ(j["normals"]["materials"][0]["name"].get<std::string>(), "green-latex");
+  EXPECT_NEAR(j["normals"]["materials"][0]["mean_deg"].get<double>(), j["normals"]["mean_deg"].get<double>(), 1e-9);
   EXPECT_FALSE(j.contains("baselines"));  // only with --baselines
 }
 

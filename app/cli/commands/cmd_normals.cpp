@@ -1,9 +1,12 @@
 // `microdome normals S [--method sh|ps]`: initial normals (results/normals_sh.exr or normals_ps.exr
 // + albedo_ps.exr, and results/normals.exr). Also the "normals" evaluator of `microdome evaluate`.
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 
 #include "command.hpp"
+#include "core/evaluation/ground_truth.hpp"
+#include "core/height/height_session.hpp"
 #include "core/normals/normals_session.hpp"
 #include "core/session/session.hpp"
 #include "evaluate_registry.hpp"
@@ -63,9 +66,21 @@ const Registrar reg({"normals", "initial normals from the SH patterns (or Lamber
                      "  --quiet                no progress on stderr",
                      runNormals});
 
-const EvaluatorRegistrar evalReg({"normals", 30, [](const Session& s, const Args&) -> Json {
-  return normals::evaluateSessionNormals(s);
-}});
+// The whole-map errors, and with the simulator's material map each map's error by material.
+Json evalNormals(const Session& s, const Args&) {
+  Json j = normals::evaluateSessionNormals(s);
+  if (j.is_null() || !std::filesystem::exists(s.groundTruthDir() / "material_ids.png")) return j;
+  const eval::GroundTruth gt = eval::loadGroundTruth(s);
+  const cv::Mat mask = height::readSessionMask(s);
+  for (const auto& [name, key] : {std::pair{"normals", ""}, std::pair{"normals_sh", "sh"}, std::pair{"normals_ps", "ps"}}) {
+    if (!s.hasResult(std::string(name) + ".exr")) continue;
+    Json& dst = std::string(key).empty() ? j : j[key];
+    dst["materials"] = eval::normalErrorByMaterial(s.readResultExr(name), gt, mask);
+  }
+  return j;
+}
+
+const EvaluatorRegistrar evalReg({"normals", 30, evalNormals});
 
 }  // namespace
 }  // namespace md::cli
