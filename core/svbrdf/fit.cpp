@@ -1095,6 +1095,7 @@ void FitOptions::validate() const {
   if (!(normal_prior_deg >= 0 && normal_prior_deg <= 90)) bad("normal_prior_deg", "must be in [0, 90] degrees");
   if (!(sh_choice_margin >= 0 && sh_choice_margin <= 1)) bad("sh_choice_margin", "must be in [0, 1]");
   if (!(ps_residual_full >= 0 && ps_residual_none > ps_residual_full)) bad("ps_residual_none", "must exceed ps_residual_full >= 0");
+  if (!(ps_share_max >= 0 && ps_share_max <= 1)) bad("ps_share_max", "must be in [0, 1]");
   if (!(observation_noise_rel >= 0 && observation_noise_rel < 1)) bad("observation_noise_rel", "must be in [0, 1)");
 }
 
@@ -1137,7 +1138,8 @@ Eigen::Vector3d strayIrradiance(const Rig& rig, int led, cv::Size field, double 
   return rig.strayIrradiance(size_t(led), centre, zenith, grazing) * rig.lights.at(size_t(led)).intensity_rgb;
 }
 
-long long fuseNormals(cv::Mat& n, const cv::Mat& other, const cv::Mat& residual, double full, double none) {
+long long fuseNormals(cv::Mat& n, const cv::Mat& other, const cv::Mat& residual, double full, double none,
+                      double share_max) {
   if (other.size() != n.size() || other.type() != CV_32FC3 || n.type() != CV_32FC3 ||
       (!residual.empty() && (residual.size() != n.size() || residual.type() != CV_32F)))
     throw InputError("fuseNormals", {}, "the normal maps (and the residual) must be float maps of the same size");
@@ -1150,10 +1152,10 @@ long long fuseNormals(cv::Mat& n, const cv::Mat& other, const cv::Mat& residual,
       const Eigen::Vector3f u(a[c][0], a[c][1], a[c][2]), v(b[c][0], b[c][1], b[c][2]);
       const bool okU = u.allFinite() && u.norm() > 0.5f, okV = v.allFinite() && v.norm() > 0.5f;
       if (!okV) continue;
-      float share = 0.5f;
+      float share = 0.5f;  // no residual: no evidence for either map, their mean
       if (res && okU) {
         const double q = std::isfinite(res[c]) ? (none - res[c]) / std::max(1e-9, none - full) : 0.0;
-        share = float(0.5 * std::clamp(q, 0.0, 1.0));
+        share = float(share_max * std::clamp(q, 0.0, 1.0));
         if (share <= 0) continue;
       }
       const Eigen::Vector3f m = okU ? ((1 - share) * u.normalized() + share * v.normalized()) : v.normalized();
@@ -1417,7 +1419,7 @@ void Fitter::pass0() {
       if (in_.alternative_normals.size() != size_ || in_.alternative_normals.type() != CV_32FC3)
         throw InputError(in_.alternative_normals_name, {}, "the second normal map must be an RGB float map of the image size");
       report_.normals_fused = fuseNormals(init_normals_, in_.alternative_normals, in_.alternative_residual,
-                                          opt_.ps_residual_full, opt_.ps_residual_none);
+                                          opt_.ps_residual_full, opt_.ps_residual_none, opt_.ps_share_max);
     }
   } else {
     init_normals_ = cv::Mat(size_, CV_32FC3, cv::Scalar(0, 0, 1));

@@ -90,12 +90,15 @@ struct FitOptions {
   // mean as the prior's centre where the model explains the data with it at least this fraction
   // better (the SH normals follow the highlights, which a mean may not; 1 = always the mean).
   double sh_choice_margin = 0.3;
-  // With FitInput::alternative_residual: the second map's share of the mean is 1/2 up to the
-  // residual ps_residual_full and falls linearly to 0 at ps_residual_none (measured per material on
-  // the simulator: 0.02-0.06 on the fabrics, paints, plastics and brass where PS beats SH; 0.10 on
-  // nickel, 0.27-0.30 on the black oxide and black plastic where it does not).
+  // With FitInput::alternative_residual: the second map's share of the weighted mean is
+  // ps_share_max up to the residual ps_residual_full and falls linearly to 0 at ps_residual_none
+  // (measured per material on the simulator: 0.02-0.06 on the fabrics, paints, plastics and brass
+  // where PS beats SH; 0.10 on nickel, 0.27-0.30 on the black oxide and black plastic where it does
+  // not). Without a residual map the share is 1/2. ps_share_max 0.9 (it was 1/2): PS's error on
+  // those materials is a quarter to two thirds of SH's, docs/svbrdf-fit.md.
   double ps_residual_full = 0.06;
   double ps_residual_none = 0.09;
+  double ps_share_max = 0.9;
   // Expected relative noise of one observation (the HDR images' sensor noise): misfit up to this
   // level is noise, not model mismatch, for the normal prior.
   double observation_noise_rel = 0.01;
@@ -215,9 +218,9 @@ NormalError normalError(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask 
 // Two measured normal maps (CV_32FC3, same size; SH and photometric stereo, say): `n` becomes their
 // per-pixel normalised mean where both are usable (their errors differ in kind: docs/svbrdf-fit.md),
 // else the usable one. Returns the number of pixels where both entered the mean.
-// With `residual` (CV_32F, optional) the second map's share is 1/2 up to residual `full`, falling
-// linearly to 0 at `none` (a weighted mean).
+// With `residual` (CV_32F, optional) the second map's share is `share_max` up to residual `full`,
+// falling linearly to 0 at `none` (a weighted mean); without it, 1/2.
 long long fuseNormals(cv::Mat& n, const cv::Mat& other, const cv::Mat& residual = cv::Mat(), double full = 0.06,
-                      double none = 0.09);
+                      double none = 0.09, double share_max = 0.5);
 
 }  // namespace md::svbrdf

@@ -293,6 +293,7 @@ FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& prog
                  {"fuse_ps_normals", opt.fuse_ps_normals},
                  {"sh_choice_margin", opt.sh_choice_margin},
                  {"ps_residual", {opt.ps_residual_full, opt.ps_residual_none}},
+                 {"ps_share_max", opt.ps_share_max},
                  {"ndf", opt.ndf_per_channel ? "per-channel" : "monochrome"},
                  {"resume", opt.resume}};
   if (opt.stray_light)  // the evaluation adds the same stray term (microdome evaluate)

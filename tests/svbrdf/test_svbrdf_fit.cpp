@@ -449,6 +449,12 @@ TEST(SvbrdfFit, OptionsAreValidated) {
   o = FitOptions{};
   o.tile_px = 2;
   EXPECT_THROW(o.validate(), InputError);
+  o = FitOptions{};
+  EXPECT_NO_THROW(o.validate());
+  o.ps_share_max = 1.5;  // a share of the weighted mean
+  EXPECT_THROW(o.validate(), InputError);
+  o.ps_share_max = std::nan("");
+  EXPECT_THROW(o.validate(), InputError);
 }
 
 TEST(SvbrdfSession, SessionWithoutHdrImagesIsAClearError) {
@@ -478,6 +484,15 @@ TEST(SvbrdfFit, FuseNormalsWeighsTheSecondMapByItsResidual) {
   EXPECT_NEAR(tiltDeg(3), 0.0, 1e-6);   // no residual known: not trusted
   EXPECT_EQ(n, 2);
   EXPECT_THROW(fuseNormals(a, b, cv::Mat(2, 2, CV_32F, cv::Scalar(0))), InputError);
+  // A larger largest share (FitOptions::ps_share_max): 1 takes the second map whole at low residual.
+  a.setTo(cv::Scalar(0, 0, 1));
+  EXPECT_EQ(fuseNormals(a, b, res, 0.06, 0.09, 1.0), 2);
+  EXPECT_NEAR(tiltDeg(0), 4.0, 1e-3);  // low residual: the second map
+  EXPECT_NEAR(tiltDeg(1), 2.0, 0.02);  // half-way: half of it
+  EXPECT_NEAR(tiltDeg(2), 0.0, 1e-6);
+  a.setTo(cv::Scalar(0, 0, 1));
+  EXPECT_EQ(fuseNormals(a, b, res, 0.06, 0.09, 0.0), 0);  // share 0: the first map everywhere
+  EXPECT_NEAR(tiltDeg(0), 0.0, 1e-6);
 }
 
 // fitSession takes results/normals_ps.exr beside normals_sh.exr (FitOptions::fuse_ps_normals).

@@ -147,6 +147,8 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   opt.stray_light = std::getenv("MD_BENCH_FIT_STRAY") != nullptr;
   opt.ndf_per_channel = benchNdfPerChannel();
   if (const char* p = std::getenv("MD_BENCH_PRIOR_DEG")) opt.normal_prior_deg = std::atof(p);
+  if (const char* p = std::getenv("MD_BENCH_PS_SHARE")) opt.ps_share_max = std::atof(p);
+  if (const char* p = std::getenv("MD_BENCH_SH_MARGIN")) opt.sh_choice_margin = std::atof(p);
   FitResult res;
   for (auto _ : state) res = fitSession(s, opt);
   // True K: the materials present in the field.
@@ -162,7 +164,7 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   cv::Mat fused;  // the fit's start with two maps: their weighted mean
   if (!initN.empty() && !psN.empty() && opt.fuse_ps_normals) {
     fused = initN.clone();
-    fuseNormals(fused, psN, start.alternative_residual, opt.ps_residual_full, opt.ps_residual_none);
+    fuseNormals(fused, psN, start.alternative_residual, opt.ps_residual_full, opt.ps_residual_none, opt.ps_share_max);
   }
   for (int m = 0; m < 256; ++m) {
     const cv::Mat mask = ids == m;

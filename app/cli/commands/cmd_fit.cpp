@@ -32,8 +32,10 @@ const char* kUsageText =
     "  --ndf mono|rgb          one NDF per basis (the paper's model, default) or one per colour channel\n"
     "  --normal-prior-deg D    moving a normal by D degrees from its measured start costs the pixel's\n"
     "                          whole starting misfit (default 1; 0 = no prior)\n"
-    "  --no-ps-normals         start from the SH normals alone (default: the per-pixel mean of\n"
-    "                          results/normals_sh.exr and normals_ps.exr when both exist)\n"
+    "  --no-ps-normals         start from the SH normals alone (default: the per-pixel weighted mean\n"
+    "                          of results/normals_sh.exr and normals_ps.exr when both exist)\n"
+    "  --ps-share F            with both maps: the PS normal's largest share of that mean, where its\n"
+    "                          Lambertian residual is low (default 0.9; 0 = SH alone)\n"
     "  --sh-choice-margin F    with both maps: a pixel's SH normal replaces the mean where it explains\n"
     "                          the data at least the fraction F better (default 0.3; 1 = never)\n"
     "  --resume                continue an interrupted fit from its last completed iteration\n"
@@ -42,7 +44,7 @@ const char* kUsageText =
 int runFit(const std::vector<std::string>& argv) {
   const Args args(argv, {"no-normals", "no-ps-normals", "resume", "quiet"});
   args.allowOnly({"k", "k-max", "max-iterations", "tile", "threads", "heldout-fraction", "seed", "sample-pixels",
-                  "no-normals", "no-ps-normals", "sh-choice-margin", "saturation", "stray-light", "ndf",
+                  "no-normals", "no-ps-normals", "ps-share", "sh-choice-margin", "saturation", "stray-light", "ndf",
                   "normal-prior-deg", "resume", "quiet"});
   if (args.positional().size() != 1) throw UsageError("expected one session folder");
   svbrdf::FitOptions o;
@@ -70,6 +72,7 @@ int runFit(const std::vector<std::string>& argv) {
   o.normal_prior_deg = args.number("normal-prior-deg", o.normal_prior_deg);
   o.fuse_ps_normals = !args.has("no-ps-normals");
   o.sh_choice_margin = args.number("sh-choice-margin", o.sh_choice_margin);
+  o.ps_share_max = args.number("ps-share", o.ps_share_max);
   o.resume = args.has("resume");
   try {
     o.validate();
