@@ -89,7 +89,7 @@ struct FitOptions {
   // With two measured maps: per pixel and iteration the first map (the SH normals) replaces their
   // mean as the prior's centre where the model explains the data with it at least this fraction
   // better (the SH normals follow the highlights, which a mean may not; 1 = always the mean).
-  double sh_choice_margin = 0.3;
+  double sh_choice_margin = 0.2;  // 0.3 until the PS share rose to 0.9 (docs/svbrdf-fit.md)
   // With FitInput::alternative_residual: the second map's share of the weighted mean is
   // ps_share_max up to the residual ps_residual_full and falls linearly to 0 at ps_residual_none
   // (measured per material on the simulator: 0.02-0.06 on the fabrics, paints, plastics and brass

@@ -37,7 +37,7 @@ const char* kUsageText =
     "  --ps-share F            with both maps: the PS normal's largest share of that mean, where its\n"
     "                          Lambertian residual is low (default 0.9; 0 = SH alone)\n"
     "  --sh-choice-margin F    with both maps: a pixel's SH normal replaces the mean where it explains\n"
-    "                          the data at least the fraction F better (default 0.3; 1 = never)\n"
+    "                          the data at least the fraction F better (default 0.2; 1 = never)\n"
     "  --resume                continue an interrupted fit from its last completed iteration\n"
     "  --quiet                 no progress on stderr\n";
 
