@@ -139,7 +139,7 @@ SessionNormalsReport computeSessionNormals(Session& s, const SessionNormalsOptio
   return rep;
 }
 
-Json evaluateSessionNormals(const Session& s) {
+Json evaluateSessionNormals(const Session& s, const NormalsEvaluationExtra& more) {
   const auto gtPath = s.groundTruthDir() / "normals.exr";
   if (!std::filesystem::exists(gtPath)) return nullptr;
   const cv::Mat gt = readExr(gtPath);
@@ -151,7 +151,8 @@ Json evaluateSessionNormals(const Session& s) {
     const cv::Mat n = s.readResultExr(name);
     if (n.size() != gt.size() || n.type() != CV_32FC3)
       throw InputError((s.resultsDir() / (std::string(name) + ".exr")).string(), "", "normal map differs from the ground truth in size or channels");
-    const Json j = stats(angularError(n, gt, mask));
+    Json j = stats(angularError(n, gt, mask));
+    if (more) j.update(more(n, gt, mask));
     if (std::string(key).empty()) {
       for (auto it = j.begin(); it != j.end(); ++it) out[it.key()] = *it;
       out["source"] = "results/normals.exr";

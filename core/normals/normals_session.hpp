@@ -3,6 +3,7 @@
 // through md::reg::ImageSource, writes results/normals_sh.exr or results/normals_ps.exr (+
 // albedo_ps.exr), copies the result to results/normals.exr (the current best normals) and appends a
 // history entry "normals".
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -42,7 +43,10 @@ SessionNormalsReport computeSessionNormals(Session& s, const SessionNormalsOptio
 
 // Evaluator member "normals": angular error of results/normals.exr (and of normals_sh / normals_ps,
 // when present) against ground_truth/normals.exr, over results/mask.png when present. Null when the
-// session has no ground truth or no normals.
-Json evaluateSessionNormals(const Session& s);
+// session has no ground truth or no normals. `more` (optional) adds members to each map's entry:
+// it receives the map, the ground truth and the mask (empty: every pixel), and the object it
+// returns is merged in (the CLI adds the error by ground-truth material this way).
+using NormalsEvaluationExtra = std::function<Json(const cv::Mat& normals, const cv::Mat& truth, const cv::Mat& mask)>;
+Json evaluateSessionNormals(const Session& s, const NormalsEvaluationExtra& more = {});
 
 }  // namespace md::normals

@@ -2,11 +2,11 @@
 // + albedo_ps.exr, and results/normals.exr). Also the "normals" evaluator of `microdome evaluate`.
 #include <filesystem>
 #include <iomanip>
+#include <optional>
 #include <iostream>
 
 #include "command.hpp"
 #include "core/evaluation/ground_truth.hpp"
-#include "core/height/height_session.hpp"
 #include "core/normals/normals_session.hpp"
 #include "core/session/session.hpp"
 #include "evaluate_registry.hpp"
@@ -68,16 +68,12 @@ const Registrar reg({"normals", "initial normals from the SH patterns (or Lamber
 
 // The whole-map errors, and with the simulator's material map each map's error by material.
 Json evalNormals(const Session& s, const Args&) {
-  Json j = normals::evaluateSessionNormals(s);
-  if (j.is_null() || !std::filesystem::exists(s.groundTruthDir() / "material_ids.png")) return j;
-  const eval::GroundTruth gt = eval::loadGroundTruth(s);
-  const cv::Mat mask = height::readSessionMask(s);
-  for (const auto& [name, key] : {std::pair{"normals", ""}, std::pair{"normals_sh", "sh"}, std::pair{"normals_ps", "ps"}}) {
-    if (!s.hasResult(std::string(name) + ".exr")) continue;
-    Json& dst = std::string(key).empty() ? j : j[key];
-    dst["materials"] = eval::normalErrorByMaterial(s.readResultExr(name), gt, mask);
-  }
-  return j;
+  if (!std::filesystem::exists(s.groundTruthDir() / "material_ids.png")) return normals::evaluateSessionNormals(s);
+  std::optional<eval::GroundTruth> gt;  // read once, when a map is there to split
+  return normals::evaluateSessionNormals(s, [&](const cv::Mat& n, const cv::Mat&, const cv::Mat& mask) {
+    if (!gt) gt = eval::loadGroundTruth(s);
+    return Json{{"materials", eval::normalErrorByMaterial(n, *gt, mask)}};
+  });
 }
 
 const EvaluatorRegistrar evalReg({"normals", 30, evalNormals});
