@@ -20,6 +20,7 @@
 #include <set>
 
 #include "core/evaluation/fit_evaluation.hpp"
+#include "core/evaluation/ground_truth.hpp"
 #include "core/image/exr_io.hpp"
 #include "core/image/image_io.hpp"
 #include "core/normals/normals_session.hpp"
@@ -151,29 +152,27 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   if (const char* p = std::getenv("MD_BENCH_SH_MARGIN")) opt.sh_choice_margin = std::atof(p);
   FitResult res;
   for (auto _ : state) res = fitSession(s, opt);
-  // True K: the materials present in the field.
-  const cv::Mat ids = readImageAnyDepth(s.groundTruthDir() / "material_ids.png");
-  int trueK = 0;
-  for (int m = 0; m < 256; ++m) trueK += cv::countNonZero(ids == m) > 0;
   state.counters["K_chosen"] = res.report.K;
   for (const auto& [k, e] : res.report.k_cv)  // the automatic K's CV error per K (docs/svbrdf-fit.md)
     state.counters["k_cv_" + std::to_string(k)] = e;
-  state.counters["K_true"] = double(trueK);
-  // Per material (ground-truth ids): the start's and the fit's mean normal error and the share of
-  // the field, named by material index (the preset's materials.json names them).
+  // Per material (ground-truth ids, as `microdome evaluate`'s normals member): the start's and the
+  // fit's mean normal error and the share of the field, named by material index (the preset's
+  // materials.json names them). True K: the materials present in the field.
+  const eval::GroundTruth truth = eval::loadGroundTruth(s);
+  const Json fitByMaterial = eval::normalErrorByMaterial(res.svbrdf.normals, truth);
+  state.counters["K_true"] = double(fitByMaterial.size());
   cv::Mat fused;  // the fit's start with two maps: their weighted mean
   if (!initN.empty() && !psN.empty() && opt.fuse_ps_normals) {
     fused = initN.clone();
     fuseNormals(fused, psN, start.alternative_residual, opt.ps_residual_full, opt.ps_residual_none, opt.ps_share_max);
   }
-  for (int m = 0; m < 256; ++m) {
-    const cv::Mat mask = ids == m;
-    const int count = cv::countNonZero(mask);
-    if (count == 0) continue;
-    const std::string tag = "mat" + std::to_string(m);
-    state.counters[tag + "_share"] = double(count) / double(ids.total());
-    state.counters[tag + "_fit_deg"] = normalError(res.svbrdf.normals, gtN, mask).mean_deg;
-    if (!fused.empty()) state.counters[tag + "_start_deg"] = normalError(fused, gtN, mask).mean_deg;
+  const Json startByMaterial = fused.empty() ? Json::array() : eval::normalErrorByMaterial(fused, truth);
+  for (size_t i = 0; i < fitByMaterial.size(); ++i) {
+    const Json& m = fitByMaterial[i];
+    const std::string tag = "mat" + std::to_string(m["id"].get<int>());
+    state.counters[tag + "_share"] = m["pixel_fraction"].get<double>();
+    state.counters[tag + "_fit_deg"] = m["mean_deg"].get<double>();
+    if (i < startByMaterial.size()) state.counters[tag + "_start_deg"] = startByMaterial[i]["mean_deg"].get<double>();
   }
   const NormalError ne = normalError(res.svbrdf.normals, gtN);
   state.counters["normal_err_mean_deg"] = ne.mean_deg;
