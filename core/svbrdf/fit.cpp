@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/SparseCore>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -817,12 +818,25 @@ void solveBlocksNnls(const Eigen::MatrixXd& H, const Eigen::VectorXd& r, int K, 
   }
 }
 
+// The stray-light response tied to the BRDF (FitOptions::stray_light): a basis' ambient albedo is
+// its directional albedo at o = n, rho_d + (the lobe's albedo), linear in the diffuse and in the NDF
+// steps. Step weights of that lobe albedo for basis `b`, channel c: step j raises the NDF's nodes
+// 0..j, so its weight is the sum of the node weights q_0..q_j (lobeAlbedoWeights, with the
+// shadowing of the previous bases).
+Eigen::VectorXd lobeAlbedoStepWeights(const Basis& b, int c) {
+  const auto q = lobeAlbedoWeights(b, c);
+  Eigen::VectorXd Q(kNdfBins);
+  double acc = 0;
+  for (int j = 0; j < kNdfBins; ++j) Q(j) = acc += q[size_t(j)];
+  return Q;
+}
+
 // Per-channel bases (Basis::ndf_per_channel): the channels decouple, and each channel's unknowns per
 // basis are its diffuse and ambient albedo and its own NDF steps (specular * Fresnel folded in):
 // the node-space Gram of the channel itself, solved in step space by exact block NNLS, warm-started
 // from `prev`.
 std::vector<Basis> solveBasesPerChannel(const BasisGram& gram, const std::vector<Basis>& prev,
-                                        const Eigen::MatrixXd* Gs, const Eigen::VectorXd* rs) {
+                                        const Eigen::MatrixXd* Gs, const Eigen::VectorXd* rs, bool tieAmbient) {
   const int K = gram.K;
   const int NC = K * kNodeCols;
   std::vector<Basis> out(K);
@@ -834,11 +848,24 @@ std::vector<Basis> solveBasesPerChannel(const BasisGram& gram, const std::vector
   }
   for (int c = 0; c < 3; ++c) {
     Eigen::MatrixXd H = Gs[c];
+    Eigen::VectorXd rc = rs[c];
+    if (tieAmbient) {
+      // the ambient column folds into the diffuse and the NDF steps (its own unknown stays 0)
+      Eigen::MatrixXd P = Eigen::MatrixXd::Identity(NC, NC);
+      for (int k = 0; k < K; ++k) {
+        const int a = k * kNodeCols + 1;
+        P(a, a) = 0;
+        P(a, k * kNodeCols) = 1;
+        P.block(a, k * kNodeCols + 2, 1, kNdfBins) = lobeAlbedoStepWeights(prev[k], c).transpose();
+      }
+      H = P.transpose() * Gs[c] * P;
+      rc = P.transpose() * rs[c];
+    }
     addRelativeRidge(H, 1e-10);
     Eigen::VectorXd u = Eigen::VectorXd::Zero(NC);
     for (int k = 0; k < K; ++k) {
       u(k * kNodeCols) = std::max(0.0, prev[k].diffuse_rgb[c]);
-      u(k * kNodeCols + 1) = std::max(0.0, prev[k].ambient_rgb[c]);
+      u(k * kNodeCols + 1) = tieAmbient ? 0.0 : std::max(0.0, prev[k].ambient_rgb[c]);
       const auto& nd = ndfTable(prev[k], c);
       const double sc = std::max(0.0, prev[k].specular * prev[k].fresnel_rgb[c]);
       for (int j = 0; j < kNdfBins; ++j) {
@@ -846,7 +873,7 @@ std::vector<Basis> solveBasesPerChannel(const BasisGram& gram, const std::vector
         u(k * kNodeCols + 2 + j) = std::max(0.0, sc * (nd[j] - next));
       }
     }
-    solveBlocksNnls(H, rs[c], K, kNodeCols, gram.yy, u);
+    solveBlocksNnls(H, rc, K, kNodeCols, gram.yy, u);
     for (int k = 0; k < K; ++k) {
       Basis& b = out[k];
       b.diffuse_rgb[c] = u(k * kNodeCols);
@@ -861,12 +888,13 @@ std::vector<Basis> solveBasesPerChannel(const BasisGram& gram, const std::vector
   for (auto& b : out) {
     normaliseNdf(b);
     refreshShadowing(b);
+    if (tieAmbient) b.ambient_rgb = directionalAlbedo(b);
   }
   return out;
 }
 
 // Solves the bases from the accumulated Gram. `prev` gives the Fresnel colours to start from.
-std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& prev) {
+std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& prev, bool tieAmbient) {
   const int K = gram.K;
   const int NC = K * kNodeCols;
   // Node -> step transform within each basis block: step column j = sum_{b<=j} node column b.
@@ -889,7 +917,10 @@ std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& p
   Eigen::MatrixXd Gs[3];
   Eigen::VectorXd rs[3];
   for (int c = 0; c < 3; ++c) toSteps(gram.G[c], Gs[c], gram.r[c], rs[c]);
-  if (K > 0 && prev[0].ndf_per_channel) return solveBasesPerChannel(gram, prev, Gs, rs);
+  if (K > 0 && prev[0].ndf_per_channel) return solveBasesPerChannel(gram, prev, Gs, rs, tieAmbient);
+  // lobe-albedo step weights per basis (one lobe for all channels in the paper's model)
+  std::vector<Eigen::VectorXd> Q(size_t(tieAmbient ? K : 0));
+  for (int k = 0; k < int(Q.size()); ++k) Q[size_t(k)] = lobeAlbedoStepWeights(prev[k], 0);
 
   Eigen::MatrixXd F(K, 3);
   for (int k = 0; k < K; ++k)
@@ -904,7 +935,7 @@ std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& p
     else F.row(k).setOnes();
     for (int c = 0; c < 3; ++c) {
       u(k * kUnk + c) = std::max(0.0, prev[k].diffuse_rgb[c]);
-      u(k * kUnk + 3 + c) = std::max(0.0, prev[k].ambient_rgb[c]);
+      u(k * kUnk + 3 + c) = tieAmbient ? 0.0 : std::max(0.0, prev[k].ambient_rgb[c]);
     }
     const double sc = std::max(0.0, prev[k].specular) * std::max(0.0, m);
     for (int j = 0; j < kNdfBins; ++j) {
@@ -929,15 +960,27 @@ std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& p
     H = Eigen::MatrixXd::Zero(K * kUnk, K * kUnk);
     rh = Eigen::VectorXd::Zero(K * kUnk);
     for (int c = 0; c < 3; ++c) {
-      std::vector<int> map(NC);
-      std::vector<double> sc(NC);
-      for (int i = 0; i < NC; ++i) map[i] = mapCol(i, c, sc[i]);
+      // channel column -> unknowns: H += P' Gs P, rh += P' rs (P sparse: one entry per column, and
+      // with the tied ambient its column spread over the diffuse and the NDF steps)
+      std::vector<Eigen::Triplet<double>> tr;
+      tr.reserve(size_t(NC) + size_t(tieAmbient ? K * kNdfBins : 0));
       for (int i = 0; i < NC; ++i) {
-        if (sc[i] == 0) continue;
-        rh(map[i]) += sc[i] * rs[c](i);
-        for (int j = 0; j < NC; ++j)
-          if (sc[j] != 0) H(map[i], map[j]) += sc[i] * sc[j] * Gs[c](i, j);
+        double scale = 0;
+        const int m = mapCol(i, c, scale);
+        const int k = i / kNodeCols;
+        if (tieAmbient && i % kNodeCols == 1) {
+          tr.emplace_back(i, k * kUnk + c, 1.0);
+          if (F(k, c) != 0)
+            for (int j = 0; j < kNdfBins; ++j) tr.emplace_back(i, k * kUnk + 6 + j, F(k, c) * Q[size_t(k)](j));
+        } else if (scale != 0) {
+          tr.emplace_back(i, m, scale);
+        }
       }
+      Eigen::SparseMatrix<double> P(NC, K * kUnk);
+      P.setFromTriplets(tr.begin(), tr.end());
+      const Eigen::MatrixXd GP = Gs[c] * P;
+      H += P.transpose() * GP;
+      rh += P.transpose() * rs[c];
     }
     addRelativeRidge(H, 1e-10);
     solveBlocksNnls(H, rh, K, kUnk, gram.yy, u);
@@ -955,8 +998,19 @@ std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& p
       Eigen::MatrixXd P = Eigen::MatrixXd::Zero(NC, 3 * K);
       for (int k = 0; k < K; ++k) {
         P(k * kNodeCols, 3 * k) = 1;
-        P(k * kNodeCols + 1, 3 * k + 1) = 1;
         for (int b = 0; b < kNdfBins; ++b) P(k * kNodeCols + 2 + b, 3 * k + 2) = S(k, b);
+        if (tieAmbient) {  // ambient = diffuse + F (lobe albedo of the current shape)
+          double qS = 0;
+          double prevQ = 0;
+          for (int b = 0; b < kNdfBins; ++b) {
+            qS += (Q[size_t(k)](b) - prevQ) * S(k, b);  // node weight q_b = Q_b - Q_{b-1}
+            prevQ = Q[size_t(k)](b);
+          }
+          P(k * kNodeCols + 1, 3 * k) = 1;
+          P(k * kNodeCols + 1, 3 * k + 2) = qS;
+        } else {
+          P(k * kNodeCols + 1, 3 * k + 1) = 1;
+        }
       }
       Eigen::MatrixXd Gr = P.transpose() * gram.G[c] * P;
       Eigen::VectorXd rr = P.transpose() * gram.r[c];
@@ -998,6 +1052,7 @@ std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& p
   for (auto& b : out) {
     normaliseNdf(b);
     refreshShadowing(b);
+    if (tieAmbient) b.ambient_rgb = directionalAlbedo(b);
   }
   return out;
 }
@@ -1600,7 +1655,7 @@ std::vector<Basis> Fitter::sampleBasisUpdate(const std::vector<Basis>& bases, co
                       ts[t], grams[t]);
   });
   for (int t = 1; t < threads_; ++t) grams[0].add(grams[t]);
-  return solveBases(grams[0], bases);
+  return solveBases(grams[0], bases, opt_.stray_light);
 }
 
 Fitter::CvError Fitter::sampleCv(const std::vector<Basis>& bases, const float* W, const float* N) const {

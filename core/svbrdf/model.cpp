@@ -122,6 +122,45 @@ double shadowingG(const Basis& b, const Eigen::Vector3d& n, const Eigen::Vector3
   return b.shadowing_from_ndf ? apsG(shadowingTable(b, c), n, o, i) : vgrooveG(n, o, i);
 }
 
+std::array<double, kNdfBins> lobeAlbedoWeights(const Basis& b, int c) {
+  // Midpoint rule in theta_i (0.025 degree steps: a lobe inside the first bin still gets many
+  // points); each point's weight goes to the two bin centres around theta_h = theta_i / 2, as
+  // tableAt interpolates (constant below the first centre).
+  std::array<double, kNdfBins> q{};
+  const int N = 3600;
+  const double dth = 0.5 * kPi / N;
+  const Eigen::Vector3d n(0, 0, 1);
+  for (int j = 0; j < N; ++j) {
+    const double ti = (j + 0.5) * dth;
+    const Eigen::Vector3d i(std::sin(ti), 0, std::cos(ti));
+    const double w = 2 * kPi * std::sin(ti) * dth * shadowingG(b, n, n, i, c) / 4;
+    const double x = 0.5 * ti / kBinRad - 0.5;
+    if (x <= 0) {
+      q[0] += w;
+      continue;
+    }
+    const int b0 = static_cast<int>(x);
+    const double t = x - b0;
+    q[size_t(b0)] += w * (1 - t);
+    q[size_t(b0) + 1] += w * t;
+  }
+  return q;
+}
+
+Eigen::Vector3d directionalAlbedo(const Basis& b) {
+  auto lobe = [&](int c) {
+    const auto q = lobeAlbedoWeights(b, c);
+    const auto& nd = ndfTable(b, c);
+    double s = 0;
+    for (size_t k = 0; k < size_t(kNdfBins); ++k) s += q[k] * nd[k];
+    return s;
+  };
+  const double mono = b.ndf_per_channel ? 0.0 : lobe(0);  // one lobe for all channels
+  Eigen::Vector3d a;
+  for (int c = 0; c < 3; ++c) a[c] = b.diffuse_rgb[c] + b.specular * b.fresnel_rgb[c] * (b.ndf_per_channel ? lobe(c) : mono);
+  return a;
+}
+
 double ndfProjectedIntegral(const std::array<double, kNdfBins>& ndf) {
   const Quadrature& q = quad();
   double s = 0;

@@ -202,14 +202,14 @@ TEST(SvbrdfFit, PerChannelNdfsFitLobesThatDifferPerChannel) {
   }
 }
 
-// The stray-light model's plumbing (FitOptions::stray_light, off by default): renders with a known
-// stray-light response per basis; started from the true state, the fit's first pass (weights
-// re-solved with the model's stray term) reproduces the data exactly, and without the stray term
-// it cannot. (Fitting the ambient albedos from scratch is weakly determined: docs/svbrdf-fit.md.)
+// The stray-light model's plumbing (FitOptions::stray_light): renders with the stray-light
+// response of each basis (its directional albedo, as the fit ties it); started from the true
+// state, the fit's first pass (weights re-solved with the model's stray term) reproduces the data
+// exactly, and without the stray term it cannot.
 TEST(SvbrdfFit, StrayLightModelPredictsStrayRenders) {
   Truth t;
-  t.bases[0].ambient_rgb = t.bases[0].diffuse_rgb + Eigen::Vector3d(0.3, 0.3, 0.3);
-  t.bases[1].ambient_rgb = t.bases[1].diffuse_rgb + Eigen::Vector3d(0.1, 0.1, 0.1);
+  for (auto& b : t.bases) b.ambient_rgb = directionalAlbedo(b);
+  EXPECT_GT(t.bases[0].ambient_rgb[0], t.bases[0].diffuse_rgb[0]);  // the lobe adds to the albedo
   FitOptions opt = quickOptions();
   opt.stray_light = true;
   opt.refine_normals = false;
@@ -230,6 +230,41 @@ TEST(SvbrdfFit, StrayLightModelPredictsStrayRenders) {
   opt.stray_light = false;
   const FitResult r0 = fitSvbrdf(in, opt);
   EXPECT_GT(r0.report.iterations.front().train_rmse, 20 * r.report.iterations.front().train_rmse);
+}
+
+// Unmodelled stray light tilts the refined normals: it lights a tilted pixel from all sides, which
+// the fit explains by turning the normal toward the zenith. Started from the true normals without
+// the prior, the fit with the stray model (the ambient albedo tied to the bases' directional
+// albedo) stays near the truth and recovers the ambient albedos; without it the normals move.
+TEST(SvbrdfFit, StrayLightModelKeepsTiltedNormals) {
+  Truth t;
+  for (auto& b : t.bases) b.ambient_rgb = directionalAlbedo(b);
+  FitOptions opt = quickOptions();
+  opt.normal_prior_deg = 0;
+  std::vector<Eigen::Vector3d> stray;
+  for (int l = 0; l < int(t.rig.lights.size()); ++l)
+    stray.push_back(strayIrradiance(t.rig, l, {kSize, kSize}, opt.stray_zenith, opt.stray_grazing));
+  auto src = makeSyntheticSource(t.rig, t.bases, t.w, t.n, 0.0, 1, false, stray);
+  FitInput in;
+  in.source = src.get();
+  in.rig = &t.rig;
+  in.initial_normals = t.n.clone();
+  opt.stray_light = true;
+  const FitResult with = fitSvbrdf(in, opt);
+  opt.stray_light = false;
+  const FitResult without = fitSvbrdf(in, opt);
+  const double eWith = normalError(with.svbrdf.normals, t.n).mean_deg;
+  const double eWithout = normalError(without.svbrdf.normals, t.n).mean_deg;
+  RecordProperty("normal_err_with_stray_model_deg", std::to_string(eWith));
+  RecordProperty("normal_err_without_deg", std::to_string(eWithout));
+  EXPECT_LT(eWith, 0.5);
+  EXPECT_LT(eWith, 0.5 * eWithout) << "with " << eWith << " without " << eWithout;
+  const std::vector<int> m = matchBases(with.svbrdf.bases, t.bases);
+  for (size_t k = 0; k < t.bases.size(); ++k) {
+    const Basis& f = with.svbrdf.bases[size_t(m[k])];
+    EXPECT_NEAR((f.ambient_rgb - directionalAlbedo(f)).norm(), 0.0, 1e-9);  // tied, not fitted apart
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(f.ambient_rgb[c], t.bases[k].ambient_rgb[c], 0.05 * t.bases[k].ambient_rgb.maxCoeff() + 0.01);
+  }
 }
 
 TEST(SvbrdfFit, RefinesPerturbedNormals) {

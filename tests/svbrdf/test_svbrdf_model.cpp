@@ -433,3 +433,30 @@ TEST(SvbrdfKernel, LightGeometryMatchesTheFormulas) {
     }
   }
 }
+
+// The directional albedo at o = n (the fit's stray-light response of a basis) is the hemisphere
+// integral of the BRDF times the cosine, here by brute force over (theta, phi), for a rough and a
+// glossy lobe, with and without a diffuse part.
+TEST(SvbrdfModel, DirectionalAlbedoIsTheHemisphereIntegral) {
+  for (const double alpha : {0.35, 0.08}) {
+    const Basis b = makeBeckmannBasis({0.2, 0.3, 0.1}, 0.6, alpha, {1.0, 0.7, 0.4}, true);
+    const Eigen::Vector3d n(0, 0, 1);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    const int NT = 4000, NP = 8;
+    for (int a = 0; a < NT; ++a) {
+      const double th = (a + 0.5) * (0.5 * M_PI / NT);
+      for (int p = 0; p < NP; ++p) {  // isotropic: a few azimuths suffice
+        const double ph = 2 * M_PI * (p + 0.5) / NP;
+        const Eigen::Vector3d i(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+        sum += evalBasis(b, n, n, i) * std::cos(th) * std::sin(th) * (0.5 * M_PI / NT) * (2 * M_PI / NP);
+      }
+    }
+    const Eigen::Vector3d a = directionalAlbedo(b);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(a[c], sum[c], 0.01 * sum[c]) << "alpha " << alpha << " channel " << c;
+    EXPECT_GT(a[0], b.diffuse_rgb[0] + 0.3);  // the lobe's part is large (specular 0.6)
+    Basis diffuseOnly = b;
+    diffuseOnly.specular = 0;
+    EXPECT_EQ(directionalAlbedo(diffuseOnly), diffuseOnly.diffuse_rgb);
+  }
+}
+
