@@ -819,12 +819,10 @@ void solveBlocksNnls(const Eigen::MatrixXd& H, const Eigen::VectorXd& r, int K, 
 }
 
 // The stray-light response tied to the BRDF (FitOptions::stray_light): a basis' ambient albedo is
-// its directional albedo at o = n, rho_d + (the lobe's albedo), linear in the diffuse and in the NDF
-// steps. Step weights of that lobe albedo for basis `b`, channel c: step j raises the NDF's nodes
-// 0..j, so its weight is the sum of the node weights q_0..q_j (lobeAlbedoWeights, with the
-// shadowing of the previous bases).
-Eigen::VectorXd lobeAlbedoStepWeights(const Basis& b, int c) {
-  const auto q = lobeAlbedoWeights(b, c);
+// its directional albedo at o = n, rho_d + (the lobe's albedo), linear in the diffuse and in the NDF:
+// sum_b q_b D_b with the node weights q of lobeAlbedoWeights (from the previous bases' shadowing).
+// In step space, step j raises the nodes 0..j, so its weight is q_0 + ... + q_j.
+Eigen::VectorXd stepWeights(const std::array<double, kNdfBins>& q) {
   Eigen::VectorXd Q(kNdfBins);
   double acc = 0;
   for (int j = 0; j < kNdfBins; ++j) Q(j) = acc += q[size_t(j)];
@@ -856,7 +854,7 @@ std::vector<Basis> solveBasesPerChannel(const BasisGram& gram, const std::vector
         const int a = k * kNodeCols + 1;
         P(a, a) = 0;
         P(a, k * kNodeCols) = 1;
-        P.block(a, k * kNodeCols + 2, 1, kNdfBins) = lobeAlbedoStepWeights(prev[k], c).transpose();
+        P.block(a, k * kNodeCols + 2, 1, kNdfBins) = stepWeights(lobeAlbedoWeights(prev[k], c)).transpose();
       }
       H = P.transpose() * Gs[c] * P;
       rc = P.transpose() * rs[c];
@@ -918,9 +916,13 @@ std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& p
   Eigen::VectorXd rs[3];
   for (int c = 0; c < 3; ++c) toSteps(gram.G[c], Gs[c], gram.r[c], rs[c]);
   if (K > 0 && prev[0].ndf_per_channel) return solveBasesPerChannel(gram, prev, Gs, rs, tieAmbient);
-  // lobe-albedo step weights per basis (one lobe for all channels in the paper's model)
-  std::vector<Eigen::VectorXd> Q(size_t(tieAmbient ? K : 0));
-  for (int k = 0; k < int(Q.size()); ++k) Q[size_t(k)] = lobeAlbedoStepWeights(prev[k], 0);
+  // lobe-albedo node and step weights per basis (one lobe for all channels in the paper's model)
+  std::vector<std::array<double, kNdfBins>> q(size_t(tieAmbient ? K : 0));
+  std::vector<Eigen::VectorXd> Q(q.size());
+  for (size_t k = 0; k < q.size(); ++k) {
+    q[k] = lobeAlbedoWeights(prev[k], 0);
+    Q[k] = stepWeights(q[k]);
+  }
 
   Eigen::MatrixXd F(K, 3);
   for (int k = 0; k < K; ++k)
@@ -1001,11 +1003,7 @@ std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& p
         for (int b = 0; b < kNdfBins; ++b) P(k * kNodeCols + 2 + b, 3 * k + 2) = S(k, b);
         if (tieAmbient) {  // ambient = diffuse + F (lobe albedo of the current shape)
           double qS = 0;
-          double prevQ = 0;
-          for (int b = 0; b < kNdfBins; ++b) {
-            qS += (Q[size_t(k)](b) - prevQ) * S(k, b);  // node weight q_b = Q_b - Q_{b-1}
-            prevQ = Q[size_t(k)](b);
-          }
+          for (int b = 0; b < kNdfBins; ++b) qS += q[size_t(k)][size_t(b)] * S(k, b);
           P(k * kNodeCols + 1, 3 * k) = 1;
           P(k * kNodeCols + 1, 3 * k + 2) = qS;
         } else {
