@@ -848,15 +848,22 @@ std::vector<Basis> solveBasesPerChannel(const BasisGram& gram, const std::vector
     Eigen::MatrixXd H = Gs[c];
     Eigen::VectorXd rc = rs[c];
     if (tieAmbient) {
-      // the ambient column folds into the diffuse and the NDF steps (its own unknown stays 0)
-      Eigen::MatrixXd P = Eigen::MatrixXd::Identity(NC, NC);
+      // the ambient column folds into the diffuse and the NDF steps (its own unknown stays 0):
+      // H = P' Gs P with P the identity but for the ambient rows
+      std::vector<Eigen::Triplet<double>> tr;
+      tr.reserve(size_t(NC) + size_t(K * kNdfBins));
+      for (int i = 0; i < NC; ++i)
+        if (i % kNodeCols != 1) tr.emplace_back(i, i, 1.0);
       for (int k = 0; k < K; ++k) {
         const int a = k * kNodeCols + 1;
-        P(a, a) = 0;
-        P(a, k * kNodeCols) = 1;
-        P.block(a, k * kNodeCols + 2, 1, kNdfBins) = stepWeights(lobeAlbedoWeights(prev[k], c)).transpose();
+        tr.emplace_back(a, k * kNodeCols, 1.0);
+        const Eigen::VectorXd Q = stepWeights(lobeAlbedoWeights(prev[k], c));
+        for (int j = 0; j < kNdfBins; ++j) tr.emplace_back(a, k * kNodeCols + 2 + j, Q(j));
       }
-      H = P.transpose() * Gs[c] * P;
+      Eigen::SparseMatrix<double> P(NC, NC);
+      P.setFromTriplets(tr.begin(), tr.end());
+      const Eigen::MatrixXd GP = Gs[c] * P;
+      H = P.transpose() * GP;
       rc = P.transpose() * rs[c];
     }
     addRelativeRidge(H, 1e-10);
