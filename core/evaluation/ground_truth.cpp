@@ -201,6 +201,56 @@ Json normalErrorByMaterial(const cv::Mat& normals, const GroundTruth& gt, const 
   return out;
 }
 
+Json normalErrorBySlope(const cv::Mat& normals, const cv::Mat& truth, const cv::Mat& mask) {
+  if (normals.size() != truth.size() || normals.type() != CV_32FC3 || truth.type() != CV_32FC3)
+    throw InputError("normal error by slope", "normals", "expected two CV_32FC3 maps of the same size");
+  if (!mask.empty() && mask.size() != normals.size())
+    throw InputError("normal error by slope", "mask", "size differs from the normal map");
+  static constexpr double kEdges[] = {0, 5, 10, 20, 30, 40, 50, 90.0000001};
+  constexpr int kBins = 7;
+  constexpr double kDeg = 180.0 / 3.14159265358979323846;
+  auto slopeOf = [&](const cv::Vec3f& v) {
+    const double len = std::sqrt(double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2]);
+    return std::acos(std::clamp(double(v[2]) / len, -1.0, 1.0)) * kDeg;
+  };
+  const cv::Mat inside = mask.empty() ? cv::Mat() : cv::Mat(mask != 0);
+  std::vector<cv::Mat> in(kBins);
+  for (auto& m : in) m = cv::Mat(normals.size(), CV_8U, cv::Scalar(0));
+  double bias[kBins] = {}, biasN[kBins] = {};
+  long long total = 0;
+  for (int r = 0; r < truth.rows; ++r)
+    for (int c = 0; c < truth.cols; ++c) {
+      if (!inside.empty() && inside.at<uint8_t>(r, c) == 0) continue;
+      const cv::Vec3f t = truth.at<cv::Vec3f>(r, c);
+      if (!(std::isfinite(t[0]) && std::isfinite(t[1]) && std::isfinite(t[2])) || cv::norm(t) < 1e-6) continue;
+      const double st = slopeOf(t);
+      int b = 0;
+      while (b < kBins - 1 && st >= kEdges[b + 1]) ++b;
+      in[size_t(b)].at<uint8_t>(r, c) = 255;
+      ++total;
+      const cv::Vec3f n = normals.at<cv::Vec3f>(r, c);
+      if (std::isfinite(n[0]) && std::isfinite(n[1]) && std::isfinite(n[2]) && cv::norm(n) > 1e-6) {
+        bias[b] += slopeOf(n) - st;
+        biasN[b] += 1;
+      }
+    }
+  Json out = Json::array();
+  for (int b = 0; b < kBins; ++b) {
+    const int count = cv::countNonZero(in[size_t(b)]);
+    if (count == 0) continue;
+    const normals::AngularStats a = normals::angularError(normals, truth, in[size_t(b)]);
+    out.push_back({{"from_deg", kEdges[b]},
+                   {"to_deg", b == kBins - 1 ? 90.0 : kEdges[b + 1]},
+                   {"pixel_fraction", total > 0 ? double(count) / double(total) : 0.0},
+                   {"mean_deg", a.mean_deg},
+                   {"median_deg", a.median_deg},
+                   {"p95_deg", a.p95_deg},
+                   {"pixels", a.pixels},
+                   {"slope_bias_deg", biasN[b] > 0 ? Json(bias[b] / biasN[b]) : Json(nullptr)}});
+  }
+  return out;
+}
+
 Json RoughnessReport::toJson() const {
   return {{"normal_deviation_deg", ours_deg}, {"truth_normal_deviation_deg", truth_deg},
           {"ratio", truth_deg > 0 ? Json(ours_deg / truth_deg) : Json(nullptr)}};

@@ -72,4 +72,14 @@ RoughnessReport compareRoughness(const cv::Mat& normals, const cv::Mat& truth_no
 //  "pixels"}. Where the error of a whole map comes from (docs/evaluation.md).
 Json normalErrorByMaterial(const cv::Mat& normals, const GroundTruth& gt, const cv::Mat& mask = cv::Mat());
 
+// Angular error of a normal map against the true normals, by the true slope (the true normal's
+// angle from the stage's z axis) in the bins [0, 5), [5, 10), [10, 20), [20, 30), [30, 40),
+// [40, 50), [50, 90] degrees: one entry per bin with pixels (inside `mask` when given):
+// {"from_deg", "to_deg", "pixel_fraction", "mean_deg", "median_deg", "p95_deg", "pixels",
+//  "slope_bias_deg"}. slope_bias_deg is the mean of (the map's slope - the true slope): negative
+// where the map is flatter than the truth (as unmodelled stray light makes steep flanks;
+// docs/evaluation.md). Pixels whose estimate is zero or not finite count in the angular figures
+// (as 180 degrees) but not in the bias.
+Json normalErrorBySlope(const cv::Mat& normals, const cv::Mat& truth_normals, const cv::Mat& mask = cv::Mat());
+
 }  // namespace md::eval

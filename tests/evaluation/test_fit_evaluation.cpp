@@ -177,6 +177,41 @@ TEST(FitEvaluation, NormalErrorByMaterialPartitionsTheMap) {
   EXPECT_THROW(eval::normalErrorByMaterial(cv::Mat(4, 4, CV_32FC3, cv::Scalar(0, 0, 1)), gt), InputError);
 }
 
+// The error by true slope: a map flat where the truth is flat and 3 degrees flatter than the truth
+// where it is tilted 55 degrees puts all the error, with a bias of -3 degrees, in the steepest bin.
+TEST(FitEvaluation, NormalErrorBySlopeFindsAFlatteningBias) {
+  const int n = 40;
+  cv::Mat truth(n, n, CV_32FC3), est(n, n, CV_32FC3);
+  auto tilted = [](double deg) {
+    const double a = deg * M_PI / 180.0;
+    return cv::Vec3f(float(std::sin(a)), 0.f, float(std::cos(a)));
+  };
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) {
+      const bool steep = c >= n / 4;  // three quarters of the field
+      truth.at<cv::Vec3f>(r, c) = steep ? tilted(55) : tilted(0);
+      est.at<cv::Vec3f>(r, c) = steep ? tilted(52) : tilted(0);
+    }
+  const Json j = eval::normalErrorBySlope(est, truth);
+  ASSERT_EQ(j.size(), 2u);
+  EXPECT_DOUBLE_EQ(j[0]["from_deg"].get<double>(), 0.0);
+  EXPECT_NEAR(j[0]["pixel_fraction"].get<double>(), 0.25, 1e-12);
+  EXPECT_LT(j[0]["mean_deg"].get<double>(), 1e-3);
+  EXPECT_DOUBLE_EQ(j[1]["from_deg"].get<double>(), 50.0);
+  EXPECT_DOUBLE_EQ(j[1]["to_deg"].get<double>(), 90.0);
+  EXPECT_NEAR(j[1]["pixel_fraction"].get<double>(), 0.75, 1e-12);
+  EXPECT_NEAR(j[1]["mean_deg"].get<double>(), 3.0, 1e-3);
+  EXPECT_NEAR(j[1]["slope_bias_deg"].get<double>(), -3.0, 1e-3);
+  EXPECT_EQ(j[1]["pixels"].get<long long>(), 3 * n * n / 4);
+  // a mask keeps its bins only; a wrong size is an input error
+  cv::Mat flatOnly(n, n, CV_8U, cv::Scalar(0));
+  flatOnly(cv::Rect(0, 0, n / 4, n)).setTo(255);
+  const Json m = eval::normalErrorBySlope(est, truth, flatOnly);
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_DOUBLE_EQ(m[0]["pixel_fraction"].get<double>(), 1.0);
+  EXPECT_THROW(eval::normalErrorBySlope(est(cv::Rect(0, 0, 4, 4)).clone(), truth), InputError);
+}
+
 TEST(FitEvaluation, MissingFitOrGroundTruthIsAClearError) {
   const fs::path dir = fixture().scratch / "empty";
   Rig rig;
@@ -233,6 +268,10 @@ TEST(FitEvaluation, CliEvaluateMembers) {
   ASSERT_EQ(j["normals"]["materials"].size(), 1u);
   EXPECT_EQ(j["normals"]["materials"][0]["name"].get<std::string>(), "green-latex");
   EXPECT_NEAR(j["normals"]["materials"][0]["mean_deg"].get<double>(), j["normals"]["mean_deg"].get<double>(), 1e-9);
+  ASSERT_TRUE(j["normals"].contains("slopes"));  // ... and by true slope
+  long long slopePixels = 0;
+  for (const auto& b : j["normals"]["slopes"]) slopePixels += b["pixels"].get<long long>();
+  EXPECT_EQ(slopePixels, j["normals"]["pixels"].get<long long>());
   EXPECT_FALSE(j.contains("baselines"));  // only with --baselines
 }
 

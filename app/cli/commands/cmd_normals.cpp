@@ -66,13 +66,18 @@ const Registrar reg({"normals", "initial normals from the SH patterns (or Lamber
                      "  --quiet                no progress on stderr",
                      runNormals});
 
-// The whole-map errors, and with the simulator's material map each map's error by material.
+// The whole-map errors, each map's error by true slope, and with the simulator's material map
+// each map's error by material.
 Json evalNormals(const Session& s, const Args&) {
-  if (!std::filesystem::exists(s.groundTruthDir() / "material_ids.png")) return normals::evaluateSessionNormals(s);
+  const bool byMaterial = std::filesystem::exists(s.groundTruthDir() / "material_ids.png");
   std::optional<eval::GroundTruth> gt;  // read once, when a map is there to split
-  return normals::evaluateSessionNormals(s, [&](const cv::Mat& n, const cv::Mat&, const cv::Mat& mask) {
-    if (!gt) gt = eval::loadGroundTruth(s);
-    return Json{{"materials", eval::normalErrorByMaterial(n, *gt, mask)}};
+  return normals::evaluateSessionNormals(s, [&](const cv::Mat& n, const cv::Mat& truth, const cv::Mat& mask) {
+    Json more{{"slopes", eval::normalErrorBySlope(n, truth, mask)}};
+    if (byMaterial) {
+      if (!gt) gt = eval::loadGroundTruth(s);
+      more["materials"] = eval::normalErrorByMaterial(n, *gt, mask);
+    }
+    return more;
   });
 }
 
