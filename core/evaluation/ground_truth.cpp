@@ -206,7 +206,7 @@ Json normalErrorBySlope(const cv::Mat& normals, const cv::Mat& truth, const cv::
     throw InputError("normal error by slope", "normals", "expected two CV_32FC3 maps of the same size");
   if (!mask.empty() && mask.size() != normals.size())
     throw InputError("normal error by slope", "mask", "size differs from the normal map");
-  static constexpr double kEdges[] = {0, 5, 10, 20, 30, 40, 50, 90.0000001};
+  static constexpr double kEdges[] = {0, 5, 10, 20, 30, 40, 50, 90};  // the last bin includes 90
   constexpr int kBins = 7;
   constexpr double kDeg = 180.0 / 3.14159265358979323846;
   auto slopeOf = [&](const cv::Vec3f& v) {
@@ -240,7 +240,7 @@ Json normalErrorBySlope(const cv::Mat& normals, const cv::Mat& truth, const cv::
     if (count == 0) continue;
     const normals::AngularStats a = normals::angularError(normals, truth, in[size_t(b)]);
     out.push_back({{"from_deg", kEdges[b]},
-                   {"to_deg", b == kBins - 1 ? 90.0 : kEdges[b + 1]},
+                   {"to_deg", kEdges[b + 1]},
                    {"pixel_fraction", total > 0 ? double(count) / double(total) : 0.0},
                    {"mean_deg", a.mean_deg},
                    {"median_deg", a.median_deg},

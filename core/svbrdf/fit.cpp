@@ -824,8 +824,7 @@ void solveBlocksNnls(const Eigen::MatrixXd& H, const Eigen::VectorXd& r, int K, 
 // In step space, step j raises the nodes 0..j, so its weight is q_0 + ... + q_j.
 Eigen::VectorXd stepWeights(const std::array<double, kNdfBins>& q) {
   Eigen::VectorXd Q(kNdfBins);
-  double acc = 0;
-  for (int j = 0; j < kNdfBins; ++j) Q(j) = acc += q[size_t(j)];
+  std::partial_sum(q.begin(), q.end(), Q.data());
   return Q;
 }
 

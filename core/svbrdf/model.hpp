@@ -78,6 +78,8 @@ double shadowingAt(const Basis& b, double theta_rad);
 double vgrooveG(const Eigen::Vector3d& n, const Eigen::Vector3d& o, const Eigen::Vector3d& i);
 // The full G used by evalBasis (V-groove or APS product, per shadowing_from_ndf).
 double shadowingG(const Basis& b, const Eigen::Vector3d& n, const Eigen::Vector3d& o, const Eigen::Vector3d& i);
+// The same for channel c (differs only for a per-channel basis).
+double shadowingG(const Basis& b, const Eigen::Vector3d& n, const Eigen::Vector3d& o, const Eigen::Vector3d& i, int c);
 // The specular lobe's albedo under uniform diffuse light, seen along the normal (o = n), as weights on
 // the NDF's bin-centre values of channel c: integral over the hemisphere of D(theta_i / 2)
 // G(n, n, i) / 4 dw_i = sum_b q_b D_b (D interpolated as tableAt; G from the basis' current
@@ -87,8 +89,6 @@ std::array<double, kNdfBins> lobeAlbedoWeights(const Basis& b, int c);
 // It is the basis' response to the dome's stray light (uniform, diffuse), which the fit uses for
 // ambient_rgb when it models the stray light (FitOptions::stray_light; docs/svbrdf-fit.md).
 Eigen::Vector3d directionalAlbedo(const Basis& b);
-// The same for channel c (differs only for a per-channel basis).
-double shadowingG(const Basis& b, const Eigen::Vector3d& n, const Eigen::Vector3d& o, const Eigen::Vector3d& i, int c);
 
 // integral D(h) (h.n) dw_h over the hemisphere (numerically, with the table's interpolation).
 double ndfProjectedIntegral(const std::array<double, kNdfBins>& ndf);

@@ -2,8 +2,8 @@
 // + albedo_ps.exr, and results/normals.exr). Also the "normals" evaluator of `microdome evaluate`.
 #include <filesystem>
 #include <iomanip>
-#include <optional>
 #include <iostream>
+#include <optional>
 
 #include "command.hpp"
 #include "core/evaluation/ground_truth.hpp"
