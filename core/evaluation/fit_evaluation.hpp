@@ -39,6 +39,31 @@ struct FitEvaluationOptions {
   // evaluation then also reports the metrics without the clipped highlights (observations at or
   // above the level, which no unclipped rendering can match): FitEvaluation::*_unclipped.
   std::vector<double> saturation_per_light;
+  bool unclipped_sets = true;  // false: the levels serve only the label split (no *_unclipped sets)
+  // Optional labels (CV_8UC1, the maps' size, e.g. the simulator's material ids): the evaluation
+  // then also splits its errors by label and by the light's zenith angle (FitEvaluation::*_groups),
+// leaving out the clipped observations when saturation_per_light is given.
+  cv::Mat labels;
+};
+
+// The errors of one label's pixels within one band of the light's zenith angle (seen from the
+// field centre): RMSE over pixel-channels and the signed bias, (sum predicted - sum observed) /
+// sum observed, which says whether the model over- or under-predicts there.
+struct BandMetrics {
+  double from_deg = 0, to_deg = 0;
+  long long values = 0;
+  double rmse = 0, bias_rel = 0, mean_observed = 0;
+};
+
+// The same over all lights of a set, with PSNR against the label's own peak observation, and the
+// per-band split (zenith 0-30, 30-60, 60-90 degrees).
+struct GroupMetrics {
+  int id = 0;
+  long long pixels = 0;
+  double pixel_fraction = 0;
+  long long values = 0;
+  double rmse = 0, psnr = 0, peak = 0, bias_rel = 0, mean_observed = 0;
+  std::vector<BandMetrics> bands;
 };
 
 // `base` (CV_8UC1 or empty = all) less the pixels of `observed` (CV_32FC1/3) whose largest channel
@@ -59,6 +84,7 @@ void addStrayTerm(const cv::Mat& weights, const std::vector<Eigen::Vector3d>& am
 struct FitEvaluation {
   SetMetrics train, heldout;
   SetMetrics train_unclipped, heldout_unclipped;  // with saturation_per_light only (else images = 0)
+  std::vector<GroupMetrics> train_groups, heldout_groups;  // with labels only: one per label present
 };
 
 // Renders with `brdf` (K bases sharing `weights` and `normals`) for each light of `src`, compares
@@ -72,5 +98,6 @@ FitEvaluation evaluateRendering(const svbrdf::ObservationSource& src, const Rig&
 cv::Mat sessionMask(const Session& s);
 
 Json toJson(const SetMetrics& m);
+Json toJson(const GroupMetrics& g);
 
 }  // namespace md::eval

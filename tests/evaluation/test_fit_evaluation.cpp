@@ -104,6 +104,68 @@ TEST(FitEvaluation, TrainAndHeldoutMetricsOfAFittedSession) {
   EXPECT_LT(bad.heldout.psnr, e.heldout.psnr - 3.0);
 }
 
+TEST(FitEvaluation, ErrorsByLabelAndZenithBand) {
+  // The coin's fit split by its true materials: the groups partition the set (their pooled RMSE is
+  // the set's), and a model twice as bright shows a bias near +1 in every group and band.
+  const Session s = Session::open(fixture().dir / "coin", Session::Mode::ReadOnly);
+  const svbrdf::Svbrdf fit = svbrdf::loadSvbrdf(s);
+  const auto src = svbrdf::openSessionSource(s);
+  const auto heldout = eval::heldoutConditions(s);
+  const eval::GroundTruth gt = eval::loadGroundTruth(s);
+  const auto& bases = fit.bases;
+  auto brdfScaled = [&](double f) {
+    return [&bases, f](int k, const Eigen::Vector3d& n, const Eigen::Vector3d& o, const Eigen::Vector3d& i) -> Eigen::Vector3d {
+      return f * svbrdf::evalBasis(bases[size_t(k)], n, o, i);
+    };
+  };
+  eval::FitEvaluationOptions o;
+  o.labels = gt.material_ids;
+  const eval::FitEvaluation e = eval::evaluateRendering(*src, s.rig(), fit.weights, fit.normals, fit.K(), brdfScaled(1.0), heldout, o);
+  ASSERT_EQ(e.train_groups.size(), 3u);  // brass, nickel, patina
+  ASSERT_EQ(e.heldout_groups.size(), 3u);
+  double frac = 0, sse = 0;
+  long long values = 0;
+  for (const eval::GroupMetrics& g : e.train_groups) {
+    EXPECT_EQ(g.pixels, cv::countNonZero(gt.material_ids == g.id));
+    frac += g.pixel_fraction;
+    ASSERT_EQ(g.bands.size(), 3u);
+    long long bandValues = 0;
+    for (const eval::BandMetrics& b : g.bands) bandValues += b.values;
+    EXPECT_EQ(bandValues, g.values);
+    EXPECT_EQ(g.values, g.pixels * 3 * e.train.images);  // every pixel-channel of every light
+    EXPECT_GT(g.psnr, 15.0);
+    EXPECT_LT(std::abs(g.bias_rel), 0.6);
+    sse += g.rmse * g.rmse * double(g.values);
+    values += g.values;
+  }
+  EXPECT_NEAR(frac, 1.0, 1e-12);
+  EXPECT_NEAR(std::sqrt(sse / double(values)), e.train.rmse, 1e-6 * e.train.rmse);
+  // the dome's lights fall in all three zenith bands
+  for (const eval::BandMetrics& b : e.train_groups[0].bands) EXPECT_GT(b.values, 0);
+  const eval::FitEvaluation bright =
+      eval::evaluateRendering(*src, s.rig(), fit.weights, fit.normals, fit.K(), brdfScaled(2.0), heldout, o);
+  for (size_t i = 0; i < bright.train_groups.size(); ++i) {
+    const eval::GroupMetrics& g = bright.train_groups[i];
+    EXPECT_GT(g.bias_rel, e.train_groups[i].bias_rel + 0.5) << g.id;
+    for (const eval::BandMetrics& b : g.bands) EXPECT_GT(b.bias_rel, 0.4) << g.id << " " << b.from_deg;
+  }
+  const Json j = eval::toJson(e.train_groups[0]);
+  for (const char* k : {"id", "pixels", "pixel_fraction", "rmse", "psnr", "bias_rel", "zenith_bands"}) EXPECT_TRUE(j.contains(k)) << k;
+  // Clipped observations leave the split (but not the set) when the levels are given.
+  eval::FitEvaluationOptions lv = o;
+  lv.saturation_per_light.assign(size_t(src->lightCount()), 1e-30);  // everything is "clipped"
+  lv.unclipped_sets = false;
+  const eval::FitEvaluation c = eval::evaluateRendering(*src, s.rig(), fit.weights, fit.normals, fit.K(), brdfScaled(1.0), heldout, lv);
+  EXPECT_EQ(c.train.images, e.train.images);
+  EXPECT_EQ(c.train_unclipped.images, 0);  // not computed
+  for (const eval::GroupMetrics& g : c.train_groups) EXPECT_EQ(g.values, 0);
+  // A label map of the wrong size is refused.
+  eval::FitEvaluationOptions badLabels;
+  badLabels.labels = cv::Mat(3, 3, CV_8UC1, cv::Scalar(0));
+  EXPECT_THROW(eval::evaluateRendering(*src, s.rig(), fit.weights, fit.normals, fit.K(), brdfScaled(1.0), heldout, badLabels),
+               InputError);
+}
+
 TEST(FitEvaluation, GroundTruthBrdfAndRoughness) {
   const Session s = Session::open(fixture().dir / "s3", Session::Mode::ReadOnly);
   const eval::GroundTruth gt = eval::loadGroundTruth(s);
@@ -258,6 +320,12 @@ TEST(FitEvaluation, CliEvaluateMembers) {
   for (const char* m : {"train", "heldout"}) {
     ASSERT_TRUE(j.contains(m)) << m;
     for (const char* k : {"rmse", "psnr", "psnr_robust", "ssim"}) EXPECT_TRUE(j[m].contains(k)) << m << "." << k;
+    // split by the true material (one here) and by the light's zenith angle
+    ASSERT_TRUE(j[m].contains("materials")) << m;
+    ASSERT_EQ(j[m]["materials"].size(), 1u);
+    EXPECT_EQ(j[m]["materials"][0]["name"].get<std::string>(), "green-latex");
+    EXPECT_EQ(j[m]["materials"][0]["zenith_bands"].size(), 3u);
+    EXPECT_GT(j[m]["materials"][0]["values"].get<long long>(), 0);
   }
   ASSERT_TRUE(j.contains("brdf"));
   EXPECT_TRUE(j["brdf"].contains("weight_map_agreement"));

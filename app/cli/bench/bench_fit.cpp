@@ -193,6 +193,7 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   eval::strayFromFit(s, res.svbrdf, eo);                   // as microdome evaluate does:
   eo.relief_um = eval::fittedRelief(res.svbrdf, s.rig());  // the fit's stray term and cast shadows
   eo.saturation_per_light = sessionSaturationLevels(s, *src);  // also without clipped highlights
+  eo.labels = truth.material_ids;                              // and by true material
   const eval::FitEvaluation ev = eval::evaluateRendering(*src, s.rig(), res.svbrdf.weights, res.svbrdf.normals,
                                                          res.svbrdf.K(), brdf, eval::heldoutConditions(s), eo);
   state.counters["heldout_psnr_db"] = ev.heldout.psnr;
@@ -201,6 +202,14 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   state.counters["train_psnr_db"] = ev.train.psnr;
   state.counters["unclipped_heldout_psnr_db"] = ev.heldout_unclipped.psnr;
   state.counters["unclipped_heldout_ssim"] = ev.heldout_unclipped.ssim;
+  // by true material: the training PSNR (against the material's own peak), the signed bias and
+  // the bias under lights beyond 60 degrees from the zenith (where the stray light weighs most)
+  for (const eval::GroupMetrics& g : ev.train_groups) {
+    const std::string tag = "mat" + std::to_string(g.id);
+    state.counters[tag + "_train_psnr_db"] = g.psnr;
+    state.counters[tag + "_train_bias"] = g.bias_rel;
+    if (g.bands.size() == 3) state.counters[tag + "_train_bias_60_90"] = g.bands[2].bias_rel;
+  }
   // The noise ceiling: the simulator's own noise-free render (the exact model, true normals, stray
   // light and shadows included) against the same held-out images on the same pixels as the fit's
   // unclipped figures (clipped highlights, which no unclipped render can match, left out). No model

@@ -6,6 +6,7 @@
 //   roughness        normal deviation of the fitted vs the true normals (roughness-s1..s4 presets)
 //   baselines        (with --baselines) Cook-Torrance and Oren-Nayar fits sharing our weights and normals,
 //                    on the same train/held-out metrics
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <mutex>
@@ -14,6 +15,7 @@
 #include "core/evaluation/experiments.hpp"
 #include "core/evaluation/fit_evaluation.hpp"
 #include "core/evaluation/ground_truth.hpp"
+#include "core/image/image_io.hpp"
 #include "core/session/session.hpp"
 #include "core/svbrdf/fit.hpp"
 #include "core/util/error.hpp"
@@ -47,6 +49,16 @@ const eval::FitEvaluation& ourEvaluation(const Session& s, const Args& args) {
   const auto& bases = fit.bases;
   eval::FitEvaluationOptions eo = evalOptions(s, args, fit);
   eval::strayFromFit(s, fit, eo);  // the fit's own stray-light term, when it had one
+  // errors by true material too, where the session has the simulator's material map
+  const auto ids = s.groundTruthDir() / "material_ids.png";
+  if (s.hasGroundTruth() && std::filesystem::exists(ids)) {
+    const cv::Mat m = readImageAnyDepth(ids);
+    if (m.type() != CV_8UC1 || m.size() != fit.normals.size())
+      throw InputError(ids.string(), "", "expected an 8-bit single-channel map of the camera's size");
+    eo.labels = m;
+    eo.saturation_per_light = svbrdf::sessionSaturationLevels(s, *src);  // the split leaves clipped highlights out
+    eo.unclipped_sets = false;
+  }
   const eval::FitEvaluation e = eval::evaluateRendering(
       *src, s.rig(), fit.weights, fit.normals, fit.K(),
       [&bases](int k, const Eigen::Vector3d& n, const Eigen::Vector3d& o, const Eigen::Vector3d& i) {
@@ -56,14 +68,30 @@ const eval::FitEvaluation& ourEvaluation(const Session& s, const Args& args) {
   return cache.emplace(key, e).first->second;
 }
 
+// A set's metrics with, when the session has a ground truth, its split by true material.
+Json withMaterials(const Session& s, Json j, const std::vector<eval::GroupMetrics>& groups) {
+  if (groups.empty()) return j;
+  const eval::GroundTruth gt = eval::loadGroundTruth(s);  // for the names
+  Json arr = Json::array();
+  for (const eval::GroupMetrics& g : groups) {
+    Json m = eval::toJson(g);
+    if (g.id >= 0 && static_cast<size_t>(g.id) < gt.materials.size()) m["name"] = gt.materials[size_t(g.id)].name;
+    arr.push_back(m);
+  }
+  j["materials"] = arr;
+  return j;
+}
+
 Json evalTrain(const Session& s, const Args& args) {
   if (!hasFit(s)) return nullptr;
-  return eval::toJson(ourEvaluation(s, args).train);
+  const eval::FitEvaluation& e = ourEvaluation(s, args);
+  return withMaterials(s, eval::toJson(e.train), e.train_groups);
 }
 
 Json evalHeldout(const Session& s, const Args& args) {
   if (!hasFit(s)) return nullptr;
-  return eval::toJson(ourEvaluation(s, args).heldout);
+  const eval::FitEvaluation& e = ourEvaluation(s, args);
+  return withMaterials(s, eval::toJson(e.heldout), e.heldout_groups);
 }
 
 Json evalBrdf(const Session& s, const Args&) {
