@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "core/normals/normals.hpp"
+#include "core/rig/led_visibility.hpp"
 #include "core/session/capture_plan.hpp"
 #include "core/sh/sh.hpp"
 #include "core/util/progress.hpp"
@@ -87,20 +88,10 @@ double predictLedResponse(const Rig& rig, int led, const Eigen::Vector3d& x_mm, 
 std::vector<cv::Mat> recombineSh(const std::vector<sh::PlanFunction>& functions, const ImageReader& read,
                                  const cv::Rect& roi);
 
-// Cast-shadow visibility of every LED at every pixel of a height field (µm, CV_32F, the camera's
-// grid), one bit per (pixel, LED). Per LED a sweep away from the light carries the highest
-// "horizon" M(p) = max over the ray toward the light of (h(q) - |q - p| tan e(p)), e(p) the LED's
-// elevation seen from p (near field: from p's own 3-D position); p is lit when h(p) >= M(p) - tol.
-struct LedVisibility {
-  cv::Size size;
-  int leds = 0, words = 0;
-  std::vector<uint64_t> bits;
-  bool visible(int row, int col, int led) const {
-    return (bits[(static_cast<size_t>(row) * static_cast<size_t>(size.width) + static_cast<size_t>(col)) * static_cast<size_t>(words) +
-                 static_cast<size_t>(led >> 6)] >> (led & 63)) & 1u;
-  }
-};
-LedVisibility ledVisibility(const Rig& rig, const cv::Mat& height_um, double tol_um = 0.05);
+// The LEDs' cast-shadow visibility of a relief (core/rig/led_visibility.hpp), used by the
+// shadow-aware SH model.
+using md::LedVisibility;
+using md::ledVisibility;
 
 // The whole estimator. The plan must hold every SH half (InputError otherwise); the ring's point-light
 // conditions are used when the plan has them (else a warning, and no ring refit).

@@ -1,5 +1,5 @@
 # core/svbrdf: the reflectance model (paper eq. 1-2) and the SVBRDF fit (Section 4.2). docs/svbrdf-fit.md
-set(_svbrdf_deps microdome_core_util microdome_core_image microdome_core_rig microdome_core_session
+set(_svbrdf_deps microdome_core_util microdome_core_image microdome_core_rig microdome_core_session microdome_core_height
     Eigen3::Eigen opencv_core opencv_imgproc Threads::Threads)
 if(TARGET microdome_core_registration)
   list(APPEND _svbrdf_deps microdome_core_registration)

@@ -13,6 +13,8 @@
 #include <random>
 #include <thread>
 
+#include "core/height/height.hpp"
+#include "core/rig/led_visibility.hpp"
 #include "core/svbrdf/kernel.hpp"
 #include "core/svbrdf/nnls.hpp"
 #include "core/util/error.hpp"
@@ -144,6 +146,8 @@ struct Problem {
   const cv::Mat* prior_normals = nullptr;  // the initial normals (CV_32FC3), the normal prior's centre
   const cv::Mat* sh_normals = nullptr;     // with two measured maps: the SH map, the centre where it fits clearly better
   std::vector<float> saturation;           // per light, DN/s (0 = none)
+  std::vector<int> led;                    // per light: its rig LED
+  const LedVisibility* vis = nullptr;      // FitOptions::cast_shadows: the relief's visibility (else none)
 };
 
 struct ThreadScratch {
@@ -168,7 +172,7 @@ struct PassStats {
   long long held_n = 0;
   double normal_change_deg = 0;
   long long normal_n = 0;
-  long long nonfinite = 0, shadow = 0, saturated = 0;
+  long long nonfinite = 0, shadow = 0, saturated = 0, cast_shadow = 0;
   long long centre_sh = 0;  // pixels whose prior centre was the SH map (choosePriorCentre)
   void add(const PassStats& o) {
     centre_sh += o.centre_sh;
@@ -181,13 +185,15 @@ struct PassStats {
     nonfinite += o.nonfinite;
     shadow += o.shadow;
     saturated += o.saturated;
+    cast_shadow += o.cast_shadow;
   }
 };
 
 Eigen::Vector3d pixelPos(const Rig& rig, const cv::Point& p) { return rig.pixelPosition_mm(p.x, p.y, 0.0); }
 
-// Observations (channel planes obs[c * L + l]) -> Y, valid, fit (= valid x training).
-void prepareObs(const Problem& pb, const float* obs, ThreadScratch& ts, PassStats* st) {
+// Observations (channel planes obs[c * L + l]) -> Y, valid, fit (= valid x training, less the
+// LEDs the relief hides from pixel px when the fit has a visibility map).
+void prepareObs(const Problem& pb, const cv::Point& px, const float* obs, ThreadScratch& ts, PassStats* st) {
   const int L = static_cast<int>(pb.role.size());
   const float satAll = float(pb.opt->saturation_dn_per_s);
   const bool perLight = satAll <= 0 && !pb.saturation.empty();
@@ -212,6 +218,16 @@ void prepareObs(const Problem& pb, const float* obs, ThreadScratch& ts, PassStat
       ts.Y[c][l] = m != 0 ? v : (ts.cens[c][l] != 0 ? sat : 0.0f);
     }
     ts.fit[c] = (ts.valid[c] + ts.cens[c]) * pb.train;
+  }
+  if (pb.vis) {
+    for (int l = 0; l < L; ++l) {
+      if (pb.vis->visible(px.y, px.x, pb.led[size_t(l)])) continue;
+      for (int c = 0; c < 3; ++c) {
+        if (st && ts.fit[c][l] != 0) st->cast_shadow++;
+        ts.fit[c][l] = 0;
+        ts.cens[c][l] = 0;
+      }
+    }
   }
 }
 
@@ -553,7 +569,7 @@ void updatePixel(const LutSet& luts, const Problem& pb, const cv::Point& px, con
   const Eigen::Vector3f nStart = n;
   double w[kMaxK];
   for (int k = 0; k < K; ++k) w[k] = std::max(0.0f, wOut[k]);
-  prepareObs(pb, obs, ts, &st);
+  prepareObs(pb, px, obs, ts, &st);
   const bool refine = mode.update_normals && pb.opt->normal_iterations > 0;
   if (refine) {
     // with the derivatives the normal step starts from (the same shading serves the weights)
@@ -636,7 +652,7 @@ void cvPixel(const LutSet& luts, const Problem& pb, const cv::Point& px, const f
   const int K = luts.K;
   detail::computeGeometry(pb.lights, pixelPos(*pb.rig, px), ts.geom);
   const Eigen::Vector3f n = readNormal(nIn, pb.view);
-  prepareObs(pb, obs, ts, nullptr);
+  prepareObs(pb, px, obs, ts, nullptr);
   detail::shadeBases(luts, ts.geom, n, pb.view, ts.sh);
   buildDesign(luts, ts.geom, ts.sh, ts);
   double w[kMaxK];
@@ -700,7 +716,7 @@ void accumulatePixel(const std::vector<Basis>& bases, const Problem& pb, const c
   nf.normalize();
   const Eigen::Vector3d n = nf.cast<double>();
   const Eigen::Vector3d o = pb.view.cast<double>();
-  prepareObs(pb, obs, ts, nullptr);
+  prepareObs(pb, px, obs, ts, nullptr);
   const double no = std::max(1e-3, n.dot(o));
   int active[16], na = 0;
   for (int k = 0; k < K; ++k)
@@ -1149,6 +1165,7 @@ void FitOptions::validate() const {
   if (basis_sample_pixels < 16) bad("basis_sample_pixels", "must be >= 16");
   if (normal_iterations < 0) bad("normal_iterations", "must be >= 0");
   if (!(shadow_ratio >= 0 && shadow_ratio < 1)) bad("shadow_ratio", "must be in [0, 1)");
+  if (!(cast_shadow_tol_um >= 0) || !std::isfinite(cast_shadow_tol_um)) bad("cast_shadow_tol_um", "must be a finite value >= 0");
   if (!(stray_zenith >= 0 && stray_zenith < 1) || !(stray_grazing >= 0 && stray_grazing < 1))
     bad("stray", "stray-light fractions must be in [0, 1)");
   if (!(normal_prior_deg >= 0 && normal_prior_deg <= 90)) bad("normal_prior_deg", "must be in [0, 90] degrees");
@@ -1184,7 +1201,10 @@ Json FitReport::toJson() const {
   j["warnings"] = warnings;
   j["normals_init"] = normals_init;
   j["normals_fused"] = normals_fused;
-  j["excluded"] = {{"nonfinite", excluded_nonfinite}, {"shadow", excluded_shadow}, {"saturated", excluded_saturated}};
+  j["excluded"] = {{"nonfinite", excluded_nonfinite},
+                   {"shadow", excluded_shadow},
+                   {"cast_shadow", excluded_cast_shadow},
+                   {"saturated", excluded_saturated}};
   j["seconds_total"] = seconds_total;
   j["pixel_lights_per_second"] = pixel_lights_per_second;
   j["stopped_because"] = stopped_because;
@@ -1320,11 +1340,26 @@ private:
   cv::Size size_;
   Sample sample_;
   cv::Mat init_normals_;  // CV_32FC3
+  // FitOptions::cast_shadows: the LEDs' visibility over the relief of the current normals.
+  LedVisibility vis_;
+  void updateVisibility(const cv::Mat& normals);
   cv::Mat features_;      // CV_32FC(kFeat) full image
   std::vector<Basis> sweepBases_;  // automatic K: the chosen split fit's bases (else empty)
   FitReport report_;
   double pixelLights_ = 0;
 };
+
+void Fitter::updateVisibility(const cv::Mat& normals) {
+  if (!opt_.cast_shadows) return;
+  const auto t = Clock::now();
+  height::IntegrateOptions io;
+  io.pitch_um = in_.rig->camera.pixel_pitch_um;
+  const cv::Mat relief = height::integrateNormals(normals, io);
+  vis_ = ledVisibility(*in_.rig, relief, opt_.cast_shadow_tol_um);
+  pb_.vis = &vis_;
+  log::info(kLog, "cast shadows: visibility of " + std::to_string(vis_.leds) + " LEDs over the relief of the current normals (" +
+                      std::to_string(secondsSince(t)) + " s)");
+}
 
 void Fitter::setupLights() {
   const ObservationSource& src = *in_.source;
@@ -1343,6 +1378,7 @@ void Fitter::setupLights() {
     if (led < 0 || led >= int(rig.lights.size()))
       throw InputError(src.condition(l), "led", "LED index " + std::to_string(led) + " is not in the rig");
     const Light& li = rig.lights[led];
+    pb_.led.push_back(led);
     pb_.lights.pos_or_dir.push_back(pb_.lights.directional ? li.direction.normalized() : li.position_mm);
     pb_.lights.intensity.push_back(li.intensity_rgb.cast<float>());
     if (opt_.stray_light)
@@ -1878,6 +1914,8 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
                            ? in_.initial_normals_name
                            : "mean of " + in_.initial_normals_name + " and " + in_.alternative_normals_name;
   pass0();
+  // Cast shadows by geometry: from the relief of the start (or of the resumed state's) normals.
+  updateVisibility(in_.resume_state ? in_.resume_state->normals : init_normals_);
   // The prior applies to given (measured) initial normals, not to the crude photometric-stereo start.
   if (!in_.initial_normals.empty()) pb_.prior_normals = &init_normals_;
   // With two measured maps the centre is their mean, or the first (SH) map where it explains the
@@ -2045,6 +2083,7 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
     ir.mean_normal_change_deg = total.normal_n ? total.normal_change_deg / total.normal_n : 0;
     ir.centre_sh_pixels = total.centre_sh;
     report_.excluded_shadow = total.shadow;
+    report_.excluded_cast_shadow = total.cast_shadow;
     report_.excluded_saturated = total.saturated;
     if (cvStop > prevCv * (1 + 1e-6) && haveKept) {
       ir.kept = false;
@@ -2062,6 +2101,8 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
     kept.N = st.N.clone();
     haveKept = true;
     prevCv = cvStop;
+    // The next pass sees the cast shadows of the relief of the normals just fitted.
+    if (it < opt_.max_iterations) updateVisibility(st.N);
     // Basis update for the next iteration from the sample (weights and normals just fitted).
     if (it < opt_.max_iterations) st.bases = sampleBasisUpdate(st.bases, sample_.w.data(), sample_.n.data());
     ir.seconds = secondsSince(ti0);

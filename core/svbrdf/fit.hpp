@@ -103,6 +103,12 @@ struct FitOptions {
   // level is noise, not model mismatch, for the normal prior.
   double observation_noise_rel = 0.01;
   double shadow_ratio = 0.2;        // an observation below this fraction of its prediction is a shadow
+  // Cast shadows by geometry: the fit integrates its current normals to a relief (core/height,
+  // DCT) and leaves out the observations of every LED the relief hides from a pixel (the horizon
+  // sweep of core/rig/led_visibility.hpp, with cast_shadow_tol_um of tolerance); refreshed after
+  // every kept iteration.
+  bool cast_shadows = false;
+  double cast_shadow_tol_um = 0.05;
   double noise_floor = 0.0;         // DN/s: observations below are not used as shadow evidence
   double saturation_dn_per_s = 0.0; // > 0: observations at or above are saturated (else FitInput's levels)
   // Saturated observations are censored (a lower bound: they count only while the prediction is
@@ -148,7 +154,8 @@ struct FitReport {
   std::string normals_init;          // "results/normals_sh.exr", "photometric stereo", "given", ...
   long long normals_fused = 0;       // pixels whose start is the mean of two measured maps
   long long excluded_nonfinite = 0;  // observations
-  long long excluded_shadow = 0;
+  long long excluded_shadow = 0;       // by the shadow_ratio test (channel observations)
+  long long excluded_cast_shadow = 0;  // by the relief's cast shadows (channel observations)
   long long excluded_saturated = 0;
   double seconds_total = 0;
   double pixel_lights_per_second = 0;  // pixel-light observations processed per second (all passes)

@@ -295,6 +295,9 @@ FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& prog
                  {"ps_residual", {opt.ps_residual_full, opt.ps_residual_none}},
                  {"ps_share_max", opt.ps_share_max},
                  {"ndf", opt.ndf_per_channel ? "per-channel" : "monochrome"},
+                 {"shadow_ratio", opt.shadow_ratio},
+                 {"cast_shadows", opt.cast_shadows},
+                 {"cast_shadow_tol_um", opt.cast_shadow_tol_um},
                  {"resume", opt.resume}};
   if (opt.stray_light)  // the evaluation adds the same stray term (microdome evaluate)
     params["stray_light"] = {{"zenith", opt.stray_zenith}, {"grazing", opt.stray_grazing}};

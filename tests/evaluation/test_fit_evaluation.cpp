@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "core/evaluation/experiments.hpp"
@@ -341,6 +342,31 @@ TEST(FitEvaluation, CliEvaluateMembers) {
   for (const auto& b : j["normals"]["slopes"]) slopePixels += b["pixels"].get<long long>();
   EXPECT_EQ(slopePixels, j["normals"]["pixels"].get<long long>());
   EXPECT_FALSE(j.contains("baselines"));  // only with --baselines
+}
+
+// The fit command's shadow options reach the fit and its record: --cast-shadows and --shadow-ratio
+// (a copy of the cached one-material session, refitted for one iteration); a ratio out of range is
+// a usage error.
+TEST(FitEvaluation, CliFitShadowOptions) {
+  const fs::path bin = fs::path(MICRODOME_BINARY_DIR) / "app" / "cli" / "microdome";
+  if (!fs::exists(bin)) GTEST_SKIP() << "the microdome CLI is not built at " << bin;
+  const fs::path copy = fixture().scratch / "s3-fit";
+  fs::copy(fixture().dir / "s3", copy, fs::copy_options::recursive);
+  const std::string base = bin.string() + " fit " + copy.string() + " --k 1 --max-iterations 1 --quiet";
+  const std::string cmd = base + " --cast-shadows on --shadow-ratio 0 2>/dev/null >/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::ifstream f(copy / "results" / "svbrdf" / "fit.json");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const Json j = Json::parse(ss.str());
+  ASSERT_TRUE(j.contains("options"));
+  EXPECT_TRUE(j["options"]["cast_shadows"].get<bool>());
+  EXPECT_EQ(j["options"]["shadow_ratio"].get<double>(), 0.0);
+  EXPECT_EQ(j["excluded"]["shadow"].get<long long>(), 0);  // no ratio test
+  EXPECT_TRUE(j["excluded"].contains("cast_shadow"));
+  const std::string bad = base + " --shadow-ratio 2 2>/dev/null >/dev/null";
+  const int rc = std::system(bad.c_str());
+  EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) != 0) << bad;
 }
 
 // A fit with the stray-light model records it in fit.json, and the evaluation adds the same term:

@@ -5,14 +5,18 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
+#include "core/height/height.hpp"
 #include "core/image/exr_io.hpp"
 #include "core/normals/normals_session.hpp"
+#include "core/rig/led_visibility.hpp"
 #include "core/session/session.hpp"
 #include "core/sim/simulate.hpp"
 #include "core/svbrdf/fit.hpp"
+#include "core/util/error.hpp"
 
 using namespace md;
 using namespace md::svbrdf;
@@ -95,6 +99,70 @@ TEST(SvbrdfSim, CoinFitImprovesTheShNormals) {
   // The simulated camera: 12 bits, black level 32, shortest exposure 250 us.
   ASSERT_FALSE(run.saturation.empty());
   EXPECT_NEAR(run.saturation[0], 0.97 * (0.98 * 4095 - 32) / 250e-6, 1.0);
+}
+
+// Cast shadows by geometry (FitOptions::cast_shadows): the fit integrates its normals to a relief
+// and leaves out the LEDs that relief hides. On the coin (raised letters and rim, 48^2) the pairs it
+// leaves out number about as many as the true relief's hidden (pixel, training LED) pairs; without
+// the option it leaves none out.
+TEST(SvbrdfSim, CastShadowsOfTheFittedReliefAreLeftOut) {
+  const fs::path dir = fs::temp_directory_path() / ("md_svbrdf_cast_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  sim::simulateSession(dir, "coin", 48, 2);
+  Session s = Session::open(dir);
+  normals::computeSessionNormals(s);
+  FitOptions opt;
+  opt.K = 3;
+  opt.max_iterations = 2;
+  opt.tile_px = 32;
+  opt.cv_sample_pixels = 400;
+  opt.write_results = false;
+  opt.shadow_ratio = 0;  // only the geometric test
+  opt.cast_shadows = true;
+  const FitResult with = fitSession(s, opt);
+  opt.cast_shadows = false;
+  const FitResult without = fitSession(s, opt);
+  EXPECT_EQ(without.report.excluded_cast_shadow, 0);
+  EXPECT_EQ(without.report.excluded_shadow, 0);
+  // Against the truth, pair by pair: the visibility of the ground truth's relief and that of the
+  // relief of the fit's own final normals (what the fit would use next), on the training lights.
+  const cv::Mat h = readExr(s.groundTruthDir() / "height_um.exr");
+  const LedVisibility truth = ledVisibility(s.rig(), h);
+  height::IntegrateOptions io;
+  io.pitch_um = s.rig().camera.pixel_pitch_um;
+  const LedVisibility fitted = ledVisibility(s.rig(), height::integrateNormals(with.svbrdf.normals, io));
+  auto src = openSessionSource(s);
+  const auto& held = with.report.heldout_conditions;
+  long long hiddenTrue = 0, hiddenFit = 0, both = 0;
+  for (int l = 0; l < src->lightCount(); ++l) {
+    if (std::find(held.begin(), held.end(), src->condition(l)) != held.end()) continue;
+    for (int r = 0; r < h.rows; ++r)
+      for (int c = 0; c < h.cols; ++c) {
+        const bool t = !truth.visible(r, c, src->led(l)), f = !fitted.visible(r, c, src->led(l));
+        hiddenTrue += t;
+        hiddenFit += f;
+        both += t && f;
+      }
+  }
+  ASSERT_GT(hiddenTrue, 1000);  // the coin's relief casts shadows on the dome's low LEDs
+  const double precision = double(both) / double(std::max(1LL, hiddenFit));
+  const double recall = double(both) / double(hiddenTrue);
+  // the fit's last pass left out (per channel) about as many pairs as its final relief hides
+  const double passOverFitted = double(with.report.excluded_cast_shadow) / 3.0 / double(std::max(1LL, hiddenFit));
+  std::cout << "cast shadows: hidden pairs true " << hiddenTrue << ", fitted relief " << hiddenFit << ", both " << both
+            << " (precision " << precision << ", recall " << recall << "); last pass left out " << passOverFitted
+            << " x the fitted relief's count\n";
+  RecordProperty("cast_shadow_precision", std::to_string(precision));
+  RecordProperty("cast_shadow_recall", std::to_string(recall));
+  EXPECT_GT(precision, 0.7);
+  EXPECT_GT(recall, 0.25);
+  EXPECT_GT(passOverFitted, 0.5);
+  EXPECT_LT(passOverFitted, 2.0);
+  EXPECT_TRUE(with.report.toJson()["excluded"].contains("cast_shadow"));
+  fs::remove_all(dir);
+  FitOptions bad;
+  bad.cast_shadow_tol_um = -1;
+  EXPECT_THROW(bad.validate(), InputError);
 }
 
 class SvbrdfSim : public ::testing::TestWithParam<SimCase> {};

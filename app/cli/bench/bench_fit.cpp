@@ -96,6 +96,7 @@ void BM_FitSynthetic(benchmark::State& state) {
   opt.max_iterations = 3;
   if (const char* e = std::getenv("MD_BENCH_NOISE_REL")) opt.observation_noise_rel = std::atof(e);
   if (const char* p = std::getenv("MD_BENCH_PRIOR_DEG")) opt.normal_prior_deg = std::atof(p);
+  if (const char* p = std::getenv("MD_BENCH_SHADOW_RATIO")) opt.shadow_ratio = std::atof(p);
   opt.ndf_per_channel = benchNdfPerChannel();
   FitResult res;
   for (auto _ : state) {
@@ -148,6 +149,8 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   opt.stray_light = std::getenv("MD_BENCH_FIT_STRAY") != nullptr;
   opt.ndf_per_channel = benchNdfPerChannel();
   if (const char* p = std::getenv("MD_BENCH_PRIOR_DEG")) opt.normal_prior_deg = std::atof(p);
+  if (const char* p = std::getenv("MD_BENCH_SHADOW_RATIO")) opt.shadow_ratio = std::atof(p);
+  if (const char* p = std::getenv("MD_BENCH_CAST_SHADOWS")) opt.cast_shadows = std::atoi(p) != 0;
   if (const char* p = std::getenv("MD_BENCH_PS_SHARE")) opt.ps_share_max = std::atof(p);
   if (const char* p = std::getenv("MD_BENCH_SH_MARGIN")) opt.sh_choice_margin = std::atof(p);
   FitResult res;

@@ -29,6 +29,10 @@ const char* kUsageText =
     "  --saturation DN         observations at or above DN per second are saturated (default: from each\n"
     "                          HDR image's shortest exposure and the camera; censored, not fitted exactly)\n"
     "  --stray-light on|off    model the dome's stray light (default: see docs/svbrdf-fit.md)\n"
+    "  --cast-shadows on|off   leave out the LEDs the relief of the fitted normals hides from each pixel\n"
+    "                          (default: see docs/svbrdf-fit.md)\n"
+    "  --shadow-ratio F        an observation below F times its prediction is taken for a shadow and\n"
+    "                          left out (default: see docs/svbrdf-fit.md; 0 = no such test)\n"
     "  --ndf mono|rgb          one NDF per basis (the paper's model, default) or one per colour channel\n"
     "  --normal-prior-deg D    moving a normal by D degrees from its measured start costs the pixel's\n"
     "                          whole starting misfit (default 1; 0 = no prior)\n"
@@ -45,7 +49,7 @@ int runFit(const std::vector<std::string>& argv) {
   const Args args(argv, {"no-normals", "no-ps-normals", "resume", "quiet"});
   args.allowOnly({"k", "k-max", "max-iterations", "tile", "threads", "heldout-fraction", "seed", "sample-pixels",
                   "no-normals", "no-ps-normals", "ps-share", "sh-choice-margin", "saturation", "stray-light", "ndf",
-                  "normal-prior-deg", "resume", "quiet"});
+                  "normal-prior-deg", "cast-shadows", "shadow-ratio", "resume", "quiet"});
   if (args.positional().size() != 1) throw UsageError("expected one session folder");
   svbrdf::FitOptions o;
   const std::string k = args.get("k", "auto");
@@ -68,6 +72,8 @@ int runFit(const std::vector<std::string>& argv) {
   o.refine_normals = !args.has("no-normals");
   o.saturation_dn_per_s = args.number("saturation", 0);
   o.stray_light = args.oneOf("stray-light", {"on", "off"}, o.stray_light ? "on" : "off") == "on";
+  o.cast_shadows = args.oneOf("cast-shadows", {"on", "off"}, o.cast_shadows ? "on" : "off") == "on";
+  o.shadow_ratio = args.number("shadow-ratio", o.shadow_ratio);
   o.ndf_per_channel = args.oneOf("ndf", {"mono", "rgb"}, o.ndf_per_channel ? "rgb" : "mono") == "rgb";
   o.normal_prior_deg = args.number("normal-prior-deg", o.normal_prior_deg);
   o.fuse_ps_normals = !args.has("no-ps-normals");
