@@ -97,6 +97,7 @@ void BM_FitSynthetic(benchmark::State& state) {
   if (const char* e = std::getenv("MD_BENCH_NOISE_REL")) opt.observation_noise_rel = std::atof(e);
   if (const char* p = std::getenv("MD_BENCH_PRIOR_DEG")) opt.normal_prior_deg = std::atof(p);
   if (const char* p = std::getenv("MD_BENCH_SHADOW_RATIO")) opt.shadow_ratio = std::atof(p);
+  if (const char* p = std::getenv("MD_BENCH_CAST_SHADOWS")) opt.cast_shadows = std::atoi(p) != 0;
   opt.ndf_per_channel = benchNdfPerChannel();
   FitResult res;
   for (auto _ : state) {

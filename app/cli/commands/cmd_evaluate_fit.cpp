@@ -15,7 +15,6 @@
 #include "core/evaluation/experiments.hpp"
 #include "core/evaluation/fit_evaluation.hpp"
 #include "core/evaluation/ground_truth.hpp"
-#include "core/image/image_io.hpp"
 #include "core/session/session.hpp"
 #include "core/svbrdf/fit.hpp"
 #include "core/util/error.hpp"
@@ -37,9 +36,15 @@ eval::FitEvaluationOptions evalOptions(const Session& s, const Args& args, const
   return o;
 }
 
-// train and heldout come from one rendering pass: cache it per session folder.
-const eval::FitEvaluation& ourEvaluation(const Session& s, const Args& args) {
-  static std::map<std::string, eval::FitEvaluation> cache;
+// train and heldout come from one rendering pass: cache it per session folder (with the true
+// materials' names when the evaluation split by them).
+struct OurEvaluation {
+  eval::FitEvaluation e;
+  std::vector<std::string> material_names;
+};
+
+const OurEvaluation& ourEvaluation(const Session& s, const Args& args) {
+  static std::map<std::string, OurEvaluation> cache;
   const std::string key = s.dir().string();
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
@@ -49,33 +54,33 @@ const eval::FitEvaluation& ourEvaluation(const Session& s, const Args& args) {
   const auto& bases = fit.bases;
   eval::FitEvaluationOptions eo = evalOptions(s, args, fit);
   eval::strayFromFit(s, fit, eo);  // the fit's own stray-light term, when it had one
+  OurEvaluation out;
   // errors by true material too, where the session has the simulator's material map
-  const auto ids = s.groundTruthDir() / "material_ids.png";
-  if (s.hasGroundTruth() && std::filesystem::exists(ids)) {
-    const cv::Mat m = readImageAnyDepth(ids);
-    if (m.type() != CV_8UC1 || m.size() != fit.normals.size())
-      throw InputError(ids.string(), "", "expected an 8-bit single-channel map of the camera's size");
-    eo.labels = m;
+  if (s.hasGroundTruth() && std::filesystem::exists(s.groundTruthDir() / "material_ids.png")) {
+    const eval::GroundTruth gt = eval::loadGroundTruth(s);
+    if (gt.material_ids.size() != fit.normals.size())
+      throw InputError((s.groundTruthDir() / "material_ids.png").string(), "", "size differs from the fitted maps");
+    eo.labels = gt.material_ids;
+    for (const auto& m : gt.materials) out.material_names.push_back(m.name);
     eo.saturation_per_light = svbrdf::sessionSaturationLevels(s, *src);  // the split leaves clipped highlights out
     eo.unclipped_sets = false;
   }
-  const eval::FitEvaluation e = eval::evaluateRendering(
+  out.e = eval::evaluateRendering(
       *src, s.rig(), fit.weights, fit.normals, fit.K(),
       [&bases](int k, const Eigen::Vector3d& n, const Eigen::Vector3d& o, const Eigen::Vector3d& i) {
         return svbrdf::evalBasis(bases[static_cast<size_t>(k)], n, o, i);
       },
       heldout, eo, stderrProgress("evaluate fit"));
-  return cache.emplace(key, e).first->second;
+  return cache.emplace(key, std::move(out)).first->second;
 }
 
-// A set's metrics with, when the session has a ground truth, its split by true material.
-Json withMaterials(const Session& s, Json j, const std::vector<eval::GroupMetrics>& groups) {
+// A set's metrics with, when the evaluation split them by true material, that split.
+Json withMaterials(Json j, const std::vector<eval::GroupMetrics>& groups, const std::vector<std::string>& names) {
   if (groups.empty()) return j;
-  const eval::GroundTruth gt = eval::loadGroundTruth(s);  // for the names
   Json arr = Json::array();
   for (const eval::GroupMetrics& g : groups) {
     Json m = eval::toJson(g);
-    if (g.id >= 0 && static_cast<size_t>(g.id) < gt.materials.size()) m["name"] = gt.materials[size_t(g.id)].name;
+    if (g.id >= 0 && static_cast<size_t>(g.id) < names.size()) m["name"] = names[size_t(g.id)];
     arr.push_back(m);
   }
   j["materials"] = arr;
@@ -84,14 +89,14 @@ Json withMaterials(const Session& s, Json j, const std::vector<eval::GroupMetric
 
 Json evalTrain(const Session& s, const Args& args) {
   if (!hasFit(s)) return nullptr;
-  const eval::FitEvaluation& e = ourEvaluation(s, args);
-  return withMaterials(s, eval::toJson(e.train), e.train_groups);
+  const OurEvaluation& o = ourEvaluation(s, args);
+  return withMaterials(eval::toJson(o.e.train), o.e.train_groups, o.material_names);
 }
 
 Json evalHeldout(const Session& s, const Args& args) {
   if (!hasFit(s)) return nullptr;
-  const eval::FitEvaluation& e = ourEvaluation(s, args);
-  return withMaterials(s, eval::toJson(e.heldout), e.heldout_groups);
+  const OurEvaluation& o = ourEvaluation(s, args);
+  return withMaterials(eval::toJson(o.e.heldout), o.e.heldout_groups, o.material_names);
 }
 
 Json evalBrdf(const Session& s, const Args&) {
@@ -159,7 +164,7 @@ Json evalBaselines(const Session& s, const Args& args) {
   Json ctParams = Json::array(), onParams = Json::array();
   for (const auto& c : ct) ctParams.push_back(c.toJson());
   for (const auto& o : on) onParams.push_back(o.toJson());
-  const eval::FitEvaluation& ours = ourEvaluation(s, args);
+  const eval::FitEvaluation& ours = ourEvaluation(s, args).e;
   return {{"ours", {{"train", eval::toJson(ours.train)}, {"heldout", eval::toJson(ours.heldout)}}},
           {"cook_torrance",
            {{"train", eval::toJson(ctE.train)}, {"heldout", eval::toJson(ctE.heldout)}, {"bases", ctParams}, {"fit", fitReportJson(ctRep)}}},
