@@ -146,7 +146,15 @@ BrdfReport compareBrdfs(const svbrdf::Svbrdf& fit, const GroundTruth& gt, double
 
 Json BrdfReport::toJson() const {
   Json mats = Json::array();
-  for (const auto& m : materials)
+  for (const auto& m : materials) {
+    // the shares of the material's pixels whose largest weight is each basis (matching.overlap)
+    Json shares = Json::array();
+    const cv::Mat& ov = matching.overlap;
+    if (!ov.empty() && m.id >= 0 && m.id < ov.cols) {
+      double total = 0;
+      for (int k = 0; k < ov.rows; ++k) total += ov.at<double>(k, m.id);
+      for (int k = 0; k < ov.rows; ++k) shares.push_back(total > 0 ? ov.at<double>(k, m.id) / total : 0.0);
+    }
     mats.push_back({{"id", m.id},
                     {"name", m.name},
                     {"basis", m.basis},
@@ -156,7 +164,9 @@ Json BrdfReport::toJson() const {
                     {"slice_error", finite(m.slice.relative_rms)},
                     {"slice_log_rms", finite(m.slice.log_rms)},
                     {"slice_error_central", finite(m.slice.central_relative_rms)},
-                    {"slice_error_mirror_side", finite(m.slice.mirror_side_relative_rms)}});
+                    {"slice_error_mirror_side", finite(m.slice.mirror_side_relative_rms)},
+                    {"argmax_basis_share", shares}});
+  }
   return {{"radiometric_scale", scale},
           {"radiometric_scale_source", scale_source},
           {"basis_to_material", matching.basis_to_material},

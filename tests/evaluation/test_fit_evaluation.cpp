@@ -201,6 +201,19 @@ TEST(FitEvaluation, MatchingOnAMultiMaterialSample) {
   EXPECT_GE(rep.matching.agreement_majority, rep.matching.agreement - 1e-12);
   EXPECT_GT(rep.matching.agreement, 0.5);
   EXPECT_GE(rep.matching.agreement_majority + 1e-12, largest * 0.999);
+  // Per material, the shares of its pixels by largest-weight basis: they add to one, and the
+  // matched basis's share is the fraction of the material's pixels that agree.
+  const Json j = rep.toJson();
+  double agreeing = 0;
+  for (const auto& m : j["materials"]) {
+    ASSERT_EQ(m["argmax_basis_share"].size(), size_t(fit.K()));
+    double sum = 0;
+    for (const auto& v : m["argmax_basis_share"]) sum += v.get<double>();
+    EXPECT_NEAR(sum, 1.0, 1e-9);
+    const int b = m["basis"].get<int>();
+    if (b >= 0) agreeing += m["pixel_fraction"].get<double>() * m["argmax_basis_share"][size_t(b)].get<double>();
+  }
+  EXPECT_NEAR(agreeing, rep.matching.agreement, 1e-9);
 }
 
 // The per-material normal errors partition the whole map's: fractions add to one, and the
