@@ -42,7 +42,7 @@ struct FitEvaluationOptions {
   bool unclipped_sets = true;  // false: the levels serve only the label split (no *_unclipped sets)
   // Optional labels (CV_8UC1, the maps' size, e.g. the simulator's material ids): the evaluation
   // then also splits its errors by label and by the light's zenith angle (FitEvaluation::*_groups),
-// leaving out the clipped observations when saturation_per_light is given.
+  // leaving out the clipped observations when saturation_per_light is given.
   cv::Mat labels;
 };
 

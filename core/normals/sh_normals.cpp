@@ -8,7 +8,6 @@
 #include <optional>
 #include <opencv2/imgproc.hpp>
 
-#include "core/rig/cast_shadows.hpp"
 #include "core/util/error.hpp"
 #include "core/util/log.hpp"
 
@@ -53,7 +52,6 @@ HoleRing holeRing(const Rig& rig) {
   h.hole_deg = std::max(0.5, pmin - 0.5 * spacing);
   return h;
 }
-
 
 namespace {
 

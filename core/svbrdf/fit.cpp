@@ -1300,6 +1300,8 @@ private:
   void checkLightSpread();
   std::vector<cv::Rect> tiles() const;
   void pass0();
+  // FitOptions::cast_shadows: vis_ from the relief of `normals` (DCT integration), pb_.vis set.
+  void updateVisibility(const cv::Mat& normals);
   std::vector<Basis> initBasesFromLabels(int K, const std::vector<int>& sampleLabels, int nClusters);
   std::vector<int> cluster(int K, int& nClusters, cv::Mat& centres);
   cv::Mat sampleFeatures() const;
@@ -1342,7 +1344,6 @@ private:
   cv::Mat init_normals_;  // CV_32FC3
   // FitOptions::cast_shadows: the LEDs' visibility over the relief of the current normals.
   LedVisibility vis_;
-  void updateVisibility(const cv::Mat& normals);
   cv::Mat features_;      // CV_32FC(kFeat) full image
   std::vector<Basis> sweepBases_;  // automatic K: the chosen split fit's bases (else empty)
   FitReport report_;
@@ -2101,10 +2102,12 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
     kept.N = st.N.clone();
     haveKept = true;
     prevCv = cvStop;
-    // The next pass sees the cast shadows of the relief of the normals just fitted.
-    if (it < opt_.max_iterations) updateVisibility(st.N);
-    // Basis update for the next iteration from the sample (weights and normals just fitted).
-    if (it < opt_.max_iterations) st.bases = sampleBasisUpdate(st.bases, sample_.w.data(), sample_.n.data());
+    if (it < opt_.max_iterations) {
+      // The next pass sees the cast shadows of the relief of the normals just fitted, and the
+      // bases updated from the sample (weights and normals just fitted).
+      updateVisibility(st.N);
+      st.bases = sampleBasisUpdate(st.bases, sample_.w.data(), sample_.n.data());
+    }
     ir.seconds = secondsSince(ti0);
     report_.iterations.push_back(ir);
     log::info(kLog, "iteration " + std::to_string(it) + ": train RMSE " + std::to_string(ir.train_rmse) +
