@@ -33,8 +33,14 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 const char* kLog = "svbrdf";
-constexpr int kNodeCols = 2 + kNdfBins;  // per basis per channel: diffuse, ambient (stray) + 90 NDF nodes
-constexpr int kUnk = 6 + kNdfBins;       // per basis unknowns: diffuse RGB, ambient RGB + 90 NDF steps
+// per basis per channel: diffuse, ambient (stray), 90 NDF nodes and the Fresnel slope's column
+// (FitOptions::fresnel_theta_d; zero otherwise)
+constexpr int kNodeCols = 3 + kNdfBins;
+constexpr int kSlopeCol = 2 + kNdfBins;
+// per basis unknowns: diffuse RGB, ambient RGB, 90 NDF steps and the Fresnel slope's change as two
+// non-negative parts (up and down; FitOptions::fresnel_theta_d, else 0)
+constexpr int kUnk = 8 + kNdfBins;
+constexpr int kSlopeUp = 6 + kNdfBins, kSlopeDown = 7 + kNdfBins;
 
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
@@ -723,8 +729,9 @@ void accumulatePixel(const std::vector<Basis>& bases, const Problem& pb, const c
     if (wIn[k] > 0) active[na++] = k;
   if (na == 0) return;
   // Observations far below the current model's prediction are shadows and left out.
-  int idx[64];
-  double val[64][3];
+  int idx[5 * kMaxK];
+  double val[5 * kMaxK][3];
+  const bool fitSlope = pb.opt->fresnel_theta_d;
   for (int l = 0; l < L; ++l) {
     if (pb.role[l] < 0) continue;
     const Eigen::Vector3d i(ts.geom.ix[l], ts.geom.iy[l], ts.geom.iz[l]);
@@ -755,11 +762,14 @@ void accumulatePixel(const std::vector<Basis>& bases, const Problem& pb, const c
       const double w = wIn[k];
       // the NDF node columns of channel c: w G_c / (4 n.o) (times D nodes, times E Phi); G_c is the
       // same for all channels unless the basis has one NDF per channel
+      // the NDF node columns of channel c also carry the Fresnel factor of theta_d (1 without a slope)
+      const double cosd = std::clamp(double(ts.geom.oh[l]), 0.0, 1.0);
+      const double phi = fresnelFactor(B, cosd);
       double spec[3];
       if (B.ndf_per_channel)
-        for (int c = 0; c < 3; ++c) spec[c] = w * shadowingG(B, n, o, i, c) / (4 * no);
+        for (int c = 0; c < 3; ++c) spec[c] = w * shadowingG(B, n, o, i, c) * phi / (4 * no);
       else
-        spec[0] = spec[1] = spec[2] = w * shadowingG(B, n, o, i) / (4 * no);
+        spec[0] = spec[1] = spec[2] = w * shadowingG(B, n, o, i) * phi / (4 * no);
       for (int c = 0; c < 3; ++c) val[m][c] = w * ni / kPi;
       idx[m++] = k * kNodeCols;
       if (sRel > 0) {
@@ -772,11 +782,21 @@ void accumulatePixel(const std::vector<Basis>& bases, const Problem& pb, const c
         for (int c = 0; c < 3; ++c) val[m][c] = spec[c] * t;
         idx[m++] = k * kNodeCols + 3 + b0;
       }
+      double Dc[3];
       for (int c = 0; c < 3; ++c) {
         const auto& nd = ndfTable(B, c);
-        const double D = (1 - t) * nd[b0] + (t > 0 && b0 + 1 < kNdfBins ? t * nd[b0 + 1] : 0.0);
-        pred[c] += w * B.diffuse_rgb[c] * ni / kPi + B.fresnel_rgb[c] * B.specular * D * spec[c];
+        Dc[c] = (1 - t) * nd[b0] + (t > 0 && b0 + 1 < kNdfBins ? t * nd[b0 + 1] : 0.0);
+        pred[c] += w * B.diffuse_rgb[c] * ni / kPi + B.fresnel_rgb[c] * B.specular * Dc[c] * spec[c];
         strayPred += w * B.ambient_rgb[c] / kPi * ts.geom.S[c][l];
+      }
+      // the slope's column: d(radiance)/d(slope) per unit Fresnel colour, with the previous NDF in
+      // the units of the basis solve's nodes (specular times the largest Fresnel channel)
+      if (fitSlope && !B.ndf_per_channel && phi > 0) {
+        const double scale = B.specular * B.fresnel_rgb.maxCoeff() * (1.0 - cosd) / phi;
+        if (scale > 0) {
+          for (int c = 0; c < 3; ++c) val[m][c] = spec[c] * Dc[c] * scale;
+          idx[m++] = k * kNodeCols + kSlopeCol;
+        }
       }
     }
     double pl = 0, yl = 0;
@@ -856,6 +876,7 @@ std::vector<Basis> solveBasesPerChannel(const BasisGram& gram, const std::vector
   for (int k = 0; k < K; ++k) {
     out[k].name = prev[k].name;
     out[k].ndf_per_channel = true;
+    out[k].fresnel_slope = prev[k].fresnel_slope;  // not fitted with per-channel lobes
     out[k].specular = 1.0;
     out[k].fresnel_rgb.setOnes();
   }
@@ -868,7 +889,7 @@ std::vector<Basis> solveBasesPerChannel(const BasisGram& gram, const std::vector
       std::vector<Eigen::Triplet<double>> tr;
       tr.reserve(size_t(NC) + size_t(K * kNdfBins));
       for (int i = 0; i < NC; ++i)
-        if (i % kNodeCols != 1) tr.emplace_back(i, i, 1.0);
+        if (i % kNodeCols != 1 && i % kNodeCols != kSlopeCol) tr.emplace_back(i, i, 1.0);
       for (int k = 0; k < K; ++k) {
         const int a = k * kNodeCols + 1;
         tr.emplace_back(a, k * kNodeCols, 1.0);
@@ -914,7 +935,7 @@ std::vector<Basis> solveBasesPerChannel(const BasisGram& gram, const std::vector
 }
 
 // Solves the bases from the accumulated Gram. `prev` gives the Fresnel colours to start from.
-std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& prev, bool tieAmbient) {
+std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& prev, bool tieAmbient, bool fitSlope) {
   const int K = gram.K;
   const int NC = K * kNodeCols;
   // Node -> step transform within each basis block: step column j = sum_{b<=j} node column b.
@@ -974,34 +995,47 @@ std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& p
       scale = 1;
       return k * kUnk + 3 * rr + c;
     }
+    if (rr == kSlopeCol) {  // not an unknown of this solve (the slope step below)
+      scale = 0;
+      return -1;
+    }
     scale = F(k, c);
     return k * kUnk + 6 + (rr - 2);
+  };
+  // channel column -> unknowns (P sparse: one entry per column, and with the tied ambient its column
+  // spread over the diffuse and the NDF steps); the model's step-space coefficients are P u
+  auto columnsToUnknowns = [&](int c) {
+    std::vector<Eigen::Triplet<double>> tr;
+    tr.reserve(size_t(NC) + size_t(tieAmbient ? K * kNdfBins : 0));
+    for (int i = 0; i < NC; ++i) {
+      double scale = 0;
+      const int m = mapCol(i, c, scale);
+      const int k = i / kNodeCols;
+      if (tieAmbient && i % kNodeCols == 1) {
+        tr.emplace_back(i, k * kUnk + c, 1.0);
+        if (F(k, c) != 0)
+          for (int j = 0; j < kNdfBins; ++j) tr.emplace_back(i, k * kUnk + 6 + j, F(k, c) * Q[size_t(k)](j));
+      } else if (i % kNodeCols == kSlopeCol) {
+        if (fitSlope && F(k, c) != 0) {
+          tr.emplace_back(i, k * kUnk + kSlopeUp, F(k, c));
+          tr.emplace_back(i, k * kUnk + kSlopeDown, -F(k, c));
+        }
+      } else if (scale != 0) {
+        tr.emplace_back(i, m, scale);
+      }
+    }
+    Eigen::SparseMatrix<double> P(NC, K * kUnk);
+    P.setFromTriplets(tr.begin(), tr.end());
+    return P;
   };
   Eigen::MatrixXd H;
   Eigen::VectorXd rh;
   for (int round = 0; round < 3; ++round) {
-    // --- NDF (steps) and diffuse with Fresnel fixed ---
+    // --- NDF (steps) and diffuse with Fresnel fixed: H = sum_c P' Gs P, rh = sum_c P' rs ---
     H = Eigen::MatrixXd::Zero(K * kUnk, K * kUnk);
     rh = Eigen::VectorXd::Zero(K * kUnk);
     for (int c = 0; c < 3; ++c) {
-      // channel column -> unknowns: H += P' Gs P, rh += P' rs (P sparse: one entry per column, and
-      // with the tied ambient its column spread over the diffuse and the NDF steps)
-      std::vector<Eigen::Triplet<double>> tr;
-      tr.reserve(size_t(NC) + size_t(tieAmbient ? K * kNdfBins : 0));
-      for (int i = 0; i < NC; ++i) {
-        double scale = 0;
-        const int m = mapCol(i, c, scale);
-        const int k = i / kNodeCols;
-        if (tieAmbient && i % kNodeCols == 1) {
-          tr.emplace_back(i, k * kUnk + c, 1.0);
-          if (F(k, c) != 0)
-            for (int j = 0; j < kNdfBins; ++j) tr.emplace_back(i, k * kUnk + 6 + j, F(k, c) * Q[size_t(k)](j));
-        } else if (scale != 0) {
-          tr.emplace_back(i, m, scale);
-        }
-      }
-      Eigen::SparseMatrix<double> P(NC, K * kUnk);
-      P.setFromTriplets(tr.begin(), tr.end());
+      const Eigen::SparseMatrix<double> P = columnsToUnknowns(c);
       const Eigen::MatrixXd GP = Gs[c] * P;
       H += P.transpose() * GP;
       rh += P.transpose() * rs[c];
@@ -1023,6 +1057,8 @@ std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& p
       for (int k = 0; k < K; ++k) {
         P(k * kNodeCols, 3 * k) = 1;
         for (int b = 0; b < kNdfBins; ++b) P(k * kNodeCols + 2 + b, 3 * k + 2) = S(k, b);
+        // the slope's change scales with the Fresnel colour like the lobe it belongs to
+        P(k * kNodeCols + kSlopeCol, 3 * k + 2) = u(k * kUnk + kSlopeUp) - u(k * kUnk + kSlopeDown);
         if (tieAmbient) {  // ambient = diffuse + F (lobe albedo of the current shape)
           double qS = 0;
           for (int b = 0; b < kNdfBins; ++b) qS += q[size_t(k)][size_t(b)] * S(k, b);
@@ -1046,17 +1082,33 @@ std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& p
       const double m = F.row(k).maxCoeff();
       if (m > 0) {
         F.row(k) /= m;
-        u.segment(k * kUnk + 6, kNdfBins) *= m;
+        u.segment(k * kUnk + 6, kNdfBins + 2) *= m;
       } else {
         F.row(k).setOnes();
-        u.segment(k * kUnk + 6, kNdfBins).setZero();
+        u.segment(k * kUnk + 6, kNdfBins + 2).setZero();
       }
     }
+  }
+  // --- Fresnel slope (FitOptions::fresnel_theta_d): solved with the NDF above as a Gauss-Newton
+  // step. Its column holds the previous NDF, so its change relative to the new NDF is the solved
+  // change over lambda, the ratio of the new NDF's scale to the previous one's.
+  Eigen::VectorXd slope(K);
+  for (int k = 0; k < K; ++k) {
+    slope(k) = prev[k].fresnel_slope;
+    const double d = u(k * kUnk + kSlopeUp) - u(k * kUnk + kSlopeDown);
+    if (!fitSlope || d == 0) continue;
+    std::array<double, kNdfBins> dn{};
+    double acc = 0;
+    for (int j = kNdfBins - 1; j >= 0; --j) dn[size_t(j)] = acc += u(k * kUnk + 6 + j);
+    const double Iprev = prev[k].specular * prev[k].fresnel_rgb.maxCoeff() * ndfProjectedIntegral(prev[k].ndf);
+    const double lam = Iprev > 0 ? ndfProjectedIntegral(dn) / Iprev : 0.0;
+    if (lam > 0 && std::isfinite(d / lam)) slope(k) = std::clamp(slope(k) + d / lam, kFresnelSlopeMin, kFresnelSlopeMax);
   }
   std::vector<Basis> out(K);
   for (int k = 0; k < K; ++k) {
     Basis& b = out[k];
     b.name = prev[k].name;
+    b.fresnel_slope = slope(k);
     for (int c = 0; c < 3; ++c) {
       b.diffuse_rgb[c] = u(k * kUnk + c);
       b.ambient_rgb[c] = u(k * kUnk + 3 + c);
@@ -1696,7 +1748,7 @@ std::vector<Basis> Fitter::sampleBasisUpdate(const std::vector<Basis>& bases, co
                       ts[t], grams[t]);
   });
   for (int t = 1; t < threads_; ++t) grams[0].add(grams[t]);
-  return solveBases(grams[0], bases, opt_.stray_light);
+  return solveBases(grams[0], bases, opt_.stray_light, opt_.fresnel_theta_d);
 }
 
 Fitter::CvError Fitter::sampleCv(const std::vector<Basis>& bases, const float* W, const float* N) const {

@@ -124,6 +124,10 @@ struct FitOptions {
   // model, which has one monochrome NDF and a constant RGB Fresnel colour): measured materials have
   // lobes of different widths per channel. Costs about twice the shading time (docs/svbrdf-fit.md).
   bool ndf_per_channel = false;
+  // Fresnel varying with theta_d (an extension of the paper's constant colour, which its Section 7
+  // names as future work): each basis also fits Basis::fresnel_slope, F_c = fresnel_rgb[c] (1 +
+  // slope (1 - cos theta_d)), by a Gauss-Newton step in every basis update. Paper-model bases only.
+  bool fresnel_theta_d = false;
   double stray_zenith = 0.10;
   double stray_grazing = 0.03;
   bool resume = false;              // continue a fit interrupted after a completed iteration

@@ -37,8 +37,10 @@ struct LutSet {
   float diffuse[kMaxK][3] = {};  // rho_d / pi
   float fresnel[kMaxK][3] = {};
   float ambient[kMaxK][3] = {};  // ambient_rgb / pi (response to the stray light)
+  float fslope[kMaxLobes] = {};  // Basis::fresnel_slope of each lobe's basis
   bool anyVgroove = false;
   bool anyAmbient = false;
+  bool anySlope = false;
 
   LutSet() = default;
   explicit LutSet(const std::vector<Basis>& bases) {
@@ -57,6 +59,8 @@ struct LutSet {
       for (int c = 0; c < 3; ++c) lobeOf[k][c] = j + (nl == 1 ? 0 : c);
       for (int q = 0; q < nl; ++q, ++j) {
         aps[j] = b.shadowing_from_ndf;
+        fslope[j] = static_cast<float>(b.fresnel_slope);
+        anySlope |= b.fresnel_slope != 0;
         const auto& nd = ndfTable(b, nl == 1 ? 0 : q);
         const auto& sh = shadowingTable(b, nl == 1 ? 0 : q);
         for (int i = 0; i <= kLutN + 1; ++i) {
@@ -161,7 +165,8 @@ inline void computeGeometry(const LightTable& lt, const Eigen::Vector3d& p, Pixe
 
 // Per-lobe shading terms for one normal over all lights of a pixel:
 //   ni[l]            = max(0, n.i)
-//   spec[j*L + l]    = specular * D_j(h) G_j / (4 n.o)   (the cosine n.i cancels; 0 where n.i <= 0)
+//   spec[j*L + l]    = specular * D_j(h) G_j phi_j / (4 n.o)   (the cosine n.i cancels; 0 where n.i <= 0;
+//                      phi_j = 1 + fresnel_slope_j (1 - o.h), Fresnel's theta_d factor, independent of n)
 // so that the radiance of basis k in channel c is  EPhi_c[l] (diffuse_kc ni + F_kc spec_j), j = lobeOf[k][c].
 struct Shading {
   ArrayXf ni, nh, uh, ui;
@@ -283,9 +288,11 @@ inline void shadeImpl(const LutSet& luts, const PixelGeometry& g, const Eigen::V
         }
       }
     }
+    const float ud = 1.0f - g.oh[l];  // 1 - cos theta_d
     for (int k = 0; k < K; ++k) {
-      const float dslope = d0[K + k] - d0[k];
-      const float Dv = d0[k] + fh * dslope;
+      const float phi = luts.anySlope ? 1.0f + luts.fslope[k] * ud : 1.0f;
+      const float dslope = (d0[K + k] - d0[k]) * phi;
+      const float Dv = (d0[k] + fh * (d0[K + k] - d0[k])) * phi;
       const size_t j = size_t(k) * L + l;
       if (luts.aps[k]) {
         const float gslope = g0[K + k] - g0[k];

@@ -133,7 +133,8 @@ std::array<double, kNdfBins> lobeAlbedoWeights(const Basis& b, int c) {
   for (int j = 0; j < N; ++j) {
     const double ti = (j + 0.5) * dth;
     const Eigen::Vector3d i(std::sin(ti), 0, std::cos(ti));
-    const double w = 2 * kPi * std::sin(ti) * dth * shadowingG(b, n, n, i, c) / 4;
+    // o = n: h halfway between them, cos theta_d = cos(theta_i / 2)
+    const double w = 2 * kPi * std::sin(ti) * dth * shadowingG(b, n, n, i, c) / 4 * fresnelFactor(b, std::cos(0.5 * ti));
     const double x = 0.5 * ti / kBinRad - 0.5;
     if (x <= 0) {
       q[0] += w;
@@ -282,14 +283,16 @@ Eigen::Vector3d evalBasis(const Basis& b, const Eigen::Vector3d& n, const Eigen:
     const Eigen::Vector3d h = (o + i).normalized();
     const double th = std::acos(std::clamp(n.dot(h), -1.0, 1.0));
     Eigen::Vector3d f = b.diffuse_rgb / kPi;
+    const double fr = fresnelFactor(b, std::clamp(o.dot(h), 0.0, 1.0));
     for (int c = 0; c < 3; ++c) {
       const double D = tableAt(ndfTable(b, c), th);
-      if (D > 0) f[c] += b.specular * b.fresnel_rgb[c] * D * shadowingG(b, n, o, i, c) / (4 * no * ni);
+      if (D > 0) f[c] += b.specular * b.fresnel_rgb[c] * fr * D * shadowingG(b, n, o, i, c) / (4 * no * ni);
     }
     return f;
   }
   const BasisTerms t = basisTerms(b, n, o, i);
-  return b.diffuse_rgb * t.diffuse + b.fresnel_rgb * (b.specular * t.specular_shape);
+  const double fr = b.fresnel_slope == 0 ? 1.0 : fresnelFactor(b, std::clamp(o.dot((o + i).normalized()), 0.0, 1.0));
+  return b.diffuse_rgb * t.diffuse + b.fresnel_rgb * (b.specular * fr * t.specular_shape);
 }
 
 Eigen::Vector3d evalMixture(const std::vector<Basis>& bases, const float* weights, const Eigen::Vector3d& n,
@@ -327,6 +330,7 @@ Json basesToJson(const std::vector<Basis>& bases) {
     jb["diffuse_rgb"] = vec3(b.diffuse_rgb);
     jb["specular"] = b.specular;
     jb["fresnel_rgb"] = vec3(b.fresnel_rgb);
+    jb["fresnel_slope"] = b.fresnel_slope;
     jb["ambient_rgb"] = vec3(b.ambient_rgb);
     jb["ndf"] = table(b.ndf);
     jb["shadowing"] = b.shadowing_from_ndf ? "aps2000" : "vgroove";
@@ -348,7 +352,9 @@ Json basesToJson(const std::vector<Basis>& bases) {
   doc["ndf_bin_deg"] = 1.0;
   doc["ndf_sampling"] = "bin centres, linear interpolation";
   doc["ndf_normalisation"] = "integral D(h) (h.n) dw = 1; specular carries the scale";
-  doc["fresnel"] = "constant-rgb";
+  const bool slopes = std::any_of(bases.begin(), bases.end(), [](const Basis& b) { return b.fresnel_slope != 0; });
+  doc["fresnel"] = slopes ? "rgb-linear-in-cos-theta-d" : "constant-rgb";
+  doc["fresnel_formula"] = "F_c = fresnel_rgb[c] * (1 + fresnel_slope * (1 - cos theta_d)), cos theta_d = o.h";
   doc["bases"] = arr;
   return doc;
 }
@@ -366,6 +372,11 @@ std::vector<Basis> basesFromJson(const JsonRef& j) {
     b.diffuse_rgb = readVec3(jb["diffuse_rgb"]);
     b.specular = jb["specular"].num();
     b.fresnel_rgb = readVec3(jb["fresnel_rgb"]);
+    if (jb.has("fresnel_slope")) {
+      b.fresnel_slope = jb["fresnel_slope"].num();
+      if (!(b.fresnel_slope >= kFresnelSlopeMin && b.fresnel_slope <= kFresnelSlopeMax))
+        jb["fresnel_slope"].fail("must be a number in [-1, 20]");
+    }
     b.ndf = readTable(jb["ndf"]);
     if (jb.has("ambient_rgb")) {
       b.ambient_rgb = readVec3(jb["ambient_rgb"]);

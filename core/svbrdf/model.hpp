@@ -13,6 +13,12 @@
 // integral D(h) (h.n) dw_h = 1 over the hemisphere (ndfProjectedIntegral() == 1); `specular` then is
 // the specular albedo scale.
 //
+// Fresnel's dependence on theta_d (an extension of the paper's model, FitOptions::fresnel_theta_d;
+// Basis::fresnel_slope, 0 = the paper's constant colour): F_c(theta_d) = fresnel_rgb[c] * (1 +
+// fresnel_slope * (1 - cos theta_d)), cos theta_d = o.h = i.h - the first-order term of a Fresnel
+// curve in cos theta_d. theta_d depends on the light and the view only, not on the normal.
+// fresnel_slope >= -1 keeps F >= 0 up to grazing.
+//
 // Shadowing/masking G: either the V-groove term of Cook-Torrance (shadowing_from_ndf == false, the
 // starting point of the fit) or, once derived from the NDF (shadowing_from_ndf == true), the
 // Ashikhmin-Premoze-Shirley (2000) term G = G1(o) G1(i) with
@@ -39,7 +45,8 @@ inline constexpr int kNdfBins = 90;  // theta_h bins of 1 degree, values at bin 
 struct Basis {
   Eigen::Vector3d diffuse_rgb = Eigen::Vector3d::Zero();  // rho_d (albedo; BRDF term rho_d / pi)
   double specular = 0;                                     // rho_s
-  Eigen::Vector3d fresnel_rgb{1, 1, 1};                    // F, constant per basis
+  Eigen::Vector3d fresnel_rgb{1, 1, 1};                    // F at theta_d = 0 (constant when fresnel_slope = 0)
+  double fresnel_slope = 0;                                // F's relative rise per unit of (1 - cos theta_d)
   std::array<double, kNdfBins> ndf{};                      // D at bin centres (1/sr)
   std::array<double, kNdfBins> shadowing_table{};          // derived: G1 at theta = bin centres
   bool shadowing_from_ndf = false;                         // false: V-groove G; true: shadowing_table
@@ -65,6 +72,12 @@ const std::array<double, kNdfBins>& ndfTable(const Basis& b, int c);
 const std::array<double, kNdfBins>& shadowingTable(const Basis& b, int c);
 // A paper-model basis as a per-channel one (the three channels start equal to `ndf`).
 void makePerChannel(Basis& b);
+
+// The Fresnel factor of a basis relative to fresnel_rgb: 1 + fresnel_slope (1 - cos theta_d).
+inline double fresnelFactor(const Basis& b, double cos_theta_d) {
+  return 1.0 + b.fresnel_slope * (1.0 - cos_theta_d);
+}
+inline constexpr double kFresnelSlopeMin = -1.0, kFresnelSlopeMax = 20.0;
 
 // Bin centre of bin b in radians.
 double ndfBinCentre_rad(int b);
@@ -128,8 +141,9 @@ struct Svbrdf {
   int K() const { return static_cast<int>(bases.size()); }
 };
 
-// bases.json: {"model": "microdome-nam2016", "ndf_bins": 90, "ndf_bin_deg": 1, "fresnel": "constant-rgb",
-//              "bases": [{"name", "diffuse_rgb": [3], "specular", "fresnel_rgb": [3], "ndf": [90],
+// bases.json: {"model": "microdome-nam2016", "ndf_bins": 90, "ndf_bin_deg": 1,
+//              "fresnel": "constant-rgb" | "rgb-linear-in-cos-theta-d" (some fresnel_slope != 0),
+//              "bases": [{"name", "diffuse_rgb": [3], "specular", "fresnel_rgb": [3], "fresnel_slope", "ndf": [90],
 //                         "shadowing": "vgroove" | "aps2000", "shadowing_table": [90]
 //                         [, "ndf_rgb": [[90] x 3], "shadowing_rgb": [[90] x 3]]}]}   (per-channel bases)
 Json basesToJson(const std::vector<Basis>&);

@@ -295,6 +295,7 @@ FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& prog
                  {"ps_residual", {opt.ps_residual_full, opt.ps_residual_none}},
                  {"ps_share_max", opt.ps_share_max},
                  {"ndf", opt.ndf_per_channel ? "per-channel" : "monochrome"},
+                 {"fresnel", opt.fresnel_theta_d ? "linear-in-cos-theta-d" : "constant"},
                  {"shadow_ratio", opt.shadow_ratio},
                  {"cast_shadows", opt.cast_shadows},
                  {"cast_shadow_tol_um", opt.cast_shadow_tol_um},

@@ -382,6 +382,38 @@ TEST(FitEvaluation, CliFitShadowOptions) {
   EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) != 0) << bad;
 }
 
+// `fit --fresnel theta-d` fits a Fresnel slope per basis: fit.json records the option, bases.json
+// names the Fresnel form and carries a slope in range for every basis; a bad value is refused, and
+// so are the experiments' bad fit options.
+TEST(FitEvaluation, CliFitFresnelOption) {
+  const fs::path bin = fs::path(MICRODOME_BINARY_DIR) / "app" / "cli" / "microdome";
+  if (!fs::exists(bin)) GTEST_SKIP() << "the microdome CLI is not built at " << bin;
+  const fs::path copy = fixture().scratch / "s3-fresnel";
+  fs::copy(fixture().dir / "s3", copy, fs::copy_options::recursive);
+  const std::string base = bin.string() + " fit " + copy.string() + " --k 1 --max-iterations 2 --quiet";
+  const std::string cmd = base + " --fresnel theta-d 2>/dev/null >/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  auto readJson = [](const fs::path& p) {
+    std::ifstream f(p);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return Json::parse(ss.str());
+  };
+  const Json fj = readJson(copy / "results" / "svbrdf" / "fit.json");
+  EXPECT_EQ(fj["options"]["fresnel"].get<std::string>(), "linear-in-cos-theta-d");
+  const Json bj = readJson(copy / "results" / "svbrdf" / "bases.json");
+  ASSERT_EQ(bj["bases"].size(), 1u);
+  const double slope = bj["bases"][0]["fresnel_slope"].get<double>();
+  EXPECT_TRUE(slope >= -1 && slope <= 20) << slope;
+  EXPECT_EQ(bj["fresnel"].get<std::string>(), slope != 0 ? "rgb-linear-in-cos-theta-d" : "constant-rgb");
+  for (const std::string& bad : {base + " --fresnel schlick", bin.string() + " experiment merl --out " +
+                                                              (fixture().scratch / "merl-bad").string() +
+                                                              " --materials 1 --shadow-ratio 2"}) {
+    const int rc = std::system((bad + " 2>/dev/null >/dev/null").c_str());
+    EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) != 0) << bad;
+  }
+}
+
 // A fit with the stray-light model records it in fit.json, and the evaluation adds the same term:
 // on a simulated session (which has stray light) the held-out images are then matched better.
 TEST(FitEvaluation, StrayTermOfAFitIsUsedByTheEvaluation) {

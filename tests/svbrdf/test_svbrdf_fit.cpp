@@ -267,6 +267,39 @@ TEST(SvbrdfFit, StrayLightModelKeepsTiltedNormals) {
   }
 }
 
+// Fresnel varying with theta_d (FitOptions::fresnel_theta_d): renders of a glossy basis whose
+// Fresnel rises 2.5 x (1 - cos theta_d) beside a broad one with a constant Fresnel. From the true
+// normals the fit recovers the glossy basis' slope and renders the data far better than the paper's
+// constant Fresnel can.
+TEST(SvbrdfFit, FresnelSlopeIsRecoveredFromRenders) {
+  Truth t;
+  t.bases[0] = makeBeckmannBasis({0.05, 0.04, 0.03}, 1.0, 0.1, {1.0, 0.85, 0.6});
+  t.bases[0].fresnel_slope = 2.5;
+  auto src = makeSyntheticSource(t.rig, t.bases, t.w, t.n);
+  FitInput in;
+  in.source = src.get();
+  in.rig = &t.rig;
+  in.initial_normals = t.n;
+  FitOptions opt = quickOptions();
+  opt.refine_normals = false;
+  opt.max_iterations = 6;
+  const FitResult constant = fitSvbrdf(in, opt);
+  opt.fresnel_theta_d = true;
+  const FitResult sloped = fitSvbrdf(in, opt);
+  const auto m = matchBases(sloped.svbrdf.bases, t.bases);
+  ASSERT_NE(m[0], m[1]);
+  const double s0 = sloped.svbrdf.bases[size_t(m[0])].fresnel_slope, s1 = sloped.svbrdf.bases[size_t(m[1])].fresnel_slope;
+  RecordProperty("glossy_slope", std::to_string(s0));
+  RecordProperty("broad_slope", std::to_string(s1));
+  EXPECT_NEAR(s0, 2.5, 0.4) << "the glossy basis' slope";
+  EXPECT_NEAR(s1, 0.0, 0.6) << "the broad basis' slope";
+  for (const Basis& b : constant.svbrdf.bases) EXPECT_EQ(b.fresnel_slope, 0.0);
+  const double eC = constant.report.iterations.back().heldout_rmse, eS = sloped.report.iterations.back().heldout_rmse;
+  RecordProperty("heldout_rmse_constant", std::to_string(eC));
+  RecordProperty("heldout_rmse_sloped", std::to_string(eS));
+  EXPECT_LT(eS, 0.3 * eC) << "held-out RMSE with the slope " << eS << ", constant Fresnel " << eC;
+}
+
 TEST(SvbrdfFit, RefinesPerturbedNormals) {
   Truth t;
   auto src = makeSyntheticSource(t.rig, t.bases, t.w, t.n);

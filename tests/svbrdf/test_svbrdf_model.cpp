@@ -350,8 +350,10 @@ TEST(SvbrdfKernel, AnalyticNormalDerivativesMatchFiniteDifferences) {
   using namespace md::svbrdf::detail;
   std::vector<Basis> bases = {makeBeckmannBasis({0.5, 0.3, 0.2}, 0.4, 0.15), makeBeckmannBasis({0.1, 0.1, 0.4}, 0.6, 0.35),
                               makeBeckmannBasis({0.6, 0.6, 0.6}, 0.2, 0.5, Eigen::Vector3d::Ones(), /*derive_g=*/false)};
+  bases[1].fresnel_slope = 1.5;  // Fresnel's theta_d factor does not depend on the normal
   const LutSet luts(bases);
   ASSERT_TRUE(luts.anyVgroove);
+  ASSERT_TRUE(luts.anySlope);
   const LightTable lt = domeLightTable();
   PixelGeometry g;
   computeGeometry(lt, Eigen::Vector3d(0.2, -0.1, 0.0), g);
@@ -460,3 +462,89 @@ TEST(SvbrdfModel, DirectionalAlbedoIsTheHemisphereIntegral) {
   }
 }
 
+
+// Fresnel's theta_d factor (Basis::fresnel_slope): the lobe scales by 1 + s (1 - o.h) and the diffuse
+// term not at all; the fit's kernel predicts the same; the directional albedo integrates it; bases.json
+// keeps it, names the Fresnel form and refuses a slope out of range.
+TEST(SvbrdfModel, FresnelSlopeScalesTheLobeByThetaD) {
+  Basis flat = makeBeckmannBasis({0.3, 0.2, 0.1}, 0.7, 0.12, {1.0, 0.8, 0.6});
+  Basis sloped = flat;
+  sloped.fresnel_slope = 2.5;
+  const Eigen::Vector3d o(0, 0, 1);
+  int compared = 0;
+  for (const Eigen::Vector3d& n0 : {Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(0.2, -0.1, 1.0)})
+    for (double t = 5; t < 85; t += 10)
+      for (double p = 0; p < 360; p += 45) {
+        const Eigen::Vector3d n = n0.normalized();
+        const double tr = t * M_PI / 180, pr = p * M_PI / 180;
+        const Eigen::Vector3d i(std::sin(tr) * std::cos(pr), std::sin(tr) * std::sin(pr), std::cos(tr));
+        if (n.dot(i) <= 0) continue;
+        const double cd = o.dot((o + i).normalized());
+        const Eigen::Vector3d diffuse = flat.diffuse_rgb / M_PI;
+        const Eigen::Vector3d lobe0 = evalBasis(flat, n, o, i) - diffuse, lobe1 = evalBasis(sloped, n, o, i) - diffuse;
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(lobe1[c], lobe0[c] * (1 + 2.5 * (1 - cd)), 1e-12 * (1 + lobe0[c]));
+        ++compared;
+      }
+  EXPECT_GT(compared, 100);
+
+  // the kernel against the reference, for a sloped and an unsloped basis together
+  using namespace md::svbrdf::detail;
+  const std::vector<Basis> bases = {sloped, makeBeckmannBasis({0.1, 0.2, 0.3}, 0.5, 0.3)};
+  const LutSet luts(bases);
+  const LightTable lt = domeLightTable();
+  PixelGeometry g;
+  computeGeometry(lt, Eigen::Vector3d(0.2, -0.1, 0.0), g);
+  const Eigen::Vector3f nf = Eigen::Vector3f(0.15f, -0.1f, 1.0f).normalized(), of(0, 0, 1);
+  Shading sh;
+  shadeBases(luts, g, nf, of, sh);
+  const double w[2] = {0.7, 0.3};
+  const float wf[2] = {0.7f, 0.3f};
+  ArrayXf pred[3];
+  mixturePrediction(luts, g, sh, w, pred);
+  double worst = 0, peak = 0;
+  for (int l = 0; l < g.L; ++l) {
+    const Eigen::Vector3d i(g.ix[l], g.iy[l], g.iz[l]);
+    const double ni = nf.cast<double>().dot(i);
+    if (ni <= 0) continue;
+    const Eigen::Vector3d ref = evalMixture(bases, wf, nf.cast<double>(), of.cast<double>(), i) * ni;
+    for (int c = 0; c < 3; ++c) {
+      peak = std::max(peak, std::abs(ref[c] * g.EPhi[c][l]));
+      worst = std::max(worst, std::abs(pred[c][l] - ref[c] * g.EPhi[c][l]));
+    }
+  }
+  ASSERT_GT(peak, 0);
+  EXPECT_LT(worst, 2e-3 * peak);
+
+  // directional albedo at o = n: theta_d = theta_i / 2, so a positive slope raises it
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  const int NT = 4000;
+  for (int a = 0; a < NT; ++a) {
+    const double th = (a + 0.5) * (0.5 * M_PI / NT);
+    const Eigen::Vector3d i(std::sin(th), 0, std::cos(th));
+    sum += evalBasis(sloped, o, o, i) * std::cos(th) * std::sin(th) * (0.5 * M_PI / NT) * 2 * M_PI;
+  }
+  const Eigen::Vector3d a1 = directionalAlbedo(sloped), a0 = directionalAlbedo(flat);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(a1[c], sum[c], 0.01 * sum[c]) << "channel " << c;
+    EXPECT_GT(a1[c], a0[c]);
+  }
+
+  md::Json j = basesToJson({sloped, flat});
+  EXPECT_EQ(j["fresnel"].get<std::string>(), "rgb-linear-in-cos-theta-d");
+  EXPECT_EQ(basesToJson({flat})["fresnel"].get<std::string>(), "constant-rgb");
+  const auto back = basesFromJson(md::JsonRef(j, "bases.json"));
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[0].fresnel_slope, 2.5);
+  EXPECT_EQ(back[1].fresnel_slope, 0.0);
+  md::Json old = j;
+  old["bases"][0].erase("fresnel_slope");  // bases.json of earlier versions: constant Fresnel
+  EXPECT_EQ(basesFromJson(md::JsonRef(old, "bases.json"))[0].fresnel_slope, 0.0);
+  md::Json bad = j;
+  bad["bases"][0]["fresnel_slope"] = 25.0;
+  try {
+    basesFromJson(md::JsonRef(bad, "bases.json"));
+    ADD_FAILURE() << "a slope of 25 was accepted";
+  } catch (const md::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("fresnel_slope"), std::string::npos) << e.what();
+  }
+}

@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <iostream>
 #include <random>
+#include <string>
 #include <set>
 
 #include "core/evaluation/fit_evaluation.hpp"
@@ -98,6 +99,7 @@ void BM_FitSynthetic(benchmark::State& state) {
   if (const char* p = std::getenv("MD_BENCH_PRIOR_DEG")) opt.normal_prior_deg = std::atof(p);
   if (const char* p = std::getenv("MD_BENCH_SHADOW_RATIO")) opt.shadow_ratio = std::atof(p);
   if (const char* p = std::getenv("MD_BENCH_CAST_SHADOWS")) opt.cast_shadows = std::atoi(p) != 0;
+  if (const char* p = std::getenv("MD_BENCH_FRESNEL")) opt.fresnel_theta_d = std::string(p) == "theta-d";
   opt.ndf_per_channel = benchNdfPerChannel();
   FitResult res;
   for (auto _ : state) {
@@ -152,6 +154,7 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   if (const char* p = std::getenv("MD_BENCH_PRIOR_DEG")) opt.normal_prior_deg = std::atof(p);
   if (const char* p = std::getenv("MD_BENCH_SHADOW_RATIO")) opt.shadow_ratio = std::atof(p);
   if (const char* p = std::getenv("MD_BENCH_CAST_SHADOWS")) opt.cast_shadows = std::atoi(p) != 0;
+  if (const char* p = std::getenv("MD_BENCH_FRESNEL")) opt.fresnel_theta_d = std::string(p) == "theta-d";
   if (const char* p = std::getenv("MD_BENCH_PS_SHARE")) opt.ps_share_max = std::atof(p);
   if (const char* p = std::getenv("MD_BENCH_SH_MARGIN")) opt.sh_choice_margin = std::atof(p);
   FitResult res;

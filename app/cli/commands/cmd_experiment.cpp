@@ -24,6 +24,8 @@ const char* kMerlUsage =
     "  --init sh|ps       initial normals: SH-pattern normals (default, the paper's pipeline) or the\n"
     "                     fit's own photometric stereo (no SH patterns simulated; faster)\n"
     "  --ndf mono|rgb     one NDF per basis (the paper's model, default) or one per colour channel\n"
+    "  --fresnel constant|theta-d, --stray-light on|off, --cast-shadows on|off, --shadow-ratio F\n"
+    "                     the fit's options of the same names (microdome fit --help; defaults the fit's)\n"
     "  --no-stray, --no-shadows  simulate without stray light / cast shadows (diagnostics)\n"
     "  --discard-sessions remove each session after measuring it\n";
 
@@ -40,6 +42,8 @@ const char* kRoughUsage =
     "  --init sh|ps       initial normals: SH-pattern normals (default, the paper's pipeline) or the\n"
     "                     fit's own photometric stereo (no SH patterns simulated; faster)\n"
     "  --ndf mono|rgb     one NDF per basis (the paper's model, default) or one per colour channel\n"
+    "  --fresnel constant|theta-d, --stray-light on|off, --cast-shadows on|off, --shadow-ratio F\n"
+    "                     the fit's options of the same names (microdome fit --help; defaults the fit's)\n"
     "  --no-stray, --no-shadows  simulate without stray light / cast shadows (diagnostics)\n"
     "  --discard-sessions remove each session after measuring it\n";
 
@@ -67,6 +71,11 @@ eval::ExperimentOptions commonOptions(const Args& args) {
   o.sim.render.shadows = !args.has("no-shadows");
   o.initial_normals = args.oneOf("init", {"sh", "ps"}, "sh");
   o.fit.ndf_per_channel = args.oneOf("ndf", {"mono", "rgb"}, "mono") == "rgb";
+  o.fit.fresnel_theta_d = args.oneOf("fresnel", {"constant", "theta-d"}, "constant") == "theta-d";
+  o.fit.stray_light = args.oneOf("stray-light", {"on", "off"}, o.fit.stray_light ? "on" : "off") == "on";
+  o.fit.cast_shadows = args.oneOf("cast-shadows", {"on", "off"}, o.fit.cast_shadows ? "on" : "off") == "on";
+  o.fit.shadow_ratio = args.number("shadow-ratio", o.fit.shadow_ratio);
+  if (!(o.fit.shadow_ratio >= 0 && o.fit.shadow_ratio < 1)) throw UsageError("--shadow-ratio must be in [0, 1)");
   return o;
 }
 
@@ -90,7 +99,7 @@ std::vector<std::string> parseMaterials(const std::string& s) {
 
 int runMerl(const std::vector<std::string>& argv) {
   const Args args(argv, {"discard-sessions", "no-stray", "no-shadows"});
-  args.allowOnly({"out", "materials", "size", "lights", "seed", "iterations", "discard-sessions", "init", "no-stray", "no-shadows", "ndf"});
+  args.allowOnly({"out", "materials", "size", "lights", "seed", "iterations", "discard-sessions", "init", "no-stray", "no-shadows", "ndf", "stray-light", "cast-shadows", "shadow-ratio", "fresnel"});
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional()[0] + "'");
   const eval::ExperimentOptions o = commonOptions(args);
   const auto materials = parseMaterials(args.get("materials", "all"));
@@ -111,7 +120,7 @@ int runMerl(const std::vector<std::string>& argv) {
 
 int runRoughness(const std::vector<std::string>& argv) {
   const Args args(argv, {"discard-sessions", "no-stray", "no-shadows"});
-  args.allowOnly({"out", "size", "lights", "seed", "k", "iterations", "discard-sessions", "init", "no-stray", "no-shadows", "ndf"});
+  args.allowOnly({"out", "size", "lights", "seed", "k", "iterations", "discard-sessions", "init", "no-stray", "no-shadows", "ndf", "stray-light", "cast-shadows", "shadow-ratio", "fresnel"});
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional()[0] + "'");
   eval::ExperimentOptions o = commonOptions(args);
   const long long k = args.integer("k", 1);

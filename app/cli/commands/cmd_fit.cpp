@@ -34,6 +34,8 @@ const char* kUsageText =
     "  --shadow-ratio F        an observation below F times its prediction is taken for a shadow and\n"
     "                          left out (default: see docs/svbrdf-fit.md; 0 = no such test)\n"
     "  --ndf mono|rgb          one NDF per basis (the paper's model, default) or one per colour channel\n"
+    "  --fresnel constant|theta-d  one constant Fresnel colour per basis (the paper's model, default) or\n"
+    "                          that colour times 1 + s (1 - cos theta_d), s fitted per basis\n"
     "  --normal-prior-deg D    moving a normal by D degrees from its measured start costs the pixel's\n"
     "                          whole starting misfit (default 1; 0 = no prior)\n"
     "  --no-ps-normals         start from the SH normals alone (default: the per-pixel weighted mean\n"
@@ -48,7 +50,7 @@ const char* kUsageText =
 int runFit(const std::vector<std::string>& argv) {
   const Args args(argv, {"no-normals", "no-ps-normals", "resume", "quiet"});
   args.allowOnly({"k", "k-max", "max-iterations", "tile", "threads", "heldout-fraction", "seed", "sample-pixels",
-                  "no-normals", "no-ps-normals", "ps-share", "sh-choice-margin", "saturation", "stray-light", "ndf",
+                  "no-normals", "no-ps-normals", "ps-share", "sh-choice-margin", "saturation", "stray-light", "ndf", "fresnel",
                   "normal-prior-deg", "cast-shadows", "shadow-ratio", "resume", "quiet"});
   if (args.positional().size() != 1) throw UsageError("expected one session folder");
   svbrdf::FitOptions o;
@@ -75,6 +77,7 @@ int runFit(const std::vector<std::string>& argv) {
   o.cast_shadows = args.oneOf("cast-shadows", {"on", "off"}, o.cast_shadows ? "on" : "off") == "on";
   o.shadow_ratio = args.number("shadow-ratio", o.shadow_ratio);
   o.ndf_per_channel = args.oneOf("ndf", {"mono", "rgb"}, o.ndf_per_channel ? "rgb" : "mono") == "rgb";
+  o.fresnel_theta_d = args.oneOf("fresnel", {"constant", "theta-d"}, o.fresnel_theta_d ? "theta-d" : "constant") == "theta-d";
   o.normal_prior_deg = args.number("normal-prior-deg", o.normal_prior_deg);
   o.fuse_ps_normals = !args.has("no-ps-normals");
   o.sh_choice_margin = args.number("sh-choice-margin", o.sh_choice_margin);
