@@ -23,6 +23,8 @@ struct LedVisibility {
                  static_cast<size_t>(led >> 6)] >> (led & 63)) & 1u;
   }
 };
-LedVisibility ledVisibility(const Rig& rig, const cv::Mat& height_um, double tol_um = 0.05);
+// `elevation_margin_deg` > 0 lowers every LED by that angle first: a bit then says the LED stands at
+// least that far above the pixel's horizon (LEDs lower than the margin are never set).
+LedVisibility ledVisibility(const Rig& rig, const cv::Mat& height_um, double tol_um = 0.05, double elevation_margin_deg = 0.0);
 
 }  // namespace md

@@ -154,6 +154,7 @@ struct Problem {
   std::vector<float> saturation;           // per light, DN/s (0 = none)
   std::vector<int> led;                    // per light: its rig LED
   const LedVisibility* vis = nullptr;      // FitOptions::cast_shadows: the relief's visibility (else none)
+  const LedVisibility* clear = nullptr;    // ... and where the LED clears its horizon by shadow_ratio_horizon_deg
 };
 
 struct ThreadScratch {
@@ -163,6 +164,7 @@ struct ThreadScratch {
   ArrayXf valid[3];  // finite and not saturated (all lights)
   ArrayXf fit[3];    // used for fitting: (valid or censored), training light, not a shadow
   ArrayXf cens[3];   // saturated (censored): Y holds the saturation level, a lower bound
+  ArrayXf ratioTest;  // 1 where the ratio shadow test applies (all lights unless Problem::clear)
   ArrayXf rw[3];     // residual weights of the normal refinement (= fit)
   ArrayXf A[kMaxK][3];
   ArrayXf pred[3];
@@ -225,6 +227,10 @@ void prepareObs(const Problem& pb, const cv::Point& px, const float* obs, Thread
     }
     ts.fit[c] = (ts.valid[c] + ts.cens[c]) * pb.train;
   }
+  ts.ratioTest = ArrayXf::Ones(L);
+  if (pb.clear)
+    for (int l = 0; l < L; ++l)
+      if (pb.clear->visible(px.y, px.x, pb.led[size_t(l)])) ts.ratioTest[l] = 0;
   if (pb.vis) {
     for (int l = 0; l < L; ++l) {
       if (pb.vis->visible(px.y, px.x, pb.led[size_t(l)])) continue;
@@ -314,7 +320,7 @@ long long shadowTest(const Problem& pb, const ThreadScratch& ts, const ArrayXf* 
   const float floor3 = 3 * float(pb.opt->noise_floor);
   long long n = 0;
   for (int l = 0; l < p.size(); ++l)
-    if (p[l] > floor3 && y[l] < ratio * p[l])
+    if (ts.ratioTest[l] != 0 && p[l] > floor3 && y[l] < ratio * p[l])
       for (int c = 0; c < 3; ++c)
         if (M[c][l] != 0) {
           M[c][l] = 0;
@@ -805,7 +811,7 @@ void accumulatePixel(const std::vector<Basis>& bases, const Problem& pb, const c
       yl += ts.Y[c][l];
     }
     // cast shadows: the direct part of the observation far below the direct prediction
-    if (pb.opt->shadow_ratio > 0 && pl > 3 * pb.opt->noise_floor && yl - strayPred < pb.opt->shadow_ratio * pl)
+    if (pb.opt->shadow_ratio > 0 && ts.ratioTest[l] != 0 && pl > 3 * pb.opt->noise_floor && yl - strayPred < pb.opt->shadow_ratio * pl)
       continue;
     for (int c = 0; c < 3; ++c) {
       if (ts.fit[c][l] == 0) continue;
@@ -1218,6 +1224,7 @@ void FitOptions::validate() const {
   if (normal_iterations < 0) bad("normal_iterations", "must be >= 0");
   if (!(shadow_ratio >= 0 && shadow_ratio < 1)) bad("shadow_ratio", "must be in [0, 1)");
   if (!(cast_shadow_tol_um >= 0) || !std::isfinite(cast_shadow_tol_um)) bad("cast_shadow_tol_um", "must be a finite value >= 0");
+  if (!(shadow_ratio_horizon_deg >= 0 && shadow_ratio_horizon_deg <= 45)) bad("shadow_ratio_horizon_deg", "must be in [0, 45]");
   if (!(stray_zenith >= 0 && stray_zenith < 1) || !(stray_grazing >= 0 && stray_grazing < 1))
     bad("stray", "stray-light fractions must be in [0, 1)");
   if (!(normal_prior_deg >= 0 && normal_prior_deg <= 90)) bad("normal_prior_deg", "must be in [0, 90] degrees");
@@ -1395,7 +1402,7 @@ private:
   Sample sample_;
   cv::Mat init_normals_;  // CV_32FC3
   // FitOptions::cast_shadows: the LEDs' visibility over the relief of the current normals.
-  LedVisibility vis_;
+  LedVisibility vis_, clear_;
   cv::Mat features_;      // CV_32FC(kFeat) full image
   std::vector<Basis> sweepBases_;  // automatic K: the chosen split fit's bases (else empty)
   FitReport report_;
@@ -1410,6 +1417,10 @@ void Fitter::updateVisibility(const cv::Mat& normals) {
   const cv::Mat relief = height::integrateNormals(normals, io);
   vis_ = ledVisibility(*in_.rig, relief, opt_.cast_shadow_tol_um);
   pb_.vis = &vis_;
+  if (opt_.shadow_ratio_horizon_deg > 0 && opt_.shadow_ratio > 0) {
+    clear_ = ledVisibility(*in_.rig, relief, opt_.cast_shadow_tol_um, opt_.shadow_ratio_horizon_deg);
+    pb_.clear = &clear_;
+  }
   log::info(kLog, "cast shadows: visibility of " + std::to_string(vis_.leds) + " LEDs over the relief of the current normals (" +
                       std::to_string(secondsSince(t)) + " s)");
 }

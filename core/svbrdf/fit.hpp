@@ -109,6 +109,10 @@ struct FitOptions {
   // every kept iteration.
   bool cast_shadows = false;
   double cast_shadow_tol_um = 0.05;
+  // With cast_shadows: the ratio test (shadow_ratio) only for the LEDs that stand less than this
+  // many degrees above the relief's horizon at the pixel (where the integrated relief, smoother than
+  // the truth, may miss a shadow); 0 = the ratio test for all LEDs.
+  double shadow_ratio_horizon_deg = 0.0;
   double noise_floor = 0.0;         // DN/s: observations below are not used as shadow evidence
   double saturation_dn_per_s = 0.0; // > 0: observations at or above are saturated (else FitInput's levels)
   // Saturated observations are censored (a lower bound: they count only while the prediction is

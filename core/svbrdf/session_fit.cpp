@@ -299,6 +299,7 @@ FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& prog
                  {"shadow_ratio", opt.shadow_ratio},
                  {"cast_shadows", opt.cast_shadows},
                  {"cast_shadow_tol_um", opt.cast_shadow_tol_um},
+                 {"shadow_ratio_horizon_deg", opt.shadow_ratio_horizon_deg},
                  {"resume", opt.resume}};
   if (opt.stray_light)  // the evaluation adds the same stray term (microdome evaluate)
     params["stray_light"] = {{"zenith", opt.stray_zenith}, {"grazing", opt.stray_grazing}};

@@ -366,7 +366,7 @@ TEST(FitEvaluation, CliFitShadowOptions) {
   const fs::path copy = fixture().scratch / "s3-fit";
   fs::copy(fixture().dir / "s3", copy, fs::copy_options::recursive);
   const std::string base = bin.string() + " fit " + copy.string() + " --k 1 --max-iterations 1 --quiet";
-  const std::string cmd = base + " --cast-shadows on --shadow-ratio 0 2>/dev/null >/dev/null";
+  const std::string cmd = base + " --cast-shadows on --shadow-ratio 0 --shadow-ratio-horizon 10 2>/dev/null >/dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   std::ifstream f(copy / "results" / "svbrdf" / "fit.json");
   std::stringstream ss;
@@ -375,11 +375,13 @@ TEST(FitEvaluation, CliFitShadowOptions) {
   ASSERT_TRUE(j.contains("options"));
   EXPECT_TRUE(j["options"]["cast_shadows"].get<bool>());
   EXPECT_EQ(j["options"]["shadow_ratio"].get<double>(), 0.0);
+  EXPECT_EQ(j["options"]["shadow_ratio_horizon_deg"].get<double>(), 10.0);
   EXPECT_EQ(j["excluded"]["shadow"].get<long long>(), 0);  // no ratio test
   EXPECT_TRUE(j["excluded"].contains("cast_shadow"));
-  const std::string bad = base + " --shadow-ratio 2 2>/dev/null >/dev/null";
-  const int rc = std::system(bad.c_str());
-  EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) != 0) << bad;
+  for (const std::string& bad : {base + " --shadow-ratio 2", base + " --shadow-ratio-horizon 90"}) {
+    const int rc = std::system((bad + " 2>/dev/null >/dev/null").c_str());
+    EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) != 0) << bad;
+  }
 }
 
 // `fit --fresnel theta-d` fits a Fresnel slope per basis: fit.json records the option, bases.json

@@ -213,6 +213,38 @@ TEST(ShNormals, LedVisibilityOfAWall) {
   EXPECT_THROW(ledVisibility(rig, bad), InputError);
 }
 
+// With an elevation margin (the fit's horizon-limited ratio test) a bit says the LED stands at least
+// that far above the pixel's horizon: a subset of the plain visibility; on the flat part, exactly
+// the LEDs higher than the margin; beside the wall, also fewer of the LEDs just above its top.
+TEST(ShNormals, LedVisibilityWithAnElevationMargin) {
+  const int n = 40;
+  const Rig rig = mdtest::domeRig(n);
+  cv::Mat h(n, n, CV_32F, cv::Scalar(0));
+  h(cv::Rect(30, 0, 10, n)).setTo(6.0);
+  const LedVisibility v = ledVisibility(rig, h);
+  const LedVisibility m = ledVisibility(rig, h, 0.05, 10.0);
+  int lost = 0;
+  for (int r = 0; r < n; r += 3)
+    for (int c = 0; c < n; c += 3)
+      for (int k = 0; k < v.leds; ++k)
+        if (m.visible(r, c, k)) {
+          EXPECT_TRUE(v.visible(r, c, k)) << r << "," << c << " LED " << k;
+        }
+  for (size_t k = 0; k < rig.lights.size(); ++k) {
+    const Eigen::Vector3d l = rig.lightDirection(k, rig.pixelPosition_mm(5, 20));
+    const double elev = std::atan2(l.z(), std::hypot(l.x(), l.y())) * 180 / kPiT;
+    if (elev > 11 && l.x() < 0) {
+      EXPECT_TRUE(m.visible(20, 5, static_cast<int>(k))) << "LED " << k << " at " << elev << " deg";
+    }
+    if (elev < 9) {
+      EXPECT_FALSE(m.visible(20, 5, static_cast<int>(k))) << "LED " << k << " at " << elev << " deg";
+    }
+    lost += v.visible(20, 25, static_cast<int>(k)) && !m.visible(20, 25, static_cast<int>(k)) && elev > 15;
+  }
+  EXPECT_GT(lost, 0);  // LEDs above the wall's top but within 10 degrees of it
+  EXPECT_THROW(ledVisibility(rig, h, 0.05, -1.0), InputError);
+}
+
 TEST(ShNormals, CastShadowsFromTheRelief) {
   // Ridges 5 µm high, 16 px apart (slopes up to about 40°): the grooves' pixels see part of the dome
   // shadowed. Rendered with a brute-force visibility; the fit given the relief must take the shadows

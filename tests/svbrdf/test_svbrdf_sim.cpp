@@ -158,6 +158,17 @@ TEST(SvbrdfSim, CastShadowsOfTheFittedReliefAreLeftOut) {
   EXPECT_GT(recall, 0.25);
   EXPECT_GT(passOverFitted, 0.5);
   EXPECT_LT(passOverFitted, 2.0);
+  // The ratio test beside the geometric one: for all LEDs, or only for those within 10 degrees of the
+  // fitted relief's horizon (FitOptions::shadow_ratio_horizon_deg), which leaves out fewer.
+  opt.cast_shadows = true;
+  opt.shadow_ratio = 0.2;
+  const FitResult allLeds = fitSession(s, opt);
+  opt.shadow_ratio_horizon_deg = 10;
+  const FitResult nearHorizon = fitSession(s, opt);
+  std::cout << "ratio test left out " << allLeds.report.excluded_shadow << " for all LEDs, " << nearHorizon.report.excluded_shadow
+            << " near the horizon\n";
+  EXPECT_GT(nearHorizon.report.excluded_shadow, 0);
+  EXPECT_LT(nearHorizon.report.excluded_shadow, allLeds.report.excluded_shadow);
   EXPECT_TRUE(with.report.toJson()["excluded"].contains("cast_shadow"));
   fs::remove_all(dir);
   FitOptions bad;

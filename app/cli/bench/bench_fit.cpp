@@ -100,6 +100,7 @@ void BM_FitSynthetic(benchmark::State& state) {
   if (const char* p = std::getenv("MD_BENCH_SHADOW_RATIO")) opt.shadow_ratio = std::atof(p);
   if (const char* p = std::getenv("MD_BENCH_CAST_SHADOWS")) opt.cast_shadows = std::atoi(p) != 0;
   if (const char* p = std::getenv("MD_BENCH_FRESNEL")) opt.fresnel_theta_d = std::string(p) == "theta-d";
+  if (const char* p = std::getenv("MD_BENCH_RATIO_HORIZON_DEG")) opt.shadow_ratio_horizon_deg = std::atof(p);
   opt.ndf_per_channel = benchNdfPerChannel();
   FitResult res;
   for (auto _ : state) {
@@ -155,6 +156,7 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   if (const char* p = std::getenv("MD_BENCH_SHADOW_RATIO")) opt.shadow_ratio = std::atof(p);
   if (const char* p = std::getenv("MD_BENCH_CAST_SHADOWS")) opt.cast_shadows = std::atoi(p) != 0;
   if (const char* p = std::getenv("MD_BENCH_FRESNEL")) opt.fresnel_theta_d = std::string(p) == "theta-d";
+  if (const char* p = std::getenv("MD_BENCH_RATIO_HORIZON_DEG")) opt.shadow_ratio_horizon_deg = std::atof(p);
   if (const char* p = std::getenv("MD_BENCH_PS_SHARE")) opt.ps_share_max = std::atof(p);
   if (const char* p = std::getenv("MD_BENCH_SH_MARGIN")) opt.sh_choice_margin = std::atof(p);
   FitResult res;

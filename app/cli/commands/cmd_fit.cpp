@@ -33,6 +33,8 @@ const char* kUsageText =
     "                          (default: see docs/svbrdf-fit.md)\n"
     "  --shadow-ratio F        an observation below F times its prediction is taken for a shadow and\n"
     "                          left out (default: see docs/svbrdf-fit.md; 0 = no such test)\n"
+    "  --shadow-ratio-horizon D  with --cast-shadows on: that test only for the LEDs less than D degrees\n"
+    "                          above the fitted relief's horizon (default 0: for all LEDs)\n"
     "  --ndf mono|rgb          one NDF per basis (the paper's model, default) or one per colour channel\n"
     "  --fresnel constant|theta-d  one constant Fresnel colour per basis (the paper's model, default) or\n"
     "                          that colour times 1 + s (1 - cos theta_d), s fitted per basis\n"
@@ -51,7 +53,7 @@ int runFit(const std::vector<std::string>& argv) {
   const Args args(argv, {"no-normals", "no-ps-normals", "resume", "quiet"});
   args.allowOnly({"k", "k-max", "max-iterations", "tile", "threads", "heldout-fraction", "seed", "sample-pixels",
                   "no-normals", "no-ps-normals", "ps-share", "sh-choice-margin", "saturation", "stray-light", "ndf", "fresnel",
-                  "normal-prior-deg", "cast-shadows", "shadow-ratio", "resume", "quiet"});
+                  "normal-prior-deg", "cast-shadows", "shadow-ratio", "shadow-ratio-horizon", "resume", "quiet"});
   if (args.positional().size() != 1) throw UsageError("expected one session folder");
   svbrdf::FitOptions o;
   const std::string k = args.get("k", "auto");
@@ -76,6 +78,7 @@ int runFit(const std::vector<std::string>& argv) {
   o.stray_light = args.oneOf("stray-light", {"on", "off"}, o.stray_light ? "on" : "off") == "on";
   o.cast_shadows = args.oneOf("cast-shadows", {"on", "off"}, o.cast_shadows ? "on" : "off") == "on";
   o.shadow_ratio = args.number("shadow-ratio", o.shadow_ratio);
+  o.shadow_ratio_horizon_deg = args.number("shadow-ratio-horizon", o.shadow_ratio_horizon_deg);
   o.ndf_per_channel = args.oneOf("ndf", {"mono", "rgb"}, o.ndf_per_channel ? "rgb" : "mono") == "rgb";
   o.fresnel_theta_d = args.oneOf("fresnel", {"constant", "theta-d"}, o.fresnel_theta_d ? "theta-d" : "constant") == "theta-d";
   o.normal_prior_deg = args.number("normal-prior-deg", o.normal_prior_deg);
