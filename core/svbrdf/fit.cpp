@@ -151,6 +151,7 @@ struct Problem {
   const Rig* rig = nullptr;
   const cv::Mat* prior_normals = nullptr;  // the initial normals (CV_32FC3), the normal prior's centre
   const cv::Mat* sh_normals = nullptr;     // with two measured maps: the SH map, the centre where it fits clearly better
+  const cv::Mat* prior_deg = nullptr;      // FitOptions::normal_prior_spread: each pixel's prior width (CV_32F, degrees)
   std::vector<float> saturation;           // per light, DN/s (0 = none)
   std::vector<int> led;                    // per light: its rig LED
   const LedVisibility* vis = nullptr;      // FitOptions::cast_shadows: the relief's visibility (else none)
@@ -630,7 +631,8 @@ void updatePixel(const LutSet& luts, const Problem& pb, const cv::Point& px, con
         double yy = 0;
         for (int c = 0; c < 3; ++c) yy += double((ts.Y[c] * ts.rw[c]).square().sum());
         const double noise = pb.opt->observation_noise_rel * pb.opt->observation_noise_rel * yy;
-        const double t = priorFraction(fM - fBest, std::max(0.0, fBest - noise), D, pb.opt->normal_prior_deg * kPi / 180.0);
+        const double width = pb.prior_deg ? double(pb.prior_deg->at<float>(px.y, px.x)) : pb.opt->normal_prior_deg;
+        const double t = priorFraction(fM - fBest, std::max(0.0, fBest - noise), D, width * kPi / 180.0);
         if (t < 0.999) {
           n = (*pp + float(t) * (n - *pp)).normalized();  // along the arc (D is small)
           detail::shadeBases(luts, ts.geom, n, pb.view, ts.sh);
@@ -1225,6 +1227,7 @@ void FitOptions::validate() const {
   if (!(shadow_ratio >= 0 && shadow_ratio < 1)) bad("shadow_ratio", "must be in [0, 1)");
   if (!(cast_shadow_tol_um >= 0) || !std::isfinite(cast_shadow_tol_um)) bad("cast_shadow_tol_um", "must be a finite value >= 0");
   if (!(shadow_ratio_horizon_deg >= 0 && shadow_ratio_horizon_deg <= 45)) bad("shadow_ratio_horizon_deg", "must be in [0, 45]");
+  if (!(normal_prior_spread >= 0) || !std::isfinite(normal_prior_spread)) bad("normal_prior_spread", "must be a finite value >= 0");
   if (!(stray_zenith >= 0 && stray_zenith < 1) || !(stray_grazing >= 0 && stray_grazing < 1))
     bad("stray", "stray-light fractions must be in [0, 1)");
   if (!(normal_prior_deg >= 0 && normal_prior_deg <= 90)) bad("normal_prior_deg", "must be in [0, 90] degrees");
@@ -1403,8 +1406,46 @@ private:
   cv::Mat init_normals_;  // CV_32FC3
   // FitOptions::cast_shadows: the LEDs' visibility over the relief of the current normals.
   LedVisibility vis_, clear_;
+  cv::Mat prior_deg_;  // FitOptions::normal_prior_spread
   cv::Mat features_;      // CV_32FC(kFeat) full image
   std::vector<Basis> sweepBases_;  // automatic K: the chosen split fit's bases (else empty)
+  // Switches the fit's extensions beyond the paper's model off for its lifetime (the K sweep with
+  // FitOptions::k_sweep_paper_model) and restores them after.
+  struct PaperModelSweep {
+    Fitter& f;
+    bool on;
+    FitOptions keep;
+    const LedVisibility* vis;
+    const LedVisibility* clear;
+    const cv::Mat* priorDeg;
+    Eigen::ArrayXf sa[3];
+    PaperModelSweep(Fitter& fitter, bool enable)
+        : f(fitter), on(enable), keep(fitter.opt_), vis(fitter.pb_.vis), clear(fitter.pb_.clear), priorDeg(fitter.pb_.prior_deg) {
+      if (!on) return;
+      f.opt_.stray_light = false;
+      f.opt_.cast_shadows = false;
+      f.opt_.shadow_ratio_horizon_deg = 0;
+      f.opt_.normal_prior_spread = 0;
+      f.opt_.fresnel_theta_d = false;
+      f.pb_.vis = nullptr;
+      f.pb_.clear = nullptr;
+      f.pb_.prior_deg = nullptr;
+      for (int c = 0; c < 3; ++c) {
+        sa[c] = f.pb_.lights.Sa[c];
+        f.pb_.lights.Sa[c].setZero();
+      }
+    }
+    ~PaperModelSweep() {
+      if (!on) return;
+      f.opt_ = keep;
+      f.pb_.vis = vis;
+      f.pb_.clear = clear;
+      f.pb_.prior_deg = priorDeg;
+      for (int c = 0; c < 3; ++c) f.pb_.lights.Sa[c] = sa[c];
+    }
+    PaperModelSweep(const PaperModelSweep&) = delete;
+    PaperModelSweep& operator=(const PaperModelSweep&) = delete;
+  };
   FitReport report_;
   double pixelLights_ = 0;
 };
@@ -1986,6 +2027,22 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
   // data clearly better (FitOptions::sh_choice_margin).
   if (pb_.prior_normals && !in_.alternative_normals.empty() && opt_.sh_choice_margin < 1)
     pb_.sh_normals = &in_.initial_normals;
+  // The prior's width per pixel from the two maps' disagreement (FitOptions::normal_prior_spread).
+  if (pb_.prior_normals && !in_.alternative_normals.empty() && opt_.normal_prior_spread > 0 && opt_.normal_prior_deg > 0) {
+    prior_deg_.create(size_, CV_32F);
+    for (int r = 0; r < size_.height; ++r)
+      for (int c = 0; c < size_.width; ++c) {
+        const cv::Vec3f a = in_.initial_normals.at<cv::Vec3f>(r, c), b = in_.alternative_normals.at<cv::Vec3f>(r, c);
+        const double na = cv::norm(a), nb = cv::norm(b);
+        double ang = 0;
+        if (na > 0.5 && nb > 0.5 && std::isfinite(na) && std::isfinite(nb))
+          ang = std::acos(std::clamp(double(a.dot(b)) / (na * nb), -1.0, 1.0)) * 180.0 / kPi;
+        prior_deg_.at<float>(r, c) = float(std::max(opt_.normal_prior_deg, opt_.normal_prior_spread * ang));
+      }
+    pb_.prior_deg = &prior_deg_;
+    log::info(kLog, "normal prior: width from the SH and PS maps' disagreement (mean " +
+                        std::to_string(cv::mean(prior_deg_)[0]) + " deg)");
+  }
 
   State st;
   int K = opt_.K;
@@ -2010,6 +2067,9 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
   } else {
     if (K == 0) {
       // Automatic K by 10-fold CV on the sample: the smallest K within tolerance of the best.
+      // FitOptions::k_sweep_paper_model: the sweep fits the paper's model (the extensions are
+      // switched off for it and back on for the full fit).
+      const PaperModelSweep scope(*this, opt_.k_sweep_paper_model);
       std::vector<double> errs;
       std::vector<SampleFit> fits;
       for (int k = 1; k <= opt_.k_max; ++k) {

@@ -68,6 +68,12 @@ struct FitOptions {
   double k_auto_tolerance = 0.03;  // smallest K whose CV error is within this fraction of the best
   bool k_auto_mae = true;          // the K choice compares CV mean absolute errors (robust to a few
                                    // mirror highlights, which dominate squared errors), else RMSE
+  // The automatic K's sweep fits the paper's model: without the stray model, cast shadows, the
+  // horizon limit, the prior spread and the Fresnel slope, which are switched back on for the full
+  // fit. With them, CV rewards extra bases for what one basis per material still cannot fit (the
+  // coin: K 4 for 3 materials); without them its curve settles at the materials' count
+  // (docs/benchmarks.md, tenth round). Changes nothing when those options are off.
+  bool k_sweep_paper_model = true;
   int max_iterations = 6;          // alternating iterations (stops earlier when the CV error rises)
   int tile_px = 128;
   int threads = 0;                 // 0 = all cores
@@ -83,6 +89,10 @@ struct FitOptions {
   // gain / (gain + f_b (D / normal_prior_deg)^2) (gain: the misfit the move removes, f_b: the
   // model mismatch left at the best normal, D: their angle; 0 = no prior). docs/svbrdf-fit.md.
   double normal_prior_deg = 1.0;
+  // With two measured maps (the SH and the PS normals): a pixel's prior width is the larger of
+  // normal_prior_deg and this factor times the angle between the two maps there (where two
+  // independent estimates disagree, the start is that uncertain); 0 = normal_prior_deg everywhere.
+  double normal_prior_spread = 0.0;
   // fitSession: when the session has both results/normals_sh.exr and normals_ps.exr (`microdome
   // normals` writes both), start from their per-pixel mean (FitInput::alternative_normals).
   bool fuse_ps_normals = true;
@@ -138,6 +148,17 @@ struct FitOptions {
   bool write_results = true;        // (session fits) write results/ at iteration ends
   void validate() const;            // throws InputError
 };
+
+// The fit's extensions that together bring the simulated presets' normals under 1 degree
+// (docs/benchmarks.md, tenth round): the stray-light model, cast shadows with the ratio test near
+// the horizon only (10 degrees), and the prior's width from the SH / PS disagreement (3 x). The
+// automatic K still sweeps the paper's model (k_sweep_paper_model). `fit --accurate`.
+inline void applyAccuracySettings(FitOptions& o) {
+  o.stray_light = true;
+  o.cast_shadows = true;
+  o.shadow_ratio_horizon_deg = 10;
+  o.normal_prior_spread = 3;
+}
 
 struct IterationReport {
   int iteration = 0;

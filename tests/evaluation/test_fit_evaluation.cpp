@@ -416,6 +416,34 @@ TEST(FitEvaluation, CliFitFresnelOption) {
   }
 }
 
+// `fit --accurate` switches on the extensions of svbrdf::applyAccuracySettings (recorded in fit.json),
+// and a flag given beside it overrides its part.
+TEST(FitEvaluation, CliFitAccurate) {
+  const fs::path bin = fs::path(MICRODOME_BINARY_DIR) / "app" / "cli" / "microdome";
+  if (!fs::exists(bin)) GTEST_SKIP() << "the microdome CLI is not built at " << bin;
+  const fs::path copy = fixture().scratch / "s3-accurate";
+  fs::copy(fixture().dir / "s3", copy, fs::copy_options::recursive);
+  auto options = [&](const std::string& extra) {
+    const std::string cmd = bin.string() + " fit " + copy.string() + " --k 1 --max-iterations 1 --quiet --accurate" + extra +
+                            " 2>/dev/null >/dev/null";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    std::ifstream f(copy / "results" / "svbrdf" / "fit.json");
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return Json::parse(ss.str())["options"];
+  };
+  const Json a = options("");
+  EXPECT_TRUE(a.contains("stray_light"));
+  EXPECT_TRUE(a["cast_shadows"].get<bool>());
+  EXPECT_EQ(a["shadow_ratio_horizon_deg"].get<double>(), 10.0);
+  EXPECT_EQ(a["normal_prior_spread"].get<double>(), 3.0);
+  EXPECT_EQ(a["k_sweep"].get<std::string>(), "paper-model");
+  const Json b = options(" --cast-shadows off --normal-prior-spread 0");
+  EXPECT_FALSE(b["cast_shadows"].get<bool>());
+  EXPECT_EQ(b["normal_prior_spread"].get<double>(), 0.0);
+  EXPECT_TRUE(b.contains("stray_light"));
+}
+
 // A fit with the stray-light model records it in fit.json, and the evaluation adds the same term:
 // on a simulated session (which has stray light) the held-out images are then matched better.
 TEST(FitEvaluation, StrayTermOfAFitIsUsedByTheEvaluation) {

@@ -372,6 +372,44 @@ TEST(SvbrdfFit, TwoMeasuredNormalMapsStartFromTheirMean) {
   EXPECT_THROW(fitSvbrdf(in, opt), InputError);
 }
 
+// The prior's width from the two maps' disagreement (FitOptions::normal_prior_spread): the first map
+// is 4 degrees off in the left half and right in the right half, the second right everywhere, and
+// the bases' lobes differ per channel, which the paper's model cannot fit (so the prior holds the
+// normals near their start). With the spread the left half moves toward the truth; the right half,
+// where the maps agree, keeps the same prior and the same result.
+TEST(SvbrdfFit, PriorWidthFollowsTheDisagreementOfTheTwoMaps) {
+  Truth t;
+  t.bases[0] = perChannelBeckmann({0.3, 0.15, 0.08}, 0.5, {0.07, 0.2, 0.4}, {1.0, 0.9, 0.8});
+  t.bases[1] = perChannelBeckmann({0.08, 0.2, 0.35}, 0.7, {0.35, 0.15, 0.1}, {0.8, 1.0, 0.9});
+  auto src = makeSyntheticSource(t.rig, t.bases, t.w, t.n);
+  FitInput in;
+  in.source = src.get();
+  in.rig = &t.rig;
+  const cv::Mat off = perturbNormals(t.n, 4.0, 7);
+  in.initial_normals = t.n.clone();
+  off(cv::Rect(0, 0, kSize / 2, kSize)).copyTo(in.initial_normals(cv::Rect(0, 0, kSize / 2, kSize)));
+  in.alternative_normals = t.n.clone();
+  FitOptions opt = quickOptions();
+  opt.max_iterations = 3;
+  opt.sh_choice_margin = 1;  // the mean of the two maps is the centre everywhere
+  const FitResult fixedWidth = fitSvbrdf(in, opt);
+  opt.normal_prior_spread = 3;
+  const FitResult spread = fitSvbrdf(in, opt);
+  const cv::Rect left(0, 0, kSize / 2, kSize), right(kSize / 2, 0, kSize / 2, kSize);
+  const double l0 = normalError(fixedWidth.svbrdf.normals(left), t.n(left)).mean_deg;
+  const double l1 = normalError(spread.svbrdf.normals(left), t.n(left)).mean_deg;
+  const double r0 = normalError(fixedWidth.svbrdf.normals(right), t.n(right)).mean_deg;
+  const double r1 = normalError(spread.svbrdf.normals(right), t.n(right)).mean_deg;
+  RecordProperty("left_fixed_deg", std::to_string(l0));
+  RecordProperty("left_spread_deg", std::to_string(l1));
+  RecordProperty("right_fixed_deg", std::to_string(r0));
+  RecordProperty("right_spread_deg", std::to_string(r1));
+  EXPECT_LT(l1, 0.7 * l0) << "left half: " << l1 << " with the spread, " << l0 << " without";
+  EXPECT_NEAR(r1, r0, 0.1 + 0.2 * r0) << "right half";
+  opt.normal_prior_spread = -1;
+  EXPECT_THROW(fitSvbrdf(in, opt), InputError);
+}
+
 // Where the SH map explains the data clearly better than the mean of the two maps, it becomes the
 // prior's centre (FitOptions::sh_choice_margin); where the mean is right, the mean stays.
 TEST(SvbrdfFit, ShMapReplacesTheMeanWhereItExplainsTheDataClearlyBetter) {
@@ -450,6 +488,46 @@ TEST(SvbrdfFit, AutomaticKFindsTheTwoMaterials) {
   for (auto& [k, e] : r.report.k_cv) cv += " K=" + std::to_string(k) + ": " + std::to_string(e);
   EXPECT_EQ(r.report.K, 2) << cv;
   EXPECT_GE(r.report.k_cv.size(), 2u);
+}
+
+// The automatic K with the fit's extensions on (stray model, Fresnel slope): the sweep fits the
+// paper's model (FitOptions::k_sweep_paper_model) and the full fit gets the extensions back. On
+// renders with stray light, the sweep with the stray model finds the two materials; the sweep of the
+// paper's model has no stray term, so its CV errors are higher (here its K = 2 is 3.2 % above its
+// best, K = 4, just outside the 3 % tolerance, and it picks 3: the option trades this case for the
+// presets', docs/benchmarks.md tenth round). After either sweep the bases carry the stray response
+// tied to their albedo: the stray model was on in the full fit.
+TEST(SvbrdfFit, AutomaticKSweepsThePaperModelAndFitsWithTheExtensions) {
+  Truth t;
+  for (auto& b : t.bases) b.ambient_rgb = directionalAlbedo(b);
+  FitOptions opt = quickOptions();
+  std::vector<Eigen::Vector3d> stray;
+  for (int l = 0; l < int(t.rig.lights.size()); ++l)
+    stray.push_back(strayIrradiance(t.rig, l, {kSize, kSize}, opt.stray_zenith, opt.stray_grazing));
+  auto src = makeSyntheticSource(t.rig, t.bases, t.w, t.n, 0.01, 3, false, stray);
+  FitInput in;
+  in.source = src.get();
+  in.rig = &t.rig;
+  in.initial_normals = t.n;
+  opt.K = 0;
+  opt.k_max = 4;
+  opt.max_iterations = 2;
+  opt.stray_light = true;
+  opt.fresnel_theta_d = true;
+  ASSERT_TRUE(opt.k_sweep_paper_model);  // the default
+  const FitResult paper = fitSvbrdf(in, opt);
+  opt.k_sweep_paper_model = false;
+  const FitResult same = fitSvbrdf(in, opt);
+  EXPECT_EQ(same.report.K, 2);
+  EXPECT_GE(paper.report.K, 2);
+  ASSERT_GE(paper.report.k_cv.size(), 2u);
+  ASSERT_GE(same.report.k_cv.size(), 2u);
+  EXPECT_GT(paper.report.k_cv[1].second, 1.2 * same.report.k_cv[1].second);  // no stray term in its sweep
+  for (const FitResult* r : {&paper, &same})
+    for (const Basis& b : r->svbrdf.bases) {
+      EXPECT_GT(b.ambient_rgb.sum(), 0.0);
+      EXPECT_NEAR((b.ambient_rgb - directionalAlbedo(b)).norm(), 0.0, 1e-9);
+    }
 }
 
 TEST(SvbrdfFit, LightsAllOnOneSideAreRefused) {

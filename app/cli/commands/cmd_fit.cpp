@@ -19,6 +19,11 @@ const char* kUsageText =
     "  every kept iteration; Ctrl-C leaves the last completed iteration on disk (--resume continues).\n"
     "  --k K | --k auto        number of bases (default auto: 10-fold cross-validation, K = 1..--k-max)\n"
     "  --k-max N               largest K tried by --k auto (default 6)\n"
+    "  --accurate              the extensions that bring the simulated presets' normals under 1 degree:\n"
+    "                          --stray-light on --cast-shadows on --shadow-ratio-horizon 10\n"
+    "                          --normal-prior-spread 3 (docs/benchmarks.md; any of them can be overridden)\n"
+    "  --k-sweep paper|same    --k auto chooses K with the paper's model (default: the options below\n"
+    "                          that extend it are off for the choice) or with the fit's own options\n"
     "  --max-iterations N      alternating iterations (default 6; stops when the CV error rises)\n"
     "  --tile PX               tile size for streaming (default 128)\n"
     "  --threads N             worker threads (default: all cores)\n"
@@ -40,6 +45,8 @@ const char* kUsageText =
     "                          that colour times 1 + s (1 - cos theta_d), s fitted per basis\n"
     "  --normal-prior-deg D    moving a normal by D degrees from its measured start costs the pixel's\n"
     "                          whole starting misfit (default 1; 0 = no prior)\n"
+    "  --normal-prior-spread F with the SH and PS maps: a pixel's prior width is at least F times the\n"
+    "                          angle between the two maps there (default 0: the same width everywhere)\n"
     "  --no-ps-normals         start from the SH normals alone (default: the per-pixel weighted mean\n"
     "                          of results/normals_sh.exr and normals_ps.exr when both exist)\n"
     "  --ps-share F            with both maps: the PS normal's largest share of that mean, where its\n"
@@ -50,12 +57,13 @@ const char* kUsageText =
     "  --quiet                 no progress on stderr\n";
 
 int runFit(const std::vector<std::string>& argv) {
-  const Args args(argv, {"no-normals", "no-ps-normals", "resume", "quiet"});
+  const Args args(argv, {"no-normals", "no-ps-normals", "resume", "quiet", "accurate"});
   args.allowOnly({"k", "k-max", "max-iterations", "tile", "threads", "heldout-fraction", "seed", "sample-pixels",
                   "no-normals", "no-ps-normals", "ps-share", "sh-choice-margin", "saturation", "stray-light", "ndf", "fresnel",
-                  "normal-prior-deg", "cast-shadows", "shadow-ratio", "shadow-ratio-horizon", "resume", "quiet"});
+                  "normal-prior-deg", "normal-prior-spread", "k-sweep", "cast-shadows", "shadow-ratio", "shadow-ratio-horizon", "resume", "quiet", "accurate"});
   if (args.positional().size() != 1) throw UsageError("expected one session folder");
   svbrdf::FitOptions o;
+  if (args.has("accurate")) svbrdf::applyAccuracySettings(o);  // the flags below still override it
   const std::string k = args.get("k", "auto");
   if (k == "auto") {
     o.K = 0;
@@ -82,6 +90,8 @@ int runFit(const std::vector<std::string>& argv) {
   o.ndf_per_channel = args.oneOf("ndf", {"mono", "rgb"}, o.ndf_per_channel ? "rgb" : "mono") == "rgb";
   o.fresnel_theta_d = args.oneOf("fresnel", {"constant", "theta-d"}, o.fresnel_theta_d ? "theta-d" : "constant") == "theta-d";
   o.normal_prior_deg = args.number("normal-prior-deg", o.normal_prior_deg);
+  o.normal_prior_spread = args.number("normal-prior-spread", o.normal_prior_spread);
+  o.k_sweep_paper_model = args.oneOf("k-sweep", {"paper", "same"}, o.k_sweep_paper_model ? "paper" : "same") == "paper";
   o.fuse_ps_normals = !args.has("no-ps-normals");
   o.sh_choice_margin = args.number("sh-choice-margin", o.sh_choice_margin);
   o.ps_share_max = args.number("ps-share", o.ps_share_max);
