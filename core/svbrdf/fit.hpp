@@ -133,7 +133,7 @@ struct FitOptions {
   // at the zenith down to about 3 % at grazing angles): diffuse, unshadowed light proportional to
   // the lit LED's power, modelled per light as fraction(theta) cos(theta) falloff intensity (linear
   // in the LED's polar angle theta between the two fractions) and per basis by ambient_rgb.
-  bool stray_light = false;  // measured: no gain on the simulator's sessions at 48^2 (docs)
+  bool stray_light = false;  // part of applyAccuracySettings (fit --accurate); docs/benchmarks.md tenth round
   // One NDF per colour channel in every basis (Basis::ndf_per_channel; an extension of the paper's
   // model, which has one monochrome NDF and a constant RGB Fresnel colour): measured materials have
   // lobes of different widths per channel. Costs about twice the shading time (docs/svbrdf-fit.md).

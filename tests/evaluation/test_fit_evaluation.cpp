@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -16,6 +15,7 @@
 #include "core/normals/normals.hpp"
 #include "core/session/session.hpp"
 #include "core/util/error.hpp"
+#include "core/util/json_util.hpp"
 
 namespace fs = std::filesystem;
 using namespace md;
@@ -327,10 +327,7 @@ TEST(FitEvaluation, CliEvaluateMembers) {
   const fs::path out = fixture().scratch / "evaluate.json";
   const std::string cmd = bin.string() + " evaluate " + (fixture().dir / "s3").string() + " --json > " + out.string() + " 2>/dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  std::ifstream f(out);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  const Json j = Json::parse(ss.str());
+  const Json j = readJsonFile(out);
   for (const char* m : {"train", "heldout"}) {
     ASSERT_TRUE(j.contains(m)) << m;
     for (const char* k : {"rmse", "psnr", "psnr_robust", "ssim"}) EXPECT_TRUE(j[m].contains(k)) << m << "." << k;
@@ -368,10 +365,7 @@ TEST(FitEvaluation, CliFitShadowOptions) {
   const std::string base = bin.string() + " fit " + copy.string() + " --k 1 --max-iterations 1 --quiet";
   const std::string cmd = base + " --cast-shadows on --shadow-ratio 0 --shadow-ratio-horizon 10 2>/dev/null >/dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  std::ifstream f(copy / "results" / "svbrdf" / "fit.json");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  const Json j = Json::parse(ss.str());
+  const Json j = readJsonFile(copy / "results" / "svbrdf" / "fit.json");
   ASSERT_TRUE(j.contains("options"));
   EXPECT_TRUE(j["options"]["cast_shadows"].get<bool>());
   EXPECT_EQ(j["options"]["shadow_ratio"].get<double>(), 0.0);
@@ -395,15 +389,9 @@ TEST(FitEvaluation, CliFitFresnelOption) {
   const std::string base = bin.string() + " fit " + copy.string() + " --k 1 --max-iterations 2 --quiet";
   const std::string cmd = base + " --fresnel theta-d 2>/dev/null >/dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  auto readJson = [](const fs::path& p) {
-    std::ifstream f(p);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    return Json::parse(ss.str());
-  };
-  const Json fj = readJson(copy / "results" / "svbrdf" / "fit.json");
+  const Json fj = readJsonFile(copy / "results" / "svbrdf" / "fit.json");
   EXPECT_EQ(fj["options"]["fresnel"].get<std::string>(), "linear-in-cos-theta-d");
-  const Json bj = readJson(copy / "results" / "svbrdf" / "bases.json");
+  const Json bj = readJsonFile(copy / "results" / "svbrdf" / "bases.json");
   ASSERT_EQ(bj["bases"].size(), 1u);
   const double slope = bj["bases"][0]["fresnel_slope"].get<double>();
   EXPECT_TRUE(slope >= -1 && slope <= 20) << slope;
@@ -427,10 +415,7 @@ TEST(FitEvaluation, CliFitAccurate) {
     const std::string cmd = bin.string() + " fit " + copy.string() + " --k 1 --max-iterations 1 --quiet --accurate" + extra +
                             " 2>/dev/null >/dev/null";
     EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
-    std::ifstream f(copy / "results" / "svbrdf" / "fit.json");
-    std::stringstream ss;
-    ss << f.rdbuf();
-    return Json::parse(ss.str())["options"];
+    return readJsonFile(copy / "results" / "svbrdf" / "fit.json")["options"];
   };
   const Json a = options("");
   EXPECT_TRUE(a.contains("stray_light"));

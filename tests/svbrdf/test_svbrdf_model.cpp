@@ -253,6 +253,36 @@ md::svbrdf::detail::LightTable domeLightTable() {
   lt.prepare();
   return lt;
 }
+
+// The fit's tabulated kernel against the reference evalMixture for one pixel at (0.2, -0.1) mm with
+// normal n, over the whole dome: the largest deviation of a light's radiance relative to the largest
+// radiance.
+double kernelDeviation(const std::vector<Basis>& bases, const Eigen::Vector3f& n, const std::vector<double>& w) {
+  using namespace md::svbrdf::detail;
+  const LutSet luts(bases);
+  const LightTable lt = domeLightTable();
+  PixelGeometry g;
+  computeGeometry(lt, Eigen::Vector3d(0.2, -0.1, 0.0), g);
+  const Eigen::Vector3f o(0, 0, 1);
+  Shading s;
+  shadeBases(luts, g, n, o, s);
+  std::vector<float> wf(w.begin(), w.end());
+  ArrayXf pred[3];
+  mixturePrediction(luts, g, s, w.data(), pred);
+  double worst = 0, peak = 0;
+  for (int l = 0; l < g.L; ++l) {
+    const Eigen::Vector3d i(g.ix[l], g.iy[l], g.iz[l]);
+    const double ni = n.cast<double>().dot(i);
+    const Eigen::Vector3d ref =
+        ni > 0 ? Eigen::Vector3d(evalMixture(bases, wf.data(), n.cast<double>(), o.cast<double>(), i) * ni) : Eigen::Vector3d::Zero();
+    for (int c = 0; c < 3; ++c) {
+      const double r = ref[c] * g.EPhi[c][l];
+      peak = std::max(peak, std::abs(r));
+      worst = std::max(worst, std::abs(pred[c][l] - r));
+    }
+  }
+  return peak > 0 ? worst / peak : 1.0;
+}
 }  // namespace
 
 // A basis with one NDF per colour channel (Basis::ndf_per_channel): channel c of it is channel c of
@@ -315,33 +345,9 @@ TEST(SvbrdfKernel, MixturePredictionMatchesEvalBasisWithPerChannelLobes) {
   using md::svbrdf::testing::perChannelBeckmann;
   const std::vector<Basis> bases = {makeBeckmannBasis({0.5, 0.3, 0.2}, 0.4, 0.15, {1, 0.9, 0.7}),
                                     perChannelBeckmann({0.1, 0.2, 0.3}, 0.6, {0.08, 0.2, 0.45}, {0.7, 1.0, 0.5})};
-  const LutSet luts(bases);
-  ASSERT_EQ(luts.nLobes, 4);
-  const LightTable lt = domeLightTable();
-  PixelGeometry g;
-  const Eigen::Vector3d p(0.2, -0.1, 0.0);
-  computeGeometry(lt, p, g);
-  const Eigen::Vector3f n = Eigen::Vector3f(0.15f, -0.1f, 1.0f).normalized(), o(0, 0, 1);
-  Shading s;
-  shadeBases(luts, g, n, o, s);
-  const double w[2] = {0.4, 0.6};
-  const float wf[2] = {0.4f, 0.6f};
-  ArrayXf pred[3];
-  mixturePrediction(luts, g, s, w, pred);
-  double worst = 0, peak = 0;
-  for (int l = 0; l < g.L; ++l) {
-    const Eigen::Vector3d i(g.ix[l], g.iy[l], g.iz[l]);
-    const double ni = n.cast<double>().dot(i);
-    const Eigen::Vector3d ref =
-        ni > 0 ? Eigen::Vector3d(evalMixture(bases, wf, n.cast<double>(), o.cast<double>(), i) * ni) : Eigen::Vector3d::Zero();
-    for (int c = 0; c < 3; ++c) {
-      const double r = ref[c] * g.EPhi[c][l];
-      peak = std::max(peak, std::abs(r));
-      worst = std::max(worst, std::abs(pred[c][l] - r));
-    }
-  }
-  ASSERT_GT(peak, 0);
-  EXPECT_LT(worst, 2e-3 * peak);  // the tables' resampling and float arithmetic
+  ASSERT_EQ(LutSet(bases).nLobes, 4);
+  // the tables' resampling and float arithmetic
+  EXPECT_LT(kernelDeviation(bases, Eigen::Vector3f(0.15f, -0.1f, 1.0f).normalized(), {0.4, 0.6}), 2e-3);
 }
 
 // The normal step's analytic Jacobian (kernel.hpp shadeBasesD) against central differences of the
@@ -488,32 +494,9 @@ TEST(SvbrdfModel, FresnelSlopeScalesTheLobeByThetaD) {
   EXPECT_GT(compared, 100);
 
   // the kernel against the reference, for a sloped and an unsloped basis together
-  using namespace md::svbrdf::detail;
-  const std::vector<Basis> bases = {sloped, makeBeckmannBasis({0.1, 0.2, 0.3}, 0.5, 0.3)};
-  const LutSet luts(bases);
-  const LightTable lt = domeLightTable();
-  PixelGeometry g;
-  computeGeometry(lt, Eigen::Vector3d(0.2, -0.1, 0.0), g);
-  const Eigen::Vector3f nf = Eigen::Vector3f(0.15f, -0.1f, 1.0f).normalized(), of(0, 0, 1);
-  Shading sh;
-  shadeBases(luts, g, nf, of, sh);
-  const double w[2] = {0.7, 0.3};
-  const float wf[2] = {0.7f, 0.3f};
-  ArrayXf pred[3];
-  mixturePrediction(luts, g, sh, w, pred);
-  double worst = 0, peak = 0;
-  for (int l = 0; l < g.L; ++l) {
-    const Eigen::Vector3d i(g.ix[l], g.iy[l], g.iz[l]);
-    const double ni = nf.cast<double>().dot(i);
-    if (ni <= 0) continue;
-    const Eigen::Vector3d ref = evalMixture(bases, wf, nf.cast<double>(), of.cast<double>(), i) * ni;
-    for (int c = 0; c < 3; ++c) {
-      peak = std::max(peak, std::abs(ref[c] * g.EPhi[c][l]));
-      worst = std::max(worst, std::abs(pred[c][l] - ref[c] * g.EPhi[c][l]));
-    }
-  }
-  ASSERT_GT(peak, 0);
-  EXPECT_LT(worst, 2e-3 * peak);
+  EXPECT_LT(kernelDeviation({sloped, makeBeckmannBasis({0.1, 0.2, 0.3}, 0.5, 0.3)},
+                            Eigen::Vector3f(0.15f, -0.1f, 1.0f).normalized(), {0.7, 0.3}),
+            2e-3);
 
   // directional albedo at o = n: theta_d = theta_i / 2, so a positive slope raises it
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
