@@ -165,7 +165,7 @@ struct ThreadScratch {
   ArrayXf valid[3];  // finite and not saturated (all lights)
   ArrayXf fit[3];    // used for fitting: (valid or censored), training light, not a shadow
   ArrayXf cens[3];   // saturated (censored): Y holds the saturation level, a lower bound
-  ArrayXf ratioTest;  // 1 where the ratio shadow test applies (all lights unless Problem::clear)
+  ArrayXf ratioTest;  // with Problem::clear: 1 where the ratio shadow test applies
   ArrayXf rw[3];     // residual weights of the normal refinement (= fit)
   ArrayXf A[kMaxK][3];
   ArrayXf pred[3];
@@ -228,10 +228,11 @@ void prepareObs(const Problem& pb, const cv::Point& px, const float* obs, Thread
     }
     ts.fit[c] = (ts.valid[c] + ts.cens[c]) * pb.train;
   }
-  ts.ratioTest = ArrayXf::Ones(L);
-  if (pb.clear)
+  if (pb.clear) {  // FitOptions::shadow_ratio_horizon_deg: no ratio test where the LED clears the horizon
+    ts.ratioTest = ArrayXf::Ones(L);
     for (int l = 0; l < L; ++l)
       if (pb.clear->visible(px.y, px.x, pb.led[size_t(l)])) ts.ratioTest[l] = 0;
+  }
   if (pb.vis) {
     for (int l = 0; l < L; ++l) {
       if (pb.vis->visible(px.y, px.x, pb.led[size_t(l)])) continue;
@@ -321,7 +322,7 @@ long long shadowTest(const Problem& pb, const ThreadScratch& ts, const ArrayXf* 
   const float floor3 = 3 * float(pb.opt->noise_floor);
   long long n = 0;
   for (int l = 0; l < p.size(); ++l)
-    if (ts.ratioTest[l] != 0 && p[l] > floor3 && y[l] < ratio * p[l])
+    if ((!pb.clear || ts.ratioTest[l] != 0) && p[l] > floor3 && y[l] < ratio * p[l])
       for (int c = 0; c < 3; ++c)
         if (M[c][l] != 0) {
           M[c][l] = 0;
@@ -813,7 +814,8 @@ void accumulatePixel(const std::vector<Basis>& bases, const Problem& pb, const c
       yl += ts.Y[c][l];
     }
     // cast shadows: the direct part of the observation far below the direct prediction
-    if (pb.opt->shadow_ratio > 0 && ts.ratioTest[l] != 0 && pl > 3 * pb.opt->noise_floor && yl - strayPred < pb.opt->shadow_ratio * pl)
+    if (pb.opt->shadow_ratio > 0 && (!pb.clear || ts.ratioTest[l] != 0) && pl > 3 * pb.opt->noise_floor &&
+        yl - strayPred < pb.opt->shadow_ratio * pl)
       continue;
     for (int c = 0; c < 3; ++c) {
       if (ts.fit[c][l] == 0) continue;

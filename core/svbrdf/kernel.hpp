@@ -288,11 +288,9 @@ inline void shadeImpl(const LutSet& luts, const PixelGeometry& g, const Eigen::V
         }
       }
     }
-    const float ud = 1.0f - g.oh[l];  // 1 - cos theta_d
     for (int k = 0; k < K; ++k) {
-      const float phi = luts.anySlope ? 1.0f + luts.fslope[k] * ud : 1.0f;
-      const float dslope = (d0[K + k] - d0[k]) * phi;
-      const float Dv = (d0[k] + fh * (d0[K + k] - d0[k])) * phi;
+      const float dslope = d0[K + k] - d0[k];
+      const float Dv = d0[k] + fh * dslope;
       const size_t j = size_t(k) * L + l;
       if (luts.aps[k]) {
         const float gslope = g0[K + k] - g0[k];
@@ -310,6 +308,18 @@ inline void shadeImpl(const LutSet& luts, const PixelGeometry& g, const Eigen::V
         if constexpr (kDeriv) {
           dsa[j] = (dslope * duhA * vg + Dv * dvgA) * inv4no + Dv * vg * dinvA;
           dsb[j] = (dslope * duhB * vg + Dv * dvgB) * inv4no + Dv * vg * dinvB;
+        }
+      }
+    }
+    if (luts.anySlope) {  // Fresnel's theta_d factor: the same for the lobe and its derivatives
+      const float ud = 1.0f - g.oh[l];  // 1 - cos theta_d
+      for (int k = 0; k < K; ++k) {
+        const float phi = 1.0f + luts.fslope[k] * ud;
+        const size_t j = size_t(k) * L + l;
+        spec[j] *= phi;
+        if constexpr (kDeriv) {
+          dsa[j] *= phi;
+          dsb[j] *= phi;
         }
       }
     }
