@@ -1099,26 +1099,10 @@ std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& p
       }
     }
   }
-  // --- Fresnel slope (FitOptions::fresnel_theta_d): solved with the NDF above as a Gauss-Newton
-  // step. Its column holds the previous NDF, so its change relative to the new NDF is the solved
-  // change over lambda, the ratio of the new NDF's scale to the previous one's.
-  Eigen::VectorXd slope(K);
-  for (int k = 0; k < K; ++k) {
-    slope(k) = prev[k].fresnel_slope;
-    const double d = u(k * kUnk + kSlopeUp) - u(k * kUnk + kSlopeDown);
-    if (!fitSlope || d == 0) continue;
-    std::array<double, kNdfBins> dn{};
-    double acc = 0;
-    for (int j = kNdfBins - 1; j >= 0; --j) dn[size_t(j)] = acc += u(k * kUnk + 6 + j);
-    const double Iprev = prev[k].specular * prev[k].fresnel_rgb.maxCoeff() * ndfProjectedIntegral(prev[k].ndf);
-    const double lam = Iprev > 0 ? ndfProjectedIntegral(dn) / Iprev : 0.0;
-    if (lam > 0 && std::isfinite(d / lam)) slope(k) = std::clamp(slope(k) + d / lam, kFresnelSlopeMin, kFresnelSlopeMax);
-  }
   std::vector<Basis> out(K);
   for (int k = 0; k < K; ++k) {
     Basis& b = out[k];
     b.name = prev[k].name;
-    b.fresnel_slope = slope(k);
     for (int c = 0; c < 3; ++c) {
       b.diffuse_rgb[c] = u(k * kUnk + c);
       b.ambient_rgb[c] = u(k * kUnk + 3 + c);
@@ -1130,6 +1114,17 @@ std::vector<Basis> solveBases(const BasisGram& gram, const std::vector<Basis>& p
       b.ndf[j] = acc;
     }
     b.specular = 1.0;
+    // Fresnel slope (FitOptions::fresnel_theta_d), solved with the NDF above as a Gauss-Newton step.
+    // Its column holds the previous NDF, so its change relative to the new NDF is the solved change
+    // over lambda, the ratio of the new NDF's scale (b.ndf, not yet normalised) to the previous one's.
+    b.fresnel_slope = prev[k].fresnel_slope;
+    const double d = u(k * kUnk + kSlopeUp) - u(k * kUnk + kSlopeDown);
+    if (fitSlope && d != 0) {
+      const double Iprev = prev[k].specular * prev[k].fresnel_rgb.maxCoeff() * ndfProjectedIntegral(prev[k].ndf);
+      const double lam = Iprev > 0 ? ndfProjectedIntegral(b.ndf) / Iprev : 0.0;
+      if (lam > 0 && std::isfinite(d / lam))
+        b.fresnel_slope = std::clamp(b.fresnel_slope + d / lam, kFresnelSlopeMin, kFresnelSlopeMax);
+    }
   }
   for (auto& b : out) {
     normaliseNdf(b);
@@ -1279,6 +1274,22 @@ Eigen::Vector3d strayIrradiance(const Rig& rig, int led, cv::Size field, double 
   // Uniform over the field: evaluated at the field centre (as the paper's calibration and the simulator).
   const Eigen::Vector3d centre = rig.pixelPosition_mm((field.width - 1) / 2.0, (field.height - 1) / 2.0, 0);
   return rig.strayIrradiance(size_t(led), centre, zenith, grazing) * rig.lights.at(size_t(led)).intensity_rgb;
+}
+
+cv::Mat priorWidthMap(const cv::Mat& a, const cv::Mat& b, double base_deg, double spread) {
+  if (a.size() != b.size() || a.type() != CV_32FC3 || b.type() != CV_32FC3)
+    throw InputError("priorWidthMap", {}, "the normal maps must be RGB float maps of the same size");
+  cv::Mat out(a.size(), CV_32F);
+  for (int r = 0; r < a.rows; ++r)
+    for (int c = 0; c < a.cols; ++c) {
+      const cv::Vec3f x = a.at<cv::Vec3f>(r, c), y = b.at<cv::Vec3f>(r, c);
+      const double nx = cv::norm(x), ny = cv::norm(y);
+      double ang = 0;  // an unusable normal in either map: no disagreement measured
+      if (nx > 0.5 && ny > 0.5 && std::isfinite(nx) && std::isfinite(ny))
+        ang = std::acos(std::clamp(double(x.dot(y)) / (nx * ny), -1.0, 1.0)) * 180.0 / kPi;
+      out.at<float>(r, c) = float(std::max(base_deg, spread * ang));
+    }
+  return out;
 }
 
 long long fuseNormals(cv::Mat& n, const cv::Mat& other, const cv::Mat& residual, double full, double none,
@@ -2031,16 +2042,7 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
     pb_.sh_normals = &in_.initial_normals;
   // The prior's width per pixel from the two maps' disagreement (FitOptions::normal_prior_spread).
   if (pb_.prior_normals && !in_.alternative_normals.empty() && opt_.normal_prior_spread > 0 && opt_.normal_prior_deg > 0) {
-    prior_deg_.create(size_, CV_32F);
-    for (int r = 0; r < size_.height; ++r)
-      for (int c = 0; c < size_.width; ++c) {
-        const cv::Vec3f a = in_.initial_normals.at<cv::Vec3f>(r, c), b = in_.alternative_normals.at<cv::Vec3f>(r, c);
-        const double na = cv::norm(a), nb = cv::norm(b);
-        double ang = 0;
-        if (na > 0.5 && nb > 0.5 && std::isfinite(na) && std::isfinite(nb))
-          ang = std::acos(std::clamp(double(a.dot(b)) / (na * nb), -1.0, 1.0)) * 180.0 / kPi;
-        prior_deg_.at<float>(r, c) = float(std::max(opt_.normal_prior_deg, opt_.normal_prior_spread * ang));
-      }
+    prior_deg_ = priorWidthMap(in_.initial_normals, in_.alternative_normals, opt_.normal_prior_deg, opt_.normal_prior_spread);
     pb_.prior_deg = &prior_deg_;
     log::info(kLog, "normal prior: width from the SH and PS maps' disagreement (mean " +
                         std::to_string(cv::mean(prior_deg_)[0]) + " deg)");

@@ -251,6 +251,10 @@ FitResult fitSession(Session& s, const FitOptions& opt, const ProgressFn& progre
 struct NormalError { double mean_deg = 0, median_deg = 0, p95_deg = 0; };
 NormalError normalError(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask = cv::Mat());
 
+// The normal prior's width per pixel (FitOptions::normal_prior_spread): the larger of base_deg and
+// spread times the angle in degrees between maps a and b (CV_32FC3 of one size); CV_32F.
+cv::Mat priorWidthMap(const cv::Mat& a, const cv::Mat& b, double base_deg, double spread);
+
 // Two measured normal maps (CV_32FC3, same size; SH and photometric stereo, say): `n` becomes their
 // per-pixel normalised mean where both are usable (their errors differ in kind: docs/svbrdf-fit.md),
 // else the usable one. Returns the number of pixels where both entered the mean.

@@ -354,14 +354,31 @@ TEST(FitEvaluation, CliEvaluateMembers) {
   EXPECT_FALSE(j.contains("baselines"));  // only with --baselines
 }
 
+// The CLI fit tests: the built binary (or empty: the test skips), a private copy of the fixture's s3
+// session, and a command that must be refused (non-zero exit).
+namespace {
+fs::path cliBinary() {
+  const fs::path bin = fs::path(MICRODOME_BINARY_DIR) / "app" / "cli" / "microdome";
+  return fs::exists(bin) ? bin : fs::path();
+}
+fs::path copyOfS3(const std::string& name) {
+  const fs::path copy = fixture().scratch / name;
+  fs::copy(fixture().dir / "s3", copy, fs::copy_options::recursive);
+  return copy;
+}
+void expectRefused(const std::string& cmd) {
+  const int rc = std::system((cmd + " 2>/dev/null >/dev/null").c_str());
+  EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) != 0) << cmd;
+}
+}  // namespace
+
 // The fit command's shadow options reach the fit and its record: --cast-shadows and --shadow-ratio
 // (a copy of the cached one-material session, refitted for one iteration); a ratio out of range is
 // a usage error.
 TEST(FitEvaluation, CliFitShadowOptions) {
-  const fs::path bin = fs::path(MICRODOME_BINARY_DIR) / "app" / "cli" / "microdome";
-  if (!fs::exists(bin)) GTEST_SKIP() << "the microdome CLI is not built at " << bin;
-  const fs::path copy = fixture().scratch / "s3-fit";
-  fs::copy(fixture().dir / "s3", copy, fs::copy_options::recursive);
+  const fs::path bin = cliBinary();
+  if (bin.empty()) GTEST_SKIP() << "the microdome CLI is not built";
+  const fs::path copy = copyOfS3("s3-fit");
   const std::string base = bin.string() + " fit " + copy.string() + " --k 1 --max-iterations 1 --quiet";
   const std::string cmd = base + " --cast-shadows on --shadow-ratio 0 --shadow-ratio-horizon 10 2>/dev/null >/dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
@@ -372,20 +389,17 @@ TEST(FitEvaluation, CliFitShadowOptions) {
   EXPECT_EQ(j["options"]["shadow_ratio_horizon_deg"].get<double>(), 10.0);
   EXPECT_EQ(j["excluded"]["shadow"].get<long long>(), 0);  // no ratio test
   EXPECT_TRUE(j["excluded"].contains("cast_shadow"));
-  for (const std::string& bad : {base + " --shadow-ratio 2", base + " --shadow-ratio-horizon 90"}) {
-    const int rc = std::system((bad + " 2>/dev/null >/dev/null").c_str());
-    EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) != 0) << bad;
-  }
+  expectRefused(base + " --shadow-ratio 2");
+  expectRefused(base + " --shadow-ratio-horizon 90");
 }
 
 // `fit --fresnel theta-d` fits a Fresnel slope per basis: fit.json records the option, bases.json
 // names the Fresnel form and carries a slope in range for every basis; a bad value is refused, and
 // so are the experiments' bad fit options.
 TEST(FitEvaluation, CliFitFresnelOption) {
-  const fs::path bin = fs::path(MICRODOME_BINARY_DIR) / "app" / "cli" / "microdome";
-  if (!fs::exists(bin)) GTEST_SKIP() << "the microdome CLI is not built at " << bin;
-  const fs::path copy = fixture().scratch / "s3-fresnel";
-  fs::copy(fixture().dir / "s3", copy, fs::copy_options::recursive);
+  const fs::path bin = cliBinary();
+  if (bin.empty()) GTEST_SKIP() << "the microdome CLI is not built";
+  const fs::path copy = copyOfS3("s3-fresnel");
   const std::string base = bin.string() + " fit " + copy.string() + " --k 1 --max-iterations 2 --quiet";
   const std::string cmd = base + " --fresnel theta-d 2>/dev/null >/dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
@@ -396,21 +410,17 @@ TEST(FitEvaluation, CliFitFresnelOption) {
   const double slope = bj["bases"][0]["fresnel_slope"].get<double>();
   EXPECT_TRUE(slope >= -1 && slope <= 20) << slope;
   EXPECT_EQ(bj["fresnel"].get<std::string>(), slope != 0 ? "rgb-linear-in-cos-theta-d" : "constant-rgb");
-  for (const std::string& bad : {base + " --fresnel schlick", bin.string() + " experiment merl --out " +
-                                                              (fixture().scratch / "merl-bad").string() +
-                                                              " --materials 1 --shadow-ratio 2"}) {
-    const int rc = std::system((bad + " 2>/dev/null >/dev/null").c_str());
-    EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) != 0) << bad;
-  }
+  expectRefused(base + " --fresnel schlick");
+  expectRefused(bin.string() + " experiment merl --out " + (fixture().scratch / "merl-bad").string() +
+                " --materials 1 --shadow-ratio 2");
 }
 
 // `fit --accurate` switches on the extensions of svbrdf::applyAccuracySettings (recorded in fit.json),
 // and a flag given beside it overrides its part.
 TEST(FitEvaluation, CliFitAccurate) {
-  const fs::path bin = fs::path(MICRODOME_BINARY_DIR) / "app" / "cli" / "microdome";
-  if (!fs::exists(bin)) GTEST_SKIP() << "the microdome CLI is not built at " << bin;
-  const fs::path copy = fixture().scratch / "s3-accurate";
-  fs::copy(fixture().dir / "s3", copy, fs::copy_options::recursive);
+  const fs::path bin = cliBinary();
+  if (bin.empty()) GTEST_SKIP() << "the microdome CLI is not built";
+  const fs::path copy = copyOfS3("s3-accurate");
   auto options = [&](const std::string& extra) {
     const std::string cmd = bin.string() + " fit " + copy.string() + " --k 1 --max-iterations 1 --quiet --accurate" + extra +
                             " 2>/dev/null >/dev/null";
