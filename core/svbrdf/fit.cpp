@@ -1169,6 +1169,10 @@ Eigen::Vector3f psNormal(const Problem& pb, const PixelGeometry& g, const float*
 }
 
 constexpr int kFeat = 5;
+constexpr size_t kSweepPixels = 6000;  // the automatic K's sub-sample (a stride of the sample)
+// The small-material check's candidate fits: a basis that halves its group's error does so within a
+// few iterations (and fewer iterations than the chosen fit's only make the global CV test stricter).
+constexpr int kSmallIterations = 4;
 // Appearance features for clustering: log luminance albedo, 2 chromaticities, log specular ratio,
 // specular sharpness proxy (fraction of lights above half the peak).
 void pixelFeatures(const Problem& pb, const PixelGeometry& g, const Eigen::Vector3f& n, const float* obs, float* f) {
@@ -1228,6 +1232,9 @@ void FitOptions::validate() const {
   if (!(stray_zenith >= 0 && stray_zenith < 1) || !(stray_grazing >= 0 && stray_grazing < 1))
     bad("stray", "stray-light fractions must be in [0, 1)");
   if (!(normal_prior_deg >= 0 && normal_prior_deg <= 90)) bad("normal_prior_deg", "must be in [0, 90] degrees");
+  if (!(k_small_share >= 0 && k_small_share < 0.5)) bad("k_small_share", "must be in [0, 0.5)");
+  if (!(k_small_factor > 1)) bad("k_small_factor", "must exceed 1");
+  if (!(k_small_gain > 0 && k_small_gain < 1)) bad("k_small_gain", "must be in (0, 1)");
   if (!(sh_choice_margin >= 0 && sh_choice_margin <= 1)) bad("sh_choice_margin", "must be in [0, 1]");
   if (!(ps_residual_full >= 0 && ps_residual_none > ps_residual_full)) bad("ps_residual_none", "must exceed ps_residual_full >= 0");
   if (!(ps_share_max >= 0 && ps_share_max <= 1)) bad("ps_share_max", "must be in [0, 1]");
@@ -1244,6 +1251,16 @@ Json FitReport::toJson() const {
                   {"cv_error", k_cv[i].second},
                   {"start", i < k_split.size() && k_split[i] ? "split of K-1" : "k-means"}});
   j["k_selection"] = kc;
+  Json ks = Json::array();
+  for (const auto& m : k_small)
+    ks.push_back({{"K", m.K},
+                  {"share", m.share},
+                  {"error_before", m.error_before},
+                  {"error_after", m.error_after},
+                  {"cv_before", m.cv_before},
+                  {"cv_after", m.cv_after},
+                  {"accepted", m.accepted}});
+  j["k_small_materials"] = ks;
   Json its = Json::array();
   for (const auto& it : iterations)
     its.push_back({{"iteration", it.iteration},
@@ -1396,11 +1413,21 @@ private:
     int nc = 0;                 // distinct clusters (bases)
     std::vector<int> labels;    // per subsample pixel: the basis of largest weight
     std::vector<Basis> bases;
+    std::vector<float> W, N;    // the subsample's weights and normals for `bases`
     bool split = false;         // this fit started from the split of the previous K's clusters
   };
   SampleFit fitOnSample(int K, const SampleFit* previous);
-  SampleFit fitSampleFrom(const std::vector<int>& labels, int nc);
+  SampleFit fitSampleFrom(const std::vector<int>& labels, int nc, int maxIterations = 10);
   std::vector<int> splitWorstCluster(const SampleFit& prev) const;
+  // Per sample pixel: its 10-fold CV mean absolute error relative to its mean observation (NaN
+  // where it has no held-out observation or no signal).
+  std::vector<double> pixelRelativeErrors(const std::vector<Basis>& bases, const float* W, const float* N) const;
+  // FitOptions::k_small_share: the chosen fit plus one basis for the pixels it explains far worse
+  // than the rest of their cluster, when that basis halves their error; nullopt when none is needed.
+  std::optional<SampleFit> addSmallMaterial(const SampleFit& chosen);
+  // Every m-th pixel of the sample, at most about `maxPixels` (the sample is in tile order, so a
+  // stride keeps it spread over the image), all of them CV pixels; the sample itself when small.
+  Sample strideSample(size_t maxPixels) const;
   void progress(double f, const std::string& t) const {
     if (progress_) progress_(std::clamp(f, 0.0, 1.0), t);
   }
@@ -1422,6 +1449,15 @@ private:
   cv::Mat prior_deg_;  // FitOptions::normal_prior_spread
   cv::Mat features_;      // CV_32FC(kFeat) full image
   std::vector<Basis> sweepBases_;  // automatic K: the chosen split fit's bases (else empty)
+  // Swaps the sample for `sub` for the scope's life (the automatic K's sub-samples).
+  struct SampleSwap {
+    Fitter& f;
+    Sample full;
+    SampleSwap(Fitter& fitter, Sample sub) : f(fitter), full(std::move(fitter.sample_)) { f.sample_ = std::move(sub); }
+    ~SampleSwap() { f.sample_ = std::move(full); }
+    SampleSwap(const SampleSwap&) = delete;
+    SampleSwap& operator=(const SampleSwap&) = delete;
+  };
   // Switches the fit's extensions beyond the paper's model off for its lifetime (the K sweep with
   // FitOptions::k_sweep_paper_model) and restores them after.
   struct PaperModelSweep {
@@ -1893,13 +1929,13 @@ void Fitter::normaliseScale(std::vector<Basis>& bases, std::vector<float>& Ws, c
 
 // A fit on the sample only (for the automatic K): from the given labels, iterated until its CV error
 // (MAE or RMSE, FitOptions::k_auto_mae) settles; the state of the best CV.
-Fitter::SampleFit Fitter::fitSampleFrom(const std::vector<int>& labels, int nc) {
+Fitter::SampleFit Fitter::fitSampleFrom(const std::vector<int>& labels, int nc, int maxIterations) {
   SampleFit r;
   r.nc = nc;
   std::vector<Basis> bases = initBasesFromLabels(nc, labels, nc);
   std::vector<float> W = sample_.w, N = sample_.n;
   // Sample-only iterations are cheap: run until the CV error stops improving by 0.5 %.
-  for (int it = 0; it < 10; ++it) {
+  for (int it = 0; it < maxIterations; ++it) {
     checkCancel();
     sampleUpdate(bases, W, N, true, true);
     const CvError ce = sampleCv(bases, W.data(), N.data());
@@ -1908,6 +1944,8 @@ Fitter::SampleFit Fitter::fitSampleFrom(const std::vector<int>& labels, int nc) 
     const bool settled = cv > r.cv * 0.995;
     r.cv = cv;
     r.bases = bases;
+    r.W = W;
+    r.N = N;
     r.labels.assign(sample_.blk.px.size(), 0);
     for (size_t i = 0; i < r.labels.size(); ++i)
       r.labels[i] = int(std::max_element(W.begin() + i * nc, W.begin() + (i + 1) * nc) - (W.begin() + i * nc));
@@ -1915,6 +1953,47 @@ Fitter::SampleFit Fitter::fitSampleFrom(const std::vector<int>& labels, int nc) 
     bases = sampleBasisUpdate(bases, W.data(), N.data());
   }
   return r;
+}
+
+std::vector<double> Fitter::pixelRelativeErrors(const std::vector<Basis>& bases, const float* W, const float* N) const {
+  const int K = static_cast<int>(bases.size());
+  const int P = static_cast<int>(sample_.blk.px.size());
+  const LutSet luts(bases);
+  std::vector<double> rel(P, std::numeric_limits<double>::quiet_NaN());
+  std::vector<ThreadScratch> ts(threads_);
+  const size_t L3 = size_t(sample_.blk.L) * 3;
+  parallelFor(P, threads_, [&](int b, int e, int t) {
+    for (int i = b; i < e; ++i) {
+      double sse = 0, sae = 0;
+      long long cnt = 0;
+      cvPixel(luts, pb_, sample_.blk.px[i], sample_.blk.pixelObs(i), W + size_t(i) * K, N + size_t(i) * 3, ts[t], sse,
+              sae, cnt);
+      const float* o = sample_.blk.pixelObs(i);
+      double m = 0;
+      for (size_t j = 0; j < L3; ++j)
+        if (std::isfinite(o[j])) m += std::abs(o[j]);
+      m /= double(L3);
+      if (cnt > 0 && m > 0) rel[i] = sae / cnt / m;
+    }
+  });
+  return rel;
+}
+
+Sample Fitter::strideSample(size_t maxPixels) const {
+  const Sample& full = sample_;
+  const size_t P = full.blk.px.size();
+  const size_t m = std::max<size_t>(1, P / std::max<size_t>(1, maxPixels));
+  if (m == 1) return full;  // small enough: the sample itself, with its CV pixels
+  Sample sub;
+  sub.blk.L = full.blk.L;
+  const size_t L3 = size_t(full.blk.L) * 3;
+  for (size_t i = 0; i < P; i += m) {
+    sub.blk.px.push_back(full.blk.px[i]);
+    sub.blk.obs.insert(sub.blk.obs.end(), full.blk.obs.begin() + i * L3, full.blk.obs.begin() + (i + 1) * L3);
+    sub.n.insert(sub.n.end(), full.n.begin() + i * 3, full.n.begin() + i * 3 + 3);
+    sub.cv.push_back(1);
+  }
+  return sub;
 }
 
 // Labels for K = previous K + 1: the previous fit's clusters (largest weight), with the one whose
@@ -1928,28 +2007,11 @@ std::vector<int> Fitter::splitWorstCluster(const SampleFit& prev) const {
   std::vector<float> W(size_t(P) * K, 0.0f), N = sample_.n;
   for (int i = 0; i < P; ++i) W[size_t(i) * K + prev.labels[i]] = 1.0f;
   sampleUpdate(prev.bases, W, N, false, true);
-  const LutSet luts(prev.bases);
+  const std::vector<double> rel = pixelRelativeErrors(prev.bases, W.data(), N.data());
   std::vector<double> score(K, 0.0);
   std::vector<int> count(K, 0);
-  std::vector<ThreadScratch> ts(threads_);
-  std::vector<std::vector<double>> part(threads_, std::vector<double>(K, 0.0));
-  const size_t L3 = size_t(sample_.blk.L) * 3;
-  parallelFor(P, threads_, [&](int b, int e, int t) {
-    for (int i = b; i < e; ++i) {
-      double sse = 0, sae = 0;
-      long long cnt = 0;
-      cvPixel(luts, pb_, sample_.blk.px[i], sample_.blk.pixelObs(i), W.data() + size_t(i) * K, N.data() + size_t(i) * 3,
-              ts[t], sse, sae, cnt);
-      const float* o = sample_.blk.pixelObs(i);
-      double m = 0;
-      for (size_t j = 0; j < L3; ++j)
-        if (std::isfinite(o[j])) m += std::abs(o[j]);
-      m /= double(L3);
-      if (cnt > 0 && m > 0) part[t][prev.labels[i]] += sae / cnt / m;
-    }
-  });
-  for (const auto& v : part)
-    for (int k = 0; k < K; ++k) score[k] += v[k];
+  for (int i = 0; i < P; ++i)
+    if (std::isfinite(rel[i])) score[prev.labels[i]] += rel[i];
   for (int l : prev.labels) count[l]++;
   const int minCount = std::max(8, P / 100);
   int worst = -1;
@@ -1976,32 +2038,8 @@ std::vector<int> Fitter::splitWorstCluster(const SampleFit& prev) const {
 }
 
 Fitter::SampleFit Fitter::fitOnSample(int K, const SampleFit* previous) {
-  // The sweep over K uses every m-th sample pixel (at most ~6000; the sample is in tile order, so a
-  // stride keeps it spread over the image).
-  Sample full;
-  const size_t P = sample_.blk.px.size();
-  const size_t m = std::max<size_t>(1, P / 6000);
-  if (m > 1) {
-    full = sample_;
-    Sample sub;
-    sub.blk.L = full.blk.L;
-    const size_t L3 = size_t(full.blk.L) * 3;
-    for (size_t i = 0; i < P; i += m) {
-      sub.blk.px.push_back(full.blk.px[i]);
-      sub.blk.obs.insert(sub.blk.obs.end(), full.blk.obs.begin() + i * L3, full.blk.obs.begin() + (i + 1) * L3);
-      sub.n.insert(sub.n.end(), full.n.begin() + i * 3, full.n.begin() + i * 3 + 3);
-      sub.cv.push_back(1);
-    }
-    sample_ = std::move(sub);
-  }
-  struct Restore {
-    Sample& dst;
-    Sample& src;
-    bool on;
-    ~Restore() {
-      if (on) dst = std::move(src);
-    }
-  } restore{sample_, full, m > 1};
+  // The sweep over K uses a stride of the sample.
+  const SampleSwap scope(*this, strideSample(kSweepPixels));
   int nc = 0;
   cv::Mat centres;
   const std::vector<int> labels = cluster(K, nc, centres);
@@ -2013,6 +2051,86 @@ Fitter::SampleFit Fitter::fitOnSample(int K, const SampleFit* previous) {
       SampleFit s = fitSampleFrom(split, K);
       s.split = true;
       if (s.cv < best.cv) best = std::move(s);
+    }
+  }
+  return best;
+}
+
+// The small-material check (FitOptions::k_small_share), on the K sweep's sub-sample: each pixel's
+// relative CV error under the chosen fit is compared with its cluster's (largest weight) median.
+// The pixels above k_small_factor times it, split by appearance into up to three groups, are each
+// tried as a cluster of their own; the K + 1 fit from those labels is kept when it lowers the
+// group's mean error by k_small_gain without raising the global CV error (the best such group).
+std::optional<Fitter::SampleFit> Fitter::addSmallMaterial(const SampleFit& chosen) {
+  const int K = chosen.nc;
+  const int P = static_cast<int>(sample_.blk.px.size());
+  if (K < 1 || K >= opt_.k_max || chosen.bases.empty() || chosen.labels.size() != size_t(P)) return std::nullopt;
+  const std::vector<int>& labels = chosen.labels;
+  const std::vector<double> rel = pixelRelativeErrors(chosen.bases, chosen.W.data(), chosen.N.data());
+  std::vector<std::vector<double>> byLabel(K);
+  for (int i = 0; i < P; ++i)
+    if (std::isfinite(rel[i])) byLabel[labels[i]].push_back(rel[i]);
+  std::vector<double> median(K, std::numeric_limits<double>::infinity());
+  for (int k = 0; k < K; ++k)
+    if (!byLabel[k].empty()) {
+      auto mid = byLabel[k].begin() + byLabel[k].size() / 2;
+      std::nth_element(byLabel[k].begin(), mid, byLabel[k].end());
+      median[k] = *mid;
+    }
+  std::vector<int> outliers;
+  for (int i = 0; i < P; ++i)
+    if (std::isfinite(rel[i]) && rel[i] > opt_.k_small_factor * median[labels[i]]) outliers.push_back(i);
+  const int minCount = std::max(8, int(std::ceil(opt_.k_small_share * P)));
+  if (int(outliers.size()) < minCount || P - int(outliers.size()) < 2 * minCount) return std::nullopt;
+  // The outliers are of several kinds (a small material, but also shadow edges or highlights of
+  // the large ones): k-means on their appearance features, each part a candidate of its own.
+  const int G = std::clamp(int(outliers.size()) / minCount, 1, 3);
+  std::vector<std::vector<int>> groups(G);
+  if (G == 1) {
+    groups[0] = outliers;
+  } else {
+    const cv::Mat F = sampleFeatures();
+    cv::Mat Fo(static_cast<int>(outliers.size()), kFeat, CV_32F);
+    for (size_t j = 0; j < outliers.size(); ++j) F.row(outliers[j]).copyTo(Fo.row(static_cast<int>(j)));
+    cv::Mat lab, centres;
+    cv::setRNGSeed(static_cast<int>(opt_.seed & 0x7fffffff));
+    cv::kmeans(Fo, G, lab, cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4), 4,
+               cv::KMEANS_PP_CENTERS, centres);
+    for (size_t j = 0; j < outliers.size(); ++j) groups[lab.at<int>(static_cast<int>(j))].push_back(outliers[j]);
+  }
+  std::optional<SampleFit> best;
+  double bestGain = 0;
+  for (const std::vector<int>& group : groups) {
+    if (int(group.size()) < minCount) continue;
+    checkCancel();
+    std::vector<int> split = labels;
+    for (int i : group) split[i] = K;
+    SampleFit cand = fitSampleFrom(split, K + 1, kSmallIterations);
+    if (cand.bases.empty()) continue;
+    const std::vector<double> relCand = pixelRelativeErrors(cand.bases, cand.W.data(), cand.N.data());
+    double before = 0, after = 0;
+    int n = 0;
+    for (int i : group)
+      if (std::isfinite(rel[i]) && std::isfinite(relCand[i])) before += rel[i], after += relCand[i], ++n;
+    if (n == 0 || before <= 0) continue;
+    FitReport::SmallMaterial rec;
+    rec.K = K + 1;
+    rec.share = double(group.size()) / P;
+    rec.error_before = before / n;
+    rec.error_after = after / n;
+    rec.cv_before = chosen.cv;
+    rec.cv_after = cand.cv;
+    const double gain = 1 - rec.error_after / rec.error_before;
+    rec.accepted = cand.cv <= chosen.cv && gain >= opt_.k_small_gain;
+    log::info(kLog, "small-material check at K = " + std::to_string(K + 1) + ": " + std::to_string(group.size()) +
+                        " of " + std::to_string(P) + " pixels, their relative CV error " + std::to_string(rec.error_before) +
+                        " -> " + std::to_string(rec.error_after) + ", CV " + std::to_string(chosen.cv) + " -> " +
+                        std::to_string(cand.cv) + (rec.accepted ? ": a candidate" : ": kept out"));
+    report_.k_small.push_back(rec);
+    if (rec.accepted && gain > bestGain) {
+      bestGain = gain;
+      cand.split = true;
+      best = std::move(cand);
     }
   }
   return best;
@@ -2099,6 +2217,17 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
       K = report_.k_cv[chosen].first;
       // The full fit starts from the chosen fit's bases (the first pixel pass solves the weights).
       if (fits[chosen].split) sweepBases_ = fits[chosen].bases;
+      // Materials too small to move the global CV error (FitOptions::k_small_share).
+      if (opt_.k_small_share > 0) {
+        progress(0.3, "choosing K: looking for small materials");
+        const SampleSwap sub(*this, strideSample(kSweepPixels));
+        SampleFit cur = std::move(fits[chosen]);
+        while (std::optional<SampleFit> more = addSmallMaterial(cur)) {
+          cur = std::move(*more);
+          K = cur.nc;
+          sweepBases_ = cur.bases;
+        }
+      }
     }
     if (!sweepBases_.empty()) {
       // The automatic K chose a fit that started from the previous K's split: its bases (fitted on

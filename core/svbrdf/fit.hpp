@@ -74,6 +74,15 @@ struct FitOptions {
   // coin: K 4 for 3 materials); without them its curve settles at the materials' count
   // (docs/benchmarks.md, tenth round). Changes nothing when those options are off.
   bool k_sweep_paper_model = true;
+  // Small materials: a material of under 1 % of the field (a banknote's security fibres) moves the
+  // global CV error by less than k_auto_tolerance, so the CV curve alone cannot find it. After the
+  // automatic K is chosen, the sample pixels whose relative CV error exceeds k_small_factor times
+  // their cluster's median form one candidate cluster; when there are at least k_small_share of
+  // the sample and a basis of their own lowers their mean error by k_small_gain without raising the
+  // global CV error, K grows by one (repeated up to k_max). 0 = off (the paper's global curve only).
+  double k_small_share = 0.002;
+  double k_small_factor = 3.0;
+  double k_small_gain = 0.5;
   int max_iterations = 6;          // alternating iterations (stops earlier when the CV error rises)
   int tile_px = 128;
   int threads = 0;                 // 0 = all cores
@@ -177,6 +186,16 @@ struct FitReport {
   int K_requested = 0;
   std::vector<std::pair<int, double>> k_cv;  // automatic K: (K, CV error: MAE or RMSE, k_auto_mae)
   std::vector<bool> k_split;                 // automatic K: that K's fit started from the previous K's split
+  // The small-material check (FitOptions::k_small_share), one entry per candidate tried.
+  struct SmallMaterial {
+    int K = 0;                  // the K with the candidate's basis
+    double share = 0;           // the candidate pixels' share of the check's sample
+    double error_before = 0;    // their mean relative CV error without / with their own basis
+    double error_after = 0;
+    double cv_before = 0, cv_after = 0;  // the global CV error (the check's sample)
+    bool accepted = false;
+  };
+  std::vector<SmallMaterial> k_small;
   std::vector<IterationReport> iterations;
   std::vector<std::string> heldout_conditions;
   std::vector<std::string> warnings;

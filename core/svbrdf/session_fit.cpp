@@ -284,6 +284,7 @@ FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& prog
                  {"k_auto_tolerance", opt.k_auto_tolerance},
                  {"k_auto_metric", opt.k_auto_mae ? "cv_mae" : "cv_rmse"},
                  {"k_sweep", opt.k_sweep_paper_model ? "paper-model" : "same-as-fit"},
+                 {"k_small", {{"share", opt.k_small_share}, {"factor", opt.k_small_factor}, {"gain", opt.k_small_gain}}},
                  {"max_iterations", opt.max_iterations},
                  {"tile_px", opt.tile_px},
                  {"heldout_fraction", opt.heldout_fraction},

@@ -393,6 +393,34 @@ TEST(FitEvaluation, CliFitShadowOptions) {
   expectRefused(base + " --shadow-ratio-horizon 90");
 }
 
+// `fit --k auto --k-small F` records the small-material check's setting and its candidates (none
+// with the check off); a share out of range is refused.
+TEST(FitEvaluation, CliFitSmallMaterialOption) {
+  const fs::path bin = cliBinary();
+  if (bin.empty()) GTEST_SKIP() << "the microdome CLI is not built";
+  const fs::path copy = copyOfS3("s3-small");
+  const std::string base = bin.string() + " fit " + copy.string() + " --k auto --k-max 2 --max-iterations 1 --quiet";
+  auto record = [&](const std::string& extra) {
+    const std::string cmd = base + extra + " 2>/dev/null >/dev/null";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    return readJsonFile(copy / "results" / "svbrdf" / "fit.json");
+  };
+  const Json off = record(" --k-small 0");
+  EXPECT_EQ(off["options"]["k_small"]["share"].get<double>(), 0.0);
+  ASSERT_TRUE(off.contains("k_small_materials"));
+  EXPECT_TRUE(off["k_small_materials"].empty());
+  const Json on = record("");
+  EXPECT_EQ(on["options"]["k_small"]["share"].get<double>(), svbrdf::FitOptions{}.k_small_share);
+  ASSERT_TRUE(on.contains("k_small_materials"));
+  for (const auto& m : on["k_small_materials"]) {  // any candidate tried is recorded in full
+    EXPECT_GE(m["K"].get<int>(), 2);
+    EXPECT_LE(m["K"].get<int>(), on["K"].get<int>() + 1);
+    EXPECT_GT(m["share"].get<double>(), 0.0);
+    EXPECT_TRUE(m.contains("error_before") && m.contains("error_after") && m.contains("accepted"));
+  }
+  expectRefused(base + " --k-small 0.6");
+}
+
 // `fit --fresnel theta-d` fits a Fresnel slope per basis: fit.json records the option, bases.json
 // names the Fresnel form and carries a slope in range for every basis; a bad value is refused, and
 // so are the experiments' bad fit options.

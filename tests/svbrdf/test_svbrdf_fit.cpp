@@ -7,6 +7,8 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <set>
+#include <algorithm>
 
 #include "core/session/session.hpp"
 #include "core/svbrdf/fit.hpp"
@@ -488,6 +490,71 @@ TEST(SvbrdfFit, AutomaticKFindsTheTwoMaterials) {
   for (auto& [k, e] : r.report.k_cv) cv += " K=" + std::to_string(k) + ": " + std::to_string(e);
   EXPECT_EQ(r.report.K, 2) << cv;
   EXPECT_GE(r.report.k_cv.size(), 2u);
+}
+
+// A material of under 1 % of the field (spots of a dark green gloss on the two materials' field,
+// like a banknote's security fibres) moves the global CV error by less than the 3 % tolerance: the global
+// curve stops at K = 2. The small-material check (FitOptions::k_small_share) finds the pixels the
+// two bases explain worst, gives them a basis, and keeps it because it halves their error.
+TEST(SvbrdfFit, AutomaticKFindsASmallMaterialTheGlobalCurveMisses) {
+  Truth t;
+  // dark: its misfit under the two bases is 2.2 % of the global CV error, under the 3 % tolerance
+  Basis green = makeBeckmannBasis({0.001, 0.009, 0.0016}, 0.02, 0.12, {1.0, 1.0, 1.0});
+  green.name = "C";
+  t.bases.push_back(green);
+  cv::Mat w(kSize, kSize, CV_32FC3, cv::Scalar(0, 0, 0));
+  cv::Mat spot(kSize, kSize, CV_8U, cv::Scalar(0));
+  for (int r = 0; r < kSize; ++r)
+    for (int c = 0; c < kSize; ++c) w.at<cv::Vec3f>(r, c) = c < kSize / 2 ? cv::Vec3f(1, 0, 0) : cv::Vec3f(0, 1, 0);
+  for (const cv::Point p : {cv::Point(6, 6), cv::Point(30, 9), cv::Point(12, 31)})
+    for (int dy = 0; dy < 2; ++dy)
+      for (int dx = 0; dx < 2; ++dx) {
+        w.at<cv::Vec3f>(p.y + dy, p.x + dx) = cv::Vec3f(0, 0, 1);
+        spot.at<uint8_t>(p.y + dy, p.x + dx) = 1;
+      }
+  auto src = makeSyntheticSource(t.rig, t.bases, w, t.n, 0.01, 3);
+  FitInput in;
+  in.source = src.get();
+  in.rig = &t.rig;
+  in.initial_normals = t.n;
+  FitOptions opt = quickOptions();
+  opt.K = 0;
+  opt.k_max = 4;
+  opt.max_iterations = 2;
+  opt.basis_sample_pixels = kSize * kSize;
+  opt.k_small_share = 0;  // the paper's global curve alone
+  const FitResult global = fitSvbrdf(in, opt);
+  std::string cv;
+  for (auto& [k, e] : global.report.k_cv) cv += " K=" + std::to_string(k) + ": " + std::to_string(e);
+  EXPECT_EQ(global.report.K, 2) << cv;
+  EXPECT_TRUE(global.report.k_small.empty());
+  opt.k_small_share = FitOptions{}.k_small_share;  // the default
+  const FitResult r = fitSvbrdf(in, opt);
+  std::string small;
+  for (const auto& m : r.report.k_small)
+    small += " K=" + std::to_string(m.K) + " share " + std::to_string(m.share) + " error " + std::to_string(m.error_before) +
+             " -> " + std::to_string(m.error_after) + " CV " + std::to_string(m.cv_before) + " -> " + std::to_string(m.cv_after);
+  ASSERT_EQ(r.report.K, 3) << cv << small;
+  ASSERT_FALSE(r.report.k_small.empty());
+  const auto accepted = std::find_if(r.report.k_small.begin(), r.report.k_small.end(), [](const auto& m) { return m.accepted; });
+  ASSERT_NE(accepted, r.report.k_small.end());
+  EXPECT_EQ(accepted->K, 3);
+  EXPECT_LT(accepted->error_after, 0.5 * accepted->error_before);
+  EXPECT_LE(accepted->cv_after, accepted->cv_before);
+  // The added basis is the green one: it carries the spots' weight and little of the rest.
+  const std::vector<int> m = matchBases(r.svbrdf.bases, t.bases);
+  ASSERT_EQ(std::set<int>(m.begin(), m.end()).size(), 3u);
+  double onSpots = 0, offSpots = 0;
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      const float* wv = r.svbrdf.weights.ptr<float>(y, x);
+      double sum = 0;
+      for (int k = 0; k < 3; ++k) sum += wv[k];
+      const double share = sum > 0 ? wv[m[2]] / sum : 0;
+      (spot.at<uint8_t>(y, x) ? onSpots : offSpots) += share;
+    }
+  EXPECT_GT(onSpots / 12, 0.8);
+  EXPECT_LT(offSpots / (kSize * kSize - 12), 0.05);
 }
 
 // The automatic K with the fit's extensions on (stray model, Fresnel slope): the sweep fits the

@@ -163,11 +163,22 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   if (const char* p = std::getenv("MD_BENCH_RATIO_HORIZON_DEG")) opt.shadow_ratio_horizon_deg = std::atof(p);
   if (const char* p = std::getenv("MD_BENCH_PS_SHARE")) opt.ps_share_max = std::atof(p);
   if (const char* p = std::getenv("MD_BENCH_SH_MARGIN")) opt.sh_choice_margin = std::atof(p);
+  if (const char* p = std::getenv("MD_BENCH_K_SMALL_SHARE")) opt.k_small_share = std::atof(p);
+  if (const char* p = std::getenv("MD_BENCH_K_SMALL_FACTOR")) opt.k_small_factor = std::atof(p);
   FitResult res;
   for (auto _ : state) res = fitSession(s, opt);
   state.counters["K_chosen"] = res.report.K;
   for (const auto& [k, e] : res.report.k_cv)  // the automatic K's CV error per K (docs/svbrdf-fit.md)
     state.counters["k_cv_" + std::to_string(k)] = e;
+  for (size_t i = 0; i < res.report.k_small.size(); ++i) {  // the small-material check's candidates
+    const auto& m = res.report.k_small[i];
+    const std::string key = "k_small" + std::to_string(i);
+    state.counters[key + "_K"] = m.K;
+    state.counters[key + "_accepted"] = m.accepted;
+    state.counters[key + "_share"] = m.share;
+    state.counters[key + "_gain"] = m.error_before > 0 ? 1 - m.error_after / m.error_before : 0;
+    state.counters[key + "_cv_ratio"] = m.cv_before > 0 ? m.cv_after / m.cv_before : 0;
+  }
   // Per material (ground-truth ids, as `microdome evaluate`'s normals member): the start's and the
   // fit's mean normal error and the share of the field, named by material index (the preset's
   // materials.json names them). True K: the materials present in the field.

@@ -24,6 +24,9 @@ const char* kUsageText =
     "                          --normal-prior-spread 3 (docs/benchmarks.md; any of them can be overridden)\n"
     "  --k-sweep paper|same    --k auto chooses K with the paper's model (default: the options below\n"
     "                          that extend it are off for the choice) or with the fit's own options\n"
+    "  --k-small F             --k auto also looks for materials too small to move the global CV\n"
+    "                          error: the poorly explained pixels, if at least F of the sample, get a\n"
+    "                          basis when it halves their error (default 0.002; 0 = off)\n"
     "  --max-iterations N      alternating iterations (default 6; stops when the CV error rises)\n"
     "  --tile PX               tile size for streaming (default 128)\n"
     "  --threads N             worker threads (default: all cores)\n"
@@ -60,7 +63,7 @@ int runFit(const std::vector<std::string>& argv) {
   const Args args(argv, {"no-normals", "no-ps-normals", "resume", "quiet", "accurate"});
   args.allowOnly({"k", "k-max", "max-iterations", "tile", "threads", "heldout-fraction", "seed", "sample-pixels",
                   "no-normals", "no-ps-normals", "ps-share", "sh-choice-margin", "saturation", "stray-light", "ndf", "fresnel",
-                  "normal-prior-deg", "normal-prior-spread", "k-sweep", "cast-shadows", "shadow-ratio", "shadow-ratio-horizon", "resume", "quiet", "accurate"});
+                  "normal-prior-deg", "normal-prior-spread", "k-sweep", "k-small", "cast-shadows", "shadow-ratio", "shadow-ratio-horizon", "resume", "quiet", "accurate"});
   if (args.positional().size() != 1) throw UsageError("expected one session folder");
   svbrdf::FitOptions o;
   if (args.has("accurate")) svbrdf::applyAccuracySettings(o);  // the flags below still override it
@@ -91,6 +94,7 @@ int runFit(const std::vector<std::string>& argv) {
   o.fresnel_theta_d = args.oneOf("fresnel", {"constant", "theta-d"}, o.fresnel_theta_d ? "theta-d" : "constant") == "theta-d";
   o.normal_prior_deg = args.number("normal-prior-deg", o.normal_prior_deg);
   o.normal_prior_spread = args.number("normal-prior-spread", o.normal_prior_spread);
+  o.k_small_share = args.number("k-small", o.k_small_share);
   o.k_sweep_paper_model = args.oneOf("k-sweep", {"paper", "same"}, o.k_sweep_paper_model ? "paper" : "same") == "paper";
   o.fuse_ps_normals = !args.has("no-ps-normals");
   o.sh_choice_margin = args.number("sh-choice-margin", o.sh_choice_margin);
