@@ -1173,6 +1173,8 @@ constexpr size_t kSweepPixels = 6000;  // the automatic K's sub-sample (a stride
 // The small-material check's candidate fits: a basis that halves its group's error does so within a
 // few iterations (and fewer iterations than the chosen fit's only make the global CV test stricter).
 constexpr int kSmallIterations = 4;
+// The stray-light decision's two fits (FitOptions::stray_light_auto): the difference shows at once.
+constexpr int kStrayIterations = 2;
 // Appearance features for clustering: log luminance albedo, 2 chromaticities, log specular ratio,
 // specular sharpness proxy (fraction of lights above half the peak).
 void pixelFeatures(const Problem& pb, const PixelGeometry& g, const Eigen::Vector3f& n, const float* obs, float* f) {
@@ -1233,6 +1235,7 @@ void FitOptions::validate() const {
     bad("stray", "stray-light fractions must be in [0, 1)");
   if (!(normal_prior_deg >= 0 && normal_prior_deg <= 90)) bad("normal_prior_deg", "must be in [0, 90] degrees");
   if (!(k_small_share >= 0 && k_small_share < 0.5)) bad("k_small_share", "must be in [0, 0.5)");
+  if (!(stray_auto_margin >= 0 && stray_auto_margin < 0.5)) bad("stray_auto_margin", "must be in [0, 0.5)");
   if (!(k_small_factor > 1)) bad("k_small_factor", "must exceed 1");
   if (!(k_small_gain > 0 && k_small_gain < 1)) bad("k_small_gain", "must be in (0, 1)");
   if (!(sh_choice_margin >= 0 && sh_choice_margin <= 1)) bad("sh_choice_margin", "must be in [0, 1]");
@@ -1261,6 +1264,10 @@ Json FitReport::toJson() const {
                   {"cv_after", m.cv_after},
                   {"accepted", m.accepted}});
   j["k_small_materials"] = ks;
+  if (stray_choice.decided)
+    j["stray_light_choice"] = {{"cv_without", stray_choice.cv_without},
+                               {"cv_with", stray_choice.cv_with},
+                               {"used", stray_choice.used}};
   Json its = Json::array();
   for (const auto& it : iterations)
     its.push_back({{"iteration", it.iteration},
@@ -1425,6 +1432,11 @@ private:
   // FitOptions::k_small_share: the chosen fit plus one basis for the pixels it explains far worse
   // than the rest of their cluster, when that basis halves their error; nullopt when none is needed.
   std::optional<SampleFit> addSmallMaterial(const SampleFit& chosen);
+  // FitOptions::stray_light_auto: fits the sweep's sub-sample from `labels` (nc clusters) without
+  // and with the stray model and leaves it on (opt_.stray_light, the lights' stray irradiance) or
+  // off accordingly; empty labels: k-means labels for K.
+  void chooseStrayLight(std::vector<int> labels, int K);
+  void setStrayLight(bool on);
   // Every m-th pixel of the sample, at most about `maxPixels` (the sample is in tile order, so a
   // stride keeps it spread over the image), all of them CV pixels; the sample itself when small.
   Sample strideSample(size_t maxPixels) const;
@@ -1449,6 +1461,8 @@ private:
   cv::Mat prior_deg_;  // FitOptions::normal_prior_spread
   cv::Mat features_;      // CV_32FC(kFeat) full image
   std::vector<Basis> sweepBases_;  // automatic K: the chosen split fit's bases (else empty)
+  bool strayAuto_ = false;         // FitOptions::stray_light_auto applies (stray_light not forced on)
+  Eigen::ArrayXf straySa_[3];      // ... and the lights' stray irradiance for it
   // Swaps the sample for `sub` for the scope's life (the automatic K's sub-samples).
   struct SampleSwap {
     Fitter& f;
@@ -1535,7 +1549,7 @@ void Fitter::setupLights() {
     pb_.led.push_back(led);
     pb_.lights.pos_or_dir.push_back(pb_.lights.directional ? li.direction.normalized() : li.position_mm);
     pb_.lights.intensity.push_back(li.intensity_rgb.cast<float>());
-    if (opt_.stray_light)
+    if (opt_.stray_light || opt_.stray_light_auto)
       pb_.lights.stray.push_back(
           strayIrradiance(rig, led, src.size(), opt_.stray_zenith, opt_.stray_grazing).cast<float>());
   }
@@ -2136,6 +2150,37 @@ std::optional<Fitter::SampleFit> Fitter::addSmallMaterial(const SampleFit& chose
   return best;
 }
 
+void Fitter::setStrayLight(bool on) {
+  opt_.stray_light = on;
+  for (int c = 0; c < 3; ++c) {
+    if (on)
+      pb_.lights.Sa[c] = straySa_[c];
+    else
+      pb_.lights.Sa[c].setZero();
+  }
+}
+
+void Fitter::chooseStrayLight(std::vector<int> labels, int K) {
+  const SampleSwap sub(*this, strideSample(kSweepPixels));
+  int nc = K;
+  if (labels.size() != sample_.blk.px.size()) {
+    cv::Mat centres;
+    labels = cluster(K, nc, centres);
+  }
+  setStrayLight(false);
+  const SampleFit without = fitSampleFrom(labels, nc, kStrayIterations);
+  setStrayLight(true);
+  const SampleFit with = fitSampleFrom(labels, nc, kStrayIterations);
+  FitReport::StrayChoice& c = report_.stray_choice;
+  c.decided = true;
+  c.cv_without = without.cv;
+  c.cv_with = with.cv;
+  c.used = with.cv < without.cv * (1 - opt_.stray_auto_margin);
+  setStrayLight(c.used);
+  log::info(kLog, std::string("stray light: CV ") + std::to_string(without.cv) + " without the model, " +
+                      std::to_string(with.cv) + " with it: " + (c.used ? "modelled" : "not modelled"));
+}
+
 FitResult Fitter::run(const IterationCallback& onIteration) {
   const auto t0 = Clock::now();
   opt_.validate();
@@ -2144,6 +2189,16 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
   if (size_.width <= 0 || size_.height <= 0) throw InputError("fit", {}, "empty images");
   setupLights();
   checkLightSpread();
+  strayAuto_ = opt_.stray_light_auto && !opt_.stray_light;
+  if (strayAuto_) {
+    // Off until decided (chooseStrayLight); a resumed fit keeps its decision: its bases answer
+    // stray light (ambient_rgb) only if it was modelled.
+    for (int c = 0; c < 3; ++c) straySa_[c] = pb_.lights.Sa[c];
+    bool resumedWith = false;
+    if (in_.resume_state)
+      for (const Basis& b : in_.resume_state->bases) resumedWith = resumedWith || b.ambient_rgb.sum() > 0;
+    setStrayLight(resumedWith);
+  }
   report_.K_requested = opt_.K;
   report_.normals_init = in_.initial_normals.empty() ? "photometric stereo (Lambertian, mid-range lights)"
                        : in_.alternative_normals.empty()
@@ -2187,6 +2242,7 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
     firstIteration = static_cast<int>(in_.resume_state ? 1 : 1);
     report_.K = K;
   } else {
+    std::vector<int> chosenLabels;  // automatic K: the chosen fit's labels on the sweep's sub-sample
     if (K == 0) {
       // Automatic K by 10-fold CV on the sample: the smallest K within tolerance of the best.
       // FitOptions::k_sweep_paper_model: the sweep fits the paper's model (the extensions are
@@ -2227,7 +2283,14 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
           K = cur.nc;
           sweepBases_ = cur.bases;
         }
+        chosenLabels = std::move(cur.labels);
+      } else {
+        chosenLabels = std::move(fits[chosen].labels);
       }
+    }
+    if (strayAuto_) {
+      progress(0.3, "deciding whether to model stray light");
+      chooseStrayLight(std::move(chosenLabels), K);
     }
     if (!sweepBases_.empty()) {
       // The automatic K chose a fit that started from the previous K's split: its bases (fitted on

@@ -142,7 +142,13 @@ struct FitOptions {
   // at the zenith down to about 3 % at grazing angles): diffuse, unshadowed light proportional to
   // the lit LED's power, modelled per light as fraction(theta) cos(theta) falloff intensity (linear
   // in the LED's polar angle theta between the two fractions) and per basis by ambient_rgb.
-  bool stray_light = false;  // part of applyAccuracySettings (fit --accurate); docs/benchmarks.md tenth round
+  bool stray_light = false;  // on, whatever the data (fit --accurate); docs/benchmarks.md tenth round
+  // Where stray_light is false: decide it from the data (fit --stray-light auto, the default).
+  // Once K is known, the sweep's sub-sample is fitted with and without the stray model from the
+  // same labels, and the model is used when it lowers the CV error by more than stray_auto_margin.
+  // stray_light = true forces the model on; both false: off.
+  bool stray_light_auto = true;
+  double stray_auto_margin = 0.01;
   // One NDF per colour channel in every basis (Basis::ndf_per_channel; an extension of the paper's
   // model, which has one monochrome NDF and a constant RGB Fresnel colour): measured materials have
   // lobes of different widths per channel. Costs about twice the shading time (docs/svbrdf-fit.md).
@@ -196,6 +202,14 @@ struct FitReport {
     bool accepted = false;
   };
   std::vector<SmallMaterial> k_small;
+  // FitOptions::stray_light_auto: the sub-sample's CV error without and with the stray model, and
+  // whether the fit used it.
+  struct StrayChoice {
+    bool decided = false;
+    double cv_without = 0, cv_with = 0;
+    bool used = false;
+  };
+  StrayChoice stray_choice;
   std::vector<IterationReport> iterations;
   std::vector<std::string> heldout_conditions;
   std::vector<std::string> warnings;

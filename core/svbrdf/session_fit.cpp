@@ -304,12 +304,15 @@ FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& prog
                  {"cast_shadow_tol_um", opt.cast_shadow_tol_um},
                  {"shadow_ratio_horizon_deg", opt.shadow_ratio_horizon_deg},
                  {"resume", opt.resume}};
+  const Json strayParams = {{"zenith", opt.stray_zenith}, {"grazing", opt.stray_grazing}};
   if (opt.stray_light)  // the evaluation adds the same stray term (microdome evaluate)
-    params["stray_light"] = {{"zenith", opt.stray_zenith}, {"grazing", opt.stray_grazing}};
+    params["stray_light"] = strayParams;
+  params["stray_light_mode"] = opt.stray_light ? "on" : opt.stray_light_auto ? "auto" : "off";
   auto writeState = [&](const Svbrdf& v, const FitReport& rep, const std::string& status) {
     Json fj = rep.toJson();
     fj["status"] = status;
     fj["options"] = params;
+    if (rep.stray_choice.used) fj["options"]["stray_light"] = strayParams;  // decided by the fit (auto)
     fj["lights_used"] = src->lightCount();
     saveSvbrdf(s, v);
     s.writeResultExr("normals", v.normals, {{"microdome.source", "svbrdf fit"}}, false);

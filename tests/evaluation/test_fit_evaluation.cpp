@@ -393,6 +393,25 @@ TEST(FitEvaluation, CliFitShadowOptions) {
   expectRefused(base + " --shadow-ratio-horizon 90");
 }
 
+// `fit --stray-light auto` lets the fit decide: fit.json records the mode and the choice, and names
+// the stray term in its options (which `evaluate` adds) exactly when the fit used it.
+TEST(FitEvaluation, CliFitStrayLightAuto) {
+  const fs::path bin = cliBinary();
+  if (bin.empty()) GTEST_SKIP() << "the microdome CLI is not built";
+  const fs::path copy = copyOfS3("s3-stray-auto");
+  const std::string base = bin.string() + " fit " + copy.string() + " --k 1 --max-iterations 1 --quiet";
+  const std::string cmd = base + " --stray-light auto 2>/dev/null >/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const Json j = readJsonFile(copy / "results" / "svbrdf" / "fit.json");
+  EXPECT_EQ(j["options"]["stray_light_mode"].get<std::string>(), "auto");
+  ASSERT_TRUE(j.contains("stray_light_choice"));
+  const Json& c = j["stray_light_choice"];
+  EXPECT_GT(c["cv_without"].get<double>(), 0.0);
+  EXPECT_GT(c["cv_with"].get<double>(), 0.0);
+  EXPECT_EQ(j["options"].contains("stray_light"), c["used"].get<bool>());
+  expectRefused(base + " --stray-light maybe");
+}
+
 // `fit --k auto --k-small F` records the small-material check's setting and its candidates (none
 // with the check off); a share out of range is refused.
 TEST(FitEvaluation, CliFitSmallMaterialOption) {

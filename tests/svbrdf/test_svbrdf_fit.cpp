@@ -230,8 +230,56 @@ TEST(SvbrdfFit, StrayLightModelPredictsStrayRenders) {
   EXPECT_LT(r.report.iterations.front().train_rmse, 2e-4);
   EXPECT_LT(r.report.iterations.front().heldout_rmse, 2e-4);
   opt.stray_light = false;
+  opt.stray_light_auto = false;
   const FitResult r0 = fitSvbrdf(in, opt);
   EXPECT_GT(r0.report.iterations.front().train_rmse, 20 * r.report.iterations.front().train_rmse);
+}
+
+// `--stray-light auto` (FitOptions::stray_light_auto, the default): on renders with the dome's stray light the
+// sub-sample's CV error is clearly lower with the model, and the fit uses it (the bases answer stray
+// light with their directional albedo); on renders without stray light the model makes the CV
+// error worse, and the fit leaves it out (no ambient response), with K given or chosen.
+TEST(SvbrdfFit, StrayLightAutoModelsItOnlyWhereTheDataShowIt) {
+  Truth t;
+  FitOptions opt = quickOptions();
+  ASSERT_TRUE(opt.stray_light_auto && !opt.stray_light);  // the default
+  opt.max_iterations = 2;
+  std::vector<Eigen::Vector3d> stray;
+  for (int l = 0; l < int(t.rig.lights.size()); ++l)
+    stray.push_back(strayIrradiance(t.rig, l, {kSize, kSize}, opt.stray_zenith, opt.stray_grazing));
+  std::vector<Basis> withAmbient = t.bases;
+  for (auto& b : withAmbient) b.ambient_rgb = directionalAlbedo(b);
+  auto strayRenders = makeSyntheticSource(t.rig, withAmbient, t.w, t.n, 0.01, 3, false, stray);
+  auto plainRenders = makeSyntheticSource(t.rig, t.bases, t.w, t.n, 0.01, 3);
+  FitInput in;
+  in.rig = &t.rig;
+  in.initial_normals = t.n;
+  in.source = strayRenders.get();
+  const FitResult a = fitSvbrdf(in, opt);
+  ASSERT_TRUE(a.report.stray_choice.decided);
+  EXPECT_TRUE(a.report.stray_choice.used);
+  EXPECT_LT(a.report.stray_choice.cv_with, 0.9 * a.report.stray_choice.cv_without);
+  for (const Basis& b : a.svbrdf.bases) EXPECT_NEAR((b.ambient_rgb - directionalAlbedo(b)).norm(), 0.0, 1e-9);
+  in.source = plainRenders.get();
+  const FitResult b = fitSvbrdf(in, opt);
+  ASSERT_TRUE(b.report.stray_choice.decided);
+  EXPECT_FALSE(b.report.stray_choice.used);
+  EXPECT_GT(b.report.stray_choice.cv_with, b.report.stray_choice.cv_without);
+  for (const Basis& basis : b.svbrdf.bases) EXPECT_EQ(basis.ambient_rgb.sum(), 0.0);
+  opt.K = 0;  // the same decision after the automatic K
+  opt.k_max = 3;
+  const FitResult c = fitSvbrdf(in, opt);
+  EXPECT_EQ(c.report.K, 2);
+  EXPECT_TRUE(c.report.stray_choice.decided);
+  EXPECT_FALSE(c.report.stray_choice.used);
+  const Json j = c.report.toJson();
+  ASSERT_TRUE(j.contains("stray_light_choice"));
+  EXPECT_FALSE(j["stray_light_choice"]["used"].get<bool>());
+  opt.stray_light_auto = false;  // off: no choice made, none recorded
+  EXPECT_FALSE(fitSvbrdf(in, opt).report.toJson().contains("stray_light_choice"));
+  opt.stray_light_auto = true;  // forced on: the same
+  opt.stray_light = true;
+  EXPECT_FALSE(fitSvbrdf(in, opt).report.stray_choice.decided);
 }
 
 // Unmodelled stray light tilts the refined normals: it lights a tilted pixel from all sides, which
@@ -254,6 +302,7 @@ TEST(SvbrdfFit, StrayLightModelKeepsTiltedNormals) {
   opt.stray_light = true;
   const FitResult with = fitSvbrdf(in, opt);
   opt.stray_light = false;
+  opt.stray_light_auto = false;
   const FitResult without = fitSvbrdf(in, opt);
   const double eWith = normalError(with.svbrdf.normals, t.n).mean_deg;
   const double eWithout = normalError(without.svbrdf.normals, t.n).mean_deg;

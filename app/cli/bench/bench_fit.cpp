@@ -103,6 +103,7 @@ void BM_FitSynthetic(benchmark::State& state) {
   if (const char* p = std::getenv("MD_BENCH_CAST_SHADOWS")) opt.cast_shadows = std::atoi(p) != 0;
   if (const char* p = std::getenv("MD_BENCH_FRESNEL")) opt.fresnel_theta_d = std::string(p) == "theta-d";
   if (const char* p = std::getenv("MD_BENCH_RATIO_HORIZON_DEG")) opt.shadow_ratio_horizon_deg = std::atof(p);
+  if (const char* p = std::getenv("MD_BENCH_STRAY_AUTO")) opt.stray_light_auto = std::atoi(p) != 0;
   opt.ndf_per_channel = benchNdfPerChannel();
   FitResult res;
   for (auto _ : state) {
@@ -123,6 +124,7 @@ void BM_FitSynthetic(benchmark::State& state) {
   state.counters["peak_rss_MB"] = peakRssMb();
   state.counters["normal_err_mean_deg"] = normalError(res.svbrdf.normals, scene.n).mean_deg;
   state.counters["heldout_rmse"] = rep.iterations.empty() ? 0 : rep.iterations.back().heldout_rmse;
+  if (rep.stray_choice.decided) state.counters["stray_used"] = rep.stray_choice.used;
 }
 BENCHMARK(BM_FitSynthetic)->Arg(256)->Arg(512)->Arg(1024)->Arg(2048)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
@@ -163,11 +165,16 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   if (const char* p = std::getenv("MD_BENCH_RATIO_HORIZON_DEG")) opt.shadow_ratio_horizon_deg = std::atof(p);
   if (const char* p = std::getenv("MD_BENCH_PS_SHARE")) opt.ps_share_max = std::atof(p);
   if (const char* p = std::getenv("MD_BENCH_SH_MARGIN")) opt.sh_choice_margin = std::atof(p);
+  if (const char* p = std::getenv("MD_BENCH_STRAY_AUTO")) opt.stray_light_auto = std::atoi(p) != 0;
   if (const char* p = std::getenv("MD_BENCH_K_SMALL_SHARE")) opt.k_small_share = std::atof(p);
   if (const char* p = std::getenv("MD_BENCH_K_SMALL_FACTOR")) opt.k_small_factor = std::atof(p);
   FitResult res;
   for (auto _ : state) res = fitSession(s, opt);
   state.counters["K_chosen"] = res.report.K;
+  if (res.report.stray_choice.decided) {
+    state.counters["stray_used"] = res.report.stray_choice.used;
+    state.counters["stray_cv_ratio"] = res.report.stray_choice.cv_with / res.report.stray_choice.cv_without;
+  }
   for (const auto& [k, e] : res.report.k_cv)  // the automatic K's CV error per K (docs/svbrdf-fit.md)
     state.counters["k_cv_" + std::to_string(k)] = e;
   for (size_t i = 0; i < res.report.k_small.size(); ++i) {  // the small-material check's candidates

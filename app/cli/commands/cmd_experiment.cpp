@@ -24,7 +24,7 @@ const char* kMerlUsage =
     "  --init sh|ps       initial normals: SH-pattern normals (default, the paper's pipeline) or the\n"
     "                     fit's own photometric stereo (no SH patterns simulated; faster)\n"
     "  --ndf mono|rgb     one NDF per basis (the paper's model, default) or one per colour channel\n"
-    "  --fresnel constant|theta-d, --stray-light on|off, --cast-shadows on|off, --shadow-ratio F\n"
+    "  --fresnel constant|theta-d, --stray-light on|off|auto, --cast-shadows on|off, --shadow-ratio F\n"
     "                     the fit's options of the same names (microdome fit --help; defaults the fit's)\n"
     "  --no-stray, --no-shadows  simulate without stray light / cast shadows (diagnostics)\n"
     "  --discard-sessions remove each session after measuring it\n";
@@ -42,7 +42,7 @@ const char* kRoughUsage =
     "  --init sh|ps       initial normals: SH-pattern normals (default, the paper's pipeline) or the\n"
     "                     fit's own photometric stereo (no SH patterns simulated; faster)\n"
     "  --ndf mono|rgb     one NDF per basis (the paper's model, default) or one per colour channel\n"
-    "  --fresnel constant|theta-d, --stray-light on|off, --cast-shadows on|off, --shadow-ratio F\n"
+    "  --fresnel constant|theta-d, --stray-light on|off|auto, --cast-shadows on|off, --shadow-ratio F\n"
     "                     the fit's options of the same names (microdome fit --help; defaults the fit's)\n"
     "  --no-stray, --no-shadows  simulate without stray light / cast shadows (diagnostics)\n"
     "  --discard-sessions remove each session after measuring it\n";
@@ -72,7 +72,12 @@ eval::ExperimentOptions commonOptions(const Args& args) {
   o.initial_normals = args.oneOf("init", {"sh", "ps"}, "sh");
   o.fit.ndf_per_channel = args.oneOf("ndf", {"mono", "rgb"}, "mono") == "rgb";
   o.fit.fresnel_theta_d = args.oneOf("fresnel", {"constant", "theta-d"}, "constant") == "theta-d";
-  o.fit.stray_light = args.oneOf("stray-light", {"on", "off"}, o.fit.stray_light ? "on" : "off") == "on";
+  {
+    const std::string stray = args.oneOf("stray-light", {"on", "off", "auto"},
+                                         o.fit.stray_light ? "on" : o.fit.stray_light_auto ? "auto" : "off");
+    o.fit.stray_light = stray == "on";
+    o.fit.stray_light_auto = stray == "auto";
+  }
   o.fit.cast_shadows = args.oneOf("cast-shadows", {"on", "off"}, o.fit.cast_shadows ? "on" : "off") == "on";
   o.fit.shadow_ratio = args.number("shadow-ratio", o.fit.shadow_ratio);
   if (!(o.fit.shadow_ratio >= 0 && o.fit.shadow_ratio < 1)) throw UsageError("--shadow-ratio must be in [0, 1)");

@@ -36,7 +36,8 @@ const char* kUsageText =
     "  --no-normals            keep the initial normals (no per-pixel refinement)\n"
     "  --saturation DN         observations at or above DN per second are saturated (default: from each\n"
     "                          HDR image's shortest exposure and the camera; censored, not fitted exactly)\n"
-    "  --stray-light on|off    model the dome's stray light (default: see docs/svbrdf-fit.md)\n"
+    "  --stray-light on|off|auto  model the dome's stray light; auto: when it lowers the CV error on\n"
+    "                          the sample by over 1 % (default auto; docs/svbrdf-fit.md)\n"
     "  --cast-shadows on|off   leave out the LEDs the relief of the fitted normals hides from each pixel\n"
     "                          (default: see docs/svbrdf-fit.md)\n"
     "  --shadow-ratio F        an observation below F times its prediction is taken for a shadow and\n"
@@ -86,7 +87,11 @@ int runFit(const std::vector<std::string>& argv) {
   o.basis_sample_pixels = int(args.integer("sample-pixels", o.basis_sample_pixels));
   o.refine_normals = !args.has("no-normals");
   o.saturation_dn_per_s = args.number("saturation", 0);
-  o.stray_light = args.oneOf("stray-light", {"on", "off"}, o.stray_light ? "on" : "off") == "on";
+  {
+    const std::string stray = args.oneOf("stray-light", {"on", "off", "auto"}, o.stray_light ? "on" : o.stray_light_auto ? "auto" : "off");
+    o.stray_light = stray == "on";
+    o.stray_light_auto = stray == "auto";
+  }
   o.cast_shadows = args.oneOf("cast-shadows", {"on", "off"}, o.cast_shadows ? "on" : "off") == "on";
   o.shadow_ratio = args.number("shadow-ratio", o.shadow_ratio);
   o.shadow_ratio_horizon_deg = args.number("shadow-ratio-horizon", o.shadow_ratio_horizon_deg);
