@@ -1265,9 +1265,12 @@ Json FitReport::toJson() const {
                   {"accepted", m.accepted}});
   j["k_small_materials"] = ks;
   if (stray_choice.decided)
-    j["stray_light_choice"] = {{"cv_without", stray_choice.cv_without},
-                               {"cv_with", stray_choice.cv_with},
-                               {"used", stray_choice.used}};
+    j["stray_light_choice"] = stray_choice.resumed
+                                  ? Json{{"from", "resumed state"}, {"used", stray_choice.used}}
+                                  : Json{{"from", "cross-validation"},
+                                         {"cv_without", stray_choice.cv_without},
+                                         {"cv_with", stray_choice.cv_with},
+                                         {"used", stray_choice.used}};
   Json its = Json::array();
   for (const auto& it : iterations)
     its.push_back({{"iteration", it.iteration},
@@ -2195,8 +2198,11 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
     // stray light (ambient_rgb) only if it was modelled.
     for (int c = 0; c < 3; ++c) straySa_[c] = pb_.lights.Sa[c];
     bool resumedWith = false;
-    if (in_.resume_state)
+    if (in_.resume_state) {
       for (const Basis& b : in_.resume_state->bases) resumedWith = resumedWith || b.ambient_rgb.sum() > 0;
+      report_.stray_choice.decided = report_.stray_choice.resumed = true;
+      report_.stray_choice.used = resumedWith;
+    }
     setStrayLight(resumedWith);
   }
   report_.K_requested = opt_.K;

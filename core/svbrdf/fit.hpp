@@ -206,6 +206,7 @@ struct FitReport {
   // whether the fit used it.
   struct StrayChoice {
     bool decided = false;
+    bool resumed = false;  // taken over from the resumed state (no CV errors then)
     double cv_without = 0, cv_with = 0;
     bool used = false;
   };

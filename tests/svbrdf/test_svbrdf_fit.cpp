@@ -73,10 +73,19 @@ CapturePlan pointPlan(size_t n) {
   return plan;
 }
 
-// A session with HDR images rendered from the truth (exact model).
-Session makeSession(const fs::path& dir, const Truth& t) {
+// The dome's stray irradiance per light as the fit models it (FitOptions::stray_zenith, _grazing).
+std::vector<Eigen::Vector3d> domeStray(const Rig& rig, const FitOptions& o) {
+  std::vector<Eigen::Vector3d> stray;
+  for (int l = 0; l < int(rig.lights.size()); ++l)
+    stray.push_back(strayIrradiance(rig, l, {kSize, kSize}, o.stray_zenith, o.stray_grazing));
+  return stray;
+}
+
+// A session with HDR images rendered from the truth (exact model; optional stray irradiance per
+// light, answered by the bases' ambient_rgb).
+Session makeSession(const fs::path& dir, const Truth& t, std::vector<Eigen::Vector3d> stray = {}) {
   Session s = Session::create(dir, t.rig, pointPlan(t.rig.lights.size()), {{"name", "svbrdf test"}});
-  auto src = makeSyntheticSource(t.rig, t.bases, t.w, t.n);
+  auto src = makeSyntheticSource(t.rig, t.bases, t.w, t.n, 0.0, 1, false, std::move(stray));
   for (int l = 0; l < src->lightCount(); ++l) {
     HdrInfo info;
     info.condition = src->condition(l);
@@ -216,9 +225,7 @@ TEST(SvbrdfFit, StrayLightModelPredictsStrayRenders) {
   opt.stray_light = true;
   opt.refine_normals = false;
   opt.max_iterations = 1;
-  std::vector<Eigen::Vector3d> stray;
-  for (int l = 0; l < int(t.rig.lights.size()); ++l)
-    stray.push_back(strayIrradiance(t.rig, l, {kSize, kSize}, opt.stray_zenith, opt.stray_grazing));
+  const std::vector<Eigen::Vector3d> stray = domeStray(t.rig, opt);
   EXPECT_NEAR(stray[0].norm() / t.rig.lights[0].intensity_rgb.norm(), 0.1, 0.05);  // near the zenith: ~10 %
   auto src = makeSyntheticSource(t.rig, t.bases, t.w, t.n, 0.0, 1, false, stray);
   FitInput in;
@@ -244,9 +251,7 @@ TEST(SvbrdfFit, StrayLightAutoModelsItOnlyWhereTheDataShowIt) {
   FitOptions opt = quickOptions();
   ASSERT_TRUE(opt.stray_light_auto && !opt.stray_light);  // the default
   opt.max_iterations = 2;
-  std::vector<Eigen::Vector3d> stray;
-  for (int l = 0; l < int(t.rig.lights.size()); ++l)
-    stray.push_back(strayIrradiance(t.rig, l, {kSize, kSize}, opt.stray_zenith, opt.stray_grazing));
+  const std::vector<Eigen::Vector3d> stray = domeStray(t.rig, opt);
   std::vector<Basis> withAmbient = t.bases;
   for (auto& b : withAmbient) b.ambient_rgb = directionalAlbedo(b);
   auto strayRenders = makeSyntheticSource(t.rig, withAmbient, t.w, t.n, 0.01, 3, false, stray);
@@ -291,9 +296,7 @@ TEST(SvbrdfFit, StrayLightModelKeepsTiltedNormals) {
   for (auto& b : t.bases) b.ambient_rgb = directionalAlbedo(b);
   FitOptions opt = quickOptions();
   opt.normal_prior_deg = 0;
-  std::vector<Eigen::Vector3d> stray;
-  for (int l = 0; l < int(t.rig.lights.size()); ++l)
-    stray.push_back(strayIrradiance(t.rig, l, {kSize, kSize}, opt.stray_zenith, opt.stray_grazing));
+  const std::vector<Eigen::Vector3d> stray = domeStray(t.rig, opt);
   auto src = makeSyntheticSource(t.rig, t.bases, t.w, t.n, 0.0, 1, false, stray);
   FitInput in;
   in.source = src.get();
@@ -617,9 +620,7 @@ TEST(SvbrdfFit, AutomaticKSweepsThePaperModelAndFitsWithTheExtensions) {
   Truth t;
   for (auto& b : t.bases) b.ambient_rgb = directionalAlbedo(b);
   FitOptions opt = quickOptions();
-  std::vector<Eigen::Vector3d> stray;
-  for (int l = 0; l < int(t.rig.lights.size()); ++l)
-    stray.push_back(strayIrradiance(t.rig, l, {kSize, kSize}, opt.stray_zenith, opt.stray_grazing));
+  const std::vector<Eigen::Vector3d> stray = domeStray(t.rig, opt);
   auto src = makeSyntheticSource(t.rig, t.bases, t.w, t.n, 0.01, 3, false, stray);
   FitInput in;
   in.source = src.get();
@@ -776,6 +777,45 @@ TEST(SvbrdfSession, UsesThePhotometricStereoNormalsBesideTheShNormals) {
   const FitResult alone = fitSession(s, opt);
   EXPECT_EQ(alone.report.normals_init, "results/normals_sh.exr");
   EXPECT_GT(normalError(alone.svbrdf.normals, t.n).mean_deg, 2.0);
+  fs::remove_all(dir);
+}
+
+// The stray-light decision survives an interruption: the first run decides by CV (the renders
+// have the dome's stray light, so the model is used and fit.json names it for `evaluate`); the
+// resumed run takes the decision over from the saved bases and records it the same way.
+TEST(SvbrdfSession, ResumedFitKeepsTheStrayLightDecision) {
+  Truth t;
+  for (auto& b : t.bases) b.ambient_rgb = directionalAlbedo(b);
+  const std::vector<Eigen::Vector3d> stray = domeStray(t.rig, FitOptions{});
+  const fs::path dir = tempDir("resume_stray");
+  {
+    Session s = makeSession(dir, t, stray);
+    s.writeResultExr("normals_sh", t.n);
+    CancelToken cancel;
+    FitOptions opt = quickOptions();
+    opt.max_iterations = 4;
+    auto progress = [&](double, const std::string&) {
+      if (fs::exists(dir / "results/svbrdf/fit.json")) cancel.cancel();
+    };
+    EXPECT_THROW(fitSession(s, opt, progress, &cancel), Cancelled);
+  }
+  Session s = Session::open(dir);
+  const Json first = s.readResultJson("svbrdf/fit");
+  ASSERT_TRUE(first.contains("stray_light_choice"));
+  EXPECT_EQ(first["stray_light_choice"]["from"].get<std::string>(), "cross-validation");
+  EXPECT_TRUE(first["stray_light_choice"]["used"].get<bool>());
+  EXPECT_TRUE(first["options"].contains("stray_light"));
+  FitOptions opt = quickOptions();
+  opt.resume = true;
+  opt.max_iterations = 2;
+  const FitResult r = fitSession(s, opt);
+  EXPECT_TRUE(r.report.stray_choice.resumed);
+  EXPECT_TRUE(r.report.stray_choice.used);
+  for (const Basis& b : r.svbrdf.bases) EXPECT_NEAR((b.ambient_rgb - directionalAlbedo(b)).norm(), 0.0, 1e-9);
+  const Json done = s.readResultJson("svbrdf/fit");
+  EXPECT_EQ(done["status"], "complete");
+  EXPECT_EQ(done["stray_light_choice"]["from"].get<std::string>(), "resumed state");
+  EXPECT_TRUE(done["options"].contains("stray_light"));
   fs::remove_all(dir);
 }
 
