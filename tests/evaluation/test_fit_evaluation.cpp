@@ -29,7 +29,9 @@ struct Fixture {
   fs::path dir;      // the cached, read-only data sets
   fs::path scratch;  // per-process scratch space
   Fixture() {
-    dir = fs::path(MICRODOME_BINARY_DIR) / "test-data" / "fit-evaluation-v1";
+    // The version names the fit's defaults the cached fits were made with (v2: the stray-light
+    // decision, eleventh round); a build folder keeps older versions' data, so bump it with them.
+    dir = fs::path(MICRODOME_BINARY_DIR) / "test-data" / "fit-evaluation-v2";
     scratch = fs::temp_directory_path() / ("md-test-fit-eval-" + std::to_string(::getpid()));
     fs::remove_all(scratch);
     fs::create_directories(scratch);
@@ -524,10 +526,13 @@ TEST(FitEvaluation, StrayTermOfAFitIsUsedByTheEvaluation) {
   eval::addStrayTerm(w, {Eigen::Vector3d(0.2, 0.4, 0.6), Eigen::Vector3d(1.0, 0.0, 0.0)}, Eigen::Vector3d(3.14159265358979, 1, 2), pred);
   EXPECT_NEAR(pred.at<cv::Vec3f>(0, 1)[0], 1.0 + (0.5 * 0.2 + 2.0 * 1.0), 1e-5);
   EXPECT_NEAR(pred.at<cv::Vec3f>(0, 0)[2], 1.0 + (0.5 * 0.6) * 2 / 3.14159265358979, 1e-5);
-  // A session whose fit had no stray model gives none.
+  // A fit without the stray model gives none (neither forced on nor decided: --stray-light off).
+  fo.stray_light = false;
+  fo.stray_light_auto = false;
+  svbrdf::fitSession(s, fo);
+  EXPECT_FALSE(s.readResultJson("svbrdf/fit")["options"].contains("stray_light"));
   eval::FitEvaluationOptions none;
-  eval::strayFromFit(Session::open(fixture().dir / "s3", Session::Mode::ReadOnly),
-                     svbrdf::loadSvbrdf(Session::open(fixture().dir / "s3", Session::Mode::ReadOnly)), none);
+  eval::strayFromFit(s, svbrdf::loadSvbrdf(s), none);
   EXPECT_TRUE(none.stray_rgb.empty());
 }
 
