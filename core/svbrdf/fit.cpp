@@ -1407,6 +1407,11 @@ private:
   std::vector<Basis> initBasesFromLabels(int K, const std::vector<int>& sampleLabels, int nClusters);
   std::vector<int> cluster(int K, int& nClusters, cv::Mat& centres);
   cv::Mat sampleFeatures() const;
+  // sampleFeatures()' rows of the given sample pixels.
+  cv::Mat sampleFeatureRows(const std::vector<int>& rows) const;
+  // cv::kmeans of the rows of F into K clusters (k-means++, 4 attempts, seeded by FitOptions::seed
+  // so every call is reproducible): the label per row.
+  std::vector<int> kmeansLabels(const cv::Mat& F, int K, cv::Mat& centres) const;
   // 10-fold CV error on the CV pixels: RMSE and mean absolute error.
   struct CvError {
     double rmse = 0, mae = 0;
@@ -1439,6 +1444,7 @@ private:
   // and with the stray model and leaves it on (opt_.stray_light, the lights' stray irradiance) or
   // off accordingly; empty labels: k-means labels for K.
   void chooseStrayLight(std::vector<int> labels, int K);
+  // The stray model on or off: opt_.stray_light and the lights' stray irradiance (straySa_ or zero).
   void setStrayLight(bool on);
   // Every m-th pixel of the sample, at most about `maxPixels` (the sample is in tile order, so a
   // stride keeps it spread over the image), all of them CV pixels; the sample itself when small.
@@ -1465,7 +1471,7 @@ private:
   cv::Mat features_;      // CV_32FC(kFeat) full image
   std::vector<Basis> sweepBases_;  // automatic K: the chosen split fit's bases (else empty)
   bool strayAuto_ = false;         // FitOptions::stray_light_auto applies (stray_light not forced on)
-  Eigen::ArrayXf straySa_[3];      // ... and the lights' stray irradiance for it
+  Eigen::ArrayXf straySa_[3];      // the lights' stray irradiance (zero without the model), for setStrayLight
   // Swaps the sample for `sub` for the scope's life (the automatic K's sub-samples).
   struct SampleSwap {
     Fitter& f;
@@ -1484,7 +1490,6 @@ private:
     const LedVisibility* vis;
     const LedVisibility* clear;
     const cv::Mat* priorDeg;
-    Eigen::ArrayXf sa[3];
     PaperModelSweep(Fitter& fitter, bool enable)
         : f(fitter), on(enable), keep(fitter.opt_), vis(fitter.pb_.vis), clear(fitter.pb_.clear), priorDeg(fitter.pb_.prior_deg) {
       if (!on) return;
@@ -1496,10 +1501,7 @@ private:
       f.pb_.vis = nullptr;
       f.pb_.clear = nullptr;
       f.pb_.prior_deg = nullptr;
-      for (int c = 0; c < 3; ++c) {
-        sa[c] = f.pb_.lights.Sa[c];
-        f.pb_.lights.Sa[c].setZero();
-      }
+      f.setStrayLight(false);
     }
     ~PaperModelSweep() {
       if (!on) return;
@@ -1507,7 +1509,7 @@ private:
       f.pb_.vis = vis;
       f.pb_.clear = clear;
       f.pb_.prior_deg = priorDeg;
-      for (int c = 0; c < 3; ++c) f.pb_.lights.Sa[c] = sa[c];
+      f.setStrayLight(keep.stray_light);
     }
     PaperModelSweep(const PaperModelSweep&) = delete;
     PaperModelSweep& operator=(const PaperModelSweep&) = delete;
@@ -1557,6 +1559,7 @@ void Fitter::setupLights() {
           strayIrradiance(rig, led, src.size(), opt_.stray_zenith, opt_.stray_grazing).cast<float>());
   }
   pb_.lights.prepare();
+  for (int c = 0; c < 3; ++c) straySa_[c] = pb_.lights.Sa[c];  // for setStrayLight
   // Held-out lights: a fixed set (resume) or a random fraction; folds over the rest.
   pb_.role.assign(L, 0);
   std::mt19937_64 rng(opt_.seed);
@@ -1778,6 +1781,21 @@ cv::Mat Fitter::sampleFeatures() const {
   return F;
 }
 
+cv::Mat Fitter::sampleFeatureRows(const std::vector<int>& rows) const {
+  const cv::Mat F = sampleFeatures();
+  cv::Mat out(static_cast<int>(rows.size()), kFeat, CV_32F);
+  for (size_t j = 0; j < rows.size(); ++j) F.row(rows[j]).copyTo(out.row(static_cast<int>(j)));
+  return out;
+}
+
+std::vector<int> Fitter::kmeansLabels(const cv::Mat& F, int K, cv::Mat& centres) const {
+  cv::Mat lab;
+  cv::setRNGSeed(static_cast<int>(opt_.seed & 0x7fffffff));
+  cv::kmeans(F, K, lab, cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4), 4,
+             cv::KMEANS_PP_CENTERS, centres);
+  return std::vector<int>(lab.begin<int>(), lab.end<int>());
+}
+
 // k-means (cv::kmeans) on standardised features of the sample; clusters with under 0.5 % of the
 // pixels or centres closer than 0.35 standard deviations are merged away: K shrinks.
 std::vector<int> Fitter::cluster(int K, int& nClusters, cv::Mat& centres) {
@@ -1789,11 +1807,7 @@ std::vector<int> Fitter::cluster(int K, int& nClusters, cv::Mat& centres) {
     centres = cv::Mat::zeros(1, kFeat, CV_32F);
     return labels;
   }
-  cv::Mat lab;
-  cv::setRNGSeed(static_cast<int>(opt_.seed & 0x7fffffff));
-  cv::kmeans(F, K, lab, cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4), 4,
-             cv::KMEANS_PP_CENTERS, centres);
-  for (int i = 0; i < P; ++i) labels[i] = lab.at<int>(i);
+  labels = kmeansLabels(F, K, centres);
   // merge tiny / duplicate clusters
   std::vector<int> count(K, 0);
   for (int l : labels) count[l]++;
@@ -2036,20 +2050,15 @@ std::vector<int> Fitter::splitWorstCluster(const SampleFit& prev) const {
     if (count[k] >= 2 * minCount && (worst < 0 || score[k] > score[worst])) worst = k;
   if (worst < 0) return {};
   // k-means (2) on the worst cluster's standardised features
-  const cv::Mat F = sampleFeatures();
   std::vector<int> rows;
   for (int i = 0; i < P; ++i)
     if (prev.labels[i] == worst) rows.push_back(i);
-  cv::Mat Fw(static_cast<int>(rows.size()), kFeat, CV_32F);
-  for (size_t j = 0; j < rows.size(); ++j) F.row(rows[j]).copyTo(Fw.row(static_cast<int>(j)));
-  cv::Mat lab, centres;
-  cv::setRNGSeed(static_cast<int>(opt_.seed & 0x7fffffff));
-  cv::kmeans(Fw, 2, lab, cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4), 4,
-             cv::KMEANS_PP_CENTERS, centres);
+  cv::Mat centres;
+  const std::vector<int> half = kmeansLabels(sampleFeatureRows(rows), 2, centres);
   std::vector<int> labels = prev.labels;
   int moved = 0;
   for (size_t j = 0; j < rows.size(); ++j)
-    if (lab.at<int>(static_cast<int>(j)) == 1) labels[rows[j]] = K, ++moved;
+    if (half[j] == 1) labels[rows[j]] = K, ++moved;
   if (moved < minCount || int(rows.size()) - moved < minCount) return {};
   return labels;
 }
@@ -2106,14 +2115,9 @@ std::optional<Fitter::SampleFit> Fitter::addSmallMaterial(const SampleFit& chose
   if (G == 1) {
     groups[0] = outliers;
   } else {
-    const cv::Mat F = sampleFeatures();
-    cv::Mat Fo(static_cast<int>(outliers.size()), kFeat, CV_32F);
-    for (size_t j = 0; j < outliers.size(); ++j) F.row(outliers[j]).copyTo(Fo.row(static_cast<int>(j)));
-    cv::Mat lab, centres;
-    cv::setRNGSeed(static_cast<int>(opt_.seed & 0x7fffffff));
-    cv::kmeans(Fo, G, lab, cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4), 4,
-               cv::KMEANS_PP_CENTERS, centres);
-    for (size_t j = 0; j < outliers.size(); ++j) groups[lab.at<int>(static_cast<int>(j))].push_back(outliers[j]);
+    cv::Mat centres;
+    const std::vector<int> part = kmeansLabels(sampleFeatureRows(outliers), G, centres);
+    for (size_t j = 0; j < outliers.size(); ++j) groups[part[j]].push_back(outliers[j]);
   }
   std::optional<SampleFit> best;
   double bestGain = 0;
@@ -2196,7 +2200,6 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
   if (strayAuto_) {
     // Off until decided (chooseStrayLight); a resumed fit keeps its decision: its bases answer
     // stray light (ambient_rgb) only if it was modelled.
-    for (int c = 0; c < 3; ++c) straySa_[c] = pb_.lights.Sa[c];
     bool resumedWith = false;
     if (in_.resume_state) {
       for (const Basis& b : in_.resume_state->bases) resumedWith = resumedWith || b.ambient_rgb.sum() > 0;
