@@ -1,7 +1,9 @@
 #include "core/rig/led_visibility.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <opencv2/core.hpp>
 
 #include "core/rig/cast_shadows.hpp"
@@ -9,48 +11,150 @@
 
 namespace md {
 
-LedVisibility ledVisibility(const Rig& rig, const cv::Mat& height_um, double tol_um, double elevation_margin_deg) {
-  if (height_um.empty() || height_um.type() != CV_32FC1)
-    throw InputError("LED visibility", "height_um", "expected a CV_32FC1 height map");
+namespace {
+
+LedVisibility emptyMap(const Rig& rig, const cv::Mat& height_um) {
   LedVisibility v;
   v.size = height_um.size();
   v.leds = static_cast<int>(rig.lights.size());
   v.words = (v.leds + 63) / 64;
-  const int R = v.size.height, C = v.size.width;
-  v.bits.assign(static_cast<size_t>(R) * static_cast<size_t>(C) * static_cast<size_t>(v.words), 0);
+  v.bits.assign(static_cast<size_t>(v.size.height) * static_cast<size_t>(v.size.width) * static_cast<size_t>(v.words), 0);
+  return v;
+}
+
+// Fills `maps[0]` with the LEDs that light each pixel and, when `margin_rad` > 0, `maps[1]` with those
+// that stand at least `margin_rad` above its horizon (LEDs lower than the margin at the field's centre
+// are never set there). One sweep per LED serves both maps (sweepCastShadowsLanes).
+void fillVisibility(const Rig& rig, const cv::Mat& height_um, double tol_um, double margin_rad, LedVisibility* maps) {
+  const int nMaps = margin_rad > 0 ? 2 : 1;
+  const int R = height_um.rows, C = height_um.cols, words = maps[0].words, leds = maps[0].leds;
   const double pitch = rig.camera.pixel_pitch_um;
   const bool directional = rig.light_model == LightModel::Directional;
-  const double margin = elevation_margin_deg * 3.14159265358979323846 / 180.0;
-  if (!(margin >= 0 && margin < 1.5)) throw InputError("LED visibility", "elevation_margin_deg", "must be in [0, 85] degrees");
-  auto lowered = [margin](double tanE) { return margin == 0 ? tanE : std::tan(std::atan(tanE) - margin); };
-  // Threads over 64-LED groups: each thread owns whole words of the bit array (no shared writes).
-  cv::parallel_for_(cv::Range(0, v.words), [&](const cv::Range& wr) {
-    for (int k = wr.start * 64; k < std::min(v.leds, wr.end * 64); ++k) {
+  // tan(e - margin) = (tan e - tan margin) / (1 + tan e tan margin): no trigonometry per pixel.
+  const double tanMargin = std::tan(margin_rad);
+  auto lowered = [tanMargin](double t) {
+    const double d = 1 + t * tanMargin;
+    return d > 1e-12 ? (t - tanMargin) / d : -1e12;  // an elevation below -90 + margin: never clear
+  };
+  // Pixel centres in stage millimetres, as Rig::pixelPosition_mm (x right, y up, z = height).
+  const double pitchMm = pitch * 1e-3;
+  auto px = [&](int c) { return (c + 0.5 - C * 0.5) * pitchMm; };
+  auto py = [&](int r) { return (R * 0.5 - r - 0.5) * pitchMm; };
+  // The relief's steepest rise between neighbouring pixels, per pitch, along rows (x) and columns
+  // (y), and its highest point: an LED above every slope casts no shadow (below).
+  double slopeX = 0, slopeY = 0, hMax = -std::numeric_limits<double>::infinity();
+  for (int r = 0; r < R; ++r)
+    for (int c = 0; c < C; ++c) {
+      const double h = height_um.at<float>(r, c);
+      if (!std::isfinite(h)) slopeX = slopeY = hMax = std::numeric_limits<double>::infinity();
+      hMax = std::max(hMax, h);
+      if (c + 1 < C) slopeX = std::max(slopeX, std::abs(double(height_um.at<float>(r, c + 1)) - h) / pitch);
+      if (r + 1 < R) slopeY = std::max(slopeY, std::abs(double(height_um.at<float>(r + 1, c)) - h) / pitch);
+    }
+  // Threads over 64-LED groups: each thread owns whole words of the bit arrays (no shared writes).
+  cv::parallel_for_(cv::Range(0, words), [&](const cv::Range& wr) {
+    for (int wi = wr.start; wi < wr.end; ++wi) {
+    const size_t word = static_cast<size_t>(wi);
+    auto index = [&](int r, int c) {
+      return (static_cast<size_t>(r) * static_cast<size_t>(C) + static_cast<size_t>(c)) * static_cast<size_t>(words) + word;
+    };
+    uint64_t allLit[2] = {0, 0};  // the LEDs of this word that reach every pixel, per map
+    for (int k = wi * 64; k < std::min(leds, (wi + 1) * 64); ++k) {
       const Light& L = rig.lights[static_cast<size_t>(k)];
       const Eigen::Vector3d P = directional ? L.direction.normalized() : L.position_mm;
       const double hl = std::hypot(P.x(), P.y());
-      const size_t word = static_cast<size_t>(k >> 6);
       const uint64_t bit = uint64_t(1) << (k & 63);
-      auto setVisible = [&](int r, int c) {
-        v.bits[(static_cast<size_t>(r) * static_cast<size_t>(C) + static_cast<size_t>(c)) * static_cast<size_t>(v.words) + word] |= bit;
-      };
-      if (margin > 0 && std::atan2(P.z(), hl) <= margin) continue;  // below the margin: never clear of it
+      // Whether the LED can clear the margin at all (judged at the field's centre).
+      const bool withClear = nMaps == 2 && std::atan2(P.z(), hl) > margin_rad;
       if (hl < 1e-9 || (P.z() <= 0 && directional)) {
-        for (int r = 0; r < R; ++r)
-          for (int c = 0; c < C; ++c) setVisible(r, c);
+        allLit[0] |= bit;
+        if (withClear) allLit[1] |= bit;
         continue;
       }
+      // No shadow anywhere when the LED's lowest elevation over the field is steeper than every
+      // rise the sweep can meet in one step. The sweep's step goes one pixel along the dominant
+      // axis and `off` along the other, where it interpolates two neighbours (one at the field's
+      // edge: the nearer), so one step rises at most (sD + sO min(1, 2 |off|)) pitch over a length
+      // of sqrt(1 + off^2) pitch; by induction over the steps the occluder then never exceeds the
+      // pixel's own height. Exact, not an approximation: the sweep would find every pixel lit.
+      {
+        const double dcol = P.x() / hl, drow = -P.y() / hl;
+        const bool alongCols = std::abs(dcol) >= std::abs(drow);
+        const double off = alongCols ? drow / std::abs(dcol) : dcol / std::abs(drow);
+        const double sD = alongCols ? slopeX : slopeY, sO = alongCols ? slopeY : slopeX;
+        const double rise = (sD + sO * std::min(1.0, 2 * std::abs(off))) / std::sqrt(1 + off * off);
+        double tanMin = P.z() / hl;
+        if (!directional) {  // the farthest point of the field (a corner) at the relief's top
+          double far = 0;
+          for (int cc : {0, C - 1})
+            for (int rr : {0, R - 1}) far = std::max(far, std::hypot(P.x() - px(cc), P.y() - py(rr)));
+          tanMin = (P.z() - hMax * 1e-3) / std::max(1e-9, far);
+        }
+        const double slack = 1e-9 + 1e-6 * rise;
+        const bool litAll = std::isfinite(rise) && tanMin > rise + slack;
+        if (litAll && (!withClear || lowered(tanMin) > rise + slack)) {
+          allLit[0] |= bit;
+          if (withClear) allLit[1] |= bit;
+          continue;
+        }  // else the sweep below (for both maps, when the lowered one still needs it)
+      }
       auto tanElevation = [&](int r, int c) {
-        if (directional) return lowered(P.z() / hl);
-        const Eigen::Vector3d x = rig.pixelPosition_mm(c, r, height_um.at<float>(r, c));
-        return lowered((P.z() - x.z()) / std::max(1e-9, std::hypot(P.x() - x.x(), P.y() - x.y())));
+        if (directional) return P.z() / hl;
+        const double dx = P.x() - px(c), dy = P.y() - py(r);
+        return (P.z() - height_um.at<float>(r, c) * 1e-3) / std::max(1e-9, std::sqrt(dx * dx + dy * dy));
       };
-      sweepCastShadows(height_um, pitch, P.x(), P.y(), tanElevation, [&](int r, int c, float h, float M, double) {
-        if (double(h) >= double(M) - tol_um) setVisible(r, c);
-      });
+      if (withClear) {
+        sweepCastShadowsLanes<2>(
+            height_um, pitch, P.x(), P.y(),
+            [&](int r, int c) {
+              const double t = tanElevation(r, c);
+              return std::array<double, 2>{t, lowered(t)};
+            },
+            [&](int r, int c, float h, const std::array<float, 2>& M, const std::array<double, 2>&) {
+              const size_t i = index(r, c);
+              if (double(h) >= double(M[0]) - tol_um) maps[0].bits[i] |= bit;
+              if (double(h) >= double(M[1]) - tol_um) maps[1].bits[i] |= bit;
+            });
+      } else {
+        sweepCastShadows(height_um, pitch, P.x(), P.y(), tanElevation, [&](int r, int c, float h, float M, double) {
+          if (double(h) >= double(M) - tol_um) maps[0].bits[index(r, c)] |= bit;
+        });
+      }
+    }
+    for (int m = 0; m < nMaps; ++m)
+      if (allLit[m] != 0)
+        for (int r = 0; r < R; ++r)
+          for (int c = 0; c < C; ++c) maps[m].bits[index(r, c)] |= allLit[m];
     }
   });
-  return v;
+}
+
+void checkInputs(const cv::Mat& height_um, double elevation_margin_deg) {
+  if (height_um.empty() || height_um.type() != CV_32FC1)
+    throw InputError("LED visibility", "height_um", "expected a CV_32FC1 height map");
+  if (!(elevation_margin_deg >= 0 && elevation_margin_deg < 1.5 * 180.0 / 3.14159265358979323846))
+    throw InputError("LED visibility", "elevation_margin_deg", "must be in [0, 85] degrees");
+}
+
+}  // namespace
+
+LedVisibility ledVisibility(const Rig& rig, const cv::Mat& height_um, double tol_um, double elevation_margin_deg) {
+  checkInputs(height_um, elevation_margin_deg);
+  if (elevation_margin_deg == 0) {
+    LedVisibility v = emptyMap(rig, height_um);
+    fillVisibility(rig, height_um, tol_um, 0.0, &v);
+    return v;
+  }
+  LedVisibilityMaps both = ledVisibilityMaps(rig, height_um, tol_um, elevation_margin_deg);
+  return std::move(both.clear);
+}
+
+LedVisibilityMaps ledVisibilityMaps(const Rig& rig, const cv::Mat& height_um, double tol_um, double elevation_margin_deg) {
+  checkInputs(height_um, elevation_margin_deg);
+  LedVisibility maps[2] = {emptyMap(rig, height_um), LedVisibility{}};
+  if (elevation_margin_deg > 0) maps[1] = emptyMap(rig, height_um);
+  fillVisibility(rig, height_um, tol_um, elevation_margin_deg * 3.14159265358979323846 / 180.0, maps);
+  return {std::move(maps[0]), std::move(maps[1])};
 }
 
 }  // namespace md

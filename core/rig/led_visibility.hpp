@@ -27,4 +27,12 @@ struct LedVisibility {
 // least that far above the pixel's horizon (LEDs lower than the margin are never set).
 LedVisibility ledVisibility(const Rig& rig, const cv::Mat& height_um, double tol_um = 0.05, double elevation_margin_deg = 0.0);
 
+// Both maps of one relief in one sweep per LED: `lit` as ledVisibility(rig, h, tol) and, when
+// `elevation_margin_deg` > 0, `clear` as ledVisibility(rig, h, tol, elevation_margin_deg) (else empty).
+// The SVBRDF fit's cast shadows with the ratio test near the horizon need both.
+struct LedVisibilityMaps {
+  LedVisibility lit, clear;
+};
+LedVisibilityMaps ledVisibilityMaps(const Rig& rig, const cv::Mat& height_um, double tol_um, double elevation_margin_deg);
+
 }  // namespace md

@@ -1524,10 +1524,12 @@ void Fitter::updateVisibility(const cv::Mat& normals) {
   height::IntegrateOptions io;
   io.pitch_um = in_.rig->camera.pixel_pitch_um;
   const cv::Mat relief = height::integrateNormals(normals, io);
-  vis_ = ledVisibility(*in_.rig, relief, opt_.cast_shadow_tol_um);
+  const bool horizon = opt_.shadow_ratio_horizon_deg > 0 && opt_.shadow_ratio > 0;
+  LedVisibilityMaps maps = ledVisibilityMaps(*in_.rig, relief, opt_.cast_shadow_tol_um, horizon ? opt_.shadow_ratio_horizon_deg : 0.0);
+  vis_ = std::move(maps.lit);
   pb_.vis = &vis_;
-  if (opt_.shadow_ratio_horizon_deg > 0 && opt_.shadow_ratio > 0) {
-    clear_ = ledVisibility(*in_.rig, relief, opt_.cast_shadow_tol_um, opt_.shadow_ratio_horizon_deg);
+  if (horizon) {
+    clear_ = std::move(maps.clear);
     pb_.clear = &clear_;
   }
   log::info(kLog, "cast shadows: visibility of " + std::to_string(vis_.leds) + " LEDs over the relief of the current normals (" +

@@ -7,6 +7,8 @@
 #include <random>
 
 #include "core/normals/sh_normals.hpp"
+#include "core/rig/cast_shadows.hpp"
+#include "core/rig/led_visibility.hpp"
 #include "core/sh/sh.hpp"
 #include "core/util/error.hpp"
 #include "scene.hpp"
@@ -243,6 +245,71 @@ TEST(ShNormals, LedVisibilityWithAnElevationMargin) {
   }
   EXPECT_GT(lost, 0);  // LEDs above the wall's top but within 10 degrees of it
   EXPECT_THROW(ledVisibility(rig, h, 0.05, -1.0), InputError);
+}
+
+// ledVisibilityMaps computes both maps in one sweep per LED and skips the sweep of an LED that
+// stands above every slope of the relief. Both must give exactly what one plain sweep per LED and
+// map gives (the reference below: sweepCastShadows with the margin applied through atan / tan), on a
+// steep relief (few LEDs skipped), a gentle one (most skipped) and with directional lights.
+TEST(ShNormals, LedVisibilityMapsEqualOneSweepPerLedAndMap) {
+  // The reference map of LED k (one plain sweep).
+  auto reference = [](const Rig& rig, const cv::Mat& h, double margin_deg, size_t k) {
+    const double m = margin_deg * kPiT / 180;
+    const bool dir = rig.light_model == LightModel::Directional;
+    const Eigen::Vector3d P = dir ? rig.lights[k].direction.normalized() : rig.lights[k].position_mm;
+    const double hl = std::hypot(P.x(), P.y());
+    cv::Mat lit(h.size(), CV_8U, cv::Scalar(0));
+    if (m > 0 && std::atan2(P.z(), hl) <= m) return lit;
+    if (hl < 1e-9) return cv::Mat(h.size(), CV_8U, cv::Scalar(1));
+    sweepCastShadows(
+        h, rig.camera.pixel_pitch_um, P.x(), P.y(),
+        [&](int r, int c) {
+          const Eigen::Vector3d x = rig.pixelPosition_mm(c, r, h.at<float>(r, c));
+          const double t = dir ? P.z() / hl : (P.z() - x.z()) / std::hypot(P.x() - x.x(), P.y() - x.y());
+          return m == 0 ? t : std::tan(std::atan(t) - m);
+        },
+        [&](int r, int c, float hv, float M, double) { lit.at<uint8_t>(r, c) = double(hv) >= double(M) - 0.05; });
+    return lit;
+  };
+  const int n = 28;
+  cv::Mat steep(n, n, CV_32F), gentle(n, n, CV_32F);
+  cv::randu(steep, 0, 1);
+  cv::GaussianBlur(steep, steep, cv::Size(0, 0), 2.0);
+  steep *= 40.0;
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) gentle.at<float>(r, c) = float(0.2 * std::sin(0.3 * c) * std::cos(0.2 * r) + 0.01 * c);  // slopes under 6 degrees
+  Rig directional = mdtest::domeRig(n);
+  directional.light_model = LightModel::Directional;
+  for (Light& l : directional.lights) l.direction = l.position_mm.normalized();
+  int cases = 0;
+  for (const Rig& rig : {mdtest::domeRig(n), directional})
+    for (int relief = 0; relief < 2; ++relief) {
+      const cv::Mat& h = relief == 0 ? steep : gentle;
+      const LedVisibilityMaps maps = ledVisibilityMaps(rig, h, 0.05, 10.0);
+      const LedVisibility lit = ledVisibility(rig, h), clear = ledVisibility(rig, h, 0.05, 10.0);
+      long long mismatch = 0, litBits = 0, clearBits = 0;
+      for (size_t k = 0; k < rig.lights.size(); ++k) {
+        const cv::Mat refLit = reference(rig, h, 0, k), refClear = reference(rig, h, 10.0, k);
+        for (int r = 0; r < n; ++r)
+          for (int c = 0; c < n; ++c) {
+            const int led = static_cast<int>(k);
+            const bool a = refLit.at<uint8_t>(r, c) != 0, b = refClear.at<uint8_t>(r, c) != 0;
+            mismatch += (maps.lit.visible(r, c, led) != a) + (maps.clear.visible(r, c, led) != b);
+            mismatch += (lit.visible(r, c, led) != a) + (clear.visible(r, c, led) != b);
+            litBits += a;
+            clearBits += b;
+          }
+      }
+      EXPECT_EQ(mismatch, 0) << "case " << cases;
+      const double all = double(n) * n * double(rig.lights.size());
+      EXPECT_GT(litBits, 0.5 * all);
+      EXPECT_LT(clearBits, litBits);  // the margin takes LEDs away
+      if (relief == 0) {
+        EXPECT_LT(litBits, 0.99 * all) << "case " << cases;  // the steep relief casts shadows
+      }
+      ++cases;
+    }
+  EXPECT_EQ(cases, 4);
 }
 
 TEST(ShNormals, CastShadowsFromTheRelief) {
