@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <limits>
+#include <mutex>
+#include <vector>
 #include <opencv2/core.hpp>
 
 #include "core/rig/cast_shadows.hpp"
@@ -51,82 +54,118 @@ void fillVisibility(const Rig& rig, const cv::Mat& height_um, double tol_um, dou
       if (c + 1 < C) slopeX = std::max(slopeX, std::abs(double(height_um.at<float>(r, c + 1)) - h) / pitch);
       if (r + 1 < R) slopeY = std::max(slopeY, std::abs(double(height_um.at<float>(r + 1, c)) - h) / pitch);
     }
-  // Threads over 64-LED groups: each thread owns whole words of the bit arrays (no shared writes).
-  cv::parallel_for_(cv::Range(0, words), [&](const cv::Range& wr) {
-    for (int wi = wr.start; wi < wr.end; ++wi) {
-    const size_t word = static_cast<size_t>(wi);
-    auto index = [&](int r, int c) {
-      return (static_cast<size_t>(r) * static_cast<size_t>(C) + static_cast<size_t>(c)) * static_cast<size_t>(words) + word;
-    };
-    uint64_t allLit[2] = {0, 0};  // the LEDs of this word that reach every pixel, per map
-    for (int k = wi * 64; k < std::min(leds, (wi + 1) * 64); ++k) {
-      const Light& L = rig.lights[static_cast<size_t>(k)];
-      const Eigen::Vector3d P = directional ? L.direction.normalized() : L.position_mm;
-      const double hl = std::hypot(P.x(), P.y());
-      const uint64_t bit = uint64_t(1) << (k & 63);
-      // Whether the LED can clear the margin at all (judged at the field's centre).
-      const bool withClear = nMaps == 2 && std::atan2(P.z(), hl) > margin_rad;
-      if (hl < 1e-9 || (P.z() <= 0 && directional)) {
-        allLit[0] |= bit;
-        if (withClear) allLit[1] |= bit;
-        continue;
-      }
-      // No shadow anywhere when the LED's lowest elevation over the field is steeper than every
-      // rise the sweep can meet in one step. The sweep's step goes one pixel along the dominant
-      // axis and `off` along the other, where it interpolates two neighbours (one at the field's
-      // edge: the nearer), so one step rises at most (sD + sO min(1, 2 |off|)) pitch over a length
-      // of sqrt(1 + off^2) pitch; by induction over the steps the occluder then never exceeds the
-      // pixel's own height. Exact, not an approximation: the sweep would find every pixel lit.
-      {
-        const double dcol = P.x() / hl, drow = -P.y() / hl;
-        const bool alongCols = std::abs(dcol) >= std::abs(drow);
-        const double off = alongCols ? drow / std::abs(dcol) : dcol / std::abs(drow);
-        const double sD = alongCols ? slopeX : slopeY, sO = alongCols ? slopeY : slopeX;
-        const double rise = (sD + sO * std::min(1.0, 2 * std::abs(off))) / std::sqrt(1 + off * off);
-        double tanMin = P.z() / hl;
-        if (!directional) {  // the farthest point of the field (a corner) at the relief's top
-          double far = 0;
-          for (int cc : {0, C - 1})
-            for (int rr : {0, R - 1}) far = std::max(far, std::hypot(P.x() - px(cc), P.y() - py(rr)));
-          tanMin = (P.z() - hMax * 1e-3) / std::max(1e-9, far);
-        }
-        const double slack = 1e-9 + 1e-6 * rise;
-        const bool litAll = std::isfinite(rise) && tanMin > rise + slack;
-        if (litAll && (!withClear || lowered(tanMin) > rise + slack)) {
-          allLit[0] |= bit;
-          if (withClear) allLit[1] |= bit;
+  // Tasks of 16 LEDs (a quarter of a 64-LED word): the LEDs are numbered ring by ring from the
+  // zenith, so the low, swept ones crowd into the last words, and whole words balanced badly over
+  // the threads. Each task writes its LEDs' bits into its own 16-bit plane per map (contiguous, one
+  // pixel after another) and ORs them into the shared words under that word's lock at its end. The
+  // LEDs that light every pixel are gathered per word and set in one pass after all tasks.
+  constexpr int kTaskLeds = 16;
+  const int tasks = (leds + kTaskLeds - 1) / kTaskLeds;
+  const size_t pixels = static_cast<size_t>(R) * static_cast<size_t>(C);
+  std::vector<std::atomic<uint64_t>> allLit(static_cast<size_t>(words) * 2);
+  for (auto& a : allLit) a = 0;
+  std::vector<std::mutex> wordLock(static_cast<size_t>(words));
+  std::atomic<int> swept{0};
+  cv::parallel_for_(cv::Range(0, tasks), [&](const cv::Range& tr) {
+    std::vector<uint16_t> plane[2];
+    for (int task = tr.start; task < tr.end; ++task) {
+      const int first = task * kTaskLeds, last = std::min(leds, first + kTaskLeds);
+      const size_t word = static_cast<size_t>(first >> 6);
+      const int shift = first & 63;
+      bool planeUsed = false;
+      for (int k = first; k < last; ++k) {
+        const Light& L = rig.lights[static_cast<size_t>(k)];
+        const Eigen::Vector3d P = directional ? L.direction.normalized() : L.position_mm;
+        const double hl = std::hypot(P.x(), P.y());
+        const uint64_t bit = uint64_t(1) << (k & 63);
+        const uint16_t tbit = static_cast<uint16_t>(1u << (k - first));
+        // Whether the LED can clear the margin at all (judged at the field's centre).
+        const bool withClear = nMaps == 2 && std::atan2(P.z(), hl) > margin_rad;
+        if (hl < 1e-9 || (P.z() <= 0 && directional)) {
+          allLit[word * 2] |= bit;
+          if (withClear) allLit[word * 2 + 1] |= bit;
           continue;
-        }  // else the sweep below (for both maps, when the lowered one still needs it)
+        }
+        // No shadow anywhere when the LED's lowest elevation over the field is steeper than every
+        // rise the sweep can meet in one step. The sweep's step goes one pixel along the dominant
+        // axis and `off` along the other, where it interpolates two neighbours (one at the field's
+        // edge: the nearer), so one step rises at most (sD + sO min(1, 2 |off|)) pitch over a length
+        // of sqrt(1 + off^2) pitch; by induction over the steps the occluder then never exceeds the
+        // pixel's own height. Exact, not an approximation: the sweep would find every pixel lit.
+        bool litAll = false, clearAll = false;
+        {
+          const double dcol = P.x() / hl, drow = -P.y() / hl;
+          const bool alongCols = std::abs(dcol) >= std::abs(drow);
+          const double off = alongCols ? drow / std::abs(dcol) : dcol / std::abs(drow);
+          const double sD = alongCols ? slopeX : slopeY, sO = alongCols ? slopeY : slopeX;
+          const double rise = (sD + sO * std::min(1.0, 2 * std::abs(off))) / std::sqrt(1 + off * off);
+          double tanMin = P.z() / hl;
+          if (!directional) {  // the farthest point of the field (a corner) at the relief's top
+            double far = 0;
+            for (int cc : {0, C - 1})
+              for (int rr : {0, R - 1}) far = std::max(far, std::hypot(P.x() - px(cc), P.y() - py(rr)));
+            tanMin = (P.z() - hMax * 1e-3) / std::max(1e-9, far);
+          }
+          const double slack = 1e-9 + 1e-6 * rise;
+          litAll = std::isfinite(rise) && tanMin > rise + slack;
+          clearAll = withClear && litAll && lowered(tanMin) > rise + slack;
+        }
+        if (litAll) allLit[word * 2] |= bit;
+        if (clearAll) allLit[word * 2 + 1] |= bit;
+        const bool sweepLit = !litAll, sweepClear = withClear && !clearAll;
+        if (!sweepLit && !sweepClear) continue;
+        ++swept;
+        if (!planeUsed) {
+          for (int m = 0; m < nMaps; ++m) plane[m].assign(pixels, 0);
+          planeUsed = true;
+        }
+        auto tanElevation = [&](int r, int c) {
+          if (directional) return P.z() / hl;
+          const double dx = P.x() - px(c), dy = P.y() - py(r);
+          return (P.z() - height_um.at<float>(r, c) * 1e-3) / std::max(1e-9, std::sqrt(dx * dx + dy * dy));
+        };
+        auto at = [&](int r, int c) { return static_cast<size_t>(r) * static_cast<size_t>(C) + static_cast<size_t>(c); };
+        if (sweepLit && sweepClear) {
+          sweepCastShadowsLanes<2>(
+              height_um, pitch, P.x(), P.y(),
+              [&](int r, int c) {
+                const double t = tanElevation(r, c);
+                return std::array<double, 2>{t, lowered(t)};
+              },
+              [&](int r, int c, float h, const std::array<float, 2>& M, const std::array<double, 2>&) {
+                const size_t i = at(r, c);
+                if (double(h) >= double(M[0]) - tol_um) plane[0][i] |= tbit;
+                if (double(h) >= double(M[1]) - tol_um) plane[1][i] |= tbit;
+              });
+        } else {
+          const int m = sweepLit ? 0 : 1;
+          sweepCastShadows(
+              height_um, pitch, P.x(), P.y(), [&](int r, int c) { return m == 0 ? tanElevation(r, c) : lowered(tanElevation(r, c)); },
+              [&](int r, int c, float h, float M, double) {
+                if (double(h) >= double(M) - tol_um) plane[m][at(r, c)] |= tbit;
+              });
+        }
       }
-      auto tanElevation = [&](int r, int c) {
-        if (directional) return P.z() / hl;
-        const double dx = P.x() - px(c), dy = P.y() - py(r);
-        return (P.z() - height_um.at<float>(r, c) * 1e-3) / std::max(1e-9, std::sqrt(dx * dx + dy * dy));
-      };
-      if (withClear) {
-        sweepCastShadowsLanes<2>(
-            height_um, pitch, P.x(), P.y(),
-            [&](int r, int c) {
-              const double t = tanElevation(r, c);
-              return std::array<double, 2>{t, lowered(t)};
-            },
-            [&](int r, int c, float h, const std::array<float, 2>& M, const std::array<double, 2>&) {
-              const size_t i = index(r, c);
-              if (double(h) >= double(M[0]) - tol_um) maps[0].bits[i] |= bit;
-              if (double(h) >= double(M[1]) - tol_um) maps[1].bits[i] |= bit;
-            });
-      } else {
-        sweepCastShadows(height_um, pitch, P.x(), P.y(), tanElevation, [&](int r, int c, float h, float M, double) {
-          if (double(h) >= double(M) - tol_um) maps[0].bits[index(r, c)] |= bit;
-        });
+      if (!planeUsed) continue;
+      const std::lock_guard<std::mutex> lock(wordLock[word]);
+      for (int m = 0; m < nMaps; ++m) {
+        uint64_t* bits = maps[m].bits.data() + word;
+        const uint16_t* pl = plane[m].data();
+        for (size_t i = 0; i < pixels; ++i) bits[i * static_cast<size_t>(words)] |= uint64_t(pl[i]) << shift;
       }
-    }
-    for (int m = 0; m < nMaps; ++m)
-      if (allLit[m] != 0)
-        for (int r = 0; r < R; ++r)
-          for (int c = 0; c < C; ++c) maps[m].bits[index(r, c)] |= allLit[m];
     }
   });
+  // The LEDs that light every pixel, one pass over the maps.
+  cv::parallel_for_(cv::Range(0, R), [&](const cv::Range& rr) {
+    for (int m = 0; m < nMaps; ++m)
+      for (int w = 0; w < words; ++w) {
+        const uint64_t mask = allLit[static_cast<size_t>(w) * 2 + static_cast<size_t>(m)];
+        if (mask == 0) continue;
+        uint64_t* bits = maps[m].bits.data() + static_cast<size_t>(w);
+        for (size_t i = static_cast<size_t>(rr.start) * C; i < static_cast<size_t>(rr.end) * C; ++i) bits[i * static_cast<size_t>(words)] |= mask;
+      }
+  });
+  for (int m = 0; m < nMaps; ++m) maps[m].swept = swept;
 }
 
 void checkInputs(const cv::Mat& height_um, double elevation_margin_deg) {

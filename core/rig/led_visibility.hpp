@@ -17,6 +17,7 @@ namespace md {
 struct LedVisibility {
   cv::Size size;
   int leds = 0, words = 0;
+  int swept = 0;  // the LEDs that needed a sweep (the others stand above every slope of the relief)
   std::vector<uint64_t> bits;
   bool visible(int row, int col, int led) const {
     return (bits[(static_cast<size_t>(row) * static_cast<size_t>(size.width) + static_cast<size_t>(col)) * static_cast<size_t>(words) +

@@ -1533,7 +1533,7 @@ void Fitter::updateVisibility(const cv::Mat& normals) {
     pb_.clear = &clear_;
   }
   log::info(kLog, "cast shadows: visibility of " + std::to_string(vis_.leds) + " LEDs over the relief of the current normals (" +
-                      std::to_string(secondsSince(t)) + " s)");
+                      std::to_string(vis_.swept) + " swept, the others above every slope; " + std::to_string(secondsSince(t)) + " s)");
 }
 
 void Fitter::setupLights() {
@@ -2170,6 +2170,7 @@ void Fitter::setStrayLight(bool on) {
 }
 
 void Fitter::chooseStrayLight(std::vector<int> labels, int K) {
+  const auto t = Clock::now();
   const SampleSwap sub(*this, strideSample(kSweepPixels));
   int nc = K;
   if (labels.size() != sample_.blk.px.size()) {
@@ -2187,7 +2188,8 @@ void Fitter::chooseStrayLight(std::vector<int> labels, int K) {
   c.used = with.cv < without.cv * (1 - opt_.stray_auto_margin);
   setStrayLight(c.used);
   log::info(kLog, std::string("stray light: CV ") + std::to_string(without.cv) + " without the model, " +
-                      std::to_string(with.cv) + " with it: " + (c.used ? "modelled" : "not modelled"));
+                      std::to_string(with.cv) + " with it: " + (c.used ? "modelled" : "not modelled") + " (" +
+                      std::to_string(secondsSince(t)) + " s)");
 }
 
 FitResult Fitter::run(const IterationCallback& onIteration) {

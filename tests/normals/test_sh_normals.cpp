@@ -306,7 +306,10 @@ TEST(ShNormals, LedVisibilityMapsEqualOneSweepPerLedAndMap) {
       EXPECT_LT(clearBits, litBits);  // the margin takes LEDs away
       if (relief == 0) {
         EXPECT_LT(litBits, 0.99 * all) << "case " << cases;  // the steep relief casts shadows
+      } else {
+        EXPECT_LT(maps.lit.swept, static_cast<int>(rig.lights.size()) / 2) << "case " << cases;  // most LEDs stand above the gentle slopes
       }
+      EXPECT_GT(maps.lit.swept, 0) << "case " << cases;  // the lowest LEDs are swept on both reliefs
       ++cases;
     }
   EXPECT_EQ(cases, 4);
