@@ -1493,11 +1493,8 @@ private:
     PaperModelSweep(Fitter& fitter, bool enable)
         : f(fitter), on(enable), keep(fitter.opt_), vis(fitter.pb_.vis), clear(fitter.pb_.clear), priorDeg(fitter.pb_.prior_deg) {
       if (!on) return;
-      f.opt_.stray_light = false;
-      f.opt_.cast_shadows = false;
-      f.opt_.shadow_ratio_horizon_deg = 0;
-      f.opt_.normal_prior_spread = 0;
-      f.opt_.fresnel_theta_d = false;
+      applyPaperSettings(f.opt_);
+      f.opt_.ndf_per_channel = keep.ndf_per_channel;  // the bases' form stays what the fit returns
       f.pb_.vis = nullptr;
       f.pb_.clear = nullptr;
       f.pb_.prior_deg = nullptr;

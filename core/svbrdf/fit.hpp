@@ -101,7 +101,8 @@ struct FitOptions {
   // With two measured maps (the SH and the PS normals): a pixel's prior width is the larger of
   // normal_prior_deg and this factor times the angle between the two maps there (where two
   // independent estimates disagree, the start is that uncertain); 0 = normal_prior_deg everywhere.
-  double normal_prior_spread = 0.0;
+  // 3 by default since the twelfth round (docs/benchmarks.md).
+  double normal_prior_spread = 3.0;
   // fitSession: when the session has both results/normals_sh.exr and normals_ps.exr (`microdome
   // normals` writes both), start from their per-pixel mean (FitInput::alternative_normals).
   bool fuse_ps_normals = true;
@@ -125,13 +126,13 @@ struct FitOptions {
   // Cast shadows by geometry: the fit integrates its current normals to a relief (core/height,
   // DCT) and leaves out the observations of every LED the relief hides from a pixel (the horizon
   // sweep of core/rig/led_visibility.hpp, with cast_shadow_tol_um of tolerance); refreshed after
-  // every kept iteration.
-  bool cast_shadows = false;
+  // every kept iteration. On by default since the twelfth round (docs/benchmarks.md).
+  bool cast_shadows = true;
   double cast_shadow_tol_um = 0.05;
   // With cast_shadows: the ratio test (shadow_ratio) only for the LEDs that stand less than this
   // many degrees above the relief's horizon at the pixel (where the integrated relief, smoother than
   // the truth, may miss a shadow); 0 = the ratio test for all LEDs.
-  double shadow_ratio_horizon_deg = 0.0;
+  double shadow_ratio_horizon_deg = 10.0;
   double noise_floor = 0.0;         // DN/s: observations below are not used as shadow evidence
   double saturation_dn_per_s = 0.0; // > 0: observations at or above are saturated (else FitInput's levels)
   // Saturated observations are censored (a lower bound: they count only while the prediction is
@@ -142,7 +143,7 @@ struct FitOptions {
   // at the zenith down to about 3 % at grazing angles): diffuse, unshadowed light proportional to
   // the lit LED's power, modelled per light as fraction(theta) cos(theta) falloff intensity (linear
   // in the LED's polar angle theta between the two fractions) and per basis by ambient_rgb.
-  bool stray_light = false;  // on, whatever the data (fit --accurate); docs/benchmarks.md tenth round
+  bool stray_light = false;  // on, whatever the data (fit --stray-light on)
   // Where stray_light is false: decide it from the data (fit --stray-light auto, the default).
   // Once K is known, the sweep's sub-sample is fitted with and without the stray model from the
   // same labels, and the model is used when it lowers the CV error by more than stray_auto_margin.
@@ -164,15 +165,19 @@ struct FitOptions {
   void validate() const;            // throws InputError
 };
 
-// The fit's extensions that together bring the simulated presets' normals under 1 degree
-// (docs/benchmarks.md, tenth round): the stray-light model, cast shadows with the ratio test near
-// the horizon only (10 degrees), and the prior's width from the SH / PS disagreement (3 x). The
-// automatic K still sweeps the paper's model (k_sweep_paper_model). `fit --accurate`.
-inline void applyAccuracySettings(FitOptions& o) {
-  o.stray_light = true;
-  o.cast_shadows = true;
-  o.shadow_ratio_horizon_deg = 10;
-  o.normal_prior_spread = 3;
+// The paper's model and protocol alone (`fit --paper`): no stray-light model, no cast shadows by
+// geometry (the ratio test for every LED), one prior width everywhere, one NDF and a constant Fresnel
+// colour per basis. The defaults add the first three (the tenth to twelfth rounds of
+// docs/benchmarks.md: they bring the simulated presets' normals under 1 degree); this is the
+// comparison with the paper, and what the automatic K sweeps (k_sweep_paper_model).
+inline void applyPaperSettings(FitOptions& o) {
+  o.stray_light = false;
+  o.stray_light_auto = false;
+  o.cast_shadows = false;
+  o.shadow_ratio_horizon_deg = 0;
+  o.normal_prior_spread = 0;
+  o.ndf_per_channel = false;
+  o.fresnel_theta_d = false;
 }
 
 struct IterationReport {

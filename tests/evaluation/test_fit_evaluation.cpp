@@ -30,8 +30,8 @@ struct Fixture {
   fs::path scratch;  // per-process scratch space
   Fixture() {
     // The version names the fit's defaults the cached fits were made with (v2: the stray-light
-    // decision, eleventh round); a build folder keeps older versions' data, so bump it with them.
-    dir = fs::path(MICRODOME_BINARY_DIR) / "test-data" / "fit-evaluation-v2";
+    // decision, eleventh round; v3: cast shadows and the prior spread, twelfth round); a build folder keeps older versions' data, so bump it with them.
+    dir = fs::path(MICRODOME_BINARY_DIR) / "test-data" / "fit-evaluation-v3";
     scratch = fs::temp_directory_path() / ("md-test-fit-eval-" + std::to_string(::getpid()));
     fs::remove_all(scratch);
     fs::create_directories(scratch);
@@ -382,15 +382,22 @@ TEST(FitEvaluation, CliFitShadowOptions) {
   if (bin.empty()) GTEST_SKIP() << "the microdome CLI is not built";
   const fs::path copy = copyOfS3("s3-fit");
   const std::string base = bin.string() + " fit " + copy.string() + " --k 1 --max-iterations 1 --quiet";
-  const std::string cmd = base + " --cast-shadows on --shadow-ratio 0 --shadow-ratio-horizon 10 2>/dev/null >/dev/null";
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  const Json j = readJsonFile(copy / "results" / "svbrdf" / "fit.json");
+  auto fit = [&](const std::string& extra) {
+    const std::string cmd = base + extra + " 2>/dev/null >/dev/null";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    return readJsonFile(copy / "results" / "svbrdf" / "fit.json");
+  };
+  const Json j = fit(" --cast-shadows on --shadow-ratio 0 --shadow-ratio-horizon 5");
   ASSERT_TRUE(j.contains("options"));
   EXPECT_TRUE(j["options"]["cast_shadows"].get<bool>());
   EXPECT_EQ(j["options"]["shadow_ratio"].get<double>(), 0.0);
-  EXPECT_EQ(j["options"]["shadow_ratio_horizon_deg"].get<double>(), 10.0);
+  EXPECT_EQ(j["options"]["shadow_ratio_horizon_deg"].get<double>(), 5.0);
   EXPECT_EQ(j["excluded"]["shadow"].get<long long>(), 0);  // no ratio test
-  EXPECT_TRUE(j["excluded"].contains("cast_shadow"));
+  EXPECT_GT(j["excluded"]["cast_shadow"].get<long long>(), 0);  // the relief of roughness-s3 hides some LEDs
+  const Json off = fit(" --cast-shadows off");
+  EXPECT_FALSE(off["options"]["cast_shadows"].get<bool>());
+  EXPECT_EQ(off["excluded"]["cast_shadow"].get<long long>(), 0);
+  EXPECT_GT(off["excluded"]["shadow"].get<long long>(), 0);  // the ratio test for every LED
   expectRefused(base + " --shadow-ratio 2");
   expectRefused(base + " --shadow-ratio-horizon 90");
 }
@@ -464,28 +471,34 @@ TEST(FitEvaluation, CliFitFresnelOption) {
                 " --materials 1 --shadow-ratio 2");
 }
 
-// `fit --accurate` switches on the extensions of svbrdf::applyAccuracySettings (recorded in fit.json),
-// and a flag given beside it overrides its part.
-TEST(FitEvaluation, CliFitAccurate) {
+// `fit --paper` switches the defaults' extensions off (svbrdf::applyPaperSettings, recorded in
+// fit.json), a flag given beside it overrides its part, and without it the defaults are recorded.
+TEST(FitEvaluation, CliFitPaper) {
   const fs::path bin = cliBinary();
   if (bin.empty()) GTEST_SKIP() << "the microdome CLI is not built";
-  const fs::path copy = copyOfS3("s3-accurate");
+  const fs::path copy = copyOfS3("s3-paper");
   auto options = [&](const std::string& extra) {
-    const std::string cmd = bin.string() + " fit " + copy.string() + " --k 1 --max-iterations 1 --quiet --accurate" + extra +
+    const std::string cmd = bin.string() + " fit " + copy.string() + " --k 1 --max-iterations 1 --quiet" + extra +
                             " 2>/dev/null >/dev/null";
     EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
     return readJsonFile(copy / "results" / "svbrdf" / "fit.json")["options"];
   };
-  const Json a = options("");
-  EXPECT_TRUE(a.contains("stray_light"));
-  EXPECT_TRUE(a["cast_shadows"].get<bool>());
-  EXPECT_EQ(a["shadow_ratio_horizon_deg"].get<double>(), 10.0);
-  EXPECT_EQ(a["normal_prior_spread"].get<double>(), 3.0);
-  EXPECT_EQ(a["k_sweep"].get<std::string>(), "paper-model");
-  const Json b = options(" --cast-shadows off --normal-prior-spread 0");
-  EXPECT_FALSE(b["cast_shadows"].get<bool>());
-  EXPECT_EQ(b["normal_prior_spread"].get<double>(), 0.0);
-  EXPECT_TRUE(b.contains("stray_light"));
+  const Json d = options("");
+  EXPECT_EQ(d["stray_light_mode"].get<std::string>(), "auto");
+  EXPECT_TRUE(d["cast_shadows"].get<bool>());
+  EXPECT_EQ(d["shadow_ratio_horizon_deg"].get<double>(), 10.0);
+  EXPECT_EQ(d["normal_prior_spread"].get<double>(), 3.0);
+  EXPECT_EQ(d["k_sweep"].get<std::string>(), "paper-model");
+  const Json a = options(" --paper");
+  EXPECT_EQ(a["stray_light_mode"].get<std::string>(), "off");
+  EXPECT_FALSE(a.contains("stray_light"));
+  EXPECT_FALSE(a["cast_shadows"].get<bool>());
+  EXPECT_EQ(a["shadow_ratio_horizon_deg"].get<double>(), 0.0);
+  EXPECT_EQ(a["normal_prior_spread"].get<double>(), 0.0);
+  const Json b = options(" --paper --cast-shadows on --normal-prior-spread 2");
+  EXPECT_TRUE(b["cast_shadows"].get<bool>());
+  EXPECT_EQ(b["normal_prior_spread"].get<double>(), 2.0);
+  EXPECT_EQ(b["stray_light_mode"].get<std::string>(), "off");
 }
 
 // A fit with the stray-light model records it in fit.json, and the evaluation adds the same term:

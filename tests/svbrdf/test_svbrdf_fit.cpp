@@ -446,6 +446,7 @@ TEST(SvbrdfFit, PriorWidthFollowsTheDisagreementOfTheTwoMaps) {
   FitOptions opt = quickOptions();
   opt.max_iterations = 3;
   opt.sh_choice_margin = 1;  // the mean of the two maps is the centre everywhere
+  opt.normal_prior_spread = 0;  // one width everywhere (the default is 3)
   const FitResult fixedWidth = fitSvbrdf(in, opt);
   opt.normal_prior_spread = 3;
   const FitResult spread = fitSvbrdf(in, opt);

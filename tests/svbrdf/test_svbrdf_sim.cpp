@@ -162,6 +162,7 @@ TEST(SvbrdfSim, CastShadowsOfTheFittedReliefAreLeftOut) {
   // fitted relief's horizon (FitOptions::shadow_ratio_horizon_deg), which leaves out fewer.
   opt.cast_shadows = true;
   opt.shadow_ratio = 0.2;
+  opt.shadow_ratio_horizon_deg = 0;  // the ratio test for every LED (the default is 10)
   const FitResult allLeds = fitSession(s, opt);
   opt.shadow_ratio_horizon_deg = 10;
   const FitResult nearHorizon = fitSession(s, opt);

@@ -96,7 +96,7 @@ void BM_FitSynthetic(benchmark::State& state) {
   opt.K = 3;
   opt.max_iterations = 3;
   if (const char* e = std::getenv("MD_BENCH_NOISE_REL")) opt.observation_noise_rel = std::atof(e);
-  if (std::getenv("MD_BENCH_ACCURATE")) applyAccuracySettings(opt);  // fit --accurate; the switches below override
+  if (std::getenv("MD_BENCH_PAPER")) applyPaperSettings(opt);  // fit --paper; the switches below override
   if (const char* p = std::getenv("MD_BENCH_PRIOR_DEG")) opt.normal_prior_deg = std::atof(p);
   if (const char* p = std::getenv("MD_BENCH_PRIOR_SPREAD")) opt.normal_prior_spread = std::atof(p);
   if (const char* p = std::getenv("MD_BENCH_SHADOW_RATIO")) opt.shadow_ratio = std::atof(p);
@@ -156,7 +156,7 @@ void BM_FitSimulated(benchmark::State& state, const std::string& preset) {
   if (const char* k = std::getenv("MD_BENCH_K")) opt.K = std::atoi(k);
   opt.stray_light = std::getenv("MD_BENCH_FIT_STRAY") != nullptr;
   opt.ndf_per_channel = benchNdfPerChannel();
-  if (std::getenv("MD_BENCH_ACCURATE")) applyAccuracySettings(opt);  // fit --accurate; the switches below override
+  if (std::getenv("MD_BENCH_PAPER")) applyPaperSettings(opt);  // fit --paper; the switches below override
   if (const char* p = std::getenv("MD_BENCH_PRIOR_DEG")) opt.normal_prior_deg = std::atof(p);
   if (const char* p = std::getenv("MD_BENCH_PRIOR_SPREAD")) opt.normal_prior_spread = std::atof(p);
   if (const char* p = std::getenv("MD_BENCH_SHADOW_RATIO")) opt.shadow_ratio = std::atof(p);

@@ -24,8 +24,8 @@ const char* kMerlUsage =
     "  --init sh|ps       initial normals: SH-pattern normals (default, the paper's pipeline) or the\n"
     "                     fit's own photometric stereo (no SH patterns simulated; faster)\n"
     "  --ndf mono|rgb     one NDF per basis (the paper's model, default) or one per colour channel\n"
-    "  --fresnel constant|theta-d, --stray-light on|off|auto, --cast-shadows on|off, --shadow-ratio F\n"
-    "                     the fit's options of the same names (microdome fit --help; defaults the fit's)\n"
+    "  --paper, --fresnel constant|theta-d, --stray-light on|off|auto, --cast-shadows on|off,\n"
+    "  --shadow-ratio F   the fit's options of the same names (microdome fit --help; defaults the fit's)\n"
     "  --no-stray, --no-shadows  simulate without stray light / cast shadows (diagnostics)\n"
     "  --discard-sessions remove each session after measuring it\n";
 
@@ -42,8 +42,8 @@ const char* kRoughUsage =
     "  --init sh|ps       initial normals: SH-pattern normals (default, the paper's pipeline) or the\n"
     "                     fit's own photometric stereo (no SH patterns simulated; faster)\n"
     "  --ndf mono|rgb     one NDF per basis (the paper's model, default) or one per colour channel\n"
-    "  --fresnel constant|theta-d, --stray-light on|off|auto, --cast-shadows on|off, --shadow-ratio F\n"
-    "                     the fit's options of the same names (microdome fit --help; defaults the fit's)\n"
+    "  --paper, --fresnel constant|theta-d, --stray-light on|off|auto, --cast-shadows on|off,\n"
+    "  --shadow-ratio F   the fit's options of the same names (microdome fit --help; defaults the fit's)\n"
     "  --no-stray, --no-shadows  simulate without stray light / cast shadows (diagnostics)\n"
     "  --discard-sessions remove each session after measuring it\n";
 
@@ -70,6 +70,7 @@ eval::ExperimentOptions commonOptions(const Args& args) {
   o.sim.render.stray_light = !args.has("no-stray");
   o.sim.render.shadows = !args.has("no-shadows");
   o.initial_normals = args.oneOf("init", {"sh", "ps"}, "sh");
+  if (args.has("paper")) svbrdf::applyPaperSettings(o.fit);  // the flags below still override it
   o.fit.ndf_per_channel = args.oneOf("ndf", {"mono", "rgb"}, "mono") == "rgb";
   o.fit.fresnel_theta_d = args.oneOf("fresnel", {"constant", "theta-d"}, "constant") == "theta-d";
   {
@@ -103,8 +104,8 @@ std::vector<std::string> parseMaterials(const std::string& s) {
 }
 
 int runMerl(const std::vector<std::string>& argv) {
-  const Args args(argv, {"discard-sessions", "no-stray", "no-shadows"});
-  args.allowOnly({"out", "materials", "size", "lights", "seed", "iterations", "discard-sessions", "init", "no-stray", "no-shadows", "ndf", "stray-light", "cast-shadows", "shadow-ratio", "fresnel"});
+  const Args args(argv, {"discard-sessions", "no-stray", "no-shadows", "paper"});
+  args.allowOnly({"out", "materials", "size", "lights", "seed", "iterations", "discard-sessions", "init", "no-stray", "no-shadows", "ndf", "stray-light", "cast-shadows", "shadow-ratio", "fresnel", "paper"});
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional()[0] + "'");
   const eval::ExperimentOptions o = commonOptions(args);
   const auto materials = parseMaterials(args.get("materials", "all"));
@@ -124,8 +125,8 @@ int runMerl(const std::vector<std::string>& argv) {
 }
 
 int runRoughness(const std::vector<std::string>& argv) {
-  const Args args(argv, {"discard-sessions", "no-stray", "no-shadows"});
-  args.allowOnly({"out", "size", "lights", "seed", "k", "iterations", "discard-sessions", "init", "no-stray", "no-shadows", "ndf", "stray-light", "cast-shadows", "shadow-ratio", "fresnel"});
+  const Args args(argv, {"discard-sessions", "no-stray", "no-shadows", "paper"});
+  args.allowOnly({"out", "size", "lights", "seed", "k", "iterations", "discard-sessions", "init", "no-stray", "no-shadows", "ndf", "stray-light", "cast-shadows", "shadow-ratio", "fresnel", "paper"});
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional()[0] + "'");
   eval::ExperimentOptions o = commonOptions(args);
   const long long k = args.integer("k", 1);

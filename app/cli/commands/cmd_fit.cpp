@@ -19,9 +19,9 @@ const char* kUsageText =
     "  every kept iteration; Ctrl-C leaves the last completed iteration on disk (--resume continues).\n"
     "  --k K | --k auto        number of bases (default auto: 10-fold cross-validation, K = 1..--k-max)\n"
     "  --k-max N               largest K tried by --k auto (default 6)\n"
-    "  --accurate              the extensions that bring the simulated presets' normals under 1 degree:\n"
-    "                          --stray-light on --cast-shadows on --shadow-ratio-horizon 10\n"
-    "                          --normal-prior-spread 3 (docs/benchmarks.md; any of them can be overridden)\n"
+    "  --paper                 the paper's model and protocol alone: --stray-light off --cast-shadows off\n"
+    "                          --shadow-ratio-horizon 0 --normal-prior-spread 0 (the defaults add them;\n"
+    "                          docs/benchmarks.md; any of them can be given beside it)\n"
     "  --k-sweep paper|same    --k auto chooses K with the paper's model (default: the options below\n"
     "                          that extend it are off for the choice) or with the fit's own options\n"
     "  --k-small F             --k auto also looks for materials too small to move the global CV\n"
@@ -39,18 +39,18 @@ const char* kUsageText =
     "  --stray-light on|off|auto  model the dome's stray light; auto: when it lowers the CV error on\n"
     "                          the sample by over 1 % (default auto; docs/svbrdf-fit.md)\n"
     "  --cast-shadows on|off   leave out the LEDs the relief of the fitted normals hides from each pixel\n"
-    "                          (default: see docs/svbrdf-fit.md)\n"
+    "                          (default on)\n"
     "  --shadow-ratio F        an observation below F times its prediction is taken for a shadow and\n"
     "                          left out (default: see docs/svbrdf-fit.md; 0 = no such test)\n"
     "  --shadow-ratio-horizon D  with --cast-shadows on: that test only for the LEDs less than D degrees\n"
-    "                          above the fitted relief's horizon (default 0: for all LEDs)\n"
+    "                          above the fitted relief's horizon (default 10; 0: for all LEDs)\n"
     "  --ndf mono|rgb          one NDF per basis (the paper's model, default) or one per colour channel\n"
     "  --fresnel constant|theta-d  one constant Fresnel colour per basis (the paper's model, default) or\n"
     "                          that colour times 1 + s (1 - cos theta_d), s fitted per basis\n"
     "  --normal-prior-deg D    moving a normal by D degrees from its measured start costs the pixel's\n"
     "                          whole starting misfit (default 1; 0 = no prior)\n"
     "  --normal-prior-spread F with the SH and PS maps: a pixel's prior width is at least F times the\n"
-    "                          angle between the two maps there (default 0: the same width everywhere)\n"
+    "                          angle between the two maps there (default 3; 0: the same width everywhere)\n"
     "  --no-ps-normals         start from the SH normals alone (default: the per-pixel weighted mean\n"
     "                          of results/normals_sh.exr and normals_ps.exr when both exist)\n"
     "  --ps-share F            with both maps: the PS normal's largest share of that mean, where its\n"
@@ -61,13 +61,13 @@ const char* kUsageText =
     "  --quiet                 no progress on stderr\n";
 
 int runFit(const std::vector<std::string>& argv) {
-  const Args args(argv, {"no-normals", "no-ps-normals", "resume", "quiet", "accurate"});
+  const Args args(argv, {"no-normals", "no-ps-normals", "resume", "quiet", "paper"});
   args.allowOnly({"k", "k-max", "max-iterations", "tile", "threads", "heldout-fraction", "seed", "sample-pixels",
                   "no-normals", "no-ps-normals", "ps-share", "sh-choice-margin", "saturation", "stray-light", "ndf", "fresnel",
-                  "normal-prior-deg", "normal-prior-spread", "k-sweep", "k-small", "cast-shadows", "shadow-ratio", "shadow-ratio-horizon", "resume", "quiet", "accurate"});
+                  "normal-prior-deg", "normal-prior-spread", "k-sweep", "k-small", "cast-shadows", "shadow-ratio", "shadow-ratio-horizon", "resume", "quiet", "paper"});
   if (args.positional().size() != 1) throw UsageError("expected one session folder");
   svbrdf::FitOptions o;
-  if (args.has("accurate")) svbrdf::applyAccuracySettings(o);  // the flags below still override it
+  if (args.has("paper")) svbrdf::applyPaperSettings(o);  // the flags below still override it
   const std::string k = args.get("k", "auto");
   if (k == "auto") {
     o.K = 0;
