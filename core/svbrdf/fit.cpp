@@ -1522,6 +1522,11 @@ void Fitter::updateVisibility(const cv::Mat& normals) {
   io.pitch_um = in_.rig->camera.pixel_pitch_um;
   const cv::Mat relief = height::integrateNormals(normals, io);
   const bool horizon = opt_.shadow_ratio_horizon_deg > 0 && opt_.shadow_ratio > 0;
+  // The old maps go first: four maps at once were the fit's peak memory (48 bytes per pixel each).
+  pb_.vis = nullptr;
+  pb_.clear = nullptr;
+  vis_ = LedVisibility{};
+  clear_ = LedVisibility{};
   LedVisibilityMaps maps = ledVisibilityMaps(*in_.rig, relief, opt_.cast_shadow_tol_um, horizon ? opt_.shadow_ratio_horizon_deg : 0.0);
   vis_ = std::move(maps.lit);
   pb_.vis = &vis_;
