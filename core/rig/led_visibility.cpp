@@ -39,21 +39,23 @@ void fillVisibility(const Rig& rig, const cv::Mat& height_um, double tol_um, dou
     const double d = 1 + t * tanMargin;
     return d > 1e-12 ? (t - tanMargin) / d : -1e12;  // an elevation below -90 + margin: never clear
   };
-  // Pixel centres in stage millimetres, as Rig::pixelPosition_mm (x right, y up, z = height).
-  const double pitchMm = pitch * 1e-3;
-  auto px = [&](int c) { return (c + 0.5 - C * 0.5) * pitchMm; };
-  auto py = [&](int r) { return (R * 0.5 - r - 0.5) * pitchMm; };
   // The relief's steepest rise between neighbouring pixels, per pitch, along rows (x) and columns
-  // (y), and its highest point: an LED above every slope casts no shadow (below).
-  double slopeX = 0, slopeY = 0, hMax = -std::numeric_limits<double>::infinity();
-  for (int r = 0; r < R; ++r)
-    for (int c = 0; c < C; ++c) {
-      const double h = height_um.at<float>(r, c);
-      if (!std::isfinite(h)) slopeX = slopeY = hMax = std::numeric_limits<double>::infinity();
-      hMax = std::max(hMax, h);
-      if (c + 1 < C) slopeX = std::max(slopeX, std::abs(double(height_um.at<float>(r, c + 1)) - h) / pitch);
-      if (r + 1 < R) slopeY = std::max(slopeY, std::abs(double(height_um.at<float>(r + 1, c)) - h) / pitch);
-    }
+  // (y), and its highest point: an LED above every slope casts no shadow (below). A relief with a
+  // non-finite height gets no such shortcut.
+  double slopeX = std::numeric_limits<double>::infinity(), slopeY = slopeX, hMax = slopeX;
+  if (cv::checkRange(height_um)) {
+    auto steepest = [&](const cv::Mat& a, const cv::Mat& b) {
+      if (a.empty()) return 0.0;
+      cv::Mat d;
+      cv::absdiff(a, b, d);
+      double hi = 0;
+      cv::minMaxLoc(d, nullptr, &hi);
+      return hi / pitch;
+    };
+    slopeX = C > 1 ? steepest(height_um.colRange(1, C), height_um.colRange(0, C - 1)) : 0.0;
+    slopeY = R > 1 ? steepest(height_um.rowRange(1, R), height_um.rowRange(0, R - 1)) : 0.0;
+    cv::minMaxLoc(height_um, nullptr, &hMax);
+  }
   // Tasks of 16 LEDs (a quarter of a 64-LED word): the LEDs are numbered ring by ring from the
   // zenith, so the low, swept ones crowd into the last words, and whole words balanced badly over
   // the threads. Each task writes its LEDs' bits into its own 16-bit plane per map (contiguous, one
@@ -103,7 +105,10 @@ void fillVisibility(const Rig& rig, const cv::Mat& height_um, double tol_um, dou
           if (!directional) {  // the farthest point of the field (a corner) at the relief's top
             double far = 0;
             for (int cc : {0, C - 1})
-              for (int rr : {0, R - 1}) far = std::max(far, std::hypot(P.x() - px(cc), P.y() - py(rr)));
+              for (int rr : {0, R - 1}) {
+                const Eigen::Vector3d x = rig.pixelPosition_mm(cc, rr);
+                far = std::max(far, std::hypot(P.x() - x.x(), P.y() - x.y()));
+              }
             tanMin = (P.z() - hMax * 1e-3) / std::max(1e-9, far);
           }
           const double slack = 1e-9 + 1e-6 * rise;
@@ -121,8 +126,9 @@ void fillVisibility(const Rig& rig, const cv::Mat& height_um, double tol_um, dou
         }
         auto tanElevation = [&](int r, int c) {
           if (directional) return P.z() / hl;
-          const double dx = P.x() - px(c), dy = P.y() - py(r);
-          return (P.z() - height_um.at<float>(r, c) * 1e-3) / std::max(1e-9, std::sqrt(dx * dx + dy * dy));
+          const Eigen::Vector3d x = rig.pixelPosition_mm(c, r, height_um.at<float>(r, c));
+          const double dx = P.x() - x.x(), dy = P.y() - x.y();
+          return (P.z() - x.z()) / std::max(1e-9, std::sqrt(dx * dx + dy * dy));
         };
         auto at = [&](int r, int c) { return static_cast<size_t>(r) * static_cast<size_t>(C) + static_cast<size_t>(c); };
         if (sweepLit && sweepClear) {

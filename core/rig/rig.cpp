@@ -9,12 +9,6 @@
 
 namespace md {
 
-Eigen::Vector3d Rig::pixelPosition_mm(double col, double row, double height_um) const {
-  const double pitch_mm = camera.pixel_pitch_um * 1e-3;
-  return {(col + 0.5 - camera.width * 0.5) * pitch_mm, (camera.height * 0.5 - row - 0.5) * pitch_mm,
-          height_um * 1e-3};
-}
-
 Eigen::Vector3d Rig::lightDirection(size_t index, const Eigen::Vector3d& point_mm) const {
   const Light& l = lights.at(index);
   if (light_model == LightModel::Directional) return l.direction;

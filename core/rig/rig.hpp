@@ -40,8 +40,12 @@ struct Rig {
   std::vector<Light> lights;
   CameraModel camera;
 
-  // Stage-frame position (mm) of pixel centre (col, row) at height `height_um` above the stage.
-  Eigen::Vector3d pixelPosition_mm(double col, double row, double height_um = 0.0) const;
+  // Stage-frame position (mm) of pixel centre (col, row) at height `height_um` above the stage
+  // (inline: the LED visibility calls it per pixel and LED).
+  Eigen::Vector3d pixelPosition_mm(double col, double row, double height_um = 0.0) const {
+    const double pitch_mm = camera.pixel_pitch_um * 1e-3;
+    return {(col + 0.5 - camera.width * 0.5) * pitch_mm, (camera.height * 0.5 - row - 0.5) * pitch_mm, height_um * 1e-3};
+  }
   // Unit vector from `point_mm` toward light `index` (for directional lights, its direction).
   Eigen::Vector3d lightDirection(size_t index, const Eigen::Vector3d& point_mm) const;
   // Irradiance per unit of intensity_rgb on a surface facing the light at `point_mm`
