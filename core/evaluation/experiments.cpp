@@ -48,6 +48,9 @@ Session simulateAndFit(const fs::path& dir, const std::string& preset, const Exp
     normals::SessionNormalsOptions no;
     no.method = normals::Method::Sh;
     normals::computeSessionNormals(s, no, {}, cancel);
+  } else if (opt.initial_normals == "truth") {
+    // a diagnostic: the simulator's own normals as the fit's start (results/normals.exr)
+    s.writeResultExr("normals", loadGroundTruth(s).normals);
   }
   svbrdf::FitOptions fo = opt.fit;
   fo.resume = false;
@@ -65,11 +68,24 @@ cv::Mat fittedNormals(const Session& s) {
 
 ExperimentOptions::ExperimentOptions() { fit.K = 1; }
 
+void applyIdealSettings(ExperimentOptions& o) {
+  o.sim.sensor.noise = false;
+  o.sim.render.stray_light = false;
+  o.sim.render.shadows = false;
+  o.sim.led_intensity_spread = 0;
+  o.sim.led_colour_spread = 0;
+  o.sim.drift = sim::DriftOptions{};
+  o.initial_normals = "truth";
+  svbrdf::applyPaperSettings(o.fit);
+  o.fit.refine_normals = false;
+}
+
 void ExperimentOptions::validate() const {
   if (size < 16 || size > 4096) throw InputError("experiment", "size", "must be 16..4096 pixels");
   if (work_dir.empty()) throw InputError("experiment", "out", "a work folder is required");
-  if (initial_normals != "sh" && initial_normals != "ps")
-    throw InputError("experiment", "initial_normals", "expected \"sh\" or \"ps\", found \"" + initial_normals + "\"");
+  if (initial_normals != "sh" && initial_normals != "ps" && initial_normals != "truth")
+    throw InputError("experiment", "initial_normals",
+                     "expected \"sh\", \"ps\" or \"truth\", found \"" + initial_normals + "\"");
   sim.validate();
   fit.validate();
 }

@@ -32,6 +32,14 @@ struct ExperimentOptions {
   void validate() const;
 };
 
+// The "ideal" diagnostic (`experiment merl|roughness --ideal`): what the fit's model can recover
+// from the dome's view of a sample when nothing else is wrong. The simulation has no sensor noise,
+// no stray light, no cast shadows, no LED brightness or colour spread and no drift; the fit keeps
+// the true normals and fits the paper's model alone (applyPaperSettings). On the MERL experiment
+// its slice error is the part due to the model and the geometry of the observations (a zenith
+// camera sees theta_h close to theta_d on a near-flat sample), not to the data or the fit.
+void applyIdealSettings(ExperimentOptions& o);
+
 struct MerlRow {
   std::string material;
   double slice_error = 0;   // relative RMS along the 135 degree slice (green)

@@ -323,6 +323,40 @@ TEST(FitEvaluation, MerlExperimentOnTwoMaterials) {
   EXPECT_THROW(eval::runMerlExperiment({"no-such-material"}, o), InputError);
 }
 
+// The ideal diagnostic: noise-free data and the true normals, kept. What is left is the model's and
+// the geometry's part of the slice error: a zenith camera sees theta_h close to theta_d on a
+// near-flat sample, so the slice's mirror side (theta_h small at theta_d near 45 degrees) is an
+// extrapolation, exact only where the model's theta_d dependence is the truth's.
+TEST(FitEvaluation, MerlIdealSeparatesTheModelFromTheData) {
+  eval::ExperimentOptions o;
+  o.size = 24;
+  o.work_dir = fixture().scratch / "merl-ideal";
+  eval::applyIdealSettings(o);
+  EXPECT_EQ(o.initial_normals, "truth");
+  EXPECT_FALSE(o.fit.refine_normals);
+  EXPECT_FALSE(o.sim.sensor.noise);
+  const eval::MerlSummary paper = eval::runMerlExperiment({"white-fabric", "silver-metallic-paint"}, o);
+  ASSERT_EQ(paper.rows.size(), 2u);
+  // the fit kept the simulator's normals
+  for (const char* m : {"white-fabric", "silver-metallic-paint"}) {
+    const Session s = Session::open(o.work_dir / (std::string("merl-") + m), Session::Mode::ReadOnly);
+    const svbrdf::NormalError e = svbrdf::normalError(s.readResultExr("svbrdf/normals"), eval::loadGroundTruth(s).normals);
+    EXPECT_LT(e.mean_deg, 0.05) << m;  // the EXR's storage precision (a PS start is ~0.5 deg off)
+  }
+  // a diffuse fabric: the paper's model recovers the whole slice
+  EXPECT_LT(paper.rows[0].slice_error, 0.06);
+  // a metallic paint: right where the dome observes, wrong on the mirror side (the SGD Fresnel
+  // rises with theta_d; the constant Fresnel colour extrapolates it flat)
+  EXPECT_LT(paper.rows[1].slice_error_central, 0.08);
+  EXPECT_GT(paper.rows[1].slice_error_mirror_side, 0.3);
+  // with a Fresnel that varies with theta_d, ideal data identify it
+  o.fit.fresnel_theta_d = true;
+  const eval::MerlSummary slope = eval::runMerlExperiment({"silver-metallic-paint"}, o);
+  ASSERT_EQ(slope.rows.size(), 1u);
+  EXPECT_LT(slope.rows[0].slice_error, 0.1);
+  EXPECT_LT(slope.rows[0].slice_error, 0.5 * paper.rows[1].slice_error);
+}
+
 TEST(FitEvaluation, CliEvaluateMembers) {
   const fs::path bin = fs::path(MICRODOME_BINARY_DIR) / "app" / "cli" / "microdome";
   if (!fs::exists(bin)) GTEST_SKIP() << "the microdome CLI is not built at " << bin;
@@ -469,6 +503,26 @@ TEST(FitEvaluation, CliFitFresnelOption) {
   expectRefused(base + " --fresnel schlick");
   expectRefused(bin.string() + " experiment merl --out " + (fixture().scratch / "merl-bad").string() +
                 " --materials 1 --shadow-ratio 2");
+}
+
+// `experiment merl --ideal` runs the diagnostic from the command line: the fit starts from the true
+// normals and keeps them, with the paper's model, and merl.json holds the row.
+TEST(FitEvaluation, CliExperimentMerlIdeal) {
+  const fs::path bin = cliBinary();
+  if (bin.empty()) GTEST_SKIP() << "the microdome CLI is not built";
+  const fs::path out = fixture().scratch / "merl-ideal-cli";
+  const std::string cmd = bin.string() + " experiment merl --ideal --materials white-fabric --size 16 --out " + out.string() +
+                          " 2>/dev/null >/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const Json mj = readJsonFile(out / "merl.json");
+  ASSERT_EQ(mj["rows"].size(), 1u);
+  EXPECT_LT(mj["rows"][0]["slice_error"].get<double>(), 0.1);
+  const Json fj = readJsonFile(out / "merl-white-fabric" / "results" / "svbrdf" / "fit.json");
+  EXPECT_EQ(fj["normals_init"].get<std::string>(), "results/normals.exr");
+  EXPECT_FALSE(fj["options"]["refine_normals"].get<bool>());
+  EXPECT_EQ(fj["options"]["stray_light_mode"].get<std::string>(), "off");
+  expectRefused(bin.string() + " experiment merl --out " + (fixture().scratch / "merl-bad").string() +
+                " --materials 1 --init exact");
 }
 
 // `fit --paper` switches the defaults' extensions off (svbrdf::applyPaperSettings, recorded in

@@ -21,12 +21,19 @@ const char* kMerlUsage =
     "  --lights all|N     point lights (default all 374)\n"
     "  --seed N           simulation seed (default 1)\n"
     "  --iterations N     fit iterations (default the fit's)\n"
-    "  --init sh|ps       initial normals: SH-pattern normals (default, the paper's pipeline) or the\n"
-    "                     fit's own photometric stereo (no SH patterns simulated; faster)\n"
+    "  --init sh|ps|truth initial normals: SH-pattern normals (default, the paper's pipeline), the\n"
+    "                     fit's own photometric stereo (no SH patterns simulated; faster) or the\n"
+    "                     simulator's true normals (a diagnostic)\n"
     "  --ndf mono|rgb     one NDF per basis (the paper's model, default) or one per colour channel\n"
     "  --paper, --fresnel constant|theta-d, --stray-light on|off|auto, --cast-shadows on|off,\n"
-    "  --shadow-ratio F   the fit's options of the same names (microdome fit --help; defaults the fit's)\n"
+    "  --shadow-ratio F, --normal-prior-deg D\n"
+    "                     the fit's options of the same names (microdome fit --help; defaults the fit's)\n"
     "  --no-stray, --no-shadows  simulate without stray light / cast shadows (diagnostics)\n"
+    "  --no-noise         simulate without sensor noise (a diagnostic)\n"
+    "  --fixed-normals    the fit keeps its initial normals (a diagnostic; with --init truth)\n"
+    "  --ideal            what the model alone can recover: no noise, stray light, cast shadows,\n"
+    "                     LED spread or drift; the fit keeps the true normals and fits the paper's\n"
+    "                     model (a diagnostic; docs/evaluation.md)\n"
     "  --discard-sessions remove each session after measuring it\n";
 
 const char* kRoughUsage =
@@ -39,12 +46,15 @@ const char* kRoughUsage =
     "  --seed N           simulation seed (default 1)\n"
     "  --k K              bases of the fit (default 1)\n"
     "  --iterations N     fit iterations (default the fit's)\n"
-    "  --init sh|ps       initial normals: SH-pattern normals (default, the paper's pipeline) or the\n"
-    "                     fit's own photometric stereo (no SH patterns simulated; faster)\n"
+    "  --init sh|ps|truth initial normals: SH-pattern normals (default, the paper's pipeline), the\n"
+    "                     fit's own photometric stereo (no SH patterns simulated; faster) or the\n"
+    "                     simulator's true normals (a diagnostic)\n"
     "  --ndf mono|rgb     one NDF per basis (the paper's model, default) or one per colour channel\n"
     "  --paper, --fresnel constant|theta-d, --stray-light on|off|auto, --cast-shadows on|off,\n"
-    "  --shadow-ratio F   the fit's options of the same names (microdome fit --help; defaults the fit's)\n"
+    "  --shadow-ratio F, --normal-prior-deg D\n"
+    "                     the fit's options of the same names (microdome fit --help; defaults the fit's)\n"
     "  --no-stray, --no-shadows  simulate without stray light / cast shadows (diagnostics)\n"
+
     "  --discard-sessions remove each session after measuring it\n";
 
 eval::ExperimentOptions commonOptions(const Args& args) {
@@ -69,8 +79,12 @@ eval::ExperimentOptions commonOptions(const Args& args) {
   o.keep_sessions = !args.has("discard-sessions");
   o.sim.render.stray_light = !args.has("no-stray");
   o.sim.render.shadows = !args.has("no-shadows");
-  o.initial_normals = args.oneOf("init", {"sh", "ps"}, "sh");
-  if (args.has("paper")) svbrdf::applyPaperSettings(o.fit);  // the flags below still override it
+  o.initial_normals = args.oneOf("init", {"sh", "ps", "truth"}, "sh");
+  if (args.has("ideal")) eval::applyIdealSettings(o);  // the flags below still override it
+  if (args.has("no-noise")) o.sim.sensor.noise = false;
+  if (args.has("fixed-normals")) o.fit.refine_normals = false;
+  if (args.has("paper")) svbrdf::applyPaperSettings(o.fit);
+  if (args.has("init")) o.initial_normals = args.oneOf("init", {"sh", "ps", "truth"}, "sh");
   o.fit.ndf_per_channel = args.oneOf("ndf", {"mono", "rgb"}, "mono") == "rgb";
   o.fit.fresnel_theta_d = args.oneOf("fresnel", {"constant", "theta-d"}, "constant") == "theta-d";
   {
@@ -82,6 +96,8 @@ eval::ExperimentOptions commonOptions(const Args& args) {
   o.fit.cast_shadows = args.oneOf("cast-shadows", {"on", "off"}, o.fit.cast_shadows ? "on" : "off") == "on";
   o.fit.shadow_ratio = args.number("shadow-ratio", o.fit.shadow_ratio);
   if (!(o.fit.shadow_ratio >= 0 && o.fit.shadow_ratio < 1)) throw UsageError("--shadow-ratio must be in [0, 1)");
+  o.fit.normal_prior_deg = args.number("normal-prior-deg", o.fit.normal_prior_deg);
+  if (!(o.fit.normal_prior_deg >= 0 && o.fit.normal_prior_deg <= 90)) throw UsageError("--normal-prior-deg must be 0..90");
   return o;
 }
 
@@ -104,8 +120,9 @@ std::vector<std::string> parseMaterials(const std::string& s) {
 }
 
 int runMerl(const std::vector<std::string>& argv) {
-  const Args args(argv, {"discard-sessions", "no-stray", "no-shadows", "paper"});
-  args.allowOnly({"out", "materials", "size", "lights", "seed", "iterations", "discard-sessions", "init", "no-stray", "no-shadows", "ndf", "stray-light", "cast-shadows", "shadow-ratio", "fresnel", "paper"});
+  const Args args(argv, {"discard-sessions", "no-stray", "no-shadows", "paper", "ideal", "no-noise", "fixed-normals"});
+  args.allowOnly({"out", "materials", "size", "lights", "seed", "iterations", "discard-sessions", "init", "no-stray", "no-shadows",
+                  "ndf", "stray-light", "cast-shadows", "shadow-ratio", "fresnel", "paper", "ideal", "no-noise", "fixed-normals", "normal-prior-deg"});
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional()[0] + "'");
   const eval::ExperimentOptions o = commonOptions(args);
   const auto materials = parseMaterials(args.get("materials", "all"));
@@ -126,7 +143,7 @@ int runMerl(const std::vector<std::string>& argv) {
 
 int runRoughness(const std::vector<std::string>& argv) {
   const Args args(argv, {"discard-sessions", "no-stray", "no-shadows", "paper"});
-  args.allowOnly({"out", "size", "lights", "seed", "k", "iterations", "discard-sessions", "init", "no-stray", "no-shadows", "ndf", "stray-light", "cast-shadows", "shadow-ratio", "fresnel", "paper"});
+  args.allowOnly({"out", "size", "lights", "seed", "k", "iterations", "discard-sessions", "init", "no-stray", "no-shadows", "ndf", "stray-light", "cast-shadows", "shadow-ratio", "fresnel", "paper", "normal-prior-deg"});
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional()[0] + "'");
   eval::ExperimentOptions o = commonOptions(args);
   const long long k = args.integer("k", 1);
