@@ -717,6 +717,10 @@ struct BasisGram {
     yy += o.yy;
     n += o.n;
   }
+  // accumulatePixel fills the lower triangles only (half the work); the solves need the whole Gram
+  void symmetrise() {
+    for (int c = 0; c < 3; ++c) G[c].triangularView<Eigen::StrictlyUpper>() = G[c].transpose();
+  }
 };
 
 // Accumulates one pixel's training observations. `luts` give the current G (and the previous
@@ -824,10 +828,12 @@ void accumulatePixel(const std::vector<Basis>& bases, const Problem& pb, const c
       const double y = ts.Y[c][l];
       Eigen::MatrixXd& G = gram.G[c];
       Eigen::VectorXd& r = gram.r[c];
+      // idx is ascending (bases in order; within one: diffuse, ambient, NDF nodes, slope), so this
+      // fills the lower triangle, down each column; symmetrise() mirrors it once per update
       for (int p = 0; p < m; ++p) {
         const double vp = val[p][c] * s;
         r(idx[p]) += vp * y;
-        for (int q = 0; q < m; ++q) G(idx[p], idx[q]) += vp * val[q][c] * s;
+        for (int q = p; q < m; ++q) G(idx[q], idx[p]) += vp * val[q][c] * s;
       }
       gram.yy += y * y;
       gram.n++;
@@ -1884,6 +1890,7 @@ std::vector<Basis> Fitter::sampleBasisUpdate(const std::vector<Basis>& bases, co
                       ts[t], grams[t]);
   });
   for (int t = 1; t < threads_; ++t) grams[0].add(grams[t]);
+  grams[0].symmetrise();
   return solveBases(grams[0], bases, opt_.stray_light, opt_.fresnel_theta_d);
 }
 
