@@ -50,9 +50,12 @@ int threadCount(int requested) {
   return std::max(1u, std::thread::hardware_concurrency());
 }
 
-// Runs fn(begin, end, thread) over [0, n) in contiguous chunks handed out dynamically.
+// Runs fn(begin, end, thread) over [0, n) in contiguous chunks handed out dynamically, or with
+// fixedOrder chunk j to thread j % threads, in order. Sums that thread t accumulates then do not
+// depend on the scheduling (the fit is reproducible for a given thread count); the reductions
+// that feed the fit (the basis Gram, the CV errors) use it.
 template <typename Fn>
-void parallelFor(int n, int threads, Fn fn, int chunk = 0) {
+void parallelFor(int n, int threads, Fn fn, int chunk = 0, bool fixedOrder = false) {
   if (n <= 0) return;
   threads = std::max(1, std::min(threads, n));
   if (chunk <= 0) chunk = std::max(1, n / (threads * 8));
@@ -61,20 +64,22 @@ void parallelFor(int n, int threads, Fn fn, int chunk = 0) {
     return;
   }
   std::atomic<int> next{0};
+  std::atomic<bool> failed{false};
   std::exception_ptr err;
   std::mutex errMutex;
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t) {
     pool.emplace_back([&, t] {
       try {
-        while (true) {
-          const int b = next.fetch_add(chunk);
+        for (long long j = t; !failed.load(); j += threads) {
+          const long long b = fixedOrder ? j * chunk : next.fetch_add(chunk);
           if (b >= n) break;
-          fn(b, std::min(n, b + chunk), t);
+          fn(static_cast<int>(b), static_cast<int>(std::min<long long>(n, b + chunk)), t);
         }
       } catch (...) {
         std::lock_guard lock(errMutex);
         if (!err) err = std::current_exception();
+        failed.store(true);
         next.store(n);
       }
     });
@@ -1884,11 +1889,14 @@ std::vector<Basis> Fitter::sampleBasisUpdate(const std::vector<Basis>& bases, co
   std::vector<BasisGram> grams(threads_);
   for (auto& g : grams) g.init(K);
   std::vector<ThreadScratch> ts(threads_);
-  parallelFor(P, threads_, [&](int b, int e, int t) {
-    for (int i = b; i < e; ++i)
-      accumulatePixel(bases, pb_, sample_.blk.px[i], sample_.blk.pixelObs(i), W + size_t(i) * K, N + size_t(i) * 3,
-                      ts[t], grams[t]);
-  });
+  parallelFor(
+      P, threads_,
+      [&](int b, int e, int t) {
+        for (int i = b; i < e; ++i)
+          accumulatePixel(bases, pb_, sample_.blk.px[i], sample_.blk.pixelObs(i), W + size_t(i) * K,
+                          N + size_t(i) * 3, ts[t], grams[t]);
+      },
+      0, true);
   for (int t = 1; t < threads_; ++t) grams[0].add(grams[t]);
   grams[0].symmetrise();
   return solveBases(grams[0], bases, opt_.stray_light, opt_.fresnel_theta_d);
@@ -1901,12 +1909,15 @@ Fitter::CvError Fitter::sampleCv(const std::vector<Basis>& bases, const float* W
   std::vector<ThreadScratch> ts(threads_);
   std::vector<double> sse(threads_, 0), sae(threads_, 0);
   std::vector<long long> cnt(threads_, 0);
-  parallelFor(P, threads_, [&](int b, int e, int t) {
-    for (int i = b; i < e; ++i)
-      if (sample_.cv[i])
-        cvPixel(luts, pb_, sample_.blk.px[i], sample_.blk.pixelObs(i), W + size_t(i) * K, N + size_t(i) * 3, ts[t],
-                sse[t], sae[t], cnt[t]);
-  });
+  parallelFor(
+      P, threads_,
+      [&](int b, int e, int t) {
+        for (int i = b; i < e; ++i)
+          if (sample_.cv[i])
+            cvPixel(luts, pb_, sample_.blk.px[i], sample_.blk.pixelObs(i), W + size_t(i) * K, N + size_t(i) * 3,
+                    ts[t], sse[t], sae[t], cnt[t]);
+      },
+      0, true);
   double s = 0, a = 0;
   long long n = 0;
   for (int t = 0; t < threads_; ++t) {
@@ -2388,16 +2399,23 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
       const cv::Rect roi = tl[tIdx];
       loadBlockRoi(*in_.source, roi, threads_, blk, cancel_);
       std::vector<ThreadScratch> ts(threads_);
-      std::vector<PassStats> pst(threads_);
+      // the pass's error sums per chunk (not per thread), added in chunk order: the same whatever
+      // the scheduling, while the chunks stay handed out dynamically (per-pixel work varies)
+      const int np = static_cast<int>(blk.px.size());
+      const int chunk = std::max(1, np / (threads_ * 8));
+      std::vector<PassStats> pst(static_cast<size_t>((np + chunk - 1) / chunk));
       PixelUpdate mode;
       mode.update_normals = opt_.refine_normals;
-      parallelFor(static_cast<int>(blk.px.size()), threads_, [&](int b, int e, int t) {
-        for (int i = b; i < e; ++i) {
-          const cv::Point px = blk.px[i];
-          updatePixel(luts, pb_, px, blk.pixelObs(i), st.W.ptr<float>(px.y, px.x), st.N.ptr<float>(px.y, px.x),
-                      mode, ts[t], pst[t]);
-        }
-      });
+      parallelFor(
+          np, threads_,
+          [&](int b, int e, int t) {
+            for (int i = b; i < e; ++i) {
+              const cv::Point px = blk.px[i];
+              updatePixel(luts, pb_, px, blk.pixelObs(i), st.W.ptr<float>(px.y, px.x), st.N.ptr<float>(px.y, px.x),
+                          mode, ts[t], pst[static_cast<size_t>(b / chunk)]);
+            }
+          },
+          chunk);
       for (const auto& p : pst) total.add(p);
       pixelLights_ += double(blk.px.size()) * L;
       const double f = 0.3 + 0.7 * ((it - 1) + double(tIdx + 1) / tl.size()) / opt_.max_iterations;

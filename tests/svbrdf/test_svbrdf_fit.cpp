@@ -431,6 +431,32 @@ TEST(SvbrdfFit, TwoMeasuredNormalMapsStartFromTheirMean) {
 // the bases' lobes differ per channel, which the paper's model cannot fit (so the prior holds the
 // normals near their start). With the spread the left half moves toward the truth; the right half,
 // where the maps agree, keeps the same prior and the same result.
+// The same input gives the same fit, bit for bit, for a given thread count: the reductions that
+// feed the fit (the basis Gram, the CV errors) and the pass's error sums do not depend on how the
+// threads were scheduled. Four threads share this machine's cores, so the chunks' hand-out differs
+// from run to run (before the fix, three CLI fits of a 64^2 coin gave three different bases.json).
+TEST(SvbrdfFit, RepeatedFitsAreIdentical) {
+  Truth t;
+  auto src = makeSyntheticSource(t.rig, t.bases, t.w, t.n);
+  FitInput in;
+  in.source = src.get();
+  in.rig = &t.rig;
+  in.initial_normals = perturbNormals(t.n, 2.0, 3);
+  FitOptions opt = quickOptions();
+  opt.threads = 4;
+  opt.max_iterations = 2;
+  const FitResult a = fitSvbrdf(in, opt);
+  for (int run = 0; run < 3; ++run) {
+    const FitResult b = fitSvbrdf(in, opt);
+    ASSERT_EQ(b.svbrdf.K(), a.svbrdf.K());
+    EXPECT_EQ(cv::norm(a.svbrdf.normals, b.svbrdf.normals, cv::NORM_INF), 0.0) << "run " << run;
+    EXPECT_EQ(cv::norm(a.svbrdf.weights, b.svbrdf.weights, cv::NORM_INF), 0.0) << "run " << run;
+    EXPECT_EQ(basesToJson(a.svbrdf.bases).dump(), basesToJson(b.svbrdf.bases).dump()) << "run " << run;
+    ASSERT_EQ(a.report.iterations.size(), b.report.iterations.size());
+    EXPECT_EQ(a.report.iterations.back().heldout_rmse, b.report.iterations.back().heldout_rmse);
+  }
+}
+
 TEST(SvbrdfFit, PriorWidthFollowsTheDisagreementOfTheTwoMaps) {
   Truth t;
   t.bases[0] = perChannelBeckmann({0.3, 0.15, 0.08}, 0.5, {0.07, 0.2, 0.4}, {1.0, 0.9, 0.8});
