@@ -32,7 +32,7 @@ struct ExperimentOptions {
   void validate() const;
 };
 
-// The "ideal" diagnostic (`experiment merl|roughness --ideal`): what the fit's model can recover
+// The "ideal" diagnostic (`experiment merl --ideal`): what the fit's model can recover
 // from the dome's view of a sample when nothing else is wrong. The simulation has no sensor noise,
 // no stray light, no cast shadows, no LED brightness or colour spread and no drift; the fit keeps
 // the true normals and fits the paper's model alone (applyPaperSettings). On the MERL experiment

@@ -80,7 +80,6 @@ void parallelFor(int n, int threads, Fn fn, int chunk = 0, bool fixedOrder = fal
         std::lock_guard lock(errMutex);
         if (!err) err = std::current_exception();
         failed.store(true);
-        next.store(n);
       }
     });
   }

@@ -54,7 +54,6 @@ const char* kRoughUsage =
     "  --shadow-ratio F, --normal-prior-deg D\n"
     "                     the fit's options of the same names (microdome fit --help; defaults the fit's)\n"
     "  --no-stray, --no-shadows  simulate without stray light / cast shadows (diagnostics)\n"
-
     "  --discard-sessions remove each session after measuring it\n";
 
 eval::ExperimentOptions commonOptions(const Args& args) {
@@ -79,14 +78,14 @@ eval::ExperimentOptions commonOptions(const Args& args) {
   o.keep_sessions = !args.has("discard-sessions");
   o.sim.render.stray_light = !args.has("no-stray");
   o.sim.render.shadows = !args.has("no-shadows");
-  o.initial_normals = args.oneOf("init", {"sh", "ps", "truth"}, "sh");
   if (args.has("ideal")) eval::applyIdealSettings(o);  // the flags below still override it
+  if (args.has("paper")) svbrdf::applyPaperSettings(o.fit);
   if (args.has("no-noise")) o.sim.sensor.noise = false;
   if (args.has("fixed-normals")) o.fit.refine_normals = false;
-  if (args.has("paper")) svbrdf::applyPaperSettings(o.fit);
-  if (args.has("init")) o.initial_normals = args.oneOf("init", {"sh", "ps", "truth"}, "sh");
-  o.fit.ndf_per_channel = args.oneOf("ndf", {"mono", "rgb"}, "mono") == "rgb";
-  o.fit.fresnel_theta_d = args.oneOf("fresnel", {"constant", "theta-d"}, "constant") == "theta-d";
+  o.initial_normals = args.oneOf("init", {"sh", "ps", "truth"}, o.initial_normals);
+  o.fit.ndf_per_channel = args.oneOf("ndf", {"mono", "rgb"}, o.fit.ndf_per_channel ? "rgb" : "mono") == "rgb";
+  o.fit.fresnel_theta_d =
+      args.oneOf("fresnel", {"constant", "theta-d"}, o.fit.fresnel_theta_d ? "theta-d" : "constant") == "theta-d";
   {
     const std::string stray = args.oneOf("stray-light", {"on", "off", "auto"},
                                          o.fit.stray_light ? "on" : o.fit.stray_light_auto ? "auto" : "off");
