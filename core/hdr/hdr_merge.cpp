@@ -266,7 +266,7 @@ MergeResult mergeBracketWithDarks(const std::vector<cv::Mat>& frames16, const st
       res.ratio_checks.push_back(rc);
     }
   }
-  if (res.invalid_fraction > 0.5)
+  if (res.invalid_fraction > 0.5 && !opt.dark_bracket)
     res.warnings.push_back(w + ": " + fmt(100 * res.invalid_fraction, 3) +
                            " % of pixels have no valid exposure (all saturated or too dark)");
   return res;
@@ -396,6 +396,7 @@ SessionMergeStats mergeSessionWithStats(Session& s, const MergeOptions& optIn, c
     }
     MergeOptions opt = optIn;
     opt.condition = c.id;
+    opt.dark_bracket = c.kind == ConditionKind::Dark;
     std::vector<cv::Mat> darks;
     if (!darkByExposure.empty() && c.kind != ConditionKind::Dark)
       for (size_t k = 0; k < exps.size(); ++k) darks.push_back(darkFor(exps[k], frames[k]));
@@ -412,9 +413,11 @@ SessionMergeStats mergeSessionWithStats(Session& s, const MergeOptions& optIn, c
     info.dynamic_range_db = r.dynamic_range_db;
     info.invalid_fraction = r.invalid_fraction;
     s.writeHdr(info, r.image);  // half floats, with a power-of-two scale when brighter than the half range
-    maxInvalid = std::max(maxInvalid, r.invalid_fraction);
-    minDr = std::min(minDr, r.dynamic_range_db);
-    maxDr = std::max(maxDr, r.dynamic_range_db);
+    if (!opt.dark_bracket) {  // a dark frame is all "too dark" and has no dynamic range to speak of
+      maxInvalid = std::max(maxInvalid, r.invalid_fraction);
+      minDr = std::min(minDr, r.dynamic_range_db);
+      maxDr = std::max(maxDr, r.dynamic_range_db);
+    }
     ++st.merged;
   }
   if (progress) progress(1.0, "HDR done");
@@ -430,7 +433,7 @@ SessionMergeStats mergeSessionWithStats(Session& s, const MergeOptions& optIn, c
                    {"skipped_existing", st.skipped_existing},
                    {"warnings", st.warnings.size()},
                    {"max_invalid_fraction", maxInvalid},
-                   {"dynamic_range_db_min", minDr},
+                   {"dynamic_range_db_min", std::isfinite(minDr) ? minDr : 0.0},
                    {"dynamic_range_db_max", maxDr}};
     s.addHistory("hdr", params);
   }

@@ -40,6 +40,9 @@ struct MergeOptions {
   int exposure_check_min_pixels = 100;
   bool exposure_mismatch_is_error = false;  // false: warning in MergeResult::warnings
   std::string condition;                    // for messages only ("L000")
+  // The bracket is a dark condition (no light on): "no valid exposure" is what it is meant to show,
+  // so it is not a warning. invalid_fraction is still reported.
+  bool dark_bracket = false;
   void validate() const;
 };
 

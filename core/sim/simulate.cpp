@@ -310,6 +310,7 @@ SimReport simulateSession(const fs::path& out_dir, const std::string& preset, in
         t = Clock::now();
         hdr::MergeOptions m2 = mo;
         m2.condition = c.id;
+        m2.dark_bracket = c.kind == ConditionKind::Dark;
         hdr::MergeResult mr;
         if (useDark && c.kind != ConditionKind::Dark) {
           const cv::Mat dark = simulateFrame(cv::Mat::zeros(field, CV_32FC3), ex.back(), opt.sensor, mixSeed(seed, 0xda4c));

@@ -184,6 +184,16 @@ TEST(HdrMerge, AllSaturatedImageIsReported) {
   EXPECT_NE(r.warnings.back().find("no valid exposure"), std::string::npos);
 }
 
+TEST(HdrMerge, ADarkBracketIsNotWarnedForBeingDark) {
+  MergeOptions opt;
+  const std::vector<cv::Mat> frames{cv::Mat(16, 16, CV_16UC1, cv::Scalar(0)), cv::Mat(16, 16, CV_16UC1, cv::Scalar(1))};
+  EXPECT_FALSE(mergeBracket(frames, {100, 800}, opt).warnings.empty());  // a light condition this dark is wrong
+  opt.dark_bracket = true;
+  const MergeResult r = mergeBracket(frames, {100, 800}, opt);
+  EXPECT_DOUBLE_EQ(r.invalid_fraction, 1.0);  // still reported
+  EXPECT_TRUE(r.warnings.empty()) << r.warnings.front();
+}
+
 TEST(HdrMerge, WrongDeclaredExposureIsDetected) {
   SensorModel s;
   MergeOptions opt;
@@ -343,6 +353,7 @@ TEST(HdrMergeSession, MergesFramesResumesAndRecordsInfo) {
   ASSERT_FALSE(s.history().empty());
   EXPECT_EQ(s.history().back().step, "hdr");
   EXPECT_EQ(s.history().back().parameters["dark_condition"], "DARK");
+  for (const auto& w : st.warnings) EXPECT_EQ(w.find("DARK"), std::string::npos) << w;
 
   // Resumable: a second run merges nothing and keeps the files.
   const auto mtime = fs::last_write_time(s.hdrPath("L000"));

@@ -40,6 +40,8 @@ TEST(SimSession, WritesACompleteSessionThatOpensCleanly) {
   o.keep_frames = true;
   const SimReport r = simulateSession(dir, "coin", 32, 3, o);
   EXPECT_EQ(r.conditions_written, r.conditions_total);
+  // A clean simulation has nothing to warn about; the dark frame is dark by design.
+  for (const auto& w : r.warnings) ADD_FAILURE() << w;
   const Session s = Session::open(dir, Session::Mode::ReadOnly);
   const auto problems = s.check();
   for (const auto& p : problems) ADD_FAILURE() << p.file << ": " << p.field << ": " << p.reason;
