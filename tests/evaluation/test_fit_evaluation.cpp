@@ -3,6 +3,7 @@
 // evaluate members when the microdome binary is built.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -538,6 +539,25 @@ TEST(FitEvaluation, CliFitPaper) {
     return readJsonFile(copy / "results" / "svbrdf" / "fit.json")["options"];
   };
   const Json d = options("");
+  {
+    // The fit's log reaches stderr once (through the CLI's log sink), not once more as "fit: ...".
+    const fs::path err = copy / "fit-stderr.txt";
+    const std::string cmd = bin.string() + " fit " + copy.string() + " --k 1 --max-iterations 1 --quiet 2>" +
+                            err.string() + " >/dev/null";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    std::ifstream in(err);
+    std::vector<std::string> lines;
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+    int logged = 0;
+    for (const std::string& line : lines) {
+      const std::string prefix = "info: svbrdf: ";
+      if (line.rfind(prefix, 0) != 0) continue;
+      ++logged;
+      const std::string again = "fit: " + line.substr(prefix.size());
+      EXPECT_EQ(std::count(lines.begin(), lines.end(), again), 0) << "printed twice: " << line;
+    }
+    EXPECT_GT(logged, 0) << "the fit logged nothing to stderr";
+  }
   EXPECT_EQ(d["stray_light_mode"].get<std::string>(), "auto");
   EXPECT_TRUE(d["cast_shadows"].get<bool>());
   EXPECT_EQ(d["shadow_ratio_horizon_deg"].get<double>(), 10.0);

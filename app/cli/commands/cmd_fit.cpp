@@ -6,7 +6,6 @@
 #include "core/session/session.hpp"
 #include "core/svbrdf/fit.hpp"
 #include "core/util/error.hpp"
-#include "core/util/log.hpp"
 
 namespace md::cli {
 namespace {
@@ -111,17 +110,9 @@ int runFit(const std::vector<std::string>& argv) {
     throw UsageError(e.what());
   }
   Session s = Session::open(args.positional()[0]);
-  const int sink = log::addSink([](log::Level l, const std::string& m, const std::string& msg) {
-    if (m == "svbrdf" && l >= log::Level::Info) std::cerr << "fit: " << msg << "\n";
-  });
-  svbrdf::FitResult r;
-  try {
-    r = svbrdf::fitSession(s, o, args.has("quiet") ? ProgressFn{} : stderrProgress("fit "), &interruptToken());
-  } catch (...) {
-    log::removeSink(sink);
-    throw;
-  }
-  log::removeSink(sink);
+  // The fit's log messages reach stderr through the CLI's own log sink (main.cpp).
+  const svbrdf::FitResult r =
+      svbrdf::fitSession(s, o, args.has("quiet") ? ProgressFn{} : stderrProgress("fit "), &interruptToken());
   const auto& rep = r.report;
   std::cerr << "fit: K = " << rep.K << ", " << rep.iterations.size() << " iterations in " << std::fixed
             << std::setprecision(1) << rep.seconds_total << " s (" << std::setprecision(2)
