@@ -1975,6 +1975,12 @@ void Fitter::normaliseScale(std::vector<Basis>& bases, std::vector<float>& Ws, c
     cv::split(*Wfull, planes);
     for (int k = 0; k < K; ++k) planes[k] /= scale[k];
     cv::merge(planes, *Wfull);
+    // The sample's weights are the full map's at its pixels, to the bit: the two divisions round
+    // differently, and a resumed fit reads the sample's weights back from the saved map.
+    for (size_t i = 0; i < P; ++i) {
+      const float* w = Wfull->ptr<float>(sample_.blk.px[i].y, sample_.blk.px[i].x);
+      for (int k = 0; k < K; ++k) Ws[i * K + k] = w[k];
+    }
   }
   (void)warn;
 }
@@ -2215,6 +2221,11 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
   const auto t0 = Clock::now();
   opt_.validate();
   if (!in_.source || !in_.rig) throw InputError("fit", {}, "no observations or rig");
+  if (!in_.resumed_iterations.empty() && !in_.resume_state) throw InputError("fit", {}, "resumed iterations without a resume state");
+  for (const IterationReport& r : in_.resumed_iterations)
+    if (!r.kept)
+      throw InputError("fit", "iterations", "the fit ended when its cross-validation error rose at iteration " +
+                                                std::to_string(r.iteration) + ": nothing to resume (fit again without resume)");
   size_ = in_.source->size();
   if (size_.width <= 0 || size_.height <= 0) throw InputError("fit", {}, "empty images");
   setupLights();
@@ -2271,7 +2282,10 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
       const cv::Vec3f n = st.N.at<cv::Vec3f>(sample_.blk.px[i].y, sample_.blk.px[i].x);
       for (int c = 0; c < 3; ++c) sample_.n[i * 3 + c] = n[c];
     }
-    firstIteration = static_cast<int>(in_.resume_state ? 1 : 1);
+    if (!in_.resumed_iterations.empty()) {
+      report_.iterations = in_.resumed_iterations;
+      firstIteration = in_.resumed_iterations.back().iteration + 1;
+    }
     report_.K = K;
   } else {
     std::vector<int> chosenLabels;  // automatic K: the chosen fit's labels on the sweep's sub-sample
@@ -2386,6 +2400,13 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
   State kept = st;  // last kept state (what is on disk)
   bool haveKept = false;
   double prevCv = 1e300;
+  if (in_.resume_state && !in_.resumed_iterations.empty()) {
+    // Resume: the loaded state is the last kept one; what the uninterrupted loop did after keeping
+    // it (the visibility of its relief, set up above, and the basis update) comes first.
+    haveKept = true;
+    prevCv = in_.resumed_iterations.back().cv_rmse;
+    if (firstIteration <= opt_.max_iterations) st.bases = sampleBasisUpdate(st.bases, sample_.w.data(), sample_.n.data());
+  }
   const auto tl = tiles();
   const int L = in_.source->lightCount();
   Block blk;

@@ -247,7 +247,13 @@ struct FitInput {
   // (PsResult::residual). Where it is high the pixel is not Lambertian on the lights PS used
   // (glossy or dark materials) and the mean leans to the first map (FitOptions::ps_residual_*).
   cv::Mat alternative_residual;
-  std::optional<Svbrdf> resume_state;          // resume from here (its bases, weights, normals)
+  std::optional<Svbrdf> resume_state;          // start from here (its bases, weights, normals)
+  // Resume (with resume_state, the interrupted run's last kept state): that run's kept iterations.
+  // The fit then goes on as if it had never stopped: the next iteration is numbered after the last,
+  // starts with the basis update the uninterrupted fit would have made, stops when the CV error
+  // rises above the last kept one, and max_iterations counts every iteration. Empty: resume_state
+  // is a plain start (its bases are used as they are in the first pass).
+  std::vector<IterationReport> resumed_iterations;
   std::vector<std::string> heldout_conditions;  // optional: fixed held-out set (resume)
   // optional, per source light (DN/s, 0 = none): observations at or above are saturated and
   // excluded (FitOptions::saturation_dn_per_s, when set, overrides). fitSession derives it from

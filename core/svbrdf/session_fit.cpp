@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "core/session/session.hpp"
@@ -207,6 +208,55 @@ cv::Mat readNormalsIfUsable(const Session& s, const std::string& name) {
   return n;
 }
 
+// Resume: the kept iterations of an interrupted run, from its fit.json (`where` names the file).
+std::vector<IterationReport> iterationsFromJson(const Json& fj, const std::string& where) {
+  if (!fj.contains("iterations") || !fj["iterations"].is_array() || fj["iterations"].empty())
+    throw InputError(where, "iterations", "no completed iteration to resume from");
+  std::vector<IterationReport> its;
+  try {
+    for (const Json& j : fj["iterations"]) {
+      IterationReport r;
+      r.iteration = j.at("iteration").get<int>();
+      r.train_rmse = j.value("train_rmse", 0.0);
+      r.cv_rmse = j.at("cv_rmse").get<double>();
+      r.cv_mae = j.value("cv_mae", 0.0);
+      r.heldout_rmse = j.value("heldout_rmse", 0.0);
+      r.seconds = j.value("seconds", 0.0);
+      r.mean_normal_change_deg = j.value("mean_normal_change_deg", 0.0);
+      r.centre_sh_pixels = j.value("centre_sh_pixels", 0LL);
+      r.kept = j.value("kept", true);
+      if (r.iteration != int(its.size()) + 1 || !std::isfinite(r.cv_rmse))
+        throw InputError(where, "iterations/" + std::to_string(its.size()),
+                         "iteration " + std::to_string(r.iteration) + " with CV RMSE " + std::to_string(r.cv_rmse) +
+                             ": expected iteration " + std::to_string(its.size() + 1) + " with a finite CV error");
+      its.push_back(r);
+    }
+  } catch (const Json::exception& e) {
+    throw InputError(where, "iterations", std::string("unreadable: ") + e.what());
+  }
+  return its;
+}
+
+// Resume: the record of the interrupted run carried into the resumed run's fit.json. The K sweep,
+// the small-material checks and the stray-light decision by CV ran before the interruption only;
+// the time adds up, warnings are kept, and `resumed` lists each resumption.
+void continueRecord(Json& fj, const Json& previous) {
+  for (const char* key : {"k_selection", "k_small_materials"})
+    if ((!fj.contains(key) || fj[key].empty()) && previous.contains(key)) fj[key] = previous[key];
+  if (previous.contains("stray_light_choice") && previous["stray_light_choice"].value("from", "") == "cross-validation")
+    fj["stray_light_choice"] = previous["stray_light_choice"];
+  const double before = previous.value("seconds_total", 0.0);
+  fj["seconds_total"] = before + fj.value("seconds_total", 0.0);
+  Json warnings = previous.value("warnings", Json::array());
+  for (const Json& w : fj.value("warnings", Json::array()))
+    if (std::find(warnings.begin(), warnings.end(), w) == warnings.end()) warnings.push_back(w);
+  fj["warnings"] = warnings;
+  Json resumed = previous.value("resumed", Json::array());
+  const Json& its = previous["iterations"];
+  resumed.push_back({{"after_iteration", its.empty() ? 0 : its.back().value("iteration", 0)}, {"seconds_before", before}});
+  fj["resumed"] = resumed;
+}
+
 }  // namespace
 
 std::unique_ptr<ObservationSource> openSessionSource(const Session& s) { return std::make_unique<SessionSource>(s); }
@@ -271,13 +321,16 @@ FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& prog
   in.rig = &s.rig();
   if (opt.saturation_dn_per_s <= 0) in.saturation_per_light = sessionSaturationLevels(s, *src);
   loadSessionStartNormals(s, opt, in);
+  Json previous;  // resume: the interrupted run's fit.json
   // Resume: a fit.json with status "running" or "stopped" and a complete saved state.
   if (opt.resume) {
     if (!s.hasResult("svbrdf/fit.json") || !s.hasResult("svbrdf/bases.json"))
       throw InputError((s.resultsDir() / "svbrdf").string(), {}, "nothing to resume: no saved fit state");
-    const Json fj = s.readResultJson("svbrdf/fit");
+    previous = s.readResultJson("svbrdf/fit");
     in.resume_state = loadSvbrdf(s);
-    if (fj.contains("heldout_conditions")) in.heldout_conditions = fj["heldout_conditions"].get<std::vector<std::string>>();
+    if (previous.contains("heldout_conditions"))
+      in.heldout_conditions = previous["heldout_conditions"].get<std::vector<std::string>>();
+    in.resumed_iterations = iterationsFromJson(previous, (s.resultsDir() / "svbrdf" / "fit.json").string());
   }
   Json params = {{"K", opt.K == 0 ? Json("auto") : Json(opt.K)},
                  {"k_max", opt.k_max},
@@ -310,6 +363,7 @@ FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& prog
   params["stray_light_mode"] = opt.stray_light ? "on" : opt.stray_light_auto ? "auto" : "off";
   auto writeState = [&](const Svbrdf& v, const FitReport& rep, const std::string& status) {
     Json fj = rep.toJson();
+    if (opt.resume) continueRecord(fj, previous);
     fj["status"] = status;
     fj["options"] = params;
     if (rep.stray_choice.used) fj["options"]["stray_light"] = strayParams;  // decided by the fit (auto)

@@ -841,9 +841,82 @@ TEST(SvbrdfSession, ResumedFitKeepsTheStrayLightDecision) {
   for (const Basis& b : r.svbrdf.bases) EXPECT_NEAR((b.ambient_rgb - directionalAlbedo(b)).norm(), 0.0, 1e-9);
   const Json done = s.readResultJson("svbrdf/fit");
   EXPECT_EQ(done["status"], "complete");
-  EXPECT_EQ(done["stray_light_choice"]["from"].get<std::string>(), "resumed state");
+  // the first run's decision by CV, carried over
+  EXPECT_EQ(done["stray_light_choice"]["from"].get<std::string>(), "cross-validation");
+  EXPECT_TRUE(done["stray_light_choice"]["used"].get<bool>());
   EXPECT_TRUE(done["options"].contains("stray_light"));
   fs::remove_all(dir);
+}
+
+// A resumed fit goes on as if it had never stopped: the same iterations (numbered on), the same
+// stopping decision and the same bases, weights and normals as one run without the interruption.
+TEST(SvbrdfSession, ResumedFitEqualsTheUninterruptedFit) {
+  Truth t;
+  FitOptions opt = quickOptions();
+  opt.max_iterations = 3;
+  opt.normal_prior_deg = 0;
+  auto start = [&](const fs::path& dir) {
+    Session s = makeSession(dir, t);
+    s.writeResultExr("normals_sh", perturbNormals(t.n, 2.0, 9));
+    return s;
+  };
+  const fs::path a = tempDir("resume_equal_a"), b = tempDir("resume_equal_b");
+  Session sa = start(a);
+  const FitResult whole = fitSession(sa, opt);
+  ASSERT_GE(whole.report.iterations.size(), 2u);
+  {
+    Session sb = start(b);
+    CancelToken cancel;
+    auto progress = [&](double, const std::string&) {
+      if (fs::exists(b / "results/svbrdf/fit.json")) cancel.cancel();
+    };
+    EXPECT_THROW(fitSession(sb, opt, progress, &cancel), Cancelled);
+  }
+  Session sb = Session::open(b);
+  ASSERT_EQ(sb.readResultJson("svbrdf/fit")["iterations"].size(), 1u);
+  FitOptions ro = opt;
+  ro.resume = true;
+  const FitResult resumed = fitSession(sb, ro);
+  ASSERT_EQ(resumed.report.iterations.size(), whole.report.iterations.size());
+  for (size_t i = 0; i < whole.report.iterations.size(); ++i) {
+    EXPECT_EQ(resumed.report.iterations[i].iteration, int(i) + 1);
+    EXPECT_EQ(resumed.report.iterations[i].kept, whole.report.iterations[i].kept) << i;
+    EXPECT_DOUBLE_EQ(resumed.report.iterations[i].cv_rmse, whole.report.iterations[i].cv_rmse) << i;
+  }
+  EXPECT_EQ(resumed.report.stopped_because, whole.report.stopped_because);
+  EXPECT_EQ(basesToJson(resumed.svbrdf.bases).dump(), basesToJson(whole.svbrdf.bases).dump());
+  EXPECT_EQ(cv::norm(resumed.svbrdf.normals, whole.svbrdf.normals, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(resumed.svbrdf.weights, whole.svbrdf.weights, cv::NORM_INF), 0.0);
+  // fit.json: every iteration, the first run's time included, and the resumption recorded.
+  const Json fj = sb.readResultJson("svbrdf/fit");
+  EXPECT_EQ(fj["status"], "complete");
+  EXPECT_EQ(fj["iterations"].size(), whole.report.iterations.size());
+  ASSERT_EQ(fj["resumed"].size(), 1u);
+  EXPECT_EQ(fj["resumed"][0]["after_iteration"].get<int>(), 1);
+  EXPECT_GT(fj["seconds_total"].get<double>(), fj["resumed"][0]["seconds_before"].get<double>());
+  // A fit whose CV error rose has ended: resuming it is refused with the reason (here the first
+  // run reached its limit, so its record is edited to say the last iteration was discarded).
+  Json ended = sa.readResultJson("svbrdf/fit");
+  ended["iterations"].back()["kept"] = false;
+  sa.writeResultJson("svbrdf/fit", ended);
+  ro.max_iterations = 6;
+  try {
+    fitSession(sa, ro);
+    ADD_FAILURE() << "resuming an ended fit was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("nothing to resume"), std::string::npos) << e.what();
+  }
+  // A fit.json whose iterations are unreadable is named in the error.
+  ended["iterations"][0].erase("cv_rmse");
+  sa.writeResultJson("svbrdf/fit", ended);
+  try {
+    fitSession(sa, ro);
+    ADD_FAILURE() << "a fit.json without CV errors was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("fit.json"), std::string::npos) << e.what();
+  }
+  fs::remove_all(a);
+  fs::remove_all(b);
 }
 
 TEST(SvbrdfSession, InterruptedFitLeavesAValidSessionAndResumes) {
