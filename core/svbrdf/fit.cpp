@@ -50,6 +50,9 @@ int threadCount(int requested) {
   return std::max(1u, std::thread::hardware_concurrency());
 }
 
+// parallelFor's chunk when none is given: about eight per thread.
+int defaultChunk(int n, int threads) { return std::max(1, n / (std::max(1, threads) * 8)); }
+
 // Runs fn(begin, end, thread) over [0, n) in contiguous chunks handed out dynamically, or with
 // fixedOrder chunk j to thread j % threads, in order. Sums that thread t accumulates then do not
 // depend on the scheduling (the fit is reproducible for a given thread count); the reductions
@@ -58,7 +61,7 @@ template <typename Fn>
 void parallelFor(int n, int threads, Fn fn, int chunk = 0, bool fixedOrder = false) {
   if (n <= 0) return;
   threads = std::max(1, std::min(threads, n));
-  if (chunk <= 0) chunk = std::max(1, n / (threads * 8));
+  if (chunk <= 0) chunk = defaultChunk(n, threads);
   if (threads == 1) {
     fn(0, n, 0);
     return;
@@ -2422,7 +2425,7 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
       // the pass's error sums per chunk (not per thread), added in chunk order: the same whatever
       // the scheduling, while the chunks stay handed out dynamically (per-pixel work varies)
       const int np = static_cast<int>(blk.px.size());
-      const int chunk = std::max(1, np / (threads_ * 8));
+      const int chunk = defaultChunk(np, threads_);
       std::vector<PassStats> pst(static_cast<size_t>((np + chunk - 1) / chunk));
       PixelUpdate mode;
       mode.update_normals = opt_.refine_normals;
