@@ -2227,8 +2227,8 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
   if (!in_.resumed_iterations.empty() && !in_.resume_state) throw InputError("fit", {}, "resumed iterations without a resume state");
   for (const IterationReport& r : in_.resumed_iterations)
     if (!r.kept)
-      throw InputError("fit", "iterations", "the fit ended when its cross-validation error rose at iteration " +
-                                                std::to_string(r.iteration) + ": nothing to resume (fit again without resume)");
+      throw InputError("fit", "resumed_iterations", "iteration " + std::to_string(r.iteration) +
+                                                        " was discarded (its CV error rose): nothing to resume");
   size_ = in_.source->size();
   if (size_.width <= 0 || size_.height <= 0) throw InputError("fit", {}, "empty images");
   setupLights();

@@ -229,6 +229,10 @@ std::vector<IterationReport> iterationsFromJson(const Json& fj, const std::strin
         throw InputError(where, "iterations/" + std::to_string(its.size()),
                          "iteration " + std::to_string(r.iteration) + " with CV RMSE " + std::to_string(r.cv_rmse) +
                              ": expected iteration " + std::to_string(its.size() + 1) + " with a finite CV error");
+      if (!r.kept)
+        throw InputError(where, "iterations/" + std::to_string(its.size()),
+                         "the fit ended when its cross-validation error rose at iteration " +
+                             std::to_string(r.iteration) + ": nothing to resume (fit again without --resume)");
       its.push_back(r);
     }
   } catch (const Json::exception& e) {
