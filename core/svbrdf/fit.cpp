@@ -1257,6 +1257,32 @@ void FitOptions::validate() const {
   if (!(observation_noise_rel >= 0 && observation_noise_rel < 1)) bad("observation_noise_rel", "must be in [0, 1)");
 }
 
+Json IterationReport::toJson() const {
+  return {{"iteration", iteration},
+          {"train_rmse", train_rmse},
+          {"cv_rmse", cv_rmse},
+          {"cv_mae", cv_mae},
+          {"heldout_rmse", heldout_rmse},
+          {"seconds", seconds},
+          {"mean_normal_change_deg", mean_normal_change_deg},
+          {"centre_sh_pixels", centre_sh_pixels},
+          {"kept", kept}};
+}
+
+IterationReport IterationReport::fromJson(const Json& j) {
+  IterationReport r;
+  r.iteration = j.at("iteration").get<int>();
+  r.train_rmse = j.value("train_rmse", 0.0);
+  r.cv_rmse = j.at("cv_rmse").get<double>();
+  r.cv_mae = j.value("cv_mae", 0.0);
+  r.heldout_rmse = j.value("heldout_rmse", 0.0);
+  r.seconds = j.value("seconds", 0.0);
+  r.mean_normal_change_deg = j.value("mean_normal_change_deg", 0.0);
+  r.centre_sh_pixels = j.value("centre_sh_pixels", 0LL);
+  r.kept = j.value("kept", true);
+  return r;
+}
+
 Json FitReport::toJson() const {
   Json j;
   j["K"] = K;
@@ -1285,16 +1311,7 @@ Json FitReport::toJson() const {
                                          {"cv_with", stray_choice.cv_with},
                                          {"used", stray_choice.used}};
   Json its = Json::array();
-  for (const auto& it : iterations)
-    its.push_back({{"iteration", it.iteration},
-                   {"train_rmse", it.train_rmse},
-                   {"cv_rmse", it.cv_rmse},
-                   {"cv_mae", it.cv_mae},
-                   {"heldout_rmse", it.heldout_rmse},
-                   {"seconds", it.seconds},
-                   {"mean_normal_change_deg", it.mean_normal_change_deg},
-                   {"centre_sh_pixels", it.centre_sh_pixels},
-                   {"kept", it.kept}});
+  for (const auto& it : iterations) its.push_back(it.toJson());
   j["iterations"] = its;
   j["heldout_conditions"] = heldout_conditions;
   j["warnings"] = warnings;

@@ -190,6 +190,10 @@ struct IterationReport {
   double mean_normal_change_deg = 0;
   long long centre_sh_pixels = 0;  // two measured maps: pixels whose prior centre was the SH map
   bool kept = true;         // false: the CV error rose; this iteration's state was discarded
+  // One entry of fit.json's `iterations`, and back (fromJson throws Json::exception where a
+  // member is missing or of the wrong type; `iteration` and `cv_rmse` are required).
+  Json toJson() const;
+  static IterationReport fromJson(const Json& j);
 };
 
 struct FitReport {

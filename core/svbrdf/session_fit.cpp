@@ -215,16 +215,7 @@ std::vector<IterationReport> iterationsFromJson(const Json& fj, const std::strin
   std::vector<IterationReport> its;
   try {
     for (const Json& j : fj["iterations"]) {
-      IterationReport r;
-      r.iteration = j.at("iteration").get<int>();
-      r.train_rmse = j.value("train_rmse", 0.0);
-      r.cv_rmse = j.at("cv_rmse").get<double>();
-      r.cv_mae = j.value("cv_mae", 0.0);
-      r.heldout_rmse = j.value("heldout_rmse", 0.0);
-      r.seconds = j.value("seconds", 0.0);
-      r.mean_normal_change_deg = j.value("mean_normal_change_deg", 0.0);
-      r.centre_sh_pixels = j.value("centre_sh_pixels", 0LL);
-      r.kept = j.value("kept", true);
+      const IterationReport r = IterationReport::fromJson(j);
       if (r.iteration != int(its.size()) + 1 || !std::isfinite(r.cv_rmse))
         throw InputError(where, "iterations/" + std::to_string(its.size()),
                          "iteration " + std::to_string(r.iteration) + " with CV RMSE " + std::to_string(r.cv_rmse) +
