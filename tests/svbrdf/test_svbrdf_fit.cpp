@@ -426,11 +426,6 @@ TEST(SvbrdfFit, TwoMeasuredNormalMapsStartFromTheirMean) {
   EXPECT_THROW(fitSvbrdf(in, opt), InputError);
 }
 
-// The prior's width from the two maps' disagreement (FitOptions::normal_prior_spread): the first map
-// is 4 degrees off in the left half and right in the right half, the second right everywhere, and
-// the bases' lobes differ per channel, which the paper's model cannot fit (so the prior holds the
-// normals near their start). With the spread the left half moves toward the truth; the right half,
-// where the maps agree, keeps the same prior and the same result.
 // The same input gives the same fit, bit for bit, for a given thread count: the reductions that
 // feed the fit (the basis Gram, the CV errors) and the pass's error sums do not depend on how the
 // threads were scheduled. Four threads share this machine's cores, so the chunks' hand-out differs
@@ -457,6 +452,11 @@ TEST(SvbrdfFit, RepeatedFitsAreIdentical) {
   }
 }
 
+// The prior's width from the two maps' disagreement (FitOptions::normal_prior_spread): the first map
+// is 4 degrees off in the left half and right in the right half, the second right everywhere, and
+// the bases' lobes differ per channel, which the paper's model cannot fit (so the prior holds the
+// normals near their start). With the spread the left half moves toward the truth; the right half,
+// where the maps agree, keeps the same prior and the same result.
 TEST(SvbrdfFit, PriorWidthFollowsTheDisagreementOfTheTwoMaps) {
   Truth t;
   t.bases[0] = perChannelBeckmann({0.3, 0.15, 0.08}, 0.5, {0.07, 0.2, 0.4}, {1.0, 0.9, 0.8});
