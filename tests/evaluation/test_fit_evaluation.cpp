@@ -13,6 +13,8 @@
 #include "core/evaluation/experiments.hpp"
 #include "core/evaluation/fit_evaluation.hpp"
 #include "core/evaluation/ground_truth.hpp"
+#include "core/evaluation/pixel_inspection.hpp"
+#include "core/relight/render.hpp"
 #include "core/normals/normals.hpp"
 #include "core/session/session.hpp"
 #include "core/util/error.hpp"
@@ -303,6 +305,112 @@ TEST(FitEvaluation, MissingFitOrGroundTruthIsAClearError) {
   EXPECT_THROW(eval::loadGroundTruth(s), InputError);
 }
 
+// One pixel, light by light (the Fit Inspector's and `microdome inspect`'s data): the observations
+// are the registered HDR images' values, the predictions the Table 2 rendering's, the flags and the
+// pixel's error figures follow from them.
+TEST(FitEvaluation, PixelInspectionAgreesWithTheImagesAndTheRendering) {
+  const Session s = Session::open(fixture().dir / "coin", Session::Mode::ReadOnly);
+  const eval::PixelInspector insp(s);
+  const svbrdf::Svbrdf fit = svbrdf::loadSvbrdf(s);
+  const auto src = svbrdf::openSessionSource(s);
+  ASSERT_EQ(insp.lightCount(), src->lightCount());
+  EXPECT_EQ(insp.size(), cv::Size(32, 32));
+  EXPECT_EQ(insp.fitReport()["K"], 3);
+  EXPECT_GE(insp.fitReport()["iterations"].get<int>(), 1);
+  const auto heldout = eval::heldoutConditions(s);
+  const cv::Rect full(0, 0, 32, 32);
+  for (const cv::Point px : {cv::Point(10, 12), cv::Point(0, 31), cv::Point(25, 3)}) {
+    const eval::PixelInspection p = insp.inspect(px.x, px.y);
+    ASSERT_EQ(p.lights.size(), size_t(src->lightCount()));
+    ASSERT_EQ(p.weights.size(), 3u);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_FLOAT_EQ(float(p.weights[size_t(k)]), fit.weights.ptr<float>(px.y)[px.x * 3 + k]);
+    const cv::Vec3f nv = fit.normals.at<cv::Vec3f>(px);
+    EXPECT_NEAR(p.normal.dot(Eigen::Vector3d(nv[0], nv[1], nv[2])), 1.0, 1e-6);
+    int nHeld = 0;
+    double sse = 0, sum = 0;
+    long long n = 0;
+    for (const eval::LightObservation& ob : p.lights) {
+      const cv::Vec3f a = src->read(ob.light, full).at<cv::Vec3f>(px);
+      EXPECT_EQ(ob.observed, Eigen::Vector3d(a[0], a[1], a[2])) << ob.condition;
+      EXPECT_EQ(ob.condition, src->condition(ob.light));
+      const relight::RenderLight light = relight::RenderLight::fromRig(s.rig(), size_t(ob.led));
+      const cv::Vec3f r = relight::render(fit, s.rig(), light).at<cv::Vec3f>(px);  // no stray term in this fit
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(ob.predicted[c], r[c], 1e-5 * std::max(1.0f, r[c])) << ob.condition;
+      EXPECT_NEAR(ob.theta_i_deg, std::acos(p.normal.dot(ob.direction)) * 180 / M_PI, 1e-9);
+      const Eigen::Vector3d h = (ob.direction + s.rig().camera.view).normalized();
+      EXPECT_NEAR(ob.theta_h_deg, std::acos(std::min(1.0, p.normal.dot(h))) * 180 / M_PI, 1e-9);
+      EXPECT_NEAR(ob.theta_d_deg, std::acos(std::min(1.0, ob.direction.dot(h))) * 180 / M_PI, 1e-9);
+      EXPECT_EQ(ob.heldout, heldout.count(ob.condition) > 0);
+      nHeld += ob.heldout;
+      if (!ob.heldout && !ob.saturated && !ob.cast_shadow) {
+        sse += (ob.observed - ob.predicted).squaredNorm();
+        sum += ob.observed.sum();
+        n += 3;
+      }
+    }
+    EXPECT_EQ(nHeld, int(heldout.size()));
+    ASSERT_EQ(p.train.values, n);
+    EXPECT_NEAR(p.train.rmse, std::sqrt(sse / double(n)), 1e-9 * p.train.rmse);
+    EXPECT_NEAR(p.train.rel, p.train.rmse / (sum / double(n)), 1e-12);
+    // the fit explains its own pixel to within a fraction of the signal, held-out lights too
+    EXPECT_LT(p.train.rel, 0.35) << px;
+    EXPECT_GT(p.heldout.values, 0);
+    EXPECT_LT(p.heldout.rel, 0.5) << px;
+    const Json j = eval::toJson(p);
+    EXPECT_EQ(j["lights"].size(), p.lights.size());
+    EXPECT_EQ(j["pixel"][0], px.x);
+    EXPECT_EQ(j["weights"].size(), 3u);
+  }
+  try {
+    insp.inspect(32, 0);
+    ADD_FAILURE() << "a pixel outside the maps was inspected";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("(32, 0) is outside the 32x32 px maps"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(insp.inspect(0, -1), InputError);
+}
+
+// The roughness relief shadows the low LEDs at some pixels: those observations are flagged and
+// left out of the figures; without the sweep nothing is flagged.
+TEST(FitEvaluation, PixelInspectionFlagsCastShadowsOfTheFittedRelief) {
+  const Session s = Session::open(fixture().dir / "s3", Session::Mode::ReadOnly);
+  const eval::PixelInspector with(s);
+  eval::InspectorOptions off;
+  off.cast_shadows = false;
+  const eval::PixelInspector without(s, off);
+  const LedVisibility vis = ledVisibility(s.rig(), eval::fittedRelief(with.fit(), s.rig()));
+  long long flagged = 0;
+  for (int y = 0; y < 32; y += 3)
+    for (int x = 0; x < 32; x += 3) {
+      const eval::PixelInspection a = with.inspect(x, y), b = without.inspect(x, y);
+      EXPECT_EQ(b.cast_shadows, 0);
+      int shadowed = 0;
+      for (const eval::LightObservation& ob : a.lights) {
+        EXPECT_EQ(ob.cast_shadow, !vis.visible(y, x, ob.led));
+        shadowed += ob.cast_shadow && !ob.saturated;
+      }
+      EXPECT_EQ(a.cast_shadows, shadowed);
+      EXPECT_LE(a.train.values + a.heldout.values, b.train.values + b.heldout.values - 3LL * shadowed);
+      flagged += shadowed;
+    }
+  EXPECT_GT(flagged, 0) << "no LED is shadowed anywhere on the roughness relief";
+}
+
+// A session without a fit is refused, naming the file that is missing.
+TEST(FitEvaluation, PixelInspectionOfAnUnfittedSessionIsRefused) {
+  const fs::path dir = fixture().scratch / "unfitted";
+  fs::copy(fixture().dir / "coin", dir, fs::copy_options::recursive);
+  fs::remove_all(dir / "results" / "svbrdf");
+  const Session s = Session::open(dir, Session::Mode::ReadOnly);
+  try {
+    eval::PixelInspector insp(s);
+    ADD_FAILURE() << "an unfitted session was inspected";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("results/svbrdf/bases.json"), std::string::npos) << e.what();
+  }
+}
+
 TEST(FitEvaluation, MerlExperimentOnTwoMaterials) {
   eval::ExperimentOptions o;
   o.size = 32;
@@ -435,6 +543,42 @@ TEST(FitEvaluation, CliFitShadowOptions) {
   EXPECT_GT(off["excluded"]["shadow"].get<long long>(), 0);  // the ratio test for every LED
   expectRefused(base + " --shadow-ratio 2");
   expectRefused(base + " --shadow-ratio-horizon 90");
+}
+
+// `microdome inspect`: the table, --json with every light, --csv with one row per light, and a
+// pixel outside the maps refused.
+TEST(FitEvaluation, CliInspectPixel) {
+  const fs::path bin = cliBinary();
+  if (bin.empty()) GTEST_SKIP() << "the microdome CLI is not built";
+  const std::string base = bin.string() + " inspect " + (fixture().dir / "coin").string();
+  const fs::path json = fixture().scratch / "inspect.json", csv = fixture().scratch / "inspect.csv",
+                 table = fixture().scratch / "inspect.txt";
+  std::string cmd = base + " --pixel 10,12 --json --csv " + csv.string() + " > " + json.string() + " 2>/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const Json j = readJsonFile(json);
+  EXPECT_EQ(j["pixel"], Json::array({10, 12}));
+  EXPECT_EQ(j["weights"].size(), 3u);
+  ASSERT_EQ(j["lights"].size(), 120u);
+  int held = 0;
+  for (const auto& l : j["lights"]) held += l["heldout"].get<bool>();
+  EXPECT_EQ(held, 12);
+  EXPECT_GT(j["train"]["values"].get<long long>(), 0);
+  std::ifstream f(csv);
+  std::string line;
+  int rows = 0;
+  std::getline(f, line);
+  EXPECT_EQ(line.rfind("condition,led,theta_i_deg", 0), 0u) << line;
+  while (std::getline(f, line)) ++rows;
+  EXPECT_EQ(rows, 120);
+  cmd = base + " --pixel 10,12 > " + table.string() + " 2>/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::ifstream t(table);
+  const std::string text((std::istreambuf_iterator<char>(t)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("pixel (10, 12)"), std::string::npos) << text.substr(0, 400);
+  EXPECT_NE(text.find("heldout  rmse"), std::string::npos);
+  expectRefused(base + " --pixel 40,2");
+  expectRefused(base + " --pixel 10");
+  expectRefused(bin.string() + " inspect " + (fixture().scratch / "no-such-session").string() + " --pixel 1,1");
 }
 
 // `fit --stray-light auto` lets the fit decide: fit.json records the mode and the choice, and names
@@ -607,6 +751,20 @@ TEST(FitEvaluation, StrayTermOfAFitIsUsedByTheEvaluation) {
   const eval::FitEvaluation a = eval::evaluateRendering(*src, s.rig(), fit.weights, fit.normals, 1, brdf, heldout, with);
   const eval::FitEvaluation b = eval::evaluateRendering(*src, s.rig(), fit.weights, fit.normals, 1, brdf, heldout, {});
   EXPECT_LT(a.heldout.rmse, b.heldout.rmse);
+  // An inspected pixel's prediction carries the same term.
+  {
+    const eval::PixelInspection p = eval::PixelInspector(s).inspect(7, 9);
+    double strayPart = 0;
+    for (const eval::LightObservation& ob : p.lights) {
+      cv::Mat r = relight::render(fit, s.rig(), relight::RenderLight::fromRig(s.rig(), size_t(ob.led)));
+      const cv::Vec3f direct = r.at<cv::Vec3f>(9, 7);
+      eval::addStrayTerm(fit.weights, with.ambient_rgb, with.stray_rgb[size_t(ob.led)], r);
+      const cv::Vec3f v = r.at<cv::Vec3f>(9, 7);
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(ob.predicted[c], v[c], 1e-5 * std::max(1.0f, v[c])) << ob.condition;
+      strayPart = std::max(strayPart, double(v[1] - direct[1]) / std::max(1.0f, v[1]));
+    }
+    EXPECT_GT(strayPart, 1e-3);  // the term is there to be checked
+  }
   // The term itself: w . ambient / pi * stray per channel.
   cv::Mat w(1, 2, CV_32FC2, cv::Scalar(0.5, 2.0));
   cv::Mat pred(1, 2, CV_32FC3, cv::Scalar::all(1.0));
