@@ -12,7 +12,7 @@
         <translation>Den Sitzungsordner SESSION öffnen.</translation>
     </message>
     <message>
-        <source>User interface language (en, de); default: the system's.</source>
+        <source>User interface language (en, de); default: the system&apos;s.</source>
         <translation>Sprache der Oberfläche (en, de); Vorgabe: die des Systems.</translation>
     </message>
     <message>
@@ -20,7 +20,7 @@
         <translation>Das Fenster darstellen, sobald die 3D-Ansicht gezeichnet ist, als FILE (PNG) speichern und beenden.</translation>
     </message>
     <message>
-        <source>Read and write the settings in FILE (INI) instead of the user's.</source>
+        <source>Read and write the settings in FILE (INI) instead of the user&apos;s.</source>
         <translation>Die Einstellungen in FILE (INI) statt in denen des Benutzers lesen und schreiben.</translation>
     </message>
     <message>
@@ -45,7 +45,9 @@ Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
     <message numerus="yes">
         <source>The session has %n problem(s); see the Session panel.</source>
         <translation>
-            <numerusform>Die Sitzung hat %n Problem; siehe das Sitzungsfenster.</numerusform><numerusform>Die Sitzung hat %n Probleme; siehe das Sitzungsfenster.</numerusform></translation>
+            <numerusform>Die Sitzung hat %n Problem; siehe das Sitzungsfenster.</numerusform>
+            <numerusform>Die Sitzung hat %n Probleme; siehe das Sitzungsfenster.</numerusform>
+        </translation>
     </message>
     <message>
         <source>&amp;File</source>
@@ -168,10 +170,6 @@ Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
         <translation>Aufnahmesteuerung: Einstellungen von Kamera, Kuppel und Tisch und die Aufnahmewarteschlange (kommt mit der Aufnahme-Engine).</translation>
     </message>
     <message>
-        <source>Fit inspector: per-pixel fits, residuals and basis BRDFs (comes with the SVBRDF fitting).</source>
-        <translation>Fit-Inspektor: Anpassungen je Pixel, Residuen und Basis-BRDFs (kommt mit der SVBRDF-Anpassung).</translation>
-    </message>
-    <message>
         <source>(none)</source>
         <translation>(keine)</translation>
     </message>
@@ -226,12 +224,16 @@ Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
     <message numerus="yes">
         <source>%n warning(s)</source>
         <translation>
-            <numerusform>%n Warnung</numerusform><numerusform>%n Warnungen</numerusform></translation>
+            <numerusform>%n Warnung</numerusform>
+            <numerusform>%n Warnungen</numerusform>
+        </translation>
     </message>
     <message numerus="yes">
         <source>%n error(s)</source>
         <translation>
-            <numerusform>%n Fehler</numerusform><numerusform>%n Fehler</numerusform></translation>
+            <numerusform>%n Fehler</numerusform>
+            <numerusform>%n Fehler</numerusform>
+        </translation>
     </message>
     <message>
         <source>&lt;h3&gt;MicroDome Studio&lt;/h3&gt;&lt;p&gt;Captures microscale reflectance (SVBRDF) and normals with a microscope camera, a hemispherical LED dome and a Z stage, after Nam et al., SIGGRAPH Asia 2016.&lt;/p&gt;&lt;p&gt;Built with:&lt;/p&gt;</source>
@@ -285,7 +287,7 @@ Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
         <translation>Die Sitzung %1 ist schreibgeschützt und kann nicht bearbeitet werden.</translation>
     </message>
     <message>
-        <source>Rename sample to "%1"</source>
+        <source>Rename sample to &quot;%1&quot;</source>
         <translation>Probe in „%1“ umbenennen</translation>
     </message>
     <message>
@@ -302,6 +304,151 @@ Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
     <message>
         <source>%1 of %2 LEDs lit</source>
         <translation>%1 von %2 LEDs leuchten</translation>
+    </message>
+</context>
+<context>
+    <name>md::widgets::FitInspector</name>
+    <message>
+        <source>weights of basis %1</source>
+        <translation>Gewichte der Basis %1</translation>
+    </message>
+    <message>
+        <source>Inspecting pixel (%1, %2)...</source>
+        <translation>Pixel (%1, %2) wird untersucht...</translation>
+    </message>
+    <message>
+        <source>basis %1</source>
+        <translation>Basis %1</translation>
+    </message>
+    <message>
+        <source>predicted</source>
+        <translation>vorhergesagt</translation>
+    </message>
+    <message>
+        <source>observed (training)</source>
+        <translation>gemessen (Training)</translation>
+    </message>
+    <message>
+        <source>observed (held out)</source>
+        <translation>gemessen (zurückgehalten)</translation>
+    </message>
+    <message>
+        <source>left out (saturated, shadowed)</source>
+        <translation>ausgelassen (gesättigt, verschattet)</translation>
+    </message>
+    <message>
+        <source>luminance (DN/s)</source>
+        <translation>Leuchtdichte (DN/s)</translation>
+    </message>
+    <message>
+        <source>Pixel (%1, %2): normal (%3), tilt %4°; weights %5.
+Error: training %6 % (%7 values), held out %8 % (%9 values); left out: %10 saturated, %11 cast-shadowed.</source>
+        <translation>Pixel (%1, %2): Normale (%3), Neigung %4°; Gewichte %5.
+Fehler: Training %6 % (%7 Werte), zurückgehalten %8 % (%9 Werte); ausgelassen: %10 gesättigt, %11 im Schlagschatten.</translation>
+    </message>
+    <message>
+        <source>Open a session to inspect its SVBRDF fit.</source>
+        <translation>Eine Sitzung öffnen, um ihren SVBRDF-Fit zu untersuchen.</translation>
+    </message>
+    <message>
+        <source>Loading the fit...</source>
+        <translation>Der Fit wird geladen...</translation>
+    </message>
+    <message>
+        <source>The fit could not be loaded:
+%1</source>
+        <translation>Der Fit konnte nicht geladen werden:
+%1</translation>
+    </message>
+    <message>
+        <source>This session has no SVBRDF fit yet. Run `microdome fit %1` (after `microdome normals`), then reopen the session.</source>
+        <translation>Diese Sitzung hat noch keinen SVBRDF-Fit. `microdome fit %1` ausführen (nach `microdome normals`) und die Sitzung neu öffnen.</translation>
+    </message>
+    <message numerus="yes">
+        <source>%n basis BRDF(s), %1 x %2 px, %3 point lights (%4 held out).</source>
+        <translation>
+            <numerusform>%n Basis-BRDF, %1 x %2 px, %3 Punktlichter (%4 zurückgehalten).</numerusform>
+            <numerusform>%n Basis-BRDFs, %1 x %2 px, %3 Punktlichter (%4 zurückgehalten).</numerusform>
+        </translation>
+    </message>
+    <message numerus="yes">
+        <source>%n iteration(s)</source>
+        <translation>
+            <numerusform>%n Iteration</numerusform>
+            <numerusform>%n Iterationen</numerusform>
+        </translation>
+    </message>
+    <message>
+        <source>stopped: %1</source>
+        <translation>beendet: %1</translation>
+    </message>
+    <message>
+        <source>%1 s</source>
+        <translation>%1 s</translation>
+    </message>
+    <message>
+        <source>Click a pixel in the Image panel to inspect it; double-click a basis for its weight map.</source>
+        <translation>Ein Pixel in der Bildansicht anklicken, um es zu untersuchen; eine Basis doppelt anklicken für ihre Gewichtskarte.</translation>
+    </message>
+    <message>
+        <source>Bases</source>
+        <translation>Basen</translation>
+    </message>
+    <message>
+        <source>Pixel</source>
+        <translation>Pixel</translation>
+    </message>
+    <message>
+        <source>Basis</source>
+        <translation>Basis</translation>
+    </message>
+    <message>
+        <source>Diffuse albedo (RGB)</source>
+        <translation>Diffuse Albedo (RGB)</translation>
+    </message>
+    <message>
+        <source>Specular</source>
+        <translation>Spiegelnd</translation>
+    </message>
+    <message>
+        <source>Fresnel (RGB)</source>
+        <translation>Fresnel (RGB)</translation>
+    </message>
+    <message>
+        <source>Lobe half width</source>
+        <translation>Halbe Keulenbreite</translation>
+    </message>
+    <message>
+        <source>Dominates</source>
+        <translation>Überwiegt</translation>
+    </message>
+    <message>
+        <source>theta_h (degrees)</source>
+        <translation>theta_h (Grad)</translation>
+    </message>
+    <message>
+        <source>NDF D (1/sr)</source>
+        <translation>NDF D (1/sr)</translation>
+    </message>
+    <message>
+        <source>Inspect</source>
+        <translation>Untersuchen</translation>
+    </message>
+    <message>
+        <source>theta_d (degrees)</source>
+        <translation>theta_d (Grad)</translation>
+    </message>
+    <message>
+        <source>theta_i (degrees)</source>
+        <translation>theta_i (Grad)</translation>
+    </message>
+    <message>
+        <source>light index</source>
+        <translation>Lichtindex</translation>
+    </message>
+    <message>
+        <source>log scale</source>
+        <translation>logarithmisch</translation>
     </message>
 </context>
 <context>
@@ -372,12 +519,16 @@ Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
     <message numerus="yes">
         <source>%n warning(s)</source>
         <translation>
-            <numerusform>%n Warnung</numerusform><numerusform>%n Warnungen</numerusform></translation>
+            <numerusform>%n Warnung</numerusform>
+            <numerusform>%n Warnungen</numerusform>
+        </translation>
     </message>
     <message numerus="yes">
         <source>%n error(s)</source>
         <translation>
-            <numerusform>%n Fehler</numerusform><numerusform>%n Fehler</numerusform></translation>
+            <numerusform>%n Fehler</numerusform>
+            <numerusform>%n Fehler</numerusform>
+        </translation>
     </message>
     <message>
         <source>All messages</source>

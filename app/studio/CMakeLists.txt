@@ -12,7 +12,7 @@ set_target_properties(microdome_studio PROPERTIES AUTOMOC ON AUTORCC ON)
 target_include_directories(microdome_studio PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(microdome_studio PUBLIC
   microdome_widgets_vtkview microdome_widgets_log microdome_widgets_domeview
-  microdome_widgets_imageview microdome_widgets_session microdome_core_session
+  microdome_widgets_imageview microdome_widgets_session microdome_widgets_fitview microdome_core_session
   Qt6::Widgets Qt6::OpenGLWidgets VTK::CommonCore Ceres::ceres OpenEXR::OpenEXR opencv_core)
 target_compile_definitions(microdome_studio PRIVATE MICRODOME_ARAVIS_VERSION="${ARAVIS_VERSION}")
 microdome_target_warnings(microdome_studio)

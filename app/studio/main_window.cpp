@@ -20,6 +20,7 @@
 #include "core/util/error.hpp"
 #include "core/util/log.hpp"
 #include "widgets/domeview/dome_view.hpp"
+#include "widgets/fitview/fit_inspector.hpp"
 #include "widgets/imageview/image_view.hpp"
 #include "widgets/log/log_panel.hpp"
 #include "widgets/session/session_panel.hpp"
@@ -78,6 +79,20 @@ MainWindow::MainWindow(const StudioOptions& options, QWidget* parent)
           [this](const QString& id) { selectCondition(id, false); });
   connect(sessionPanel_, &widgets::SessionPanel::conditionActivated, this,
           [this](const QString& id) { selectCondition(id, true); });
+  // A pixel clicked in the Image panel is inspected in the Fit Inspector (when the session has a
+  // fit); a basis double-clicked there shows its weight map in the Image panel.
+  connect(image_, &widgets::ImageView::pixelClicked, this, [this](int x, int y) {
+    if (!fit_->hasFit()) return;
+    fit_->inspectPixel(x, y);
+    dock(QStringLiteral("fitDock"))->show();
+    dock(QStringLiteral("fitDock"))->raise();
+  });
+  connect(fit_, &widgets::FitInspector::mapRequested, this, [this](const cv::Mat& map, const QString& title) {
+    image_->setImage(map, title);
+    image_->autoExpose();
+    dock(QStringLiteral("imageDock"))->show();
+    dock(QStringLiteral("imageDock"))->raise();
+  });
   connect(sessionPanel_, &widgets::SessionPanel::checkFinished, this, [this](int problems) {
     if (problems > 0) statusBar()->showMessage(tr("The session has %n problem(s); see the Session panel.", "", problems), 8000);
   });
@@ -106,13 +121,13 @@ void MainWindow::createDocks() {
   image_ = new widgets::ImageView(this);
   log_ = new widgets::LogPanel(this);
   capturePlaceholder_ = placeholder(this, "capturePlaceholder");
-  fitPlaceholder_ = placeholder(this, "fitPlaceholder");
+  fit_ = new widgets::FitInspector(this);
 
   QDockWidget* session = makeDock(sessionPanel_, "sessionDock", Qt::LeftDockWidgetArea);
   QDockWidget* capture = makeDock(capturePlaceholder_, "captureDock", Qt::LeftDockWidgetArea);
   QDockWidget* dome = makeDock(dome_, "domeDock", Qt::RightDockWidgetArea);
   QDockWidget* image = makeDock(image_, "imageDock", Qt::RightDockWidgetArea);
-  QDockWidget* fit = makeDock(fitPlaceholder_, "fitDock", Qt::RightDockWidgetArea);
+  QDockWidget* fit = makeDock(fit_, "fitDock", Qt::RightDockWidgetArea);
   QDockWidget* log = makeDock(log_, "logDock", Qt::BottomDockWidgetArea);
   tabifyDockWidget(session, capture);
   session->raise();
@@ -247,8 +262,6 @@ void MainWindow::retranslate() {
   dock(QStringLiteral("logDock"))->setWindowTitle(tr("Log"));
   setPlaceholderText(capturePlaceholder_, tr("Capture control: camera, dome and stage settings and the capture queue "
                                              "(comes with the capture engine)."));
-  setPlaceholderText(fitPlaceholder_, tr("Fit inspector: per-pixel fits, residuals and basis BRDFs "
-                                         "(comes with the SVBRDF fitting)."));
   rebuildRecentMenu();
   updateTitle();
   updateStatus();
@@ -349,6 +362,7 @@ bool MainWindow::setSampleDescription(const QString& description) {
 
 void MainWindow::onSessionChanged() {
   auto s = doc_->session();
+  fit_->setSession(s ? doc_->dir() : QString());
   if (s) {
     dome_->setRig(s->rig());
     sessionPanel_->setSession(s);

@@ -21,6 +21,7 @@ class QSettings;
 
 namespace md::widgets {
 class DomeView;
+class FitInspector;
 class ImageView;
 class LogPanel;
 class SessionPanel;
@@ -52,6 +53,7 @@ public:
   md::widgets::DomeView* domeView() const { return dome_; }
   md::widgets::SessionPanel* sessionPanel() const { return sessionPanel_; }
   md::widgets::ImageView* imageView() const { return image_; }
+  md::widgets::FitInspector* fitInspector() const { return fit_; }
   QList<QDockWidget*> docks() const { return docks_; }
   QDockWidget* dock(const QString& objectName) const;
   QMenu* fileMenu() const { return fileMenu_; }
@@ -102,7 +104,7 @@ private:
   md::widgets::SessionPanel* sessionPanel_ = nullptr;
   md::widgets::ImageView* image_ = nullptr;
   QWidget* capturePlaceholder_ = nullptr;
-  QWidget* fitPlaceholder_ = nullptr;
+  md::widgets::FitInspector* fit_ = nullptr;
   QList<QDockWidget*> docks_;
   QStringList recent_;
 

@@ -36,7 +36,9 @@ struct Sums {
 
 }  // namespace
 
-PixelInspector::PixelInspector(const Session& s, const InspectorOptions& opt) : where_(s.dir().string()), rig_(s.rig()) {
+PixelInspector::PixelInspector(const Session& session, const InspectorOptions& opt)
+    : session_(std::make_unique<Session>(session)), where_(session.dir().string()), rig_(session.rig()) {
+  const Session& s = *session_;
   if (!std::filesystem::exists(s.resultsDir() / "svbrdf" / "bases.json"))
     throw InputError(where_, "results/svbrdf/bases.json", "the session has no fitted SVBRDF (run `microdome fit` first)");
   fit_ = svbrdf::loadSvbrdf(s);

@@ -61,7 +61,9 @@ struct InspectorOptions {
 // Loads a session's fit once (bases, maps, the source of registered HDR images, the held-out set,
 // saturation levels, the stray term and the cast-shadow bits) and inspects pixels of it. Throws
 // InputError naming the file when the session has no fit or its results are unreadable.
-// inspect() is const and may run on a worker thread; one PixelInspector per thread is not needed.
+// The inspector keeps its own copy of the session (the image source reads through it), so it may
+// outlive the caller's Session. inspect() is const and may run on a worker thread (one call at a
+// time: the source's reads are not meant to be concurrent).
 class PixelInspector {
 public:
   explicit PixelInspector(const Session& s, const InspectorOptions& opt = {});
@@ -79,6 +81,7 @@ public:
   const Json& fitReport() const { return report_; }
 
 private:
+  std::unique_ptr<Session> session_;
   std::string where_;
   Rig rig_;
   svbrdf::Svbrdf fit_;

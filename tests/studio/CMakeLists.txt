@@ -4,7 +4,7 @@ endif()
 include(${PROJECT_SOURCE_DIR}/tests/widgets/gui_test.cmake)
 
 # The main window, its undo stack, settings and translations (needs GL: xvfb-run -a).
-microdome_add_gui_test(NAME test_studio SOURCES test_studio.cpp LIBS microdome_studio TIMEOUT 180)
+microdome_add_gui_test(NAME test_studio SOURCES test_studio.cpp LIBS microdome_studio microdome_core_sim microdome_core_svbrdf TIMEOUT 180)
 
 # The executable end to end: a screenshot under a display, and the message without one.
 add_test(NAME studio_screenshot

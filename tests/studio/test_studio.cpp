@@ -1,14 +1,20 @@
 // The studio's main window: all docks and menus, the undo stack on a real edit of the session,
 // settings (geometry, recent sessions) kept across windows, the German translation, the About box,
-// and a selected light condition lighting the dome and loading its HDR image.
+// a selected light condition lighting the dome and loading its HDR image, and the Fit Inspector
+// inspecting the pixel clicked in the Image panel.
 #include <QDockWidget>
 #include <QMenu>
 #include <QSignalSpy>
+#include <QTableWidget>
+#include <QTest>
 #include <QTemporaryDir>
 #include <unistd.h>
 
 #include "app/studio/main_window.hpp"
 #include "app/studio/translations.hpp"
+#include "core/sim/simulate.hpp"
+#include "core/svbrdf/fit.hpp"
+#include "widgets/fitview/fit_inspector.hpp"
 #include "widgets/domeview/dome_view.hpp"
 #include "widgets/gui_test_util.hpp"
 #include "widgets/imageview/image_view.hpp"
@@ -222,6 +228,51 @@ TEST_F(StudioTest, SelectedConditionLightsDomeAndLoadsHdr) {
   ASSERT_TRUE(waitUntil([&] { return loaded.count() >= 1 && !w.imageView()->isLoading(); }));
   EXPECT_EQ(w.imageView()->image().cols, 64);
   EXPECT_NEAR(w.imageView()->image().at<cv::Vec3f>(3, 3)[1], 0.5f, 1e-3);
+}
+
+TEST_F(StudioTest, FitInspectorInspectsTheClickedPixel) {
+  // a fitted session: the simulated coin, 32 x 32 px, 60 point lights, K = 2, one iteration
+  const QString dir = path("fitted");
+  md::sim::SimOptions so;
+  so.plan.sh_patterns = false;
+  so.point_lights = 60;
+  md::sim::simulateSession(dir.toStdString(), "coin", 32, 3, so);
+  {
+    md::Session s = md::Session::open(dir.toStdString());
+    md::svbrdf::FitOptions fo;
+    fo.K = 2;
+    fo.max_iterations = 1;
+    md::svbrdf::fitSession(s, fo);
+  }
+  MainWindow w(options);
+  w.show();
+  md::widgets::FitInspector* fi = w.fitInspector();
+  ASSERT_NE(fi, nullptr);
+  EXPECT_EQ(w.dock(QStringLiteral("fitDock"))->widget(), fi);
+  QSignalSpy loaded(fi, &md::widgets::FitInspector::fitLoaded);
+  ASSERT_TRUE(w.openSession(dir, true));
+  ASSERT_TRUE(waitUntil([&] { return loaded.count() == 1; }, 30000)) << fi->statusText().toStdString();
+  EXPECT_EQ(fi->basisCount(), 2);
+  // opening showed the first light's HDR image; a click on its centre pixel inspects (16, 16)
+  ASSERT_TRUE(waitUntil([&] { return !w.imageView()->isLoading() && !w.imageView()->image().empty(); }));
+  QSignalSpy inspected(fi, &md::widgets::FitInspector::pixelInspected);
+  QWidget* canvas = w.imageView()->canvas();
+  QTest::mouseClick(canvas, Qt::LeftButton, {}, canvas->rect().center());
+  ASSERT_TRUE(waitUntil([&] { return inspected.count() == 1 && !fi->isBusy(); }, 20000));
+  ASSERT_NE(fi->inspection(), nullptr);
+  EXPECT_NEAR(fi->inspection()->x, 16, 1);
+  EXPECT_NEAR(fi->inspection()->y, 16, 1);
+  EXPECT_EQ(fi->inspection()->lights.size(), 60u);
+  EXPECT_TRUE(w.dock(QStringLiteral("fitDock"))->isVisible());
+  // a basis' weight map goes to the Image panel
+  emit fi->basisTable()->cellDoubleClicked(0, 0);
+  EXPECT_EQ(w.imageView()->image().channels(), 1);
+  EXPECT_EQ(w.imageView()->image().size(), cv::Size(32, 32));
+  EXPECT_TRUE(w.imageView()->title().contains(QStringLiteral("basis 0")));
+  // closing the session empties the inspector
+  w.document()->close();
+  EXPECT_FALSE(fi->hasFit());
+  EXPECT_TRUE(fi->statusText().contains(QStringLiteral("Open a session")));
 }
 
 }  // namespace

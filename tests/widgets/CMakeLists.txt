@@ -10,6 +10,8 @@ microdome_add_gui_test(NAME test_vtk_view SOURCES test_vtk_view.cpp
 add_test(NAME vtk_view_hidpi COMMAND test_vtk_view)
 set_tests_properties(vtk_view_hidpi PROPERTIES LABELS gui TIMEOUT 120 ENVIRONMENT QT_SCALE_FACTOR=2)
 microdome_add_gui_test(NAME test_dome_view SOURCES test_dome_view.cpp LIBS microdome_widgets_domeview)
+microdome_add_gui_test(NAME test_fit_inspector SOURCES test_fit_inspector.cpp
+  LIBS microdome_widgets_fitview microdome_core_sim microdome_core_svbrdf TIMEOUT 300)
 
 # No GL: Qt's offscreen platform.
 microdome_add_gui_test(NAME test_widgets_offscreen OFFSCREEN

@@ -116,6 +116,7 @@ public:
     update();
   }
   std::function<void(int, int)> onHover;
+  std::function<void(int, int)> onClick;
 
 protected:
   QRectF target() const {
@@ -144,11 +145,22 @@ protected:
     update();
   }
   void mouseMoveEvent(QMouseEvent* e) override {
+    int x, y;
+    if (onHover && pixelAt(e->position(), x, y)) onHover(x, y);
+  }
+  void mousePressEvent(QMouseEvent* e) override {
+    int x, y;
+    if (e->button() == Qt::LeftButton && onClick && pixelAt(e->position(), x, y)) onClick(x, y);
+  }
+
+public:
+  // The image pixel under widget position `pos` (false outside the image).
+  bool pixelAt(const QPointF& pos, int& x, int& y) const {
     const QRectF t = target();
-    if (t.isEmpty() || !onHover) return;
-    const int x = static_cast<int>(std::floor((e->position().x() - t.left()) / t.width() * image_.width()));
-    const int y = static_cast<int>(std::floor((e->position().y() - t.top()) / t.height() * image_.height()));
-    onHover(x, y);
+    if (t.isEmpty()) return false;
+    x = static_cast<int>(std::floor((pos.x() - t.left()) / t.width() * image_.width()));
+    y = static_cast<int>(std::floor((pos.y() - t.top()) / t.height() * image_.height()));
+    return x >= 0 && y >= 0 && x < image_.width() && y < image_.height();
   }
 
 private:
@@ -161,6 +173,7 @@ private:
 ImageView::ImageView(QWidget* parent) : QWidget(parent) {
   canvas_ = new ImageCanvas(this);
   canvas_->onHover = [this](int x, int y) { showPixel(x, y); };
+  canvas_->onClick = [this](int x, int y) { emit pixelClicked(x, y); };
   modeCombo_ = new QComboBox(this);
   modeCombo_->setObjectName(QStringLiteral("imageMode"));
   modeCombo_->addItem(QString(), static_cast<int>(ImageDisplayMode::Radiance));
@@ -233,6 +246,8 @@ ImageView::~ImageView() {
 }
 
 bool ImageView::isLoading() const { return watcher_->isRunning(); }
+
+QWidget* ImageView::canvas() const { return canvas_; }
 
 void ImageView::setImage(const cv::Mat& linear, const QString& title) {
   if (!linear.empty() && linear.type() != CV_32FC1 && linear.type() != CV_32FC3)

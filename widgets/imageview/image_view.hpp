@@ -52,6 +52,8 @@ public:
   QImage displayedImage() const { return display_; }
   QString title() const { return title_; }
   bool isLoading() const;
+  // The canvas (for tests: a click at a widget position there).
+  QWidget* canvas() const;
 
   void setMode(ImageDisplayMode mode);
   ImageDisplayMode mode() const { return options_.mode; }
@@ -64,6 +66,8 @@ signals:
   void imageLoaded(const QString& path);
   void loadFailed(const QString& path, const QString& message);
   void pixelHovered(int x, int y);
+  // A left click on pixel (x, y) of the shown image (the Fit Inspector inspects it).
+  void pixelClicked(int x, int y);
 
 protected:
   void changeEvent(QEvent* e) override;

@@ -1,0 +1,426 @@
+#include "widgets/fitview/fit_inspector.hpp"
+
+#include <QCheckBox>
+#include <QComboBox>
+#include <QEvent>
+#include <QHBoxLayout>
+#include <QHeaderView>
+#include <QLabel>
+#include <QPushButton>
+#include <QSpinBox>
+#include <QTabWidget>
+#include <QTableWidget>
+#include <QVBoxLayout>
+#include <QtConcurrent/QtConcurrentRun>
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "core/session/session.hpp"
+#include "core/util/error.hpp"
+#include "core/util/log.hpp"
+#include "widgets/fitview/chart_view.hpp"
+
+namespace md::widgets {
+
+namespace {
+
+// Distinct colours for the bases (the "tab10" palette of matplotlib, a public colour list).
+QColor basisColour(int k) {
+  static const QColor c[] = {QColor(31, 119, 180), QColor(255, 127, 14), QColor(44, 160, 44),  QColor(214, 39, 40),
+                             QColor(148, 103, 189), QColor(140, 86, 75),  QColor(227, 119, 194), QColor(127, 127, 127),
+                             QColor(188, 189, 34),  QColor(23, 190, 207)};
+  return c[k % 10];
+}
+
+// An albedo shown as a colour: the sRGB curve of the linear value over `white` (the fitted albedos
+// carry the session's radiometric scale, so the brightest channel of all bases is shown as 1).
+QColor albedoColour(const Eigen::Vector3d& rgb, double white) {
+  const double m = white > 0 ? white : 1.0;
+  auto ch = [m](double v) {
+    const double t = std::clamp(v / m, 0.0, 1.0);
+    const double s = t <= 0.0031308 ? 12.92 * t : 1.055 * std::pow(t, 1 / 2.4) - 0.055;
+    return static_cast<int>(std::lround(255 * s));
+  };
+  return QColor(ch(rgb.x()), ch(rgb.y()), ch(rgb.z()));
+}
+
+// theta_h (degrees) where the NDF falls to half its value at the pole (linear between bin centres);
+// negative when it never does within 90 degrees.
+double halfWidthDeg(const std::array<double, svbrdf::kNdfBins>& ndf) {
+  const double half = 0.5 * ndf[0];
+  if (!(half > 0)) return -1;
+  for (int b = 1; b < svbrdf::kNdfBins; ++b)
+    if (ndf[size_t(b)] <= half) {
+      const double d0 = ndf[size_t(b - 1)], d1 = ndf[size_t(b)];
+      const double t = d0 > d1 ? (d0 - half) / (d0 - d1) : 0.0;
+      return (b - 1) + 0.5 + t;
+    }
+  return -1;
+}
+
+double luminance(const Eigen::Vector3d& v) { return 0.2126 * v.x() + 0.7152 * v.y() + 0.0722 * v.z(); }
+
+QString threeValues(const Eigen::Vector3d& v) {
+  return QStringLiteral("%1, %2, %3").arg(v.x(), 0, 'g', 3).arg(v.y(), 0, 'g', 3).arg(v.z(), 0, 'g', 3);
+}
+
+}  // namespace
+
+FitInspector::FitInspector(QWidget* parent) : QWidget(parent) {
+  setObjectName(QStringLiteral("fitInspector"));
+  tabs_ = new QTabWidget(this);
+  tabs_->setObjectName(QStringLiteral("fitTabs"));
+
+  auto* bases = new QWidget(tabs_);
+  status_ = new QLabel(bases);
+  status_->setObjectName(QStringLiteral("fitStatus"));
+  status_->setWordWrap(true);
+  status_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  table_ = new QTableWidget(0, 6, bases);
+  table_->setObjectName(QStringLiteral("basisTable"));
+  table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+  table_->setSelectionBehavior(QAbstractItemView::SelectRows);
+  table_->verticalHeader()->hide();
+  table_->horizontalHeader()->setStretchLastSection(true);
+  ndfChart_ = new ChartView(bases);
+  ndfChart_->setObjectName(QStringLiteral("ndfChart"));
+  ndfChart_->setLogY(true);
+  auto* bl = new QVBoxLayout(bases);
+  bl->addWidget(status_);
+  bl->addWidget(table_, 1);
+  bl->addWidget(ndfChart_, 2);
+
+  auto* pixel = new QWidget(tabs_);
+  xSpin_ = new QSpinBox(pixel);
+  xSpin_->setObjectName(QStringLiteral("pixelX"));
+  ySpin_ = new QSpinBox(pixel);
+  ySpin_->setObjectName(QStringLiteral("pixelY"));
+  inspectButton_ = new QPushButton(pixel);
+  inspectButton_->setObjectName(QStringLiteral("inspectButton"));
+  axisCombo_ = new QComboBox(pixel);
+  axisCombo_->setObjectName(QStringLiteral("axisCombo"));
+  for (int i = 0; i < 4; ++i) axisCombo_->addItem(QString(), i);
+  logCheck_ = new QCheckBox(pixel);
+  logCheck_->setObjectName(QStringLiteral("logCheck"));
+  logCheck_->setChecked(true);
+  pixelInfo_ = new QLabel(pixel);
+  pixelInfo_->setObjectName(QStringLiteral("pixelInfo"));
+  pixelInfo_->setWordWrap(true);
+  pixelInfo_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  pixelChart_ = new ChartView(pixel);
+  pixelChart_->setObjectName(QStringLiteral("pixelChart"));
+  pixelChart_->setLogY(true);
+  auto* row = new QHBoxLayout;
+  row->addWidget(new QLabel(QStringLiteral("x"), pixel));
+  row->addWidget(xSpin_);
+  row->addWidget(new QLabel(QStringLiteral("y"), pixel));
+  row->addWidget(ySpin_);
+  row->addWidget(inspectButton_);
+  row->addStretch(1);
+  row->addWidget(axisCombo_);
+  row->addWidget(logCheck_);
+  auto* pl = new QVBoxLayout(pixel);
+  pl->addLayout(row);
+  pl->addWidget(pixelInfo_);
+  pl->addWidget(pixelChart_, 1);
+
+  tabs_->addTab(bases, QString());
+  tabs_->addTab(pixel, QString());
+  auto* lay = new QVBoxLayout(this);
+  lay->setContentsMargins(0, 0, 0, 0);
+  lay->addWidget(tabs_);
+
+  loadWatcher_ = new QFutureWatcher<Loaded>(this);
+  inspectWatcher_ = new QFutureWatcher<Inspected>(this);
+  connect(loadWatcher_, &QFutureWatcher<Loaded>::finished, this, &FitInspector::onLoaded);
+  connect(inspectWatcher_, &QFutureWatcher<Inspected>::finished, this, &FitInspector::onInspected);
+  connect(inspectButton_, &QPushButton::clicked, this, [this] { inspectPixel(xSpin_->value(), ySpin_->value()); });
+  connect(axisCombo_, &QComboBox::currentIndexChanged, this, [this](int i) { setAxis(static_cast<Axis>(i)); });
+  connect(logCheck_, &QCheckBox::toggled, this, [this](bool on) {
+    pixelChart_->setLogY(on);
+    plotPixel();
+  });
+  connect(table_, &QTableWidget::cellDoubleClicked, this, [this](int r, int) {
+    const cv::Mat m = weightMap(r);
+    if (!m.empty()) emit mapRequested(m, tr("weights of basis %1").arg(r));
+  });
+  retranslate();
+  updateStatus();
+}
+
+FitInspector::~FitInspector() {
+  // the workers hold their own references (shared_ptr): nothing of ours is used after this
+  loadWatcher_->waitForFinished();
+  inspectWatcher_->waitForFinished();
+}
+
+bool FitInspector::isBusy() const { return loading_ || inspecting_ || pending_; }
+
+int FitInspector::basisCount() const { return inspector_ ? inspector_->fit().K() : 0; }
+
+QString FitInspector::statusText() const { return status_->text(); }
+QString FitInspector::pixelText() const { return pixelInfo_->text(); }
+
+cv::Mat FitInspector::weightMap(int k) const {
+  if (!inspector_ || k < 0 || k >= inspector_->fit().K()) return {};
+  cv::Mat out;
+  cv::extractChannel(inspector_->fit().weights, out, k);
+  return out;
+}
+
+void FitInspector::setSession(const QString& dir) {
+  dir_ = dir;
+  ++generation_;
+  inspector_.reset();
+  inspection_.reset();
+  noFit_ = false;
+  error_.clear();
+  pending_ = false;
+  loading_ = false;
+  table_->setRowCount(0);
+  ndfChart_->clearSeries();
+  pixelChart_->clearSeries();
+  pixelInfo_->clear();
+  if (!dir.isEmpty()) {
+    const int gen = generation_;
+    const std::string path = dir.toStdString();
+    loading_ = true;
+    loadWatcher_->setFuture(QtConcurrent::run([path, gen]() -> Loaded {
+      Loaded r;
+      r.generation = gen;
+      try {
+        const Session s = Session::open(path, Session::Mode::ReadOnly);
+        if (!std::filesystem::exists(s.resultsDir() / "svbrdf" / "bases.json")) {
+          r.noFit = true;
+          return r;
+        }
+        r.inspector = std::make_shared<const eval::PixelInspector>(s);
+      } catch (const std::exception& e) {
+        r.error = QString::fromStdString(e.what());
+      }
+      return r;
+    }));
+  }
+  updateStatus();
+}
+
+void FitInspector::onLoaded() {
+  const Loaded r = loadWatcher_->result();
+  if (r.generation != generation_) return;  // a later setSession replaced it (its own load follows)
+  loading_ = false;
+  noFit_ = r.noFit;
+  error_ = r.error;
+  inspector_ = r.inspector;
+  if (!error_.isEmpty()) {
+    md::log::warning("fit inspector", "cannot load the fit: " + error_.toStdString());
+    emit loadFailed(error_);
+  }
+  if (inspector_) {
+    const cv::Size sz = inspector_->size();
+    xSpin_->setRange(0, sz.width - 1);
+    ySpin_->setRange(0, sz.height - 1);
+    fillBases();
+    emit fitLoaded(inspector_->fit().K());
+  }
+  updateStatus();
+}
+
+void FitInspector::inspectPixel(int x, int y) {
+  if (!inspector_) return;
+  if (inspecting_) {
+    pending_ = true;
+    pendingX_ = x;
+    pendingY_ = y;
+    return;
+  }
+  startInspection(x, y);
+}
+
+void FitInspector::startInspection(int x, int y) {
+  xSpin_->setValue(x);
+  ySpin_->setValue(y);
+  const std::shared_ptr<const eval::PixelInspector> insp = inspector_;
+  const int gen = generation_;
+  pixelInfo_->setText(tr("Inspecting pixel (%1, %2)...").arg(x).arg(y));
+  inspecting_ = true;
+  inspectWatcher_->setFuture(QtConcurrent::run([insp, gen, x, y]() -> Inspected {
+    Inspected r;
+    r.generation = gen;
+    try {
+      r.result = std::make_shared<const eval::PixelInspection>(insp->inspect(x, y));
+    } catch (const std::exception& e) {
+      r.error = QString::fromStdString(e.what());
+    }
+    return r;
+  }));
+}
+
+void FitInspector::onInspected() {
+  const Inspected r = inspectWatcher_->result();
+  inspecting_ = false;
+  if (r.generation == generation_) {
+    if (r.result) {
+      inspection_ = r.result;
+      plotPixel();
+      tabs_->setCurrentIndex(1);
+      emit pixelInspected(inspection_->x, inspection_->y);
+    } else {
+      pixelInfo_->setText(r.error);
+      emit inspectionFailed(r.error);
+    }
+  }
+  if (pending_ && inspector_) {
+    pending_ = false;
+    startInspection(pendingX_, pendingY_);
+  }
+}
+
+void FitInspector::setAxis(Axis a) {
+  axis_ = a;
+  if (axisCombo_->currentIndex() != static_cast<int>(a)) axisCombo_->setCurrentIndex(static_cast<int>(a));
+  plotPixel();
+}
+
+void FitInspector::fillBases() {
+  const svbrdf::Svbrdf& fit = inspector_->fit();
+  const int K = fit.K();
+  // the share of the field where each basis has the largest weight
+  std::vector<long long> dominant(size_t(K), 0);
+  long long pixels = 0;
+  for (int r = 0; r < fit.weights.rows; ++r) {
+    const float* w = fit.weights.ptr<float>(r);
+    for (int c = 0; c < fit.weights.cols; ++c, w += K) {
+      const int k = static_cast<int>(std::max_element(w, w + K) - w);
+      if (w[k] > 0) ++dominant[size_t(k)];
+      ++pixels;
+    }
+  }
+  table_->setRowCount(K);
+  ndfChart_->clearSeries();
+  std::vector<double> theta(svbrdf::kNdfBins);
+  for (int b = 0; b < svbrdf::kNdfBins; ++b) theta[size_t(b)] = b + 0.5;
+  double white = 0;
+  for (const svbrdf::Basis& b : fit.bases) white = std::max(white, b.diffuse_rgb.maxCoeff());
+  for (int k = 0; k < K; ++k) {
+    const svbrdf::Basis& b = fit.bases[size_t(k)];
+    auto* name = new QTableWidgetItem(b.name.empty() ? tr("basis %1").arg(k) : QString::fromStdString(b.name));
+    name->setForeground(basisColour(k));
+    auto* diffuse = new QTableWidgetItem(threeValues(b.diffuse_rgb));
+    const QColor swatch = albedoColour(b.diffuse_rgb, white);
+    diffuse->setBackground(swatch);
+    diffuse->setForeground(swatch.lightnessF() > 0.5 ? Qt::black : Qt::white);
+    const double hw = halfWidthDeg(b.ndf);
+    table_->setItem(k, 0, name);
+    table_->setItem(k, 1, diffuse);
+    table_->setItem(k, 2, new QTableWidgetItem(QString::number(b.specular, 'g', 4)));
+    table_->setItem(k, 3, new QTableWidgetItem(threeValues(b.fresnel_rgb)));
+    table_->setItem(k, 4, new QTableWidgetItem(hw < 0 ? QStringLiteral("> 90°") : QStringLiteral("%1°").arg(hw, 0, 'f', 1)));
+    table_->setItem(k, 5, new QTableWidgetItem(QStringLiteral("%1 %").arg(100.0 * double(dominant[size_t(k)]) / double(std::max(1LL, pixels)), 0, 'f', 1)));
+    std::vector<double> d(b.ndf.begin(), b.ndf.end());
+    ndfChart_->addSeries(theta, d, basisColour(k), name->text());
+  }
+  table_->resizeColumnsToContents();
+}
+
+void FitInspector::plotPixel() {
+  pixelChart_->clearSeries();
+  if (!inspection_) return;
+  const eval::PixelInspection& p = *inspection_;
+  std::vector<double> xt, yt, xh, yh, xo, yo, xp, yp;
+  for (const eval::LightObservation& ob : p.lights) {
+    double x = 0;
+    switch (axis_) {
+      case Axis::ThetaH: x = ob.theta_h_deg; break;
+      case Axis::ThetaD: x = ob.theta_d_deg; break;
+      case Axis::ThetaI: x = ob.theta_i_deg; break;
+      case Axis::Light: x = ob.light; break;
+    }
+    const double obs = ob.valid ? luminance(ob.observed) : std::nan("");
+    if (ob.saturated || ob.cast_shadow) {
+      xo.push_back(x), yo.push_back(obs);
+    } else if (ob.heldout) {
+      xh.push_back(x), yh.push_back(obs);
+    } else {
+      xt.push_back(x), yt.push_back(obs);
+    }
+    xp.push_back(x), yp.push_back(luminance(ob.predicted));
+  }
+  pixelChart_->addSeries(xp, yp, QColor(20, 20, 20), tr("predicted"), ChartView::Style::Points);
+  pixelChart_->addSeries(xt, yt, QColor(31, 119, 180), tr("observed (training)"), ChartView::Style::Points);
+  pixelChart_->addSeries(xh, yh, QColor(255, 127, 14), tr("observed (held out)"), ChartView::Style::Points);
+  pixelChart_->addSeries(xo, yo, QColor(170, 170, 170), tr("left out (saturated, shadowed)"), ChartView::Style::Points);
+  pixelChart_->setAxisTitles(axisCombo_->currentText(), tr("luminance (DN/s)"));
+  QStringList w;
+  for (size_t k = 0; k < p.weights.size(); ++k) w << QString::number(p.weights[k], 'g', 3);
+  const double tilt = std::acos(std::clamp(p.normal.z(), -1.0, 1.0)) * 180.0 / 3.14159265358979323846;
+  pixelInfo_->setText(tr("Pixel (%1, %2): normal (%3), tilt %4°; weights %5.\n"
+                         "Error: training %6 % (%7 values), held out %8 % (%9 values); "
+                         "left out: %10 saturated, %11 cast-shadowed.")
+                          .arg(p.x)
+                          .arg(p.y)
+                          .arg(threeValues(p.normal))
+                          .arg(tilt, 0, 'f', 2)
+                          .arg(w.join(QStringLiteral(" / ")))
+                          .arg(100.0 * p.train.rel, 0, 'f', 1)
+                          .arg(p.train.values)
+                          .arg(100.0 * p.heldout.rel, 0, 'f', 1)
+                          .arg(p.heldout.values)
+                          .arg(p.saturated)
+                          .arg(p.cast_shadows));
+}
+
+void FitInspector::updateStatus() {
+  const bool ready = inspector_ != nullptr;
+  inspectButton_->setEnabled(ready);
+  xSpin_->setEnabled(ready);
+  ySpin_->setEnabled(ready);
+  if (dir_.isEmpty()) {
+    status_->setText(tr("Open a session to inspect its SVBRDF fit."));
+  } else if (loading_) {
+    status_->setText(tr("Loading the fit..."));
+  } else if (!error_.isEmpty()) {
+    status_->setText(tr("The fit could not be loaded:\n%1").arg(error_));
+  } else if (noFit_) {
+    status_->setText(tr("This session has no SVBRDF fit yet. Run `microdome fit %1` (after `microdome normals`), "
+                        "then reopen the session.")
+                         .arg(dir_));
+  } else if (ready) {
+    const Json& rep = inspector_->fitReport();
+    QString text = tr("%n basis BRDF(s), %1 x %2 px, %3 point lights (%4 held out).", "", inspector_->fit().K())
+                       .arg(inspector_->size().width)
+                       .arg(inspector_->size().height)
+                       .arg(inspector_->lightCount())
+                       .arg(inspector_->heldoutConditions().size());
+    if (rep.is_object() && rep.contains("iterations"))
+      text += QStringLiteral(" ") + tr("%n iteration(s)", "", rep["iterations"].get<int>());
+    if (rep.is_object() && rep.contains("stopped_because") && rep["stopped_because"].is_string())
+      text += QStringLiteral("; ") + tr("stopped: %1").arg(QString::fromStdString(rep["stopped_because"].get<std::string>()));
+    if (rep.is_object() && rep.contains("seconds_total") && rep["seconds_total"].is_number())
+      text += QStringLiteral("; ") + tr("%1 s").arg(rep["seconds_total"].get<double>(), 0, 'f', 1);
+    status_->setText(text + QStringLiteral(". ") + tr("Click a pixel in the Image panel to inspect it; double-click a basis for its weight map."));
+  }
+}
+
+void FitInspector::retranslate() {
+  tabs_->setTabText(0, tr("Bases"));
+  tabs_->setTabText(1, tr("Pixel"));
+  table_->setHorizontalHeaderLabels({tr("Basis"), tr("Diffuse albedo (RGB)"), tr("Specular"), tr("Fresnel (RGB)"),
+                                     tr("Lobe half width"), tr("Dominates")});
+  ndfChart_->setAxisTitles(tr("theta_h (degrees)"), tr("NDF D (1/sr)"));
+  inspectButton_->setText(tr("Inspect"));
+  axisCombo_->setItemText(0, tr("theta_h (degrees)"));
+  axisCombo_->setItemText(1, tr("theta_d (degrees)"));
+  axisCombo_->setItemText(2, tr("theta_i (degrees)"));
+  axisCombo_->setItemText(3, tr("light index"));
+  logCheck_->setText(tr("log scale"));
+  updateStatus();
+  plotPixel();
+}
+
+void FitInspector::changeEvent(QEvent* e) {
+  if (e->type() == QEvent::LanguageChange) retranslate();
+  QWidget::changeEvent(e);
+}
+
+}  // namespace md::widgets
