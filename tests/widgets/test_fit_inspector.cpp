@@ -1,7 +1,7 @@
 // The Fit Inspector on a real fitted session (simulated coin, 32 x 32 px, 60 point lights, fitted
 // with K = 2): the bases' table and NDF chart, a pixel inspected on the worker thread and plotted,
 // the latest of several requests winning, a pixel outside the maps refused, a session without a
-// fit explained, and the weight map of a double-clicked basis handed out.
+// fit explained, a widget closed while it loads, and the weight map of a double-clicked basis handed out.
 #include <QSignalSpy>
 #include <QTabWidget>
 #include <QTableWidget>
@@ -134,6 +134,13 @@ TEST_F(FitInspectorTest, ShowsTheBasesAndInspectsAPixel) {
 }
 
 TEST_F(FitInspectorTest, ASessionWithoutAFitIsExplained) {
+  {
+    // closed while its load runs: the worker finishes on its own and nothing waits or crashes
+    FitInspector gone;
+    gone.setSession(sessions().fitted);
+    EXPECT_TRUE(gone.isBusy());
+  }
+  waitUntil([] { return false; }, 300);
   FitInspector w;
   w.show();
   QSignalSpy failed(&w, &FitInspector::loadFailed);

@@ -149,11 +149,9 @@ FitInspector::FitInspector(QWidget* parent) : QWidget(parent) {
   updateStatus();
 }
 
-FitInspector::~FitInspector() {
-  // the workers hold their own references (shared_ptr): nothing of ours is used after this
-  loadWatcher_->waitForFinished();
-  inspectWatcher_->waitForFinished();
-}
+// The workers capture values and shared pointers only, never `this`: a running load or inspection
+// may outlive the widget (its result is then dropped), so closing the window never waits for one.
+FitInspector::~FitInspector() = default;
 
 bool FitInspector::isBusy() const { return loading_ || inspecting_ || pending_; }
 
