@@ -581,6 +581,36 @@ TEST(FitEvaluation, CliInspectPixel) {
   expectRefused(bin.string() + " inspect " + (fixture().scratch / "no-such-session").string() + " --pixel 1,1");
 }
 
+// `fit --resume` from the CLI: the resumed fit.json lists the resumption and adds up the time, and
+// the closing line gives the whole fit's time with this run's beside it.
+TEST(FitEvaluation, CliFitResumeReportsTheWholeFit) {
+  const fs::path bin = cliBinary();
+  if (bin.empty()) GTEST_SKIP() << "the microdome CLI is not built";
+  const fs::path copy = copyOfS3("s3-resume");
+  const std::string base = bin.string() + " fit " + copy.string() + " --k 1 --quiet";
+  std::string cmd = base + " --max-iterations 1 2>/dev/null >/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const double first = readJsonFile(copy / "results" / "svbrdf" / "fit.json")["seconds_total"].get<double>();
+  const fs::path log = fixture().scratch / "resume.log";
+  cmd = base + " --resume --max-iterations 2 2>" + log.string() + " >/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const Json j = readJsonFile(copy / "results" / "svbrdf" / "fit.json");
+  ASSERT_TRUE(j.contains("resumed"));
+  EXPECT_EQ(j["resumed"][0]["after_iteration"], 1);
+  EXPECT_EQ(j["iterations"].size(), 2u);
+  const double total = j["seconds_total"].get<double>();
+  EXPECT_GT(total, first);
+  std::ifstream f(log);
+  std::string line, closing;
+  while (std::getline(f, line))
+    if (line.rfind("fit: K = ", 0) == 0) closing = line;
+  ASSERT_FALSE(closing.empty());
+  char expected[64];
+  std::snprintf(expected, sizeof expected, "2 iterations in %.1f s (", total);
+  EXPECT_NE(closing.find(expected), std::string::npos) << closing << " | expected " << expected;
+  EXPECT_NE(closing.find(" s in this run, "), std::string::npos) << closing;
+}
+
 // `fit --stray-light auto` lets the fit decide: fit.json records the mode and the choice, and names
 // the stray term in its options (which `evaluate` adds) exactly when the fit used it.
 TEST(FitEvaluation, CliFitStrayLightAuto) {

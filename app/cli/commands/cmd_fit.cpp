@@ -114,9 +114,12 @@ int runFit(const std::vector<std::string>& argv) {
   const svbrdf::FitResult r =
       svbrdf::fitSession(s, o, args.has("quiet") ? ProgressFn{} : stderrProgress("fit "), &interruptToken());
   const auto& rep = r.report;
+  // A resumed fit counts the interrupted run's iterations too, and fit.json adds up its time.
+  const double total = o.resume ? s.readResultJson("svbrdf/fit").value("seconds_total", rep.seconds_total) : rep.seconds_total;
   std::cerr << "fit: K = " << rep.K << ", " << rep.iterations.size() << " iterations in " << std::fixed
-            << std::setprecision(1) << rep.seconds_total << " s (" << std::setprecision(2)
-            << rep.pixel_lights_per_second / 1e6 << " M pixel-lights/s); " << rep.stopped_because << "\n";
+            << std::setprecision(1) << total << " s (";
+  if (o.resume) std::cerr << rep.seconds_total << " s in this run, ";
+  std::cerr << std::setprecision(2) << rep.pixel_lights_per_second / 1e6 << " M pixel-lights/s); " << rep.stopped_because << "\n";
   for (const auto& it : rep.iterations)
     std::cerr << "  iteration " << it.iteration << ": train RMSE " << std::setprecision(5) << it.train_rmse
               << ", CV RMSE " << it.cv_rmse << " (MAE " << it.cv_mae << "), held-out RMSE " << it.heldout_rmse << (it.kept ? "" : " (discarded)")
