@@ -450,6 +450,38 @@ Fehler: Training %6 % (%7 Werte), zurückgehalten %8 % (%9 Werte); ausgelassen: 
         <source>log scale</source>
         <translation>logarithmisch</translation>
     </message>
+    <message>
+        <source>relit: azimuth %1°, elevation %2°</source>
+        <translation>neu beleuchtet: Azimut %1°, Elevation %2°</translation>
+    </message>
+    <message>
+        <source>Rendering...</source>
+        <translation>Wird gerendert...</translation>
+    </message>
+    <message>
+        <source>%1: shown in the Image panel.</source>
+        <translation>%1: in der Bildansicht gezeigt.</translation>
+    </message>
+    <message>
+        <source>Relight</source>
+        <translation>Neu beleuchten</translation>
+    </message>
+    <message>
+        <source>Render</source>
+        <translation>Rendern</translation>
+    </message>
+    <message>
+        <source>Azimuth (from +x toward +y):</source>
+        <translation>Azimut (von +x nach +y):</translation>
+    </message>
+    <message>
+        <source>Elevation (above the stage):</source>
+        <translation>Elevation (über dem Tisch):</translation>
+    </message>
+    <message>
+        <source>A distant white light of unit intensity from this direction, seen from the rig&apos;s camera; the picture opens in the Image panel.</source>
+        <translation>Ein fernes weißes Licht der Stärke 1 aus dieser Richtung, gesehen von der Kamera des Aufbaus; das Bild öffnet sich in der Bildansicht.</translation>
+    </message>
 </context>
 <context>
     <name>md::widgets::ImageView</name>

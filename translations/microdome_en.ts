@@ -442,6 +442,38 @@ Error: training %6 % (%7 values), held out %8 % (%9 values); left out: %10 satur
         <source>log scale</source>
         <translation type="unfinished"></translation>
     </message>
+    <message>
+        <source>relit: azimuth %1°, elevation %2°</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Rendering...</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>%1: shown in the Image panel.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Relight</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Render</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Azimuth (from +x toward +y):</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Elevation (above the stage):</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>A distant white light of unit intensity from this direction, seen from the rig&apos;s camera; the picture opens in the Image panel.</source>
+        <translation type="unfinished"></translation>
+    </message>
 </context>
 <context>
     <name>md::widgets::ImageView</name>

@@ -73,6 +73,7 @@ public:
   PixelInspection inspect(int x, int y) const;
 
   const svbrdf::Svbrdf& fit() const { return fit_; }
+  const Rig& rig() const { return rig_; }
   cv::Size size() const { return fit_.normals.size(); }
   int lightCount() const;
   const std::set<std::string>& heldoutConditions() const { return heldout_; }

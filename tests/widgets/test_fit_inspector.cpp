@@ -1,13 +1,15 @@
 // The Fit Inspector on a real fitted session (simulated coin, 32 x 32 px, 60 point lights, fitted
 // with K = 2): the bases' table and NDF chart, a pixel inspected on the worker thread and plotted,
 // the latest of several requests winning, a pixel outside the maps refused, a session without a
-// fit explained, a widget closed while it loads, and the weight map of a double-clicked basis handed out.
+// fit explained, a widget closed while it loads, the weight map of a double-clicked basis and a
+// relit picture handed out.
 #include <QSignalSpy>
 #include <QTabWidget>
 #include <QTableWidget>
 #include <QTemporaryDir>
 
 #include "core/evaluation/pixel_inspection.hpp"
+#include "core/relight/render.hpp"
 #include "core/session/session.hpp"
 #include "core/sim/simulate.hpp"
 #include "core/svbrdf/fit.hpp"
@@ -131,6 +133,19 @@ TEST_F(FitInspectorTest, ShowsTheBasesAndInspectsAPixel) {
   const md::svbrdf::Svbrdf fit = md::svbrdf::loadSvbrdf(s);
   ASSERT_EQ(m.size(), cv::Size(32, 32));
   EXPECT_EQ(m.at<float>(6, 5), fit.weights.ptr<float>(6)[5 * 2 + 1]);
+
+  // relit under a distant light from azimuth 90, elevation 30: the core's rendering, handed out
+  w.relight(90.0, 30.0);
+  ASSERT_TRUE(waitUntil([&] { return map.count() == 2 && !w.isBusy(); }, 20000));
+  const cv::Mat img = map.at(1).at(0).value<cv::Mat>();
+  EXPECT_TRUE(map.at(1).at(1).toString().contains(QStringLiteral("azimuth 90.0"))) << map.at(1).at(1).toString().toStdString();
+  ASSERT_EQ(img.type(), CV_32FC3);
+  md::relight::RenderLight light;
+  light.kind = md::relight::RenderLight::Kind::Directional;
+  light.direction = Eigen::Vector3d(0.0, std::cos(M_PI / 6), 0.5);
+  const cv::Mat relit = md::relight::render(fit, s.rig(), light);
+  EXPECT_LT(cv::norm(img, relit, cv::NORM_INF), 1e-4 * cv::norm(relit, cv::NORM_INF));
+  EXPECT_GT(cv::norm(relit, cv::NORM_INF), 0.0);
 }
 
 TEST_F(FitInspectorTest, ASessionWithoutAFitIsExplained) {

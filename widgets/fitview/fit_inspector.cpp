@@ -2,6 +2,8 @@
 
 #include <QCheckBox>
 #include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QFormLayout>
 #include <QEvent>
 #include <QHBoxLayout>
 #include <QHeaderView>
@@ -16,6 +18,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "core/relight/render.hpp"
 #include "core/session/session.hpp"
 #include "core/util/error.hpp"
 #include "core/util/log.hpp"
@@ -125,14 +128,48 @@ FitInspector::FitInspector(QWidget* parent) : QWidget(parent) {
   pl->addWidget(pixelInfo_);
   pl->addWidget(pixelChart_, 1);
 
+  auto* relightTab = new QWidget(tabs_);
+  azimuthSpin_ = new QDoubleSpinBox(relightTab);
+  azimuthSpin_->setObjectName(QStringLiteral("azimuth"));
+  azimuthSpin_->setRange(0.0, 360.0);
+  azimuthSpin_->setWrapping(true);
+  azimuthSpin_->setDecimals(1);
+  azimuthSpin_->setValue(135.0);
+  azimuthSpin_->setSuffix(QStringLiteral("°"));
+  elevationSpin_ = new QDoubleSpinBox(relightTab);
+  elevationSpin_->setObjectName(QStringLiteral("elevation"));
+  elevationSpin_->setRange(1.0, 90.0);
+  elevationSpin_->setDecimals(1);
+  elevationSpin_->setValue(30.0);
+  elevationSpin_->setSuffix(QStringLiteral("°"));
+  renderButton_ = new QPushButton(relightTab);
+  renderButton_->setObjectName(QStringLiteral("renderButton"));
+  renderInfo_ = new QLabel(relightTab);
+  renderInfo_->setObjectName(QStringLiteral("renderInfo"));
+  renderInfo_->setWordWrap(true);
+  auto* form = new QFormLayout;
+  azimuthLabel_ = new QLabel(relightTab);
+  elevationLabel_ = new QLabel(relightTab);
+  form->addRow(azimuthLabel_, azimuthSpin_);
+  form->addRow(elevationLabel_, elevationSpin_);
+  auto* rl = new QVBoxLayout(relightTab);
+  rl->addLayout(form);
+  rl->addWidget(renderButton_);
+  rl->addWidget(renderInfo_);
+  rl->addStretch(1);
+
   tabs_->addTab(bases, QString());
   tabs_->addTab(pixel, QString());
+  tabs_->addTab(relightTab, QString());
   auto* lay = new QVBoxLayout(this);
   lay->setContentsMargins(0, 0, 0, 0);
   lay->addWidget(tabs_);
 
   loadWatcher_ = new QFutureWatcher<Loaded>(this);
   inspectWatcher_ = new QFutureWatcher<Inspected>(this);
+  renderWatcher_ = new QFutureWatcher<Rendered>(this);
+  connect(renderWatcher_, &QFutureWatcher<Rendered>::finished, this, &FitInspector::onRendered);
+  connect(renderButton_, &QPushButton::clicked, this, [this] { relight(azimuthSpin_->value(), elevationSpin_->value()); });
   connect(loadWatcher_, &QFutureWatcher<Loaded>::finished, this, &FitInspector::onLoaded);
   connect(inspectWatcher_, &QFutureWatcher<Inspected>::finished, this, &FitInspector::onInspected);
   connect(inspectButton_, &QPushButton::clicked, this, [this] { inspectPixel(xSpin_->value(), ySpin_->value()); });
@@ -153,7 +190,7 @@ FitInspector::FitInspector(QWidget* parent) : QWidget(parent) {
 // may outlive the widget (its result is then dropped), so closing the window never waits for one.
 FitInspector::~FitInspector() = default;
 
-bool FitInspector::isBusy() const { return loading_ || inspecting_ || pending_; }
+bool FitInspector::isBusy() const { return loading_ || inspecting_ || rendering_ || pending_; }
 
 int FitInspector::basisCount() const { return inspector_ ? inspector_->fit().K() : 0; }
 
@@ -274,6 +311,46 @@ void FitInspector::onInspected() {
   }
 }
 
+void FitInspector::relight(double azimuth_deg, double elevation_deg) {
+  if (!inspector_ || rendering_) return;
+  const double az = azimuth_deg * 3.14159265358979323846 / 180.0, el = elevation_deg * 3.14159265358979323846 / 180.0;
+  relight::RenderLight light;
+  light.kind = relight::RenderLight::Kind::Directional;
+  light.direction = Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+  const std::shared_ptr<const eval::PixelInspector> insp = inspector_;
+  const int gen = generation_;
+  const QString title = tr("relit: azimuth %1°, elevation %2°").arg(azimuth_deg, 0, 'f', 1).arg(elevation_deg, 0, 'f', 1);
+  rendering_ = true;
+  renderButton_->setEnabled(false);
+  renderInfo_->setText(tr("Rendering..."));
+  renderWatcher_->setFuture(QtConcurrent::run([insp, gen, light, title]() -> Rendered {
+    Rendered r;
+    r.generation = gen;
+    r.title = title;
+    try {
+      relight::RenderOptions ro;
+      ro.view = insp->rig().camera.view;
+      r.image = relight::render(insp->fit(), insp->rig(), light, ro);
+    } catch (const std::exception& e) {
+      r.error = QString::fromStdString(e.what());
+    }
+    return r;
+  }));
+}
+
+void FitInspector::onRendered() {
+  const Rendered r = renderWatcher_->result();
+  rendering_ = false;
+  renderButton_->setEnabled(inspector_ != nullptr);
+  if (r.generation != generation_) return;
+  if (!r.error.isEmpty()) {
+    renderInfo_->setText(r.error);
+    return;
+  }
+  renderInfo_->setText(tr("%1: shown in the Image panel.").arg(r.title));
+  emit mapRequested(r.image, r.title);
+}
+
 void FitInspector::setAxis(Axis a) {
   axis_ = a;
   if (axisCombo_->currentIndex() != static_cast<int>(a)) axisCombo_->setCurrentIndex(static_cast<int>(a));
@@ -371,6 +448,7 @@ void FitInspector::plotPixel() {
 void FitInspector::updateStatus() {
   const bool ready = inspector_ != nullptr;
   inspectButton_->setEnabled(ready);
+  renderButton_->setEnabled(ready && !rendering_);
   xSpin_->setEnabled(ready);
   ySpin_->setEnabled(ready);
   if (dir_.isEmpty()) {
@@ -403,6 +481,11 @@ void FitInspector::updateStatus() {
 void FitInspector::retranslate() {
   tabs_->setTabText(0, tr("Bases"));
   tabs_->setTabText(1, tr("Pixel"));
+  tabs_->setTabText(2, tr("Relight"));
+  renderButton_->setText(tr("Render"));
+  azimuthLabel_->setText(tr("Azimuth (from +x toward +y):"));
+  elevationLabel_->setText(tr("Elevation (above the stage):"));
+  renderInfo_->setText(tr("A distant white light of unit intensity from this direction, seen from the rig's camera; the picture opens in the Image panel."));
   table_->setHorizontalHeaderLabels({tr("Basis"), tr("Diffuse albedo (RGB)"), tr("Specular"), tr("Fresnel (RGB)"),
                                      tr("Lobe half width"), tr("Dominates")});
   ndfChart_->setAxisTitles(tr("theta_h (degrees)"), tr("NDF D (1/sr)"));

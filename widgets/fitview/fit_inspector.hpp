@@ -4,6 +4,8 @@
 //     with a colour swatch, specular, Fresnel, the lobe's half width, the share of the field it
 //     dominates) and their NDFs on a log chart. Double-clicking a row asks for its weight map
 //     (mapRequested; the studio shows it in the Image panel).
+//   - "Relight": the fit rendered under a distant light from any azimuth and elevation
+//     (core/relight, as `microdome render --directional`), handed out as an image (mapRequested).
 //   - "Pixel": one pixel light by light (core/evaluation/pixel_inspection.hpp): observed and
 //     predicted luminance against theta_h, theta_d, theta_i or the light's index, training, held-out
 //     and left-out (saturated, cast-shadowed) observations apart, with the pixel's weights, normal
@@ -18,6 +20,7 @@
 #include "core/evaluation/pixel_inspection.hpp"
 
 class QComboBox;
+class QDoubleSpinBox;
 class QCheckBox;
 class QLabel;
 class QPushButton;
@@ -42,6 +45,10 @@ public:
   // Inspects pixel (x, y) on a worker thread (the latest request wins when one is running); emits
   // pixelInspected, or inspectionFailed for a pixel outside the maps.
   void inspectPixel(int x, int y);
+
+  // Renders the fit under a distant light (azimuth from +x toward +y, elevation above the stage, in
+  // degrees; the rig's view) on a worker thread; emits mapRequested with the linear RGB image.
+  void relight(double azimuth_deg, double elevation_deg);
 
   enum class Axis { ThetaH = 0, ThetaD = 1, ThetaI = 2, Light = 3 };
   void setAxis(Axis a);
@@ -78,6 +85,11 @@ private:
     bool noFit = false;
     int generation = 0;
   };
+  struct Rendered {
+    cv::Mat image;
+    QString title, error;
+    int generation = 0;
+  };
   struct Inspected {
     std::shared_ptr<const eval::PixelInspection> result;
     QString error;
@@ -85,6 +97,7 @@ private:
   };
   void onLoaded();
   void onInspected();
+  void onRendered();
   void startInspection(int x, int y);
   void fillBases();
   void plotPixel();
@@ -101,6 +114,13 @@ private:
   QComboBox* axisCombo_;
   QCheckBox* logCheck_;
   QLabel* pixelInfo_;
+  QLabel* azimuthLabel_;
+  QLabel* elevationLabel_;
+  QDoubleSpinBox* azimuthSpin_;
+  QDoubleSpinBox* elevationSpin_;
+  QPushButton* renderButton_;
+  QLabel* renderInfo_;
+  QFutureWatcher<Rendered>* renderWatcher_;
   ChartView* pixelChart_;
   QFutureWatcher<Loaded>* loadWatcher_;
   QFutureWatcher<Inspected>* inspectWatcher_;
@@ -111,7 +131,7 @@ private:
   QString error_;
   std::shared_ptr<const eval::PixelInspector> inspector_;
   std::shared_ptr<const eval::PixelInspection> inspection_;
-  bool loading_ = false, inspecting_ = false;  // a worker's result is still to come (its watcher may already be done)
+  bool loading_ = false, inspecting_ = false, rendering_ = false;  // a worker's result is still to come (its watcher may already be done)
   bool pending_ = false;
   int pendingX_ = 0, pendingY_ = 0;
   Axis axis_ = Axis::ThetaH;
