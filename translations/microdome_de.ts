@@ -2,6 +2,13 @@
 <!DOCTYPE TS>
 <TS version="2.1" language="de" sourcelanguage="en">
 <context>
+    <name>QObject</name>
+    <message>
+        <source>cancelled; the session is valid</source>
+        <translation>abgebrochen; die Sitzung ist gültig</translation>
+    </message>
+</context>
+<context>
     <name>main</name>
     <message>
         <source>MicroDome Studio: capture and inspect microscale reflectance and normals.</source>
@@ -274,6 +281,110 @@ Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
     <message>
         <source>Description:</source>
         <translation>Beschreibung:</translation>
+    </message>
+    <message>
+        <source>%1: starting</source>
+        <translation>%1: beginnt</translation>
+    </message>
+    <message>
+        <source>%1: %2 %</source>
+        <translation>%1: %2 %</translation>
+    </message>
+    <message>
+        <source>%1 s left</source>
+        <translation>noch %1 s</translation>
+    </message>
+    <message>
+        <source>%1 min left</source>
+        <translation>noch %1 min</translation>
+    </message>
+    <message>
+        <source>Fit SVBRDF</source>
+        <translation>SVBRDF fitten</translation>
+    </message>
+    <message>
+        <source>Number of basis BRDFs (0: chosen by cross-validation):</source>
+        <translation>Anzahl der Basis-BRDFs (0: durch Kreuzvalidierung gewählt):</translation>
+    </message>
+    <message>
+        <source>&amp;Process</source>
+        <translation>&amp;Verarbeiten</translation>
+    </message>
+    <message>
+        <source>Compute &amp;Normals</source>
+        <translation>&amp;Normalen berechnen</translation>
+    </message>
+    <message>
+        <source>SH or photometric-stereo normals from the HDR images (microdome normals)</source>
+        <translation>SH- oder Photometric-Stereo-Normalen aus den HDR-Bildern (microdome normals)</translation>
+    </message>
+    <message>
+        <source>&amp;Fit SVBRDF...</source>
+        <translation>SVBRDF &amp;fitten...</translation>
+    </message>
+    <message>
+        <source>Basis BRDFs, weights and refined normals (microdome fit)</source>
+        <translation>Basis-BRDFs, Gewichte und verfeinerte Normalen (microdome fit)</translation>
+    </message>
+    <message>
+        <source>&amp;Resume Fit</source>
+        <translation>Fit fo&amp;rtsetzen</translation>
+    </message>
+    <message>
+        <source>Continue an interrupted fit from its last kept iteration (microdome fit --resume)</source>
+        <translation>Einen unterbrochenen Fit ab seiner letzten behaltenen Iteration fortsetzen (microdome fit --resume)</translation>
+    </message>
+    <message>
+        <source>Integrate &amp;Height</source>
+        <translation>&amp;Höhe integrieren</translation>
+    </message>
+    <message>
+        <source>Height in micrometres from the normals (microdome integrate)</source>
+        <translation>Höhe in Mikrometern aus den Normalen (microdome integrate)</translation>
+    </message>
+    <message>
+        <source>&amp;Cancel</source>
+        <translation>&amp;Abbrechen</translation>
+    </message>
+    <message>
+        <source>Stop the running step; the session stays valid</source>
+        <translation>Den laufenden Schritt anhalten; die Sitzung bleibt gültig</translation>
+    </message>
+    <message>
+        <source>Quit</source>
+        <translation>Beenden</translation>
+    </message>
+    <message>
+        <source>%1 is still running. Stop it and quit? The session stays valid.</source>
+        <translation>%1 läuft noch. Anhalten und beenden? Die Sitzung bleibt gültig.</translation>
+    </message>
+    <message>
+        <source>Normals</source>
+        <translation>Normalen</translation>
+    </message>
+    <message>
+        <source>Fit</source>
+        <translation>Fit</translation>
+    </message>
+    <message>
+        <source>Resumed fit</source>
+        <translation>Fortgesetzter Fit</translation>
+    </message>
+    <message>
+        <source>Height</source>
+        <translation>Höhe</translation>
+    </message>
+    <message>
+        <source>%1 done: %2</source>
+        <translation>%1 fertig: %2</translation>
+    </message>
+    <message>
+        <source>%1 cancelled; the session is valid.</source>
+        <translation>%1 abgebrochen; die Sitzung ist gültig.</translation>
+    </message>
+    <message>
+        <source>%1 failed: %2</source>
+        <translation>%1 fehlgeschlagen: %2</translation>
     </message>
 </context>
 <context>

@@ -12,11 +12,19 @@
 #include <QLabel>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QProgressBar>
+#include <QToolButton>
 #include <QSettings>
 #include <QStatusBar>
 #include <QVBoxLayout>
+#include <algorithm>
+#include <cmath>
 
+#include "app/studio/process_runner.hpp"
 #include "app/studio/versions.hpp"
+#include "core/height/height_session.hpp"
+#include "core/normals/normals_session.hpp"
+#include "core/svbrdf/fit.hpp"
 #include "core/util/error.hpp"
 #include "core/util/log.hpp"
 #include "widgets/domeview/dome_view.hpp"
@@ -66,6 +74,21 @@ MainWindow::MainWindow(const StudioOptions& options, QWidget* parent)
   sessionStatus_ = new QLabel(this);
   logStatus_ = new QLabel(this);
   statusBar()->addWidget(sessionStatus_, 1);
+  progressLabel_ = new QLabel(this);
+  progressLabel_->setObjectName(QStringLiteral("progressLabel"));
+  progressBar_ = new QProgressBar(this);
+  progressBar_->setObjectName(QStringLiteral("progressBar"));
+  progressBar_->setRange(0, 1000);
+  progressBar_->setMaximumWidth(220);
+  progressBar_->setTextVisible(false);
+  cancelButton_ = new QToolButton(this);
+  cancelButton_->setDefaultAction(cancelStepAction_);
+  statusBar()->addPermanentWidget(progressLabel_);
+  statusBar()->addPermanentWidget(progressBar_);
+  statusBar()->addPermanentWidget(cancelButton_);
+  progressLabel_->hide();
+  progressBar_->hide();
+  cancelButton_->hide();
   statusBar()->addPermanentWidget(logStatus_);
 
   connect(doc_, &StudioDocument::sessionChanged, this, &MainWindow::onSessionChanged);
@@ -75,6 +98,22 @@ MainWindow::MainWindow(const StudioOptions& options, QWidget* parent)
   });
   connect(doc_, &StudioDocument::editFailed, this, [this](const QString& m) { statusBar()->showMessage(m, 8000); });
   connect(log_, &widgets::LogPanel::countsChanged, this, &MainWindow::updateStatus);
+  connect(runner_, &ProcessRunner::started, this, [this](const QString& name) {
+    progressLabel_->setText(tr("%1: starting").arg(name));
+    progressBar_->setValue(0);
+    progressLabel_->show();
+    progressBar_->show();
+    cancelButton_->show();
+    updateProcessActions();
+  });
+  connect(runner_, &ProcessRunner::progress, this, [this](double f, const QString& text, double eta) {
+    progressBar_->setValue(static_cast<int>(std::lround(std::clamp(f, 0.0, 1.0) * 1000)));
+    QString label = tr("%1: %2 %").arg(runner_->currentName()).arg(100.0 * f, 0, 'f', 0);
+    if (!text.isEmpty()) label += QStringLiteral(" · ") + text;
+    if (eta >= 0) label += QStringLiteral(" · ") + (eta < 90 ? tr("%1 s left").arg(eta, 0, 'f', 0) : tr("%1 min left").arg(eta / 60, 0, 'f', 0));
+    progressLabel_->setText(label);
+  });
+  connect(runner_, &ProcessRunner::finished, this, &MainWindow::onStepFinished);
   connect(sessionPanel_, &widgets::SessionPanel::conditionSelected, this,
           [this](const QString& id) { selectCondition(id, false); });
   connect(sessionPanel_, &widgets::SessionPanel::conditionActivated, this,
@@ -138,6 +177,28 @@ void MainWindow::createDocks() {
 }
 
 void MainWindow::createActions() {
+  runner_ = new ProcessRunner(this);
+  normalsAction_ = new QAction(this);
+  normalsAction_->setObjectName(QStringLiteral("normalsAction"));
+  connect(normalsAction_, &QAction::triggered, this, [this] { runStep(Step::Normals); });
+  fitAction_ = new QAction(this);
+  fitAction_->setObjectName(QStringLiteral("fitAction"));
+  connect(fitAction_, &QAction::triggered, this, [this] {
+    bool ok = false;
+    const int K = QInputDialog::getInt(this, tr("Fit SVBRDF"),
+                                       tr("Number of basis BRDFs (0: chosen by cross-validation):"), 0, 0, 16, 1, &ok);
+    if (ok) runStep(Step::Fit, K);
+  });
+  resumeFitAction_ = new QAction(this);
+  resumeFitAction_->setObjectName(QStringLiteral("resumeFitAction"));
+  connect(resumeFitAction_, &QAction::triggered, this, [this] { runStep(Step::ResumeFit); });
+  heightAction_ = new QAction(this);
+  heightAction_->setObjectName(QStringLiteral("heightAction"));
+  connect(heightAction_, &QAction::triggered, this, [this] { runStep(Step::Height); });
+  cancelStepAction_ = new QAction(this);
+  cancelStepAction_->setObjectName(QStringLiteral("cancelStepAction"));
+  connect(cancelStepAction_, &QAction::triggered, runner_, &ProcessRunner::cancel);
+
   newAction_ = new QAction(this);
   newAction_->setShortcut(QKeySequence::New);
   connect(newAction_, &QAction::triggered, this, &MainWindow::newSessionDialog);
@@ -214,6 +275,15 @@ void MainWindow::createMenus() {
   editMenu_->addAction(renameAction_);
   editMenu_->addAction(describeAction_);
 
+  processMenu_ = menuBar()->addMenu(QString());
+  processMenu_->setObjectName(QStringLiteral("processMenu"));
+  processMenu_->addAction(normalsAction_);
+  processMenu_->addAction(fitAction_);
+  processMenu_->addAction(resumeFitAction_);
+  processMenu_->addAction(heightAction_);
+  processMenu_->addSeparator();
+  processMenu_->addAction(cancelStepAction_);
+
   viewMenu_ = menuBar()->addMenu(QString());
   viewMenu_->setObjectName(QStringLiteral("viewMenu"));
   for (QDockWidget* d : docks_) viewMenu_->addAction(d->toggleViewAction());
@@ -230,6 +300,17 @@ void MainWindow::retranslate() {
   fileMenu_->setTitle(tr("&File"));
   editMenu_->setTitle(tr("&Edit"));
   viewMenu_->setTitle(tr("&View"));
+  processMenu_->setTitle(tr("&Process"));
+  normalsAction_->setText(tr("Compute &Normals"));
+  normalsAction_->setStatusTip(tr("SH or photometric-stereo normals from the HDR images (microdome normals)"));
+  fitAction_->setText(tr("&Fit SVBRDF..."));
+  fitAction_->setStatusTip(tr("Basis BRDFs, weights and refined normals (microdome fit)"));
+  resumeFitAction_->setText(tr("&Resume Fit"));
+  resumeFitAction_->setStatusTip(tr("Continue an interrupted fit from its last kept iteration (microdome fit --resume)"));
+  heightAction_->setText(tr("Integrate &Height"));
+  heightAction_->setStatusTip(tr("Height in micrometres from the normals (microdome integrate)"));
+  cancelStepAction_->setText(tr("&Cancel"));
+  cancelStepAction_->setStatusTip(tr("Stop the running step; the session stays valid"));
   helpMenu_->setTitle(tr("&Help"));
   recentMenu_->setTitle(tr("Open &Recent"));
   newAction_->setText(tr("&New Session..."));
@@ -378,8 +459,7 @@ void MainWindow::onSessionChanged() {
     dome_->clearLevels();
   }
   closeAction_->setEnabled(s != nullptr);
-  renameAction_->setEnabled(doc_->isWritable());
-  describeAction_->setEnabled(doc_->isWritable());
+  updateProcessActions();
   updateTitle();
   updateStatus();
 }
@@ -438,8 +518,83 @@ QString MainWindow::aboutText() const {
 void MainWindow::showAbout() { QMessageBox::about(this, tr("About MicroDome"), aboutText()); }
 
 void MainWindow::closeEvent(QCloseEvent* e) {
+  if (runner_->isRunning() &&
+      QMessageBox::question(this, tr("Quit"), tr("%1 is still running. Stop it and quit? The session stays valid.").arg(runner_->currentName())) !=
+          QMessageBox::Yes) {
+    e->ignore();
+    return;
+  }
+  runner_->cancel();
   saveSettings();
   e->accept();
+}
+
+bool MainWindow::runStep(Step step, int K) {
+  if (!doc_->isWritable() || runner_->isRunning()) return false;
+  QString name;
+  ProcessRunner::Job job;
+  switch (step) {
+    case Step::Normals:
+      name = tr("Normals");
+      job = [](md::Session& s, const md::ProgressFn& p, const md::CancelToken& c) {
+        const auto r = md::normals::computeSessionNormals(s, {}, p, &c);
+        return QStringLiteral("%1 normals in %2 s").arg(QLatin1String(md::normals::methodName(r.method))).arg(r.seconds, 0, 'f', 1);
+      };
+      break;
+    case Step::Fit:
+    case Step::ResumeFit: {
+      name = step == Step::Fit ? tr("Fit") : tr("Resumed fit");
+      md::svbrdf::FitOptions o;
+      o.K = K;
+      o.resume = step == Step::ResumeFit;
+      job = [o](md::Session& s, const md::ProgressFn& p, const md::CancelToken& c) {
+        const auto r = md::svbrdf::fitSession(s, o, p, &c);
+        return QStringLiteral("K = %1, %2 iterations; %3")
+            .arg(r.report.K)
+            .arg(r.report.iterations.size())
+            .arg(QString::fromStdString(r.report.stopped_because));
+      };
+      break;
+    }
+    case Step::Height:
+      name = tr("Height");
+      job = [](md::Session& s, const md::ProgressFn& p, const md::CancelToken& c) {
+        md::height::integrateSession(s, {}, p, &c);
+        return QStringLiteral("results/height_um.exr written");
+      };
+      break;
+  }
+  // The worker opens the folder itself; the document is reloaded from disk when the step ends.
+  return runner_->start(name, doc_->dir(), std::move(job));
+}
+
+void MainWindow::onStepFinished(const QString& name, const QString& dir, bool ok, bool cancelled, const QString& message) {
+  progressLabel_->hide();
+  progressBar_->hide();
+  cancelButton_->hide();
+  const QString text = ok ? tr("%1 done: %2").arg(name, message)
+                          : cancelled ? tr("%1 cancelled; the session is valid.").arg(name) : tr("%1 failed: %2").arg(name, message);
+  statusBar()->showMessage(text, 15000);
+  if (!ok && !cancelled) {
+    dock(QStringLiteral("logDock"))->show();
+    dock(QStringLiteral("logDock"))->raise();
+  }
+  // the step wrote into the session folder: read it again (the undo history stays)
+  if (doc_->isOpen() && QFileInfo(doc_->dir()) == QFileInfo(dir)) {
+    QString error;
+    if (!doc_->reload(&error)) statusBar()->showMessage(error, 15000);
+  }
+  updateProcessActions();
+}
+
+void MainWindow::updateProcessActions() {
+  const bool idle = !runner_->isRunning();
+  const bool writable = doc_->isWritable();
+  for (QAction* a : {normalsAction_, fitAction_, resumeFitAction_, heightAction_}) a->setEnabled(idle && writable);
+  cancelStepAction_->setEnabled(!idle);
+  // session.json takes the step's history entry: no sample edits meanwhile
+  renameAction_->setEnabled(writable && idle);
+  describeAction_->setEnabled(writable && idle);
 }
 
 void MainWindow::showEvent(QShowEvent* e) {

@@ -18,6 +18,8 @@ class QDockWidget;
 class QLabel;
 class QMenu;
 class QSettings;
+class QProgressBar;
+class QToolButton;
 
 namespace md::widgets {
 class DomeView;
@@ -28,6 +30,7 @@ class SessionPanel;
 }  // namespace md::widgets
 
 namespace md::studio {
+class ProcessRunner;
 
 struct StudioOptions {
   QString settings_file;  // INI file for QSettings; empty = the user's default settings
@@ -54,6 +57,14 @@ public:
   md::widgets::SessionPanel* sessionPanel() const { return sessionPanel_; }
   md::widgets::ImageView* imageView() const { return image_; }
   md::widgets::FitInspector* fitInspector() const { return fit_; }
+  ProcessRunner* processRunner() const { return runner_; }
+  QMenu* processMenu() const { return processMenu_; }
+
+  // The processing steps of the Process menu, run on a worker thread on the open session (as
+  // `microdome normals`, `fit [--k K] [--resume]` and `integrate` with their defaults). False when no
+  // writable session is open or a step is already running.
+  enum class Step { Normals, Fit, ResumeFit, Height };
+  bool runStep(Step step, int K = 0);
   QList<QDockWidget*> docks() const { return docks_; }
   QDockWidget* dock(const QString& objectName) const;
   QMenu* fileMenu() const { return fileMenu_; }
@@ -87,6 +98,8 @@ private:
   void addRecent(const QString& dir);
   void rebuildRecentMenu();
   void onSessionChanged();
+  void onStepFinished(const QString& name, const QString& dir, bool ok, bool cancelled, const QString& message);
+  void updateProcessActions();
   void updateTitle();
   void updateStatus();
   std::unique_ptr<QSettings> settings() const;
@@ -108,6 +121,16 @@ private:
   QList<QDockWidget*> docks_;
   QStringList recent_;
 
+  ProcessRunner* runner_ = nullptr;
+  QMenu* processMenu_ = nullptr;
+  QAction* normalsAction_ = nullptr;
+  QAction* fitAction_ = nullptr;
+  QAction* resumeFitAction_ = nullptr;
+  QAction* heightAction_ = nullptr;
+  QAction* cancelStepAction_ = nullptr;
+  QProgressBar* progressBar_ = nullptr;
+  QLabel* progressLabel_ = nullptr;
+  QToolButton* cancelButton_ = nullptr;
   QMenu* fileMenu_ = nullptr;
   QMenu* recentMenu_ = nullptr;
   QMenu* editMenu_ = nullptr;

@@ -68,6 +68,21 @@ bool StudioDocument::create(const QString& dir, const QString& sampleName, QStri
   }
 }
 
+bool StudioDocument::reload(QString* error) {
+  if (!session_) return false;
+  try {
+    auto s = std::make_shared<md::Session>(md::Session::open(session_->dir(), session_->mode()));
+    session_ = std::move(s);
+    emit sessionChanged();
+    return true;
+  } catch (const std::exception& e) {
+    const QString msg = describe(e);
+    md::log::error("studio", msg.toStdString());
+    if (error) *error = msg;
+    return false;
+  }
+}
+
 void StudioDocument::close() {
   if (!session_) return;
   session_.reset();

@@ -26,6 +26,9 @@ public:
   // Creates a new session in `dir` with the default dome, an empty capture plan and the sample name.
   bool create(const QString& dir, const QString& sampleName, QString* error = nullptr);
   void close();
+  // Reads the open session again from disk (after a processing step wrote into it), in the same
+  // mode; the undo history stays. On failure returns false, sets `error` and keeps the old state.
+  bool reload(QString* error = nullptr);
 
   bool isOpen() const { return session_ != nullptr; }
   bool isWritable() const;

@@ -1,7 +1,8 @@
 // The studio's main window: all docks and menus, the undo stack on a real edit of the session,
 // settings (geometry, recent sessions) kept across windows, the German translation, the About box,
 // a selected light condition lighting the dome and loading its HDR image, and the Fit Inspector
-// inspecting the pixel clicked in the Image panel.
+// inspecting the pixel clicked in the Image panel, and the Process menu running normals, fit and
+// height on a worker thread (with progress, cancellation and the document reloaded afterwards).
 #include <QDockWidget>
 #include <QMenu>
 #include <QSignalSpy>
@@ -11,6 +12,7 @@
 #include <unistd.h>
 
 #include "app/studio/main_window.hpp"
+#include "app/studio/process_runner.hpp"
 #include "app/studio/translations.hpp"
 #include "core/sim/simulate.hpp"
 #include "core/svbrdf/fit.hpp"
@@ -273,6 +275,56 @@ TEST_F(StudioTest, FitInspectorInspectsTheClickedPixel) {
   w.document()->close();
   EXPECT_FALSE(fi->hasFit());
   EXPECT_TRUE(fi->statusText().contains(QStringLiteral("Open a session")));
+}
+
+TEST_F(StudioTest, ProcessMenuRunsTheStepsOnAWorker) {
+  const QString dir = path("process");
+  md::sim::SimOptions so;
+  so.plan.sh_patterns = false;  // photometric-stereo normals
+  so.point_lights = 60;
+  md::sim::simulateSession(dir.toStdString(), "coin", 32, 3, so);
+  MainWindow w(options);
+  w.show();
+  ASSERT_TRUE(w.openSession(dir, true));
+  ASSERT_TRUE(w.renameSample(QStringLiteral("coin under test")));  // an undoable edit before processing
+  md::studio::ProcessRunner* runner = w.processRunner();
+  QSignalSpy finished(runner, &md::studio::ProcessRunner::finished);
+  QSignalSpy progress(runner, &md::studio::ProcessRunner::progress);
+  QAction* rename = nullptr;
+  for (QAction* a : w.editMenu()->actions())
+    if (a->text().contains(QStringLiteral("name"))) rename = a;
+  ASSERT_NE(rename, nullptr);
+  auto runAndWait = [&](MainWindow::Step step, int K) {
+    const int before = finished.count();
+    EXPECT_TRUE(w.runStep(step, K));
+    EXPECT_FALSE(w.runStep(step, K)) << "a second step started while one runs";
+    EXPECT_FALSE(rename->isEnabled()) << "sample edits while a step writes the session";
+    EXPECT_TRUE(waitUntil([&] { return finished.count() > before; }, 120000));
+    const QList<QVariant> r = finished.last();
+    EXPECT_TRUE(r.at(2).toBool()) << r.at(0).toString().toStdString() << ": " << r.at(4).toString().toStdString();
+  };
+  runAndWait(MainWindow::Step::Normals, 0);
+  EXPECT_TRUE(w.document()->session()->hasResult("normals.exr"));  // the document was reloaded
+  EXPECT_TRUE(rename->isEnabled());
+  QSignalSpy loaded(w.fitInspector(), &md::widgets::FitInspector::fitLoaded);
+  runAndWait(MainWindow::Step::Fit, 2);
+  EXPECT_GT(progress.count(), 0);
+  EXPECT_TRUE(w.document()->session()->hasResult("svbrdf/fit.json"));
+  ASSERT_TRUE(waitUntil([&] { return loaded.count() >= 1 && !w.fitInspector()->isBusy(); }, 30000));
+  EXPECT_EQ(w.fitInspector()->basisCount(), 2);
+  runAndWait(MainWindow::Step::Height, 0);
+  EXPECT_TRUE(w.document()->session()->hasResult("height_um.exr"));
+  // the undo history survived the reloads
+  EXPECT_TRUE(w.undoAction()->isEnabled());
+  EXPECT_EQ(w.document()->sampleName(), QStringLiteral("coin under test"));
+  // a step cancelled at once ends as cancelled and leaves a session that opens
+  const int before = finished.count();
+  ASSERT_TRUE(w.runStep(MainWindow::Step::Fit, 2));
+  runner->cancel();
+  ASSERT_TRUE(waitUntil([&] { return finished.count() > before; }, 120000));
+  EXPECT_TRUE(finished.last().at(3).toBool()) << finished.last().at(4).toString().toStdString();
+  EXPECT_NO_THROW(md::Session::open(dir.toStdString(), md::Session::Mode::ReadOnly));
+  EXPECT_TRUE(rename->isEnabled());
 }
 
 }  // namespace
