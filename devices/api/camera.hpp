@@ -27,6 +27,7 @@ struct StreamStatistics {
   quint64 underruns = 0;   // frames lost because no buffer was free
   quint64 timeouts = 0;    // frame timeouts
   quint64 missing_ids = 0; // gaps in the camera's frame ids (frames never seen by the host)
+  quint64 stale = 0;       // frames exposed before the acquisition started (the previous settings), dropped
   double frame_rate_hz = 0.0;  // measured over the stream
 };
 

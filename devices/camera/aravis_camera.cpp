@@ -103,6 +103,12 @@ struct AravisCamera::Arv {
   bool reconnecting = false;
   Clock::time_point next_attempt{};
 
+  // Host wall-clock time (ns, g_get_real_time) just before the current acquisition started. A
+  // frame whose leader packet reached the host earlier (its system timestamp) was exposed with the
+  // previous settings - one still in flight when the last acquisition stopped - and is dropped:
+  // after an exposure change it would carry the old exposure under the new one's label.
+  guint64 acquisition_start_ns = 0;
+
   // Stream state.
   StreamOptions sopt;
   quint64 stream_request = 0;
@@ -555,6 +561,14 @@ void AravisCamera::flushStream() {
   while (ArvBuffer* b = arv_stream_try_pop_buffer(a.stream)) arv_stream_push_buffer(a.stream, b);
 }
 
+bool AravisCamera::isStale(void* buffer_ptr) {
+  auto* b = static_cast<ArvBuffer*>(buffer_ptr);
+  if (arv_buffer_get_system_timestamp(b) >= arv_->acquisition_start_ns) return false;
+  std::lock_guard lock(stats_mutex_);
+  stats_.stale++;
+  return true;
+}
+
 bool AravisCamera::deliverBuffer(void* buffer_ptr, quint64 request, QString* why) {
   auto* b = static_cast<ArvBuffer*>(buffer_ptr);
   Arv& a = *arv_;
@@ -618,6 +632,7 @@ void AravisCamera::doGrab(quint64 request, int timeout_ms) {
   GError* err = nullptr;
   arv_camera_set_acquisition_mode(a.camera, ARV_ACQUISITION_MODE_CONTINUOUS, &err);
   g_clear_error(&err);
+  a.acquisition_start_ns = static_cast<guint64>(g_get_real_time()) * 1000u;
   arv_camera_start_acquisition(a.camera, &err);
   if (err) {
     const QString m = takeError(err);
@@ -634,6 +649,10 @@ void AravisCamera::doGrab(quint64 request, int timeout_ms) {
   while (!got && Clock::now() < deadline) {
     ArvBuffer* b = arv_stream_timeout_pop_buffer(a.stream, 20000);
     if (!b) continue;
+    if (isStale(b)) {
+      arv_stream_push_buffer(a.stream, b);
+      continue;
+    }
     QString bad;
     if (deliverBuffer(b, request, &bad)) {
       got = true;
@@ -694,6 +713,7 @@ void AravisCamera::doStartStream(quint64 request, StreamOptions options) {
   GError* err = nullptr;
   arv_camera_set_acquisition_mode(a.camera, ARV_ACQUISITION_MODE_CONTINUOUS, &err);
   g_clear_error(&err);
+  a.acquisition_start_ns = static_cast<guint64>(g_get_real_time()) * 1000u;
   arv_camera_start_acquisition(a.camera, &err);
   if (err) {
     streaming_ = false;
@@ -743,6 +763,10 @@ void AravisCamera::doStopStream(bool emit_stopped) {
 void AravisCamera::pollStream() {
   Arv& a = *arv_;
   ArvBuffer* b = arv_stream_timeout_pop_buffer(a.stream, 20000);
+  if (b && isStale(b)) {
+    arv_stream_push_buffer(a.stream, b);
+    return;
+  }
   if (b) {
     const quint64 id = arv_buffer_get_frame_id(b);
     const bool ok_status = arv_buffer_get_status(b) == ARV_BUFFER_STATUS_SUCCESS;

@@ -79,6 +79,9 @@ private:
   bool ensureStream(QString* why);
   void flushStream();
   bool deliverBuffer(void* buffer, quint64 request, QString* why);
+  // A buffer whose leader reached the host before the current acquisition started (counted in
+  // the statistics' `stale`).
+  bool isStale(void* buffer);
 
   AravisCameraOptions options_;
   std::unique_ptr<Arv> arv_;
