@@ -143,7 +143,13 @@ MainWindow::MainWindow(const StudioOptions& options, QWidget* parent)
   onSessionChanged();
 }
 
-MainWindow::~MainWindow() = default;
+// The document (a child) is deleted after this body, with its undo stack, whose destructor clears
+// the stack and signals indexChanged: with undo history left, that reached retranslate() on a half
+// destroyed window and crashed on exit. The stack's signals are cut from this window first.
+MainWindow::~MainWindow() {
+  doc_->undoStack()->disconnect(this);
+  doc_->disconnect(this);
+}
 
 void MainWindow::createDocks() {
   auto makeDock = [this](QWidget* content, const char* name, Qt::DockWidgetArea area) {
