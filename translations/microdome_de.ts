@@ -593,6 +593,10 @@ Fehler: Training %6 % (%7 Werte), zurückgehalten %8 % (%9 Werte); ausgelassen: 
         <source>A distant white light of unit intensity from this direction, seen from the rig&apos;s camera; the picture opens in the Image panel.</source>
         <translation>Ein fernes weißes Licht der Stärke 1 aus dieser Richtung, gesehen von der Kamera des Aufbaus; das Bild öffnet sich in der Bildansicht.</translation>
     </message>
+    <message>
+        <source>Ground truth: %1; the fitted normal is %2° from the true one.</source>
+        <translation>Referenz: %1; die gefittete Normale liegt %2° von der wahren entfernt.</translation>
+    </message>
 </context>
 <context>
     <name>md::widgets::ImageView</name>

@@ -585,6 +585,10 @@ Error: training %6 % (%7 values), held out %8 % (%9 values); left out: %10 satur
         <source>A distant white light of unit intensity from this direction, seen from the rig&apos;s camera; the picture opens in the Image panel.</source>
         <translation type="unfinished"></translation>
     </message>
+    <message>
+        <source>Ground truth: %1; the fitted normal is %2° from the true one.</source>
+        <translation type="unfinished"></translation>
+    </message>
 </context>
 <context>
     <name>md::widgets::ImageView</name>

@@ -5,9 +5,11 @@
 #include <filesystem>
 
 #include "core/evaluation/fit_evaluation.hpp"
+#include "core/evaluation/ground_truth.hpp"
 #include "core/relight/render.hpp"
 #include "core/session/session.hpp"
 #include "core/util/error.hpp"
+#include "core/util/log.hpp"
 
 namespace md::eval {
 
@@ -75,6 +77,19 @@ PixelInspector::PixelInspector(const Session& session, const InspectorOptions& o
   if (opt.cast_shadows) {
     visibility_ = ledVisibility(rig_, fittedRelief(fit_, rig_));
     haveVisibility_ = true;
+  }
+  if (s.hasGroundTruth()) {
+    // optional: unreadable ground truth is reported and the inspection goes on without it
+    try {
+      const GroundTruth gt = loadGroundTruth(s);
+      if (gt.material_ids.size() != size() || gt.normals.size() != size())
+        throw InputError(s.groundTruthDir().string(), "", "its maps differ in size from the fitted ones");
+      truth_ids_ = gt.material_ids;
+      truth_normals_ = gt.normals;
+      for (const auto& m : gt.materials) truth_names_.push_back(m.name);
+    } catch (const Error& e) {
+      md::log::warning("inspect", std::string("ground truth left out: ") + e.what());
+    }
   }
 }
 
@@ -145,6 +160,15 @@ PixelInspection PixelInspector::inspect(int x, int y) const {
   }
   p.train = train.figures();
   p.heldout = held.figures();
+  if (!truth_ids_.empty()) {
+    PixelTruth t;
+    t.material_id = truth_ids_.at<uchar>(y, x);
+    if (t.material_id < static_cast<int>(truth_names_.size())) t.material = truth_names_[size_t(t.material_id)];
+    const cv::Vec3f g = truth_normals_.at<cv::Vec3f>(y, x);
+    t.normal = Eigen::Vector3d(g[0], g[1], g[2]).normalized();
+    t.normal_error_deg = angleDeg(p.normal, t.normal);
+    p.truth = t;
+  }
   return p;
 }
 
@@ -165,7 +189,14 @@ Json toJson(const PixelInspection& p) {
                       {"heldout", ob.heldout},
                       {"saturated", ob.saturated},
                       {"cast_shadow", ob.cast_shadow}});
+  Json truth = nullptr;
+  if (p.truth)
+    truth = {{"material_id", p.truth->material_id},
+             {"material", p.truth->material},
+             {"normal", vec(p.truth->normal)},
+             {"normal_error_deg", p.truth->normal_error_deg}};
   return {{"pixel", Json::array({p.x, p.y})},
+          {"truth", truth},
           {"normal", vec(p.normal)},
           {"weights", p.weights},
           {"train", toJson(p.train)},

@@ -10,6 +10,7 @@
 // fitted relief shadows is marked and left out of the pixel's error figures, as saturated ones are.
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -45,6 +46,14 @@ struct ErrorFigures {
   double rel = 0;        // rmse / mean observed value (0 when nothing counted)
 };
 
+// The simulator's ground truth at the pixel (sessions from `microdome simulate`).
+struct PixelTruth {
+  int material_id = -1;
+  std::string material;  // its name (a MERL material)
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double normal_error_deg = 0;  // between the fitted and the true normal
+};
+
 struct PixelInspection {
   int x = 0, y = 0;
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
@@ -52,6 +61,7 @@ struct PixelInspection {
   std::vector<LightObservation> lights;
   ErrorFigures train, heldout;
   int saturated = 0, cast_shadows = 0;  // observations left out of the figures
+  std::optional<PixelTruth> truth;       // when the session has the simulator's ground truth
 };
 
 struct InspectorOptions {
@@ -59,7 +69,8 @@ struct InspectorOptions {
 };
 
 // Loads a session's fit once (bases, maps, the source of registered HDR images, the held-out set,
-// saturation levels, the stray term and the cast-shadow bits) and inspects pixels of it. Throws
+// saturation levels, the stray term, the cast-shadow bits and, for a simulated session, the ground
+// truth's material and normal maps) and inspects pixels of it. Throws
 // InputError naming the file when the session has no fit or its results are unreadable.
 // The inspector keeps its own copy of the session (the image source reads through it), so it may
 // outlive the caller's Session. inspect() is const and may run on a worker thread (one call at a
@@ -91,6 +102,8 @@ private:
   std::vector<double> saturation_;
   std::vector<Eigen::Vector3d> stray_rgb_, ambient_rgb_;
   LedVisibility visibility_;
+  cv::Mat truth_ids_, truth_normals_;  // empty without ground truth
+  std::vector<std::string> truth_names_;
   bool haveVisibility_ = false;
   Json report_;
 };

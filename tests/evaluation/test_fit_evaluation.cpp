@@ -318,6 +318,7 @@ TEST(FitEvaluation, PixelInspectionAgreesWithTheImagesAndTheRendering) {
   EXPECT_EQ(insp.fitReport()["K"], 3);
   EXPECT_GE(insp.fitReport()["iterations"].get<int>(), 1);
   const auto heldout = eval::heldoutConditions(s);
+  const eval::GroundTruth gt = eval::loadGroundTruth(s);
   const cv::Rect full(0, 0, 32, 32);
   for (const cv::Point px : {cv::Point(10, 12), cv::Point(0, 31), cv::Point(25, 3)}) {
     const eval::PixelInspection p = insp.inspect(px.x, px.y);
@@ -357,7 +358,17 @@ TEST(FitEvaluation, PixelInspectionAgreesWithTheImagesAndTheRendering) {
     EXPECT_LT(p.train.rel, 0.35) << px;
     EXPECT_GT(p.heldout.values, 0);
     EXPECT_LT(p.heldout.rel, 0.5) << px;
+    // the simulator's truth at the pixel: its material and how far the fitted normal is off
+    ASSERT_TRUE(p.truth.has_value());
+    const int id = gt.material_ids.at<uchar>(px);
+    EXPECT_EQ(p.truth->material_id, id);
+    EXPECT_EQ(p.truth->material, gt.materials[size_t(id)].name);
+    const cv::Vec3f tn = gt.normals.at<cv::Vec3f>(px);
+    const Eigen::Vector3d tv = Eigen::Vector3d(tn[0], tn[1], tn[2]).normalized();
+    EXPECT_NEAR(p.truth->normal_error_deg, std::acos(std::min(1.0, p.normal.dot(tv))) * 180 / M_PI, 1e-6);
+    EXPECT_LT(p.truth->normal_error_deg, 15.0);
     const Json j = eval::toJson(p);
+    EXPECT_EQ(j["truth"]["material"], p.truth->material);
     EXPECT_EQ(j["lights"].size(), p.lights.size());
     EXPECT_EQ(j["pixel"][0], px.x);
     EXPECT_EQ(j["weights"].size(), 3u);
@@ -563,6 +574,7 @@ TEST(FitEvaluation, CliInspectPixel) {
   for (const auto& l : j["lights"]) held += l["heldout"].get<bool>();
   EXPECT_EQ(held, 12);
   EXPECT_GT(j["train"]["values"].get<long long>(), 0);
+  EXPECT_FALSE(j["truth"]["material"].get<std::string>().empty());  // a simulated session
   std::ifstream f(csv);
   std::string line;
   int rows = 0;

@@ -84,6 +84,7 @@ TEST_F(FitInspectorTest, ShowsTheBasesAndInspectsAPixel) {
   EXPECT_EQ(w.inspection()->y, 6);
   EXPECT_EQ(w.tabs()->currentIndex(), 1);
   EXPECT_TRUE(w.pixelText().startsWith(QStringLiteral("Pixel (5, 6)"))) << w.pixelText().toStdString();
+  EXPECT_TRUE(w.pixelText().contains(QStringLiteral("Ground truth: "))) << w.pixelText().toStdString();
   // the same record as the core's own inspector
   const md::Session s = md::Session::open(dir.toStdString(), md::Session::Mode::ReadOnly);
   const md::eval::PixelInspection ref = md::eval::PixelInspector(s).inspect(5, 6);

@@ -443,6 +443,11 @@ void FitInspector::plotPixel() {
                           .arg(p.heldout.values)
                           .arg(p.saturated)
                           .arg(p.cast_shadows));
+  if (p.truth)
+    pixelInfo_->setText(pixelInfo_->text() + QStringLiteral("\n") +
+                        tr("Ground truth: %1; the fitted normal is %2° from the true one.")
+                            .arg(QString::fromStdString(p.truth->material))
+                            .arg(p.truth->normal_error_deg, 0, 'f', 2));
 }
 
 void FitInspector::updateStatus() {

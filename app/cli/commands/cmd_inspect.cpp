@@ -77,6 +77,12 @@ void printTable(const eval::PixelInspection& p) {
   figures("train", p.train);
   figures("heldout", p.heldout);
   std::cout << "left out: " << p.saturated << " saturated, " << p.cast_shadows << " cast-shadowed\n";
+  if (p.truth) {
+    std::snprintf(line, sizeof line, "truth    material %d (%s), normal (%.5f, %.5f, %.5f), fitted normal off by %.3f deg\n",
+                  p.truth->material_id, p.truth->material.c_str(), p.truth->normal.x(), p.truth->normal.y(),
+                  p.truth->normal.z(), p.truth->normal_error_deg);
+    std::cout << line;
+  }
   std::cout << "condition  led  theta_i theta_h theta_d  observed (R G B)                    predicted (R G B)                   flags\n";
   for (const eval::LightObservation& ob : p.lights) {
     std::snprintf(line, sizeof line, "%-9s %4d  %7.2f %7.2f %7.2f  %11.5g %11.5g %11.5g  %11.5g %11.5g %11.5g  %s\n",
