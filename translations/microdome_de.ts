@@ -597,6 +597,65 @@ Fehler: Training %6 % (%7 Werte), zurückgehalten %8 % (%9 Werte); ausgelassen: 
         <source>Ground truth: %1; the fitted normal is %2° from the true one.</source>
         <translation>Referenz: %1; die gefittete Normale liegt %2° von der wahren entfernt.</translation>
     </message>
+    <message>
+        <source>training RMSE</source>
+        <translation>RMSE Training</translation>
+    </message>
+    <message>
+        <source>10-fold CV RMSE</source>
+        <translation>RMSE 10-fache Kreuzvalidierung</translation>
+    </message>
+    <message>
+        <source>held-out RMSE</source>
+        <translation>RMSE zurückgehalten</translation>
+    </message>
+    <message>
+        <source>CV RMSE, discarded iteration</source>
+        <translation>RMSE Kreuzvalidierung, verworfene Iteration</translation>
+    </message>
+    <message>
+        <source>iteration</source>
+        <translation>Iteration</translation>
+    </message>
+    <message>
+        <source>RMSE (DN/s)</source>
+        <translation>RMSE (DN/s)</translation>
+    </message>
+    <message numerus="yes">
+        <source>%n kept iteration(s)</source>
+        <translation>
+            <numerusform>%n behaltene Iteration</numerusform>
+            <numerusform>%n behaltene Iterationen</numerusform>
+        </translation>
+    </message>
+    <message>
+        <source>CV error of the K sweep</source>
+        <translation>Kreuzvalidierungsfehler über K</translation>
+    </message>
+    <message>
+        <source>chosen K</source>
+        <translation>gewähltes K</translation>
+    </message>
+    <message>
+        <source>number of bases K</source>
+        <translation>Anzahl der Basen K</translation>
+    </message>
+    <message>
+        <source>CV error</source>
+        <translation>Kreuzvalidierungsfehler</translation>
+    </message>
+    <message>
+        <source>K = %1 chosen by cross-validation among %2 to %3</source>
+        <translation>K = %1 durch Kreuzvalidierung gewählt (zwischen %2 und %3)</translation>
+    </message>
+    <message>
+        <source>K was set, not chosen by cross-validation (no K sweep in fit.json)</source>
+        <translation>K wurde vorgegeben, nicht durch Kreuzvalidierung gewählt (kein K-Durchlauf in fit.json)</translation>
+    </message>
+    <message>
+        <source>Convergence</source>
+        <translation>Konvergenz</translation>
+    </message>
 </context>
 <context>
     <name>md::widgets::ImageView</name>

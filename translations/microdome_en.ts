@@ -589,6 +589,65 @@ Error: training %6 % (%7 values), held out %8 % (%9 values); left out: %10 satur
         <source>Ground truth: %1; the fitted normal is %2° from the true one.</source>
         <translation type="unfinished"></translation>
     </message>
+    <message>
+        <source>training RMSE</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>10-fold CV RMSE</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>held-out RMSE</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>CV RMSE, discarded iteration</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>iteration</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>RMSE (DN/s)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message numerus="yes">
+        <source>%n kept iteration(s)</source>
+        <translation>
+            <numerusform>%n kept iteration</numerusform>
+            <numerusform>%n kept iterations</numerusform>
+        </translation>
+    </message>
+    <message>
+        <source>CV error of the K sweep</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>chosen K</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>number of bases K</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>CV error</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>K = %1 chosen by cross-validation among %2 to %3</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>K was set, not chosen by cross-validation (no K sweep in fit.json)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Convergence</source>
+        <translation type="unfinished"></translation>
+    </message>
 </context>
 <context>
     <name>md::widgets::ImageView</name>

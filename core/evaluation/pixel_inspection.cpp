@@ -59,16 +59,7 @@ PixelInspector::PixelInspector(const Session& session, const InspectorOptions& o
       if (s.hasResult("svbrdf/heldout.json")) throw;
     }
   }
-  if (s.hasResult("svbrdf/fit.json")) {
-    const Json fj = s.readResultJson("svbrdf/fit");
-    report_ = Json::object();
-    for (const char* key : {"K", "K_requested", "stopped_because", "seconds_total", "normals_init"})
-      if (fj.contains(key)) report_[key] = fj[key];
-    if (fj.contains("iterations") && fj["iterations"].is_array() && !fj["iterations"].empty()) {
-      report_["iterations"] = fj["iterations"].size();
-      report_["last_iteration"] = fj["iterations"].back();
-    }
-  }
+  if (s.hasResult("svbrdf/fit.json")) report_ = s.readResultJson("svbrdf/fit");
   saturation_ = svbrdf::sessionSaturationLevels(s, *src_);
   FitEvaluationOptions eo;
   strayFromFit(s, fit_, eo);

@@ -88,8 +88,7 @@ public:
   cv::Size size() const { return fit_.normals.size(); }
   int lightCount() const;
   const std::set<std::string>& heldoutConditions() const { return heldout_; }
-  // fit.json's summary (K, K_requested, stopped_because, seconds_total, normals_init, the number of
-  // iterations and the last one's entry); null when the session has no fit.json.
+  // results/svbrdf/fit.json as the fit wrote it (iterations, k_selection, ...); null without one.
   const Json& fitReport() const { return report_; }
 
 private:

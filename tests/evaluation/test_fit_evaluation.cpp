@@ -316,7 +316,7 @@ TEST(FitEvaluation, PixelInspectionAgreesWithTheImagesAndTheRendering) {
   ASSERT_EQ(insp.lightCount(), src->lightCount());
   EXPECT_EQ(insp.size(), cv::Size(32, 32));
   EXPECT_EQ(insp.fitReport()["K"], 3);
-  EXPECT_GE(insp.fitReport()["iterations"].get<int>(), 1);
+  EXPECT_GE(insp.fitReport()["iterations"].size(), 1u);
   const auto heldout = eval::heldoutConditions(s);
   const eval::GroundTruth gt = eval::loadGroundTruth(s);
   const cv::Rect full(0, 0, 32, 32);

@@ -7,6 +7,8 @@
 #include <QTabWidget>
 #include <QTableWidget>
 #include <QTemporaryDir>
+#include <vtkAxis.h>
+#include <vtkChartXY.h>
 
 #include "core/evaluation/pixel_inspection.hpp"
 #include "core/relight/render.hpp"
@@ -40,6 +42,13 @@ struct Sessions {
     fo.K = 2;
     fo.max_iterations = 1;
     md::svbrdf::fitSession(s, fo);
+    // K was set here, so fit.json has no K sweep: the record of one (as an automatic K writes it,
+    // K = 2 chosen) is added for the Convergence tab; the sweep itself is tested in tests/svbrdf.
+    md::Json fj = s.readResultJson("svbrdf/fit");
+    fj["k_selection"] = md::Json::array({{{"K", 1}, {"cv_error", 3.0e4}, {"start", "k-means"}},
+                                         {{"K", 2}, {"cv_error", 1.2e4}, {"start", "k-means"}},
+                                         {{"K", 3}, {"cv_error", 1.1e4}, {"start", "split of K-1"}}});
+    s.writeResultJson("svbrdf/fit", fj);
   }
 };
 
@@ -74,6 +83,17 @@ TEST_F(FitInspectorTest, ShowsTheBasesAndInspectsAPixel) {
   EXPECT_GT(w.ndfChart()->seriesPoints(0), 30);
   ASSERT_TRUE(waitUntil([&] { return w.ndfChart()->framesRendered() > 0; }));
   EXPECT_GT(md::test::distinctColors(w.ndfChart()->grabFrame()), 20) << "the NDF chart is blank";
+
+  // Convergence: the kept iteration's three errors, and the K sweep with the chosen K marked
+  ASSERT_EQ(w.iterationChart()->seriesCount(), 3);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(w.iterationChart()->seriesPoints(i), 1) << i;
+  ASSERT_EQ(w.kChart()->seriesCount(), 2);
+  EXPECT_EQ(w.kChart()->seriesPoints(0), 3);
+  EXPECT_EQ(w.kChart()->seriesPoints(1), 1);
+  // room above the highest point for the legend, integer ticks with half a step to spare
+  EXPECT_GT(w.kChart()->chart()->GetAxis(vtkAxis::LEFT)->GetMaximum(), 3.0e4 + 0.3 * (3.0e4 - 1.1e4));
+  EXPECT_DOUBLE_EQ(w.kChart()->chart()->GetAxis(vtkAxis::BOTTOM)->GetMinimum(), 0.5);
+  EXPECT_DOUBLE_EQ(w.kChart()->chart()->GetAxis(vtkAxis::BOTTOM)->GetMaximum(), 3.5);
 
   QSignalSpy inspected(&w, &FitInspector::pixelInspected);
   w.inspectPixel(5, 6);

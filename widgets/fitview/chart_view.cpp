@@ -1,6 +1,8 @@
 #include "widgets/fitview/chart_view.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vtkAxis.h>
 #include <vtkChartLegend.h>
 #include <vtkChartXY.h>
@@ -26,6 +28,8 @@ ChartView::ChartView(QWidget* parent) : VtkView(parent) {
   renderer()->AddActor(actor_);
   style_->SetScene(actor_->GetScene());
   interactor()->SetInteractorStyle(style_);
+  yMin_ = std::numeric_limits<double>::infinity();
+  yMax_ = -std::numeric_limits<double>::infinity();
   chart_->SetShowLegend(true);
   chart_->GetLegend()->SetHorizontalAlignment(vtkChartLegend::RIGHT);
   chart_->GetLegend()->SetVerticalAlignment(vtkChartLegend::TOP);
@@ -47,6 +51,8 @@ void ChartView::addSeries(const std::vector<double>& x, const std::vector<double
     if (!std::isfinite(x[i]) || !std::isfinite(y[i]) || (logY_ && y[i] <= 0)) continue;
     ax->InsertNextValue(x[i]);
     ay->InsertNextValue(y[i]);
+    yMin_ = std::min(yMin_, y[i]);
+    yMax_ = std::max(yMax_, y[i]);
   }
   table->AddColumn(ax);
   table->AddColumn(ay);
@@ -65,6 +71,11 @@ void ChartView::addSeries(const std::vector<double>& x, const std::vector<double
 
 void ChartView::clearSeries() {
   chart_->ClearPlots();
+  yMin_ = std::numeric_limits<double>::infinity();
+  yMax_ = -std::numeric_limits<double>::infinity();
+  vtkAxis* x = chart_->GetAxis(vtkAxis::BOTTOM);
+  x->SetCustomTickPositions(nullptr);
+  x->SetBehavior(vtkAxis::AUTO);
   counts_.clear();
   labels_.clear();
   requestRender();
@@ -96,8 +107,40 @@ void ChartView::setLegendVisible(bool on) {
   requestRender();
 }
 
+void ChartView::setIntegerX(int lo, int hi) {
+  vtkAxis* x = chart_->GetAxis(vtkAxis::BOTTOM);
+  vtkNew<vtkDoubleArray> ticks;
+  for (int i = lo; i <= hi; ++i) ticks->InsertNextValue(i);
+  x->SetCustomTickPositions(ticks);
+  x->SetBehavior(vtkAxis::FIXED);
+  x->SetRange(lo - 0.5, hi + 0.5);
+  requestRender();
+}
+
 void ChartView::rescale() {
   chart_->RecalculateBounds();
+  vtkAxis* y = chart_->GetAxis(vtkAxis::LEFT);
+  if (yMin_ <= yMax_) {
+    // the legend sits in the top right corner: a third more room above the data keeps it clear
+    double lo = yMin_, hi = yMax_;
+    if (logY_) {
+      // at most eight decades below the highest point: a log axis over hundreds of decades (an
+      // NDF's tail of 1e-250) makes VTK label every decade and exhausts the memory
+      hi = std::max(hi, 1e-300);
+      lo = std::clamp(lo, hi * 1e-8, hi);
+      const double span = std::log10(hi / lo) + 1.0;
+      lo /= std::pow(10.0, 0.05 * span);
+      hi *= std::pow(10.0, 0.45 * span);
+    } else {
+      const double span = hi > lo ? hi - lo : std::max(std::abs(hi), 1.0);
+      lo = lo >= 0 && lo - 0.05 * span < 0 ? 0.0 : lo - 0.05 * span;
+      hi += 0.4 * span;
+    }
+    y->SetBehavior(vtkAxis::FIXED);
+    y->SetUnscaledRange(lo, hi);  // data units (SetRange takes log10 values on a log axis)
+  } else {
+    y->SetBehavior(vtkAxis::AUTO);
+  }
   requestRender();
 }
 

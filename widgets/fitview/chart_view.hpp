@@ -37,8 +37,10 @@ public:
   bool logY() const { return logY_; }
   void setTitle(const QString& title);
   void setLegendVisible(bool on);
-  // Rescales the axes to the data.
+  // Rescales the axes to the data, with room above the highest point for the legend.
   void rescale();
+  // Integer ticks lo..hi on the x axis, with half a step of room on either side (iterations, K).
+  void setIntegerX(int lo, int hi);
 
   vtkChartXY* chart() const;
 
@@ -50,6 +52,7 @@ private:
   vtkNew<vtkContextInteractorStyle> style_;
   bool logY_ = false;
   std::vector<int> counts_;
+  double yMin_ = 0, yMax_ = 0;  // over the series' kept points (yMin_ > yMax_: none)
   std::vector<QString> labels_;
 };
 

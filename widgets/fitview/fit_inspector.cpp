@@ -158,8 +158,22 @@ FitInspector::FitInspector(QWidget* parent) : QWidget(parent) {
   rl->addWidget(renderInfo_);
   rl->addStretch(1);
 
+  auto* conv = new QWidget(tabs_);
+  convergenceInfo_ = new QLabel(conv);
+  convergenceInfo_->setObjectName(QStringLiteral("convergenceInfo"));
+  convergenceInfo_->setWordWrap(true);
+  iterChart_ = new ChartView(conv);
+  iterChart_->setObjectName(QStringLiteral("iterationChart"));
+  kChart_ = new ChartView(conv);
+  kChart_->setObjectName(QStringLiteral("kChart"));
+  auto* cl = new QVBoxLayout(conv);
+  cl->addWidget(convergenceInfo_);
+  cl->addWidget(iterChart_, 1);
+  cl->addWidget(kChart_, 1);
+
   tabs_->addTab(bases, QString());
   tabs_->addTab(pixel, QString());
+  tabs_->addTab(conv, QString());
   tabs_->addTab(relightTab, QString());
   auto* lay = new QVBoxLayout(this);
   lay->setContentsMargins(0, 0, 0, 0);
@@ -216,6 +230,9 @@ void FitInspector::setSession(const QString& dir) {
   table_->setRowCount(0);
   ndfChart_->clearSeries();
   pixelChart_->clearSeries();
+  iterChart_->clearSeries();
+  kChart_->clearSeries();
+  convergenceInfo_->clear();
   pixelInfo_->clear();
   if (!dir.isEmpty()) {
     const int gen = generation_;
@@ -256,6 +273,7 @@ void FitInspector::onLoaded() {
     xSpin_->setRange(0, sz.width - 1);
     ySpin_->setRange(0, sz.height - 1);
     fillBases();
+    fillConvergence();
     emit fitLoaded(inspector_->fit().K());
   }
   updateStatus();
@@ -398,6 +416,59 @@ void FitInspector::fillBases() {
   table_->resizeColumnsToContents();
 }
 
+void FitInspector::fillConvergence() {
+  iterChart_->clearSeries();
+  kChart_->clearSeries();
+  const Json& rep = inspector_->fitReport();
+  auto number = [](const Json& j, const char* key) {
+    return j.contains(key) && j[key].is_number() ? j[key].get<double>() : std::nan("");
+  };
+  QStringList notes;
+  if (rep.is_object() && rep.contains("iterations") && rep["iterations"].is_array()) {
+    std::vector<double> it, train, cv, held, itDropped, cvDropped;
+    for (const Json& e : rep["iterations"]) {
+      const double i = number(e, "iteration");
+      if (e.value("kept", true)) {
+        it.push_back(i);
+        train.push_back(number(e, "train_rmse"));
+        cv.push_back(number(e, "cv_rmse"));
+        held.push_back(number(e, "heldout_rmse"));
+      } else {
+        itDropped.push_back(i);
+        cvDropped.push_back(number(e, "cv_rmse"));
+      }
+    }
+    iterChart_->addSeries(it, train, QColor(31, 119, 180), tr("training RMSE"));
+    iterChart_->addSeries(it, cv, QColor(44, 160, 44), tr("10-fold CV RMSE"));
+    iterChart_->addSeries(it, held, QColor(255, 127, 14), tr("held-out RMSE"));
+    if (!itDropped.empty())
+      iterChart_->addSeries(itDropped, cvDropped, QColor(214, 39, 40), tr("CV RMSE, discarded iteration"), ChartView::Style::Points);
+    iterChart_->setAxisTitles(tr("iteration"), tr("RMSE (DN/s)"));
+    double lastIt = 1;
+    for (double v : it) lastIt = std::max(lastIt, v);
+    for (double v : itDropped) lastIt = std::max(lastIt, v);
+    iterChart_->setIntegerX(1, static_cast<int>(lastIt));
+    notes << tr("%n kept iteration(s)", "", static_cast<int>(it.size()));
+  }
+  if (rep.is_object() && rep.contains("k_selection") && rep["k_selection"].is_array() && !rep["k_selection"].empty()) {
+    std::vector<double> k, err, kc, errc;
+    const double chosen = number(rep, "K");
+    for (const Json& e : rep["k_selection"]) {
+      k.push_back(number(e, "K"));
+      err.push_back(number(e, "cv_error"));
+      if (k.back() == chosen) kc.push_back(k.back()), errc.push_back(err.back());
+    }
+    kChart_->addSeries(k, err, QColor(31, 119, 180), tr("CV error of the K sweep"));
+    kChart_->addSeries(kc, errc, QColor(214, 39, 40), tr("chosen K"), ChartView::Style::Points);
+    kChart_->setAxisTitles(tr("number of bases K"), tr("CV error"));
+    kChart_->setIntegerX(static_cast<int>(k.front()), static_cast<int>(k.back()));
+    notes << tr("K = %1 chosen by cross-validation among %2 to %3").arg(chosen).arg(k.front()).arg(k.back());
+  } else {
+    notes << tr("K was set, not chosen by cross-validation (no K sweep in fit.json)");
+  }
+  convergenceInfo_->setText(notes.join(QStringLiteral("; ")) + QStringLiteral("."));
+}
+
 void FitInspector::plotPixel() {
   pixelChart_->clearSeries();
   if (!inspection_) return;
@@ -473,8 +544,8 @@ void FitInspector::updateStatus() {
                        .arg(inspector_->size().height)
                        .arg(inspector_->lightCount())
                        .arg(inspector_->heldoutConditions().size());
-    if (rep.is_object() && rep.contains("iterations"))
-      text += QStringLiteral(" ") + tr("%n iteration(s)", "", rep["iterations"].get<int>());
+    if (rep.is_object() && rep.contains("iterations") && rep["iterations"].is_array())
+      text += QStringLiteral(" ") + tr("%n iteration(s)", "", static_cast<int>(rep["iterations"].size()));
     if (rep.is_object() && rep.contains("stopped_because") && rep["stopped_because"].is_string())
       text += QStringLiteral("; ") + tr("stopped: %1").arg(QString::fromStdString(rep["stopped_because"].get<std::string>()));
     if (rep.is_object() && rep.contains("seconds_total") && rep["seconds_total"].is_number())
@@ -486,7 +557,8 @@ void FitInspector::updateStatus() {
 void FitInspector::retranslate() {
   tabs_->setTabText(0, tr("Bases"));
   tabs_->setTabText(1, tr("Pixel"));
-  tabs_->setTabText(2, tr("Relight"));
+  tabs_->setTabText(2, tr("Convergence"));
+  tabs_->setTabText(3, tr("Relight"));
   renderButton_->setText(tr("Render"));
   azimuthLabel_->setText(tr("Azimuth (from +x toward +y):"));
   elevationLabel_->setText(tr("Elevation (above the stage):"));

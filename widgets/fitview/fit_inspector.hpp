@@ -4,6 +4,9 @@
 //     with a colour swatch, specular, Fresnel, the lobe's half width, the share of the field it
 //     dominates) and their NDFs on a log chart. Double-clicking a row asks for its weight map
 //     (mapRequested; the studio shows it in the Image panel).
+//   - "Convergence": the fit's errors per iteration (training, 10-fold CV, held-out RMSE) and, when
+//     K was chosen by cross-validation, the CV error against K with the chosen K marked (the
+//     paper's Fig. 12), from results/svbrdf/fit.json.
 //   - "Relight": the fit rendered under a distant light from any azimuth and elevation
 //     (core/relight, as `microdome render --directional`), handed out as an image (mapRequested).
 //   - "Pixel": one pixel light by light (core/evaluation/pixel_inspection.hpp): observed and
@@ -62,6 +65,8 @@ public:
   QString pixelText() const;
   ChartView* ndfChart() const { return ndfChart_; }
   ChartView* pixelChart() const { return pixelChart_; }
+  ChartView* iterationChart() const { return iterChart_; }
+  ChartView* kChart() const { return kChart_; }
   QTableWidget* basisTable() const { return table_; }
   QTabWidget* tabs() const { return tabs_; }
 
@@ -100,6 +105,7 @@ private:
   void onRendered();
   void startInspection(int x, int y);
   void fillBases();
+  void fillConvergence();
   void plotPixel();
   void retranslate();
   void updateStatus();
@@ -122,6 +128,9 @@ private:
   QLabel* renderInfo_;
   QFutureWatcher<Rendered>* renderWatcher_;
   ChartView* pixelChart_;
+  ChartView* iterChart_;
+  ChartView* kChart_;
+  QLabel* convergenceInfo_;
   QFutureWatcher<Loaded>* loadWatcher_;
   QFutureWatcher<Inspected>* inspectWatcher_;
 
