@@ -26,17 +26,12 @@ StudioDocument::StudioDocument(QObject* parent) : QObject(parent), undo_(new QUn
 
 StudioDocument::~StudioDocument() = default;
 
-bool StudioDocument::open(const QString& dir, QString* error, bool readOnly) {
+bool StudioDocument::adopt(const std::function<md::Session()>& make, bool keepHistory, const std::string& logText,
+                           QString* error) {
   try {
-    const std::filesystem::path p = dir.toStdString();
-    // Writable when the folder is; a read-only folder (a finished capture on a share, a DVD) is
-    // still browsable.
-    const bool writable = !readOnly && ::access(p.c_str(), W_OK) == 0;
-    auto s = std::make_shared<md::Session>(
-        md::Session::open(p, writable ? md::Session::Mode::ReadWrite : md::Session::Mode::ReadOnly));
-    session_ = std::move(s);
-    undo_->clear();
-    md::log::info("studio", "opened session " + p.string() + (writable ? "" : " (read-only)"));
+    session_ = std::make_shared<md::Session>(make());
+    if (!keepHistory) undo_->clear();
+    if (!logText.empty()) md::log::info("studio", logText);
     emit sessionChanged();
     return true;
   } catch (const std::exception& e) {
@@ -47,40 +42,33 @@ bool StudioDocument::open(const QString& dir, QString* error, bool readOnly) {
   }
 }
 
+bool StudioDocument::open(const QString& dir, QString* error, bool readOnly) {
+  const std::filesystem::path p = dir.toStdString();
+  // Writable when the folder is; a read-only folder (a finished capture on a share, a DVD) is
+  // still browsable.
+  const bool writable = !readOnly && ::access(p.c_str(), W_OK) == 0;
+  return adopt([&] { return md::Session::open(p, writable ? md::Session::Mode::ReadWrite : md::Session::Mode::ReadOnly); },
+               false, "opened session " + p.string() + (writable ? "" : " (read-only)"), error);
+}
+
 bool StudioDocument::create(const QString& dir, const QString& sampleName, QString* error) {
-  try {
-    md::Rig rig;
-    rig.name = "default dome";
-    rig.lights = md::defaultDomeLayout();
-    md::Json sample = md::Json::object();
-    if (!sampleName.isEmpty()) sample["name"] = sampleName.toStdString();
-    auto s = std::make_shared<md::Session>(md::Session::create(dir.toStdString(), rig, md::CapturePlan{}, sample));
-    session_ = std::move(s);
-    undo_->clear();
-    md::log::info("studio", "created session " + dir.toStdString());
-    emit sessionChanged();
-    return true;
-  } catch (const std::exception& e) {
-    const QString msg = describe(e);
-    md::log::error("studio", msg.toStdString());
-    if (error) *error = msg;
-    return false;
-  }
+  return adopt(
+      [&] {
+        md::Rig rig;
+        rig.name = "default dome";
+        rig.lights = md::defaultDomeLayout();
+        md::Json sample = md::Json::object();
+        if (!sampleName.isEmpty()) sample["name"] = sampleName.toStdString();
+        return md::Session::create(dir.toStdString(), rig, md::CapturePlan{}, sample);
+      },
+      false, "created session " + dir.toStdString(), error);
 }
 
 bool StudioDocument::reload(QString* error) {
   if (!session_) return false;
-  try {
-    auto s = std::make_shared<md::Session>(md::Session::open(session_->dir(), session_->mode()));
-    session_ = std::move(s);
-    emit sessionChanged();
-    return true;
-  } catch (const std::exception& e) {
-    const QString msg = describe(e);
-    md::log::error("studio", msg.toStdString());
-    if (error) *error = msg;
-    return false;
-  }
+  const std::filesystem::path dir = session_->dir();
+  const md::Session::Mode mode = session_->mode();
+  return adopt([&] { return md::Session::open(dir, mode); }, true, {}, error);
 }
 
 void StudioDocument::close() {

@@ -6,6 +6,7 @@
 #include <QObject>
 #include <QUndoCommand>
 #include <QUndoStack>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -53,6 +54,10 @@ signals:
   void editFailed(const QString& message);
 
 private:
+  // Replaces the open session with the one `make` returns (the undo history starts anew unless
+  // `keepHistory`) and logs `logText`; on failure the previous session stays and `error` says why.
+  bool adopt(const std::function<md::Session()>& make, bool keepHistory, const std::string& logText, QString* error);
+
   std::shared_ptr<md::Session> session_;
   QUndoStack* undo_;
 };
