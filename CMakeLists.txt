@@ -29,6 +29,20 @@ find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs video)  # never highgui: it is built against Qt5
 find_package(Ceres REQUIRED)
+# Debian's Ceres::ceres imports the static libceres.a. Its objects carry their own out-of-line
+# copies of Eigen's inline allocation functions, compiled for baseline x86-64 without sanitizers,
+# and the linker may keep those copies for our code too. A TU of ours that Eigen configures
+# differently (AddressSanitizer, or AVX's 32-byte alignment) then frees with
+# handmade_aligned_free a block that plain malloc returned: the sanitizer build's fit aborted in
+# solveBases, and a -march=x86-64-v3 build crashed in setFromTriplets. The shared library keeps
+# Ceres's copies to itself.
+get_target_property(_ceres_location Ceres::ceres IMPORTED_LOCATION_RELEASE)
+if(_ceres_location MATCHES "\\.a$")
+  string(REGEX REPLACE "\\.a$" ".so" _ceres_shared "${_ceres_location}")
+  if(EXISTS "${_ceres_shared}")
+    set_target_properties(Ceres::ceres PROPERTIES IMPORTED_LOCATION_RELEASE "${_ceres_shared}")
+  endif()
+endif()
 find_package(OpenEXR REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Qt6 REQUIRED COMPONENTS Core SerialPort Concurrent Test)
