@@ -64,6 +64,40 @@ double halfWidthDeg(const std::array<double, svbrdf::kNdfBins>& ndf) {
 
 double luminance(const Eigen::Vector3d& v) { return 0.2126 * v.x() + 0.7152 * v.y() + 0.0722 * v.z(); }
 
+// Runs `work` on the global thread pool. Its value, or the message of the exception that stopped
+// it, comes back in an Outcome stamped with `generation`.
+template <class Result, class Work>
+QFuture<Result> runGuarded(int generation, Work work) {
+  return QtConcurrent::run([generation, work = std::move(work)]() -> Result {
+    Result r;
+    r.generation = generation;
+    try {
+      r.value = work();
+    } catch (const std::exception& e) {
+      r.error = QString::fromStdString(e.what());
+    }
+    return r;
+  });
+}
+
+// Per basis, the share of the field where it has the largest (and a positive) weight.
+std::vector<double> dominantShares(const svbrdf::Svbrdf& fit) {
+  const int K = fit.K();
+  std::vector<long long> dominant(size_t(K), 0);
+  long long pixels = 0;
+  for (int r = 0; r < fit.weights.rows; ++r) {
+    const float* w = fit.weights.ptr<float>(r);
+    for (int c = 0; c < fit.weights.cols; ++c, w += K) {
+      const int k = static_cast<int>(std::max_element(w, w + K) - w);
+      if (w[k] > 0) ++dominant[size_t(k)];
+      ++pixels;
+    }
+  }
+  std::vector<double> share(static_cast<size_t>(K));
+  for (int k = 0; k < K; ++k) share[size_t(k)] = double(dominant[size_t(k)]) / double(std::max(1LL, pixels));
+  return share;
+}
+
 QString threeValues(const Eigen::Vector3d& v) {
   return QStringLiteral("%1, %2, %3").arg(v.x(), 0, 'g', 3).arg(v.y(), 0, 'g', 3).arg(v.z(), 0, 'g', 3);
 }
@@ -179,13 +213,14 @@ FitInspector::FitInspector(QWidget* parent) : QWidget(parent) {
   lay->setContentsMargins(0, 0, 0, 0);
   lay->addWidget(tabs_);
 
-  loadWatcher_ = new QFutureWatcher<Loaded>(this);
-  inspectWatcher_ = new QFutureWatcher<Inspected>(this);
-  renderWatcher_ = new QFutureWatcher<Rendered>(this);
-  connect(renderWatcher_, &QFutureWatcher<Rendered>::finished, this, &FitInspector::onRendered);
+  loadWatcher_ = new QFutureWatcher<Outcome<Loaded>>(this);
+  inspectWatcher_ = new QFutureWatcher<Outcome<std::shared_ptr<const eval::PixelInspection>>>(this);
+  renderWatcher_ = new QFutureWatcher<Outcome<cv::Mat>>(this);
+  connect(renderWatcher_, &QFutureWatcher<Outcome<cv::Mat>>::finished, this, &FitInspector::onRendered);
   connect(renderButton_, &QPushButton::clicked, this, [this] { relight(azimuthSpin_->value(), elevationSpin_->value()); });
-  connect(loadWatcher_, &QFutureWatcher<Loaded>::finished, this, &FitInspector::onLoaded);
-  connect(inspectWatcher_, &QFutureWatcher<Inspected>::finished, this, &FitInspector::onInspected);
+  connect(loadWatcher_, &QFutureWatcher<Outcome<Loaded>>::finished, this, &FitInspector::onLoaded);
+  connect(inspectWatcher_, &QFutureWatcher<Outcome<std::shared_ptr<const eval::PixelInspection>>>::finished, this,
+          &FitInspector::onInspected);
   connect(inspectButton_, &QPushButton::clicked, this, [this] { inspectPixel(xSpin_->value(), ySpin_->value()); });
   connect(axisCombo_, &QComboBox::currentIndexChanged, this, [this](int i) { setAxis(static_cast<Axis>(i)); });
   connect(logCheck_, &QCheckBox::toggled, this, [this](bool on) {
@@ -238,19 +273,15 @@ void FitInspector::setSession(const QString& dir) {
     const int gen = generation_;
     const std::string path = dir.toStdString();
     loading_ = true;
-    loadWatcher_->setFuture(QtConcurrent::run([path, gen]() -> Loaded {
+    loadWatcher_->setFuture(runGuarded<Outcome<Loaded>>(gen, [path]() {
       Loaded r;
-      r.generation = gen;
-      try {
-        const Session s = Session::open(path, Session::Mode::ReadOnly);
-        if (!std::filesystem::exists(s.resultsDir() / "svbrdf" / "bases.json")) {
-          r.noFit = true;
-          return r;
-        }
-        r.inspector = std::make_shared<const eval::PixelInspector>(s);
-      } catch (const std::exception& e) {
-        r.error = QString::fromStdString(e.what());
+      const Session s = Session::open(path, Session::Mode::ReadOnly);
+      if (!std::filesystem::exists(s.resultsDir() / "svbrdf" / "bases.json")) {
+        r.noFit = true;
+        return r;
       }
+      r.inspector = std::make_shared<const eval::PixelInspector>(s);
+      r.dominantShare = dominantShares(r.inspector->fit());
       return r;
     }));
   }
@@ -258,12 +289,12 @@ void FitInspector::setSession(const QString& dir) {
 }
 
 void FitInspector::onLoaded() {
-  const Loaded r = loadWatcher_->result();
+  const Outcome<Loaded> r = loadWatcher_->result();
   if (r.generation != generation_) return;  // a later setSession replaced it (its own load follows)
   loading_ = false;
-  noFit_ = r.noFit;
+  noFit_ = r.value.noFit;
   error_ = r.error;
-  inspector_ = r.inspector;
+  inspector_ = r.value.inspector;
   if (!error_.isEmpty()) {
     md::log::warning("fit inspector", "cannot load the fit: " + error_.toStdString());
     emit loadFailed(error_);
@@ -272,7 +303,7 @@ void FitInspector::onLoaded() {
     const cv::Size sz = inspector_->size();
     xSpin_->setRange(0, sz.width - 1);
     ySpin_->setRange(0, sz.height - 1);
-    fillBases();
+    fillBases(r.value.dominantShare);
     fillConvergence();
     emit fitLoaded(inspector_->fit().K());
   }
@@ -297,24 +328,16 @@ void FitInspector::startInspection(int x, int y) {
   const int gen = generation_;
   pixelInfo_->setText(tr("Inspecting pixel (%1, %2)...").arg(x).arg(y));
   inspecting_ = true;
-  inspectWatcher_->setFuture(QtConcurrent::run([insp, gen, x, y]() -> Inspected {
-    Inspected r;
-    r.generation = gen;
-    try {
-      r.result = std::make_shared<const eval::PixelInspection>(insp->inspect(x, y));
-    } catch (const std::exception& e) {
-      r.error = QString::fromStdString(e.what());
-    }
-    return r;
-  }));
+  inspectWatcher_->setFuture(runGuarded<Outcome<std::shared_ptr<const eval::PixelInspection>>>(
+      gen, [insp, x, y]() { return std::make_shared<const eval::PixelInspection>(insp->inspect(x, y)); }));
 }
 
 void FitInspector::onInspected() {
-  const Inspected r = inspectWatcher_->result();
+  const Outcome<std::shared_ptr<const eval::PixelInspection>> r = inspectWatcher_->result();
   inspecting_ = false;
   if (r.generation == generation_) {
-    if (r.result) {
-      inspection_ = r.result;
+    if (r.value) {
+      inspection_ = r.value;
       plotPixel();
       tabs_->setCurrentIndex(1);
       emit pixelInspected(inspection_->x, inspection_->y);
@@ -341,23 +364,16 @@ void FitInspector::relight(double azimuth_deg, double elevation_deg) {
   rendering_ = true;
   renderButton_->setEnabled(false);
   renderInfo_->setText(tr("Rendering..."));
-  renderWatcher_->setFuture(QtConcurrent::run([insp, gen, light, title]() -> Rendered {
-    Rendered r;
-    r.generation = gen;
-    r.title = title;
-    try {
-      relight::RenderOptions ro;
-      ro.view = insp->rig().camera.view;
-      r.image = relight::render(insp->fit(), insp->rig(), light, ro);
-    } catch (const std::exception& e) {
-      r.error = QString::fromStdString(e.what());
-    }
-    return r;
+  renderTitle_ = title;
+  renderWatcher_->setFuture(runGuarded<Outcome<cv::Mat>>(gen, [insp, light]() {
+    relight::RenderOptions ro;
+    ro.view = insp->rig().camera.view;
+    return relight::render(insp->fit(), insp->rig(), light, ro);
   }));
 }
 
 void FitInspector::onRendered() {
-  const Rendered r = renderWatcher_->result();
+  const Outcome<cv::Mat> r = renderWatcher_->result();
   rendering_ = false;
   renderButton_->setEnabled(inspector_ != nullptr);
   if (r.generation != generation_) return;
@@ -365,8 +381,8 @@ void FitInspector::onRendered() {
     renderInfo_->setText(r.error);
     return;
   }
-  renderInfo_->setText(tr("%1: shown in the Image panel.").arg(r.title));
-  emit mapRequested(r.image, r.title);
+  renderInfo_->setText(tr("%1: shown in the Image panel.").arg(renderTitle_));
+  emit mapRequested(r.value, renderTitle_);
 }
 
 void FitInspector::setAxis(Axis a) {
@@ -375,20 +391,9 @@ void FitInspector::setAxis(Axis a) {
   plotPixel();
 }
 
-void FitInspector::fillBases() {
+void FitInspector::fillBases(const std::vector<double>& dominantShare) {
   const svbrdf::Svbrdf& fit = inspector_->fit();
   const int K = fit.K();
-  // the share of the field where each basis has the largest weight
-  std::vector<long long> dominant(size_t(K), 0);
-  long long pixels = 0;
-  for (int r = 0; r < fit.weights.rows; ++r) {
-    const float* w = fit.weights.ptr<float>(r);
-    for (int c = 0; c < fit.weights.cols; ++c, w += K) {
-      const int k = static_cast<int>(std::max_element(w, w + K) - w);
-      if (w[k] > 0) ++dominant[size_t(k)];
-      ++pixels;
-    }
-  }
   table_->setRowCount(K);
   ndfChart_->clearSeries();
   std::vector<double> theta(svbrdf::kNdfBins);
@@ -409,7 +414,7 @@ void FitInspector::fillBases() {
     table_->setItem(k, 2, new QTableWidgetItem(QString::number(b.specular, 'g', 4)));
     table_->setItem(k, 3, new QTableWidgetItem(threeValues(b.fresnel_rgb)));
     table_->setItem(k, 4, new QTableWidgetItem(hw < 0 ? QStringLiteral("> 90°") : QStringLiteral("%1°").arg(hw, 0, 'f', 1)));
-    table_->setItem(k, 5, new QTableWidgetItem(QStringLiteral("%1 %").arg(100.0 * double(dominant[size_t(k)]) / double(std::max(1LL, pixels)), 0, 'f', 1)));
+    table_->setItem(k, 5, new QTableWidgetItem(QStringLiteral("%1 %").arg(100.0 * dominantShare[size_t(k)], 0, 'f', 1)));
     std::vector<double> d(b.ndf.begin(), b.ndf.end());
     ndfChart_->addSeries(theta, d, basisColour(k), name->text());
   }

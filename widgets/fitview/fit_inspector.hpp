@@ -18,6 +18,7 @@
 #include <QString>
 #include <QWidget>
 #include <memory>
+#include <vector>
 #include <opencv2/core.hpp>
 
 #include "core/evaluation/pixel_inspection.hpp"
@@ -84,27 +85,25 @@ protected:
   void changeEvent(QEvent* e) override;
 
 private:
+  // What a worker hands back: its value, or the message of the exception that stopped it, and the
+  // generation (setSession's count) it was started in, so that a result for a replaced session is
+  // dropped.
+  template <class T>
+  struct Outcome {
+    T value{};
+    QString error;
+    int generation = 0;
+  };
   struct Loaded {
     std::shared_ptr<const eval::PixelInspector> inspector;
-    QString error;
     bool noFit = false;
-    int generation = 0;
-  };
-  struct Rendered {
-    cv::Mat image;
-    QString title, error;
-    int generation = 0;
-  };
-  struct Inspected {
-    std::shared_ptr<const eval::PixelInspection> result;
-    QString error;
-    int generation = 0;
+    std::vector<double> dominantShare;  // per basis, the share of the field where it has the largest weight
   };
   void onLoaded();
   void onInspected();
   void onRendered();
   void startInspection(int x, int y);
-  void fillBases();
+  void fillBases(const std::vector<double>& dominantShare);
   void fillConvergence();
   void plotPixel();
   void retranslate();
@@ -126,13 +125,13 @@ private:
   QDoubleSpinBox* elevationSpin_;
   QPushButton* renderButton_;
   QLabel* renderInfo_;
-  QFutureWatcher<Rendered>* renderWatcher_;
+  QFutureWatcher<Outcome<cv::Mat>>* renderWatcher_;
   ChartView* pixelChart_;
   ChartView* iterChart_;
   ChartView* kChart_;
   QLabel* convergenceInfo_;
-  QFutureWatcher<Loaded>* loadWatcher_;
-  QFutureWatcher<Inspected>* inspectWatcher_;
+  QFutureWatcher<Outcome<Loaded>>* loadWatcher_;
+  QFutureWatcher<Outcome<std::shared_ptr<const eval::PixelInspection>>>* inspectWatcher_;
 
   QString dir_;
   int generation_ = 0;
@@ -141,6 +140,7 @@ private:
   std::shared_ptr<const eval::PixelInspector> inspector_;
   std::shared_ptr<const eval::PixelInspection> inspection_;
   bool loading_ = false, inspecting_ = false, rendering_ = false;  // a worker's result is still to come (its watcher may already be done)
+  QString renderTitle_;
   bool pending_ = false;
   int pendingX_ = 0, pendingY_ = 0;
   Axis axis_ = Axis::ThetaH;
