@@ -160,10 +160,20 @@ struct FitOptions {
   bool fresnel_theta_d = false;
   double stray_zenith = 0.10;
   double stray_grazing = 0.03;
-  bool resume = false;              // continue a fit interrupted after a completed iteration
+  // Continue a fit interrupted after a completed iteration. fitSession continues only with the
+  // options the fit was started with (recordedFitOptions; threads, tile_px and max_iterations may
+  // differ) and refuses others with an InputError that names the first option that differs.
+  bool resume = false;
   bool write_results = true;        // (session fits) write results/ at iteration ends
   void validate() const;            // throws InputError
 };
+
+// FitOptions as fit.json's `options` records them (docs/session-format.md), and back. Every option
+// that shapes the result is recorded; threads and write_results are not. fitOptionsFromJson takes
+// a missing member as its default (a record of an older version) and throws InputError, naming
+// `where` and the member, for one of the wrong type or value.
+Json fitOptionsToJson(const FitOptions& o);
+FitOptions fitOptionsFromJson(const Json& j, const std::string& where);
 
 // The paper's model and protocol alone (`fit --paper`): no stray-light model, no cast shadows by
 // geometry (the ratio test for every LED), one prior width everywhere, one NDF and a constant Fresnel
@@ -293,6 +303,9 @@ FitResult fitSvbrdf(const FitInput& in, const FitOptions& opt, const ProgressFn&
 // in.alternative_normals / alternative_residual (with their names).
 void loadSessionStartNormals(const Session& s, const FitOptions& opt, FitInput& in);
 
+// The options of the fit recorded in s's results/svbrdf/fit.json (a resume continues with them).
+// Throws InputError naming the file when there is no record or it is unreadable.
+FitOptions recordedFitOptions(const Session& s);
 FitResult fitSession(Session& s, const FitOptions& opt, const ProgressFn& progress = {},
                      const CancelToken* cancel = nullptr);
 

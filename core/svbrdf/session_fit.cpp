@@ -232,6 +232,25 @@ std::vector<IterationReport> iterationsFromJson(const Json& fj, const std::strin
   return its;
 }
 
+// Resume: the options may differ from the interrupted run's only where the result does not depend
+// on them. The first option that differs is named.
+void checkResumeOptions(const FitOptions& opt, const Json& previous, const std::string& where) {
+  const FitOptions recorded = fitOptionsFromJson(previous.value("options", Json::object()), where);
+  Json a = fitOptionsToJson(opt), b = fitOptionsToJson(recorded);
+  for (const char* free : {"resume", "max_iterations", "tile_px"}) {
+    a.erase(free);
+    b.erase(free);
+  }
+  // "auto" resumed keeps the K of the saved bases; a number must be that K
+  if (a["K"] == "auto" || b["K"] == "auto") a["K"] = b["K"];
+  for (auto it = b.begin(); it != b.end(); ++it)
+    if (!a.contains(it.key()) || a[it.key()] != it.value())
+      throw InputError(where, "options/" + it.key(),
+                       "the interrupted fit ran with " + it.key() + " = " + it.value().dump() + ", this one asks for " +
+                           (a.contains(it.key()) ? a[it.key()].dump() : std::string("nothing")) +
+                           ": a resume continues with the fit's own options (leave them out, or fit again without resuming)");
+}
+
 // Resume: the record of the interrupted run carried into the resumed run's fit.json. The K sweep,
 // the small-material checks and the stray-light decision by CV ran before the interruption only;
 // the time adds up, warnings are kept, and `resumed` lists each resumption.
@@ -327,35 +346,9 @@ FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& prog
       in.heldout_conditions = previous["heldout_conditions"].get<std::vector<std::string>>();
     in.resumed_iterations = iterationsFromJson(previous, (s.resultsDir() / "svbrdf" / "fit.json").string());
   }
-  Json params = {{"K", opt.K == 0 ? Json("auto") : Json(opt.K)},
-                 {"k_max", opt.k_max},
-                 {"k_auto_tolerance", opt.k_auto_tolerance},
-                 {"k_auto_metric", opt.k_auto_mae ? "cv_mae" : "cv_rmse"},
-                 {"k_sweep", opt.k_sweep_paper_model ? "paper-model" : "same-as-fit"},
-                 {"k_small", {{"share", opt.k_small_share}, {"factor", opt.k_small_factor}, {"gain", opt.k_small_gain}}},
-                 {"max_iterations", opt.max_iterations},
-                 {"tile_px", opt.tile_px},
-                 {"heldout_fraction", opt.heldout_fraction},
-                 {"seed", opt.seed},
-                 {"cv_folds", opt.cv_folds},
-                 {"refine_normals", opt.refine_normals},
-                 {"normal_prior_deg", opt.normal_prior_deg},
-                 {"normal_prior_spread", opt.normal_prior_spread},
-                 {"fuse_ps_normals", opt.fuse_ps_normals},
-                 {"sh_choice_margin", opt.sh_choice_margin},
-                 {"ps_residual", {opt.ps_residual_full, opt.ps_residual_none}},
-                 {"ps_share_max", opt.ps_share_max},
-                 {"ndf", opt.ndf_per_channel ? "per-channel" : "monochrome"},
-                 {"fresnel", opt.fresnel_theta_d ? "linear-in-cos-theta-d" : "constant"},
-                 {"shadow_ratio", opt.shadow_ratio},
-                 {"cast_shadows", opt.cast_shadows},
-                 {"cast_shadow_tol_um", opt.cast_shadow_tol_um},
-                 {"shadow_ratio_horizon_deg", opt.shadow_ratio_horizon_deg},
-                 {"resume", opt.resume}};
+  const Json params = fitOptionsToJson(opt);
+  if (opt.resume) checkResumeOptions(opt, previous, (s.resultsDir() / "svbrdf" / "fit.json").string());
   const Json strayParams = {{"zenith", opt.stray_zenith}, {"grazing", opt.stray_grazing}};
-  if (opt.stray_light)  // the evaluation adds the same stray term (microdome evaluate)
-    params["stray_light"] = strayParams;
-  params["stray_light_mode"] = opt.stray_light ? "on" : opt.stray_light_auto ? "auto" : "off";
   auto writeState = [&](const Svbrdf& v, const FitReport& rep, const std::string& status) {
     Json fj = rep.toJson();
     if (opt.resume) continueRecord(fj, previous);
@@ -383,6 +376,153 @@ FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& prog
     s.addHistory("fit", hp);
   }
   return r;
+}
+
+Json fitOptionsToJson(const FitOptions& opt) {
+  Json j = {{"K", opt.K == 0 ? Json("auto") : Json(opt.K)},
+            {"k_max", opt.k_max},
+            {"k_auto_tolerance", opt.k_auto_tolerance},
+            {"k_auto_metric", opt.k_auto_mae ? "cv_mae" : "cv_rmse"},
+            {"k_sweep", opt.k_sweep_paper_model ? "paper-model" : "same-as-fit"},
+            {"k_small", {{"share", opt.k_small_share}, {"factor", opt.k_small_factor}, {"gain", opt.k_small_gain}}},
+            {"max_iterations", opt.max_iterations},
+            {"tile_px", opt.tile_px},
+            {"heldout_fraction", opt.heldout_fraction},
+            {"seed", opt.seed},
+            {"cv_folds", opt.cv_folds},
+            {"basis_sample_pixels", opt.basis_sample_pixels},
+            {"cv_sample_pixels", opt.cv_sample_pixels},
+            {"refine_normals", opt.refine_normals},
+            {"normal_iterations", opt.normal_iterations},
+            {"normal_prior_deg", opt.normal_prior_deg},
+            {"normal_prior_spread", opt.normal_prior_spread},
+            {"fuse_ps_normals", opt.fuse_ps_normals},
+            {"sh_choice_margin", opt.sh_choice_margin},
+            {"ps_residual", {opt.ps_residual_full, opt.ps_residual_none}},
+            {"ps_share_max", opt.ps_share_max},
+            {"ndf", opt.ndf_per_channel ? "per-channel" : "monochrome"},
+            {"fresnel", opt.fresnel_theta_d ? "linear-in-cos-theta-d" : "constant"},
+            {"observation_noise_rel", opt.observation_noise_rel},
+            {"shadow_ratio", opt.shadow_ratio},
+            {"cast_shadows", opt.cast_shadows},
+            {"cast_shadow_tol_um", opt.cast_shadow_tol_um},
+            {"shadow_ratio_horizon_deg", opt.shadow_ratio_horizon_deg},
+            {"noise_floor", opt.noise_floor},
+            {"saturation_dn_per_s", opt.saturation_dn_per_s},
+            {"censor_saturated", opt.censor_saturated},
+            {"min_light_spread_deg", opt.min_light_spread_deg},
+            {"stray_light_mode", opt.stray_light ? "on" : opt.stray_light_auto ? "auto" : "off"},
+            {"resume", opt.resume}};
+  if (opt.stray_light)  // the evaluation adds the same stray term (microdome evaluate)
+    j["stray_light"] = {{"zenith", opt.stray_zenith}, {"grazing", opt.stray_grazing}};
+  return j;
+}
+
+FitOptions fitOptionsFromJson(const Json& j, const std::string& where) {
+  if (!j.is_object()) throw InputError(where, "options", "expected an object");
+  FitOptions o;
+  auto number = [&](const Json& obj, const std::string& key, double def, const std::string& path) {
+    if (!obj.contains(key)) return def;
+    if (!obj[key].is_number()) throw InputError(where, path, "expected a number, found " + obj[key].dump());
+    return obj[key].get<double>();
+  };
+  auto num = [&](const std::string& key, double def) { return number(j, key, def, "options/" + key); };
+  auto integer = [&](const std::string& key, long long def) {
+    const double v = num(key, double(def));
+    if (v != std::floor(v)) throw InputError(where, "options/" + key, "expected an integer, found " + j[key].dump());
+    return static_cast<long long>(v);
+  };
+  auto flag = [&](const std::string& key, bool def) {
+    if (!j.contains(key)) return def;
+    if (!j[key].is_boolean()) throw InputError(where, "options/" + key, "expected true or false, found " + j[key].dump());
+    return j[key].get<bool>();
+  };
+  auto choice = [&](const std::string& key, std::initializer_list<const char*> allowed, const std::string& def) {
+    if (!j.contains(key)) return def;
+    std::string names;
+    for (const char* a : allowed) {
+      if (j[key].is_string() && j[key].get<std::string>() == a) return std::string(a);
+      names += std::string(names.empty() ? "" : ", ") + a;
+    }
+    throw InputError(where, "options/" + key, "expected one of " + names + ", found " + j[key].dump());
+  };
+  if (j.contains("K") && !(j["K"].is_string() && j["K"] == "auto")) {
+    const long long k = integer("K", 0);
+    if (k < 1) throw InputError(where, "options/K", "expected \"auto\" or a positive integer, found " + j["K"].dump());
+    o.K = int(k);
+  }
+  o.k_max = int(integer("k_max", o.k_max));
+  o.k_auto_tolerance = num("k_auto_tolerance", o.k_auto_tolerance);
+  o.k_auto_mae = choice("k_auto_metric", {"cv_mae", "cv_rmse"}, o.k_auto_mae ? "cv_mae" : "cv_rmse") == "cv_mae";
+  o.k_sweep_paper_model = choice("k_sweep", {"paper-model", "same-as-fit"}, o.k_sweep_paper_model ? "paper-model" : "same-as-fit") == "paper-model";
+  if (j.contains("k_small")) {
+    const Json& ks = j["k_small"];
+    if (!ks.is_object()) throw InputError(where, "options/k_small", "expected an object");
+    o.k_small_share = number(ks, "share", o.k_small_share, "options/k_small/share");
+    o.k_small_factor = number(ks, "factor", o.k_small_factor, "options/k_small/factor");
+    o.k_small_gain = number(ks, "gain", o.k_small_gain, "options/k_small/gain");
+  }
+  o.max_iterations = int(integer("max_iterations", o.max_iterations));
+  o.tile_px = int(integer("tile_px", o.tile_px));
+  o.heldout_fraction = num("heldout_fraction", o.heldout_fraction);
+  const long long seed = integer("seed", static_cast<long long>(o.seed));
+  if (seed < 0) throw InputError(where, "options/seed", "expected a non-negative integer");
+  o.seed = static_cast<std::uint64_t>(seed);
+  o.cv_folds = int(integer("cv_folds", o.cv_folds));
+  o.basis_sample_pixels = int(integer("basis_sample_pixels", o.basis_sample_pixels));
+  o.cv_sample_pixels = int(integer("cv_sample_pixels", o.cv_sample_pixels));
+  o.refine_normals = flag("refine_normals", o.refine_normals);
+  o.normal_iterations = int(integer("normal_iterations", o.normal_iterations));
+  o.normal_prior_deg = num("normal_prior_deg", o.normal_prior_deg);
+  o.normal_prior_spread = num("normal_prior_spread", o.normal_prior_spread);
+  o.fuse_ps_normals = flag("fuse_ps_normals", o.fuse_ps_normals);
+  o.sh_choice_margin = num("sh_choice_margin", o.sh_choice_margin);
+  if (j.contains("ps_residual")) {
+    const Json& r = j["ps_residual"];
+    if (!r.is_array() || r.size() != 2 || !r[0].is_number() || !r[1].is_number())
+      throw InputError(where, "options/ps_residual", "expected two numbers, found " + r.dump());
+    o.ps_residual_full = r[0].get<double>();
+    o.ps_residual_none = r[1].get<double>();
+  }
+  o.ps_share_max = num("ps_share_max", o.ps_share_max);
+  o.ndf_per_channel = choice("ndf", {"monochrome", "per-channel"}, o.ndf_per_channel ? "per-channel" : "monochrome") == "per-channel";
+  o.fresnel_theta_d =
+      choice("fresnel", {"constant", "linear-in-cos-theta-d"}, o.fresnel_theta_d ? "linear-in-cos-theta-d" : "constant") != "constant";
+  o.observation_noise_rel = num("observation_noise_rel", o.observation_noise_rel);
+  o.shadow_ratio = num("shadow_ratio", o.shadow_ratio);
+  o.cast_shadows = flag("cast_shadows", o.cast_shadows);
+  o.cast_shadow_tol_um = num("cast_shadow_tol_um", o.cast_shadow_tol_um);
+  o.shadow_ratio_horizon_deg = num("shadow_ratio_horizon_deg", o.shadow_ratio_horizon_deg);
+  o.noise_floor = num("noise_floor", o.noise_floor);
+  o.saturation_dn_per_s = num("saturation_dn_per_s", o.saturation_dn_per_s);
+  o.censor_saturated = flag("censor_saturated", o.censor_saturated);
+  o.min_light_spread_deg = num("min_light_spread_deg", o.min_light_spread_deg);
+  const std::string stray = choice("stray_light_mode", {"on", "off", "auto"}, o.stray_light ? "on" : o.stray_light_auto ? "auto" : "off");
+  o.stray_light = stray == "on";
+  o.stray_light_auto = stray == "auto";
+  if (j.contains("stray_light")) {  // the model's parameters, written where the model was used
+    const Json& st = j["stray_light"];
+    if (!st.is_object()) throw InputError(where, "options/stray_light", "expected an object");
+    o.stray_zenith = number(st, "zenith", o.stray_zenith, "options/stray_light/zenith");
+    o.stray_grazing = number(st, "grazing", o.stray_grazing, "options/stray_light/grazing");
+  }
+  o.resume = flag("resume", o.resume);
+  try {
+    o.validate();
+  } catch (const InputError& e) {
+    throw InputError(where, "options", e.what());
+  }
+  return o;
+}
+
+FitOptions recordedFitOptions(const Session& s) {
+  const std::string where = (s.resultsDir() / "svbrdf" / "fit.json").string();
+  if (!s.hasResult("svbrdf/fit.json")) throw InputError(where, {}, "no fit to resume: the file does not exist");
+  const Json fj = s.readResultJson("svbrdf/fit");
+  if (!fj.contains("options")) throw InputError(where, "options", "the fit's options are not recorded");
+  FitOptions o = fitOptionsFromJson(fj["options"], where);
+  o.resume = false;
+  return o;
 }
 
 }  // namespace md::svbrdf

@@ -600,8 +600,21 @@ TEST(FitEvaluation, CliFitResumeReportsTheWholeFit) {
   if (bin.empty()) GTEST_SKIP() << "the microdome CLI is not built";
   const fs::path copy = copyOfS3("s3-resume");
   const std::string base = bin.string() + " fit " + copy.string() + " --k 1 --quiet";
-  std::string cmd = base + " --max-iterations 1 2>/dev/null >/dev/null";
+  // started with an option beside the defaults; the resume is given none of them
+  std::string cmd = base + " --fresnel theta-d --max-iterations 1 2>/dev/null >/dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  // a resume that would change the model is refused (exit 3), naming the option and the file
+  const fs::path refusal = fixture().scratch / "resume-refused.log";
+  cmd = base + " --resume --fresnel constant 2>" + refusal.string() + " >/dev/null";
+  int rc = std::system(cmd.c_str());
+  EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 3) << cmd << " gave " << rc;
+  {
+    std::ifstream r(refusal);
+    const std::string text((std::istreambuf_iterator<char>(r)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("options/fresnel"), std::string::npos) << text;
+    EXPECT_NE(text.find("fit.json"), std::string::npos) << text;
+  }
+  EXPECT_EQ(readJsonFile(copy / "results" / "svbrdf" / "fit.json")["iterations"].size(), 1u) << "the refusal changed the fit";
   const double first = readJsonFile(copy / "results" / "svbrdf" / "fit.json")["seconds_total"].get<double>();
   const fs::path log = fixture().scratch / "resume.log";
   cmd = base + " --resume --max-iterations 2 2>" + log.string() + " >/dev/null";
@@ -609,6 +622,7 @@ TEST(FitEvaluation, CliFitResumeReportsTheWholeFit) {
   const Json j = readJsonFile(copy / "results" / "svbrdf" / "fit.json");
   ASSERT_TRUE(j.contains("resumed"));
   EXPECT_EQ(j["resumed"][0]["after_iteration"], 1);
+  EXPECT_EQ(j["options"]["fresnel"], "linear-in-cos-theta-d") << "the resume did not keep the fit's own options";
   EXPECT_EQ(j["iterations"].size(), 2u);
   const double total = j["seconds_total"].get<double>();
   EXPECT_GT(total, first);

@@ -894,6 +894,18 @@ TEST(SvbrdfSession, ResumedFitEqualsTheUninterruptedFit) {
   ASSERT_EQ(fj["resumed"].size(), 1u);
   EXPECT_EQ(fj["resumed"][0]["after_iteration"].get<int>(), 1);
   EXPECT_GT(fj["seconds_total"].get<double>(), fj["resumed"][0]["seconds_before"].get<double>());
+  // fit.json records the options, and a resume with an option that changes the result is refused
+  // with the option named (the Fresnel slope here); the number of iterations may differ.
+  EXPECT_EQ(fitOptionsToJson(recordedFitOptions(sb)).dump(), fitOptionsToJson(opt).dump());
+  FitOptions other = ro;
+  other.fresnel_theta_d = true;
+  try {
+    fitSession(sb, other);
+    ADD_FAILURE() << "a resume with another Fresnel model was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("options/fresnel"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("fit.json"), std::string::npos) << e.what();
+  }
   // A fit whose CV error rose has ended: resuming it is refused with the reason (here the first
   // run reached its limit, so its record is edited to say the last iteration was discarded).
   Json ended = sa.readResultJson("svbrdf/fit");
@@ -917,6 +929,70 @@ TEST(SvbrdfSession, ResumedFitEqualsTheUninterruptedFit) {
   }
   fs::remove_all(a);
   fs::remove_all(b);
+}
+
+// fit.json's record of the options gives back every option it records; a member of the wrong type
+// or value is named; a missing member (an older record) is the default.
+TEST(SvbrdfFitOptions, RecordRoundTripsAndNamesBadMembers) {
+  FitOptions o;
+  o.K = 4;
+  o.k_max = 7;
+  o.max_iterations = 9;
+  o.heldout_fraction = 0.15;
+  o.seed = 12345678901ULL;
+  o.basis_sample_pixels = 777;
+  o.refine_normals = false;
+  o.normal_prior_deg = 2.5;
+  o.normal_prior_spread = 0;
+  o.fuse_ps_normals = false;
+  o.ps_residual_full = 0.01;
+  o.ps_residual_none = 0.2;
+  o.ndf_per_channel = true;
+  o.fresnel_theta_d = true;
+  o.cast_shadows = false;
+  o.shadow_ratio_horizon_deg = 0;
+  o.saturation_dn_per_s = 5e6;
+  o.stray_light = true;
+  o.stray_light_auto = false;
+  o.stray_zenith = 0.2;
+  o.k_small_share = 0;
+  o.k_sweep_paper_model = false;
+  const Json j = fitOptionsToJson(o);
+  const FitOptions back = fitOptionsFromJson(j, "fit.json");
+  EXPECT_EQ(fitOptionsToJson(back).dump(), j.dump());
+  EXPECT_EQ(back.seed, o.seed);
+  EXPECT_TRUE(back.fresnel_theta_d);
+  EXPECT_TRUE(back.stray_light);
+  EXPECT_DOUBLE_EQ(back.stray_zenith, 0.2);
+  EXPECT_EQ(back.K, 4);
+  // an older record without most members: the defaults
+  const FitOptions old = fitOptionsFromJson(Json{{"K", "auto"}}, "fit.json");
+  EXPECT_EQ(fitOptionsToJson(old).dump(), fitOptionsToJson(FitOptions{}).dump());
+  auto refused = [](Json bad, const std::string& member) {
+    try {
+      fitOptionsFromJson(bad, "S/results/svbrdf/fit.json");
+      ADD_FAILURE() << bad.dump() << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(member), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("S/results/svbrdf/fit.json"), std::string::npos) << e.what();
+    }
+  };
+  Json bad = j;
+  bad["fresnel"] = "quadratic";
+  refused(bad, "options/fresnel");
+  bad = j;
+  bad["max_iterations"] = 2.5;
+  refused(bad, "options/max_iterations");
+  bad = j;
+  bad["cast_shadows"] = "yes";
+  refused(bad, "options/cast_shadows");
+  bad = j;
+  bad["K"] = 0;
+  refused(bad, "options/K");
+  bad = j;
+  bad["heldout_fraction"] = 0.9;  // fails FitOptions::validate
+  refused(bad, "heldout_fraction");
+  refused(Json::array(), "options");
 }
 
 TEST(SvbrdfSession, InterruptedFitLeavesAValidSessionAndResumes) {

@@ -56,7 +56,9 @@ const char* kUsageText =
     "                          Lambertian residual is low (default 0.9; 0 = SH alone)\n"
     "  --sh-choice-margin F    with both maps: a pixel's SH normal replaces the mean where it explains\n"
     "                          the data at least the fraction F better (default 0.2; 1 = never)\n"
-    "  --resume                continue an interrupted fit from its last completed iteration\n"
+    "  --resume                continue an interrupted fit from its last completed iteration, with the\n"
+    "                          options it was started with (fit.json; only --threads, --tile and\n"
+    "                          --max-iterations may differ)\n"
     "  --quiet                 no progress on stderr\n";
 
 int runFit(const std::vector<std::string>& argv) {
@@ -65,9 +67,12 @@ int runFit(const std::vector<std::string>& argv) {
                   "no-normals", "no-ps-normals", "ps-share", "sh-choice-margin", "saturation", "stray-light", "ndf", "fresnel",
                   "normal-prior-deg", "normal-prior-spread", "k-sweep", "k-small", "cast-shadows", "shadow-ratio", "shadow-ratio-horizon", "resume", "quiet", "paper"});
   if (args.positional().size() != 1) throw UsageError("expected one session folder");
-  svbrdf::FitOptions o;
+  Session s = Session::open(args.positional()[0]);
+  // A resume starts from the options the fit was started with (fit.json); a flag that changes the
+  // result is refused there (fitSession names it).
+  svbrdf::FitOptions o = args.has("resume") ? svbrdf::recordedFitOptions(s) : svbrdf::FitOptions{};
   if (args.has("paper")) svbrdf::applyPaperSettings(o);  // the flags below still override it
-  const std::string k = args.get("k", "auto");
+  const std::string k = args.get("k", o.K == 0 ? "auto" : std::to_string(o.K));
   if (k == "auto") {
     o.K = 0;
   } else {
@@ -80,12 +85,12 @@ int runFit(const std::vector<std::string>& argv) {
   o.tile_px = int(args.integer("tile", o.tile_px));
   o.threads = int(args.integer("threads", 0));
   o.heldout_fraction = args.number("heldout-fraction", o.heldout_fraction);
-  const long long seed = args.integer("seed", 1);
+  const long long seed = args.integer("seed", static_cast<long long>(o.seed));
   if (seed < 0) throw UsageError("--seed must be >= 0");
   o.seed = static_cast<std::uint64_t>(seed);
   o.basis_sample_pixels = int(args.integer("sample-pixels", o.basis_sample_pixels));
-  o.refine_normals = !args.has("no-normals");
-  o.saturation_dn_per_s = args.number("saturation", 0);
+  o.refine_normals = o.refine_normals && !args.has("no-normals");
+  o.saturation_dn_per_s = args.number("saturation", o.saturation_dn_per_s);
   {
     const std::string stray = args.oneOf("stray-light", {"on", "off", "auto"}, o.stray_light ? "on" : o.stray_light_auto ? "auto" : "off");
     o.stray_light = stray == "on";
@@ -100,7 +105,7 @@ int runFit(const std::vector<std::string>& argv) {
   o.normal_prior_spread = args.number("normal-prior-spread", o.normal_prior_spread);
   o.k_small_share = args.number("k-small", o.k_small_share);
   o.k_sweep_paper_model = args.oneOf("k-sweep", {"paper", "same"}, o.k_sweep_paper_model ? "paper" : "same") == "paper";
-  o.fuse_ps_normals = !args.has("no-ps-normals");
+  o.fuse_ps_normals = o.fuse_ps_normals && !args.has("no-ps-normals");
   o.sh_choice_margin = args.number("sh-choice-margin", o.sh_choice_margin);
   o.ps_share_max = args.number("ps-share", o.ps_share_max);
   o.resume = args.has("resume");
@@ -109,7 +114,6 @@ int runFit(const std::vector<std::string>& argv) {
   } catch (const InputError& e) {
     throw UsageError(e.what());
   }
-  Session s = Session::open(args.positional()[0]);
   // The fit's log messages reach stderr through the CLI's own log sink (main.cpp).
   const svbrdf::FitResult r =
       svbrdf::fitSession(s, o, args.has("quiet") ? ProgressFn{} : stderrProgress("fit "), &interruptToken());
