@@ -299,14 +299,6 @@ Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
         <translation>noch %1 min</translation>
     </message>
     <message>
-        <source>Fit SVBRDF</source>
-        <translation>SVBRDF fitten</translation>
-    </message>
-    <message>
-        <source>Number of basis BRDFs (0: chosen by cross-validation):</source>
-        <translation>Anzahl der Basis-BRDFs (0: durch Kreuzvalidierung gewählt):</translation>
-    </message>
-    <message>
         <source>&amp;Process</source>
         <translation>&amp;Verarbeiten</translation>
     </message>
@@ -655,6 +647,145 @@ Fehler: Training %6 % (%7 Werte), zurückgehalten %8 % (%9 Werte); ausgelassen: 
     <message>
         <source>Convergence</source>
         <translation>Konvergenz</translation>
+    </message>
+</context>
+<context>
+    <name>md::widgets::FitOptionsDialog</name>
+    <message>
+        <source>Fit SVBRDF</source>
+        <translation>SVBRDF fitten</translation>
+    </message>
+    <message>
+        <source>automatic (cross-validation)</source>
+        <translation>automatisch (Kreuzvalidierung)</translation>
+    </message>
+    <message>
+        <source>The number of basis BRDFs. Automatic: the smallest K whose 10-fold cross-validation error is within 3 % of the best, plus a basis for a small material the overall error does not show.</source>
+        <translation>Die Zahl der Basis-BRDFs. Automatisch: das kleinste K, dessen Fehler in zehnfacher Kreuzvalidierung höchstens 3 % über dem besten liegt, dazu eine Basis für ein kleines Material, das der Gesamtfehler nicht zeigt.</translation>
+    </message>
+    <message>
+        <source>At most this many alternating iterations; the fit stops earlier when the cross-validation error rises.</source>
+        <translation>Höchstens so viele abwechselnde Iterationen; der Fit endet früher, wenn der Kreuzvalidierungsfehler steigt.</translation>
+    </message>
+    <message>
+        <source>automatic (where it lowers the error)</source>
+        <translation>automatisch (wo es den Fehler senkt)</translation>
+    </message>
+    <message>
+        <source>on</source>
+        <translation>an</translation>
+    </message>
+    <message>
+        <source>off</source>
+        <translation>aus</translation>
+    </message>
+    <message>
+        <source>Leave out the LEDs the fitted relief hides from each pixel</source>
+        <translation>Die LEDs auslassen, die das gefittete Relief jedem Pixel verdeckt</translation>
+    </message>
+    <message>
+        <source>one colour per basis (the paper)</source>
+        <translation>eine Farbe je Basis (wie im Paper)</translation>
+    </message>
+    <message>
+        <source>rising with the angle between light and half vector</source>
+        <translation>steigend mit dem Winkel zwischen Licht und Halbvektor</translation>
+    </message>
+    <message>
+        <source>one per basis (the paper)</source>
+        <translation>eine je Basis (wie im Paper)</translation>
+    </message>
+    <message>
+        <source>one per colour channel</source>
+        <translation>eine je Farbkanal</translation>
+    </message>
+    <message>
+        <source>Refine the normals per pixel</source>
+        <translation>Die Normalen pro Pixel verfeinern</translation>
+    </message>
+    <message>
+        <source>none</source>
+        <translation>keine</translation>
+    </message>
+    <message>
+        <source>Moving a normal this far from its measured start costs as much as the pixel&apos;s whole starting misfit.</source>
+        <translation>Eine Normale so weit von ihrem gemessenen Startwert zu bewegen kostet so viel wie die ganze anfängliche Abweichung des Pixels.</translation>
+    </message>
+    <message>
+        <source>Lights left out of the whole fit, for the held-out error figures.</source>
+        <translation>Lichter, die der ganze Fit auslässt, für die Fehlerwerte der zurückgehaltenen Lichter.</translation>
+    </message>
+    <message>
+        <source>Bases</source>
+        <translation>Basen</translation>
+    </message>
+    <message>
+        <source>Number of bases:</source>
+        <translation>Zahl der Basen:</translation>
+    </message>
+    <message>
+        <source>Largest K tried:</source>
+        <translation>Größtes versuchtes K:</translation>
+    </message>
+    <message>
+        <source>Iterations at most:</source>
+        <translation>Höchstens Iterationen:</translation>
+    </message>
+    <message>
+        <source>Model</source>
+        <translation>Modell</translation>
+    </message>
+    <message>
+        <source>Stray light:</source>
+        <translation>Streulicht:</translation>
+    </message>
+    <message>
+        <source>Cast shadows:</source>
+        <translation>Schlagschatten:</translation>
+    </message>
+    <message>
+        <source>Fresnel:</source>
+        <translation>Fresnel:</translation>
+    </message>
+    <message>
+        <source>NDF:</source>
+        <translation>NDF:</translation>
+    </message>
+    <message>
+        <source>Normals</source>
+        <translation>Normalen</translation>
+    </message>
+    <message>
+        <source>Prior width:</source>
+        <translation>Breite des Priors:</translation>
+    </message>
+    <message>
+        <source>Evaluation</source>
+        <translation>Auswertung</translation>
+    </message>
+    <message>
+        <source>Held-out lights:</source>
+        <translation>Zurückgehaltene Lichter:</translation>
+    </message>
+    <message>
+        <source>Random seed:</source>
+        <translation>Zufallsstartwert:</translation>
+    </message>
+    <message>
+        <source>Fit</source>
+        <translation>Fitten</translation>
+    </message>
+    <message>
+        <source>Paper&apos;s Model</source>
+        <translation>Modell des Papers</translation>
+    </message>
+    <message>
+        <source>The model and protocol of Nam et al. 2016 alone: no stray-light model, no cast shadows, one prior width, one NDF and a constant Fresnel colour per basis.</source>
+        <translation>Nur Modell und Protokoll von Nam et al. 2016: kein Streulichtmodell, keine Schlagschatten, eine Priorbreite, eine NDF und eine konstante Fresnel-Farbe je Basis.</translation>
+    </message>
+    <message>
+        <source>These options cannot be fitted: %1</source>
+        <translation>Mit diesen Optionen kann nicht gefittet werden: %1</translation>
     </message>
 </context>
 <context>

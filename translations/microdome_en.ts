@@ -293,14 +293,6 @@ To run the studio without a screen: `xvfb-run -a microdome-studio`.
         <translation type="unfinished"></translation>
     </message>
     <message>
-        <source>Fit SVBRDF</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>Number of basis BRDFs (0: chosen by cross-validation):</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
         <source>&amp;Process</source>
         <translation type="unfinished"></translation>
     </message>
@@ -646,6 +638,145 @@ Error: training %6 % (%7 values), held out %8 % (%9 values); left out: %10 satur
     </message>
     <message>
         <source>Convergence</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
+    <name>md::widgets::FitOptionsDialog</name>
+    <message>
+        <source>Fit SVBRDF</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>automatic (cross-validation)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The number of basis BRDFs. Automatic: the smallest K whose 10-fold cross-validation error is within 3 % of the best, plus a basis for a small material the overall error does not show.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>At most this many alternating iterations; the fit stops earlier when the cross-validation error rises.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>automatic (where it lowers the error)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>on</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>off</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Leave out the LEDs the fitted relief hides from each pixel</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>one colour per basis (the paper)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>rising with the angle between light and half vector</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>one per basis (the paper)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>one per colour channel</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Refine the normals per pixel</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>none</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Moving a normal this far from its measured start costs as much as the pixel&apos;s whole starting misfit.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Lights left out of the whole fit, for the held-out error figures.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Bases</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Number of bases:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Largest K tried:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Iterations at most:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Model</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Stray light:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Cast shadows:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Fresnel:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>NDF:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Normals</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Prior width:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Evaluation</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Held-out lights:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Random seed:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Fit</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Paper&apos;s Model</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The model and protocol of Nam et al. 2016 alone: no stray-light model, no cast shadows, one prior width, one NDF and a constant Fresnel colour per basis.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>These options cannot be fitted: %1</source>
         <translation type="unfinished"></translation>
     </message>
 </context>

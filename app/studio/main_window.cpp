@@ -29,6 +29,7 @@
 #include "core/util/log.hpp"
 #include "widgets/domeview/dome_view.hpp"
 #include "widgets/fitview/fit_inspector.hpp"
+#include "widgets/fitview/fit_options_dialog.hpp"
 #include "widgets/imageview/image_view.hpp"
 #include "widgets/log/log_panel.hpp"
 #include "widgets/session/session_panel.hpp"
@@ -189,12 +190,7 @@ void MainWindow::createActions() {
   connect(normalsAction_, &QAction::triggered, this, [this] { runStep(Step::Normals); });
   fitAction_ = new QAction(this);
   fitAction_->setObjectName(QStringLiteral("fitAction"));
-  connect(fitAction_, &QAction::triggered, this, [this] {
-    bool ok = false;
-    const int K = QInputDialog::getInt(this, tr("Fit SVBRDF"),
-                                       tr("Number of basis BRDFs (0: chosen by cross-validation):"), 0, 0, 16, 1, &ok);
-    if (ok) runStep(Step::Fit, K);
-  });
+  connect(fitAction_, &QAction::triggered, this, [this] { fitWithDialog(); });
   resumeFitAction_ = new QAction(this);
   resumeFitAction_->setObjectName(QStringLiteral("resumeFitAction"));
   connect(resumeFitAction_, &QAction::triggered, this, [this] { runStep(Step::ResumeFit); });
@@ -535,7 +531,23 @@ void MainWindow::closeEvent(QCloseEvent* e) {
   e->accept();
 }
 
-bool MainWindow::runStep(Step step, int K) {
+bool MainWindow::fitWithDialog() {
+  if (!doc_->isWritable() || runner_->isRunning()) return false;
+  md::widgets::FitOptionsDialog dialog(this);
+  {
+    auto s = settings();
+    dialog.setOptions(md::widgets::readFitOptions(*s, QStringLiteral("fit")));
+  }
+  if (dialog.exec() != QDialog::Accepted) return false;
+  const md::svbrdf::FitOptions o = dialog.options();
+  {
+    auto s = settings();
+    md::widgets::writeFitOptions(*s, QStringLiteral("fit"), o);
+  }
+  return runStep(Step::Fit, o);
+}
+
+bool MainWindow::runStep(Step step, const md::svbrdf::FitOptions& fit) {
   if (!doc_->isWritable() || runner_->isRunning()) return false;
   QString name;
   ProcessRunner::Job job;
@@ -550,10 +562,14 @@ bool MainWindow::runStep(Step step, int K) {
     case Step::Fit:
     case Step::ResumeFit: {
       name = step == Step::Fit ? tr("Fit") : tr("Resumed fit");
-      md::svbrdf::FitOptions o;
-      o.K = K;
-      o.resume = step == Step::ResumeFit;
-      job = [o](md::Session& s, const md::ProgressFn& p, const md::CancelToken& c) {
+      const bool resume = step == Step::ResumeFit;
+      job = [fit, resume](md::Session& s, const md::ProgressFn& p, const md::CancelToken& c) {
+        md::svbrdf::FitOptions o = fit;
+        if (resume) {  // as the interrupted fit was started (fit.json), on this machine's cores
+          o = md::svbrdf::recordedFitOptions(s);
+          o.threads = fit.threads;
+          o.resume = true;
+        }
         const auto r = md::svbrdf::fitSession(s, o, p, &c);
         return QStringLiteral("K = %1, %2 iterations; %3")
             .arg(r.report.K)

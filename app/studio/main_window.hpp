@@ -12,6 +12,7 @@
 #include <QStringList>
 
 #include "app/studio/studio_document.hpp"
+#include "core/svbrdf/fit.hpp"
 
 class QAction;
 class QDockWidget;
@@ -61,10 +62,14 @@ public:
   QMenu* processMenu() const { return processMenu_; }
 
   // The processing steps of the Process menu, run on a worker thread on the open session (as
-  // `microdome normals`, `fit [--k K] [--resume]` and `integrate` with their defaults). False when no
-  // writable session is open or a step is already running.
+  // `microdome normals`, `fit` and `integrate`). Fit takes `fit` (the menu asks for them in a
+  // FitOptionsDialog); ResumeFit continues with the options the interrupted fit recorded. False when
+  // no writable session is open or a step is already running.
   enum class Step { Normals, Fit, ResumeFit, Height };
-  bool runStep(Step step, int K = 0);
+  bool runStep(Step step, const md::svbrdf::FitOptions& fit = {});
+  // The Fit action: asks for the fit's options (the last ones chosen, from the settings), then runs
+  // the fit. False when the dialog was cancelled or the step could not start.
+  bool fitWithDialog();
   QList<QDockWidget*> docks() const { return docks_; }
   QDockWidget* dock(const QString& objectName) const;
   QMenu* fileMenu() const { return fileMenu_; }

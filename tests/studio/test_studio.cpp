@@ -8,8 +8,13 @@
 #include <QSignalSpy>
 #include <QTableWidget>
 #include <QTest>
+#include <QTimer>
+#include <QComboBox>
+#include <QSpinBox>
+#include <QApplication>
 #include <QTemporaryDir>
 #include <unistd.h>
+#include <functional>
 
 #include "app/studio/main_window.hpp"
 #include "app/studio/process_runner.hpp"
@@ -17,6 +22,7 @@
 #include "core/sim/simulate.hpp"
 #include "core/svbrdf/fit.hpp"
 #include "widgets/fitview/fit_inspector.hpp"
+#include "widgets/fitview/fit_options_dialog.hpp"
 #include "widgets/domeview/dome_view.hpp"
 #include "widgets/gui_test_util.hpp"
 #include "widgets/imageview/image_view.hpp"
@@ -296,8 +302,10 @@ TEST_F(StudioTest, ProcessMenuRunsTheStepsOnAWorker) {
   ASSERT_NE(rename, nullptr);
   auto runAndWait = [&](MainWindow::Step step, int K) {
     const int before = finished.count();
-    EXPECT_TRUE(w.runStep(step, K));
-    EXPECT_FALSE(w.runStep(step, K)) << "a second step started while one runs";
+    md::svbrdf::FitOptions fo;
+    fo.K = K;
+    EXPECT_TRUE(w.runStep(step, fo));
+    EXPECT_FALSE(w.runStep(step, fo)) << "a second step started while one runs";
     EXPECT_FALSE(rename->isEnabled()) << "sample edits while a step writes the session";
     EXPECT_TRUE(waitUntil([&] { return finished.count() > before; }, 120000));
     const QList<QVariant> r = finished.last();
@@ -319,12 +327,61 @@ TEST_F(StudioTest, ProcessMenuRunsTheStepsOnAWorker) {
   EXPECT_EQ(w.document()->sampleName(), QStringLiteral("coin under test"));
   // a step cancelled at once ends as cancelled and leaves a session that opens
   const int before = finished.count();
-  ASSERT_TRUE(w.runStep(MainWindow::Step::Fit, 2));
+  md::svbrdf::FitOptions two;
+  two.K = 2;
+  ASSERT_TRUE(w.runStep(MainWindow::Step::Fit, two));
   runner->cancel();
   ASSERT_TRUE(waitUntil([&] { return finished.count() > before; }, 120000));
   EXPECT_TRUE(finished.last().at(3).toBool()) << finished.last().at(4).toString().toStdString();
   EXPECT_NO_THROW(md::Session::open(dir.toStdString(), md::Session::Mode::ReadOnly));
   EXPECT_TRUE(rename->isEnabled());
+}
+
+// Process > Fit SVBRDF asks for the options, fits with them (fit.json records them) and offers them
+// again next time; cancelling the dialog fits nothing.
+TEST_F(StudioTest, FitDialogRunsTheChosenOptionsAndOffersThemAgain) {
+  const QString dir = path("fitdialog");
+  md::sim::SimOptions so;
+  so.plan.sh_patterns = false;
+  so.point_lights = 60;
+  md::sim::simulateSession(dir.toStdString(), "coin", 32, 3, so);
+  MainWindow w(options);
+  w.show();
+  ASSERT_TRUE(w.openSession(dir, true));
+  QSignalSpy finished(w.processRunner(), &md::studio::ProcessRunner::finished);
+  int shownK = -1;
+  // answers the dialog once it is up (polled, so a slow start cannot leave exec() waiting)
+  std::function<void(bool, int)> answer = [&](bool accept, int tries) {
+    QTimer::singleShot(20, [&, accept, tries] {
+      auto* d = qobject_cast<md::widgets::FitOptionsDialog*>(QApplication::activeModalWidget());
+      if (!d) {
+        if (tries > 0) answer(accept, tries - 1);
+        return;
+      }
+      shownK = d->kSpin()->value();
+      if (!accept) {
+        d->reject();
+        return;
+      }
+      d->kSpin()->setValue(2);
+      d->fresnelCombo()->setCurrentIndex(1);  // the Fresnel slope
+      d->findChild<QSpinBox*>(QStringLiteral("fitIterations"))->setValue(1);
+      d->accept();
+    });
+  };
+  answer(true, 250);
+  ASSERT_TRUE(w.fitWithDialog());
+  EXPECT_EQ(shownK, 0) << "the first dialog shows the defaults";
+  ASSERT_TRUE(waitUntil([&] { return finished.count() == 1; }, 120000));
+  EXPECT_TRUE(finished.last().at(2).toBool()) << finished.last().at(4).toString().toStdString();
+  const md::Json fj = w.document()->session()->readResultJson("svbrdf/fit");
+  EXPECT_EQ(fj["options"]["K"], 2);
+  EXPECT_EQ(fj["options"]["fresnel"], "linear-in-cos-theta-d");
+  EXPECT_EQ(fj["iterations"].size(), 1u);
+  answer(false, 250);
+  EXPECT_FALSE(w.fitWithDialog()) << "a cancelled dialog started a fit";
+  EXPECT_EQ(shownK, 2) << "the dialog did not offer the last fit's options";
+  EXPECT_FALSE(w.processRunner()->isRunning());
 }
 
 }  // namespace

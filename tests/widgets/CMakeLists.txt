@@ -14,6 +14,8 @@ microdome_add_gui_test(NAME test_fit_inspector SOURCES test_fit_inspector.cpp
   LIBS microdome_widgets_fitview microdome_core_sim microdome_core_svbrdf TIMEOUT 300)
 
 # No GL: Qt's offscreen platform.
+microdome_add_gui_test(NAME test_fit_options_dialog OFFSCREEN SOURCES test_fit_options_dialog.cpp
+  LIBS microdome_widgets_fitview)
 microdome_add_gui_test(NAME test_widgets_offscreen OFFSCREEN
   SOURCES test_log_panel.cpp test_image_view.cpp test_session_panel.cpp
   LIBS microdome_widgets_log microdome_widgets_imageview microdome_widgets_session microdome_core_session)
