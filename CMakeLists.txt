@@ -19,6 +19,33 @@ option(MICRODOME_BUILD_TESTS "Build the test suite" ON)
 # alone, leaving out every other area and the executables. Empty (the default) builds everything.
 set(MICRODOME_ONLY "" CACHE STRING "Configure only these area folders (developer aid)")
 
+# The instruction set. "auto" (the default) builds for x86-64-v3 (AVX2, FMA: the fit runs about 18 %
+# faster, docs/benchmarks.md) when the building machine runs such code, else for Debian's baseline
+# x86-64. A build that must run on other machines (a package) sets "baseline"; any other value is
+# passed as -march (e.g. "native").
+set(MICRODOME_ARCH "auto" CACHE STRING "Instruction set: auto, baseline, or a -march value")
+set(MICRODOME_MARCH "")
+if(MICRODOME_ARCH STREQUAL "auto")
+  if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND NOT CMAKE_CROSSCOMPILING)
+    include(CheckCXXSourceRuns)
+    set(CMAKE_REQUIRED_FLAGS "-march=x86-64-v3")
+    check_cxx_source_runs("int main() { __builtin_cpu_init(); return __builtin_cpu_supports(\"x86-64-v3\") ? 0 : 1; }"
+                          MICRODOME_HOST_RUNS_X86_64_V3)
+    unset(CMAKE_REQUIRED_FLAGS)
+    if(MICRODOME_HOST_RUNS_X86_64_V3)
+      set(MICRODOME_MARCH "x86-64-v3")
+    endif()
+  endif()
+elseif(NOT MICRODOME_ARCH STREQUAL "baseline")
+  set(MICRODOME_MARCH "${MICRODOME_ARCH}")
+endif()
+if(MICRODOME_MARCH)
+  add_compile_options(-march=${MICRODOME_MARCH})
+  message(STATUS "MicroDome: building for -march=${MICRODOME_MARCH} (MICRODOME_ARCH=${MICRODOME_ARCH})")
+else()
+  message(STATUS "MicroDome: building for the compiler's baseline instruction set (MICRODOME_ARCH=${MICRODOME_ARCH})")
+endif()
+
 if(MICRODOME_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -32,10 +59,10 @@ find_package(Ceres REQUIRED)
 # Debian's Ceres::ceres imports the static libceres.a. Its objects carry their own out-of-line
 # copies of Eigen's inline allocation functions, compiled for baseline x86-64 without sanitizers,
 # and the linker may keep those copies for our code too. A TU of ours that Eigen configures
-# differently (AddressSanitizer, or AVX's 32-byte alignment) then frees with
+# differently (AddressSanitizer, or AVX's 32-byte alignment: MICRODOME_ARCH) then frees with
 # handmade_aligned_free a block that plain malloc returned: the sanitizer build's fit aborted in
 # solveBases, and a -march=x86-64-v3 build crashed in setFromTriplets. The shared library keeps
-# Ceres's copies to itself.
+# Ceres's copies (and their symbols) to itself.
 get_target_property(_ceres_location Ceres::ceres IMPORTED_LOCATION_RELEASE)
 if(_ceres_location MATCHES "\\.a$")
   string(REGEX REPLACE "\\.a$" ".so" _ceres_shared "${_ceres_location}")

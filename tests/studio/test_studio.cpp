@@ -52,6 +52,15 @@ protected:
   StudioOptions options;
 };
 
+// A small simulated capture for the processing tests: the coin, 32 x 32 px, 60 point lights and no
+// SH patterns (photometric-stereo normals), in `dir`.
+void simulateCoin(const QString& dir) {
+  md::sim::SimOptions so;
+  so.plan.sh_patterns = false;
+  so.point_lights = 60;
+  md::sim::simulateSession(dir.toStdString(), "coin", 32, 3, so);
+}
+
 md::Json sampleOnDisk(const QString& dir) {
   return md::Session::open(dir.toStdString(), md::Session::Mode::ReadOnly).sample();
 }
@@ -241,10 +250,7 @@ TEST_F(StudioTest, SelectedConditionLightsDomeAndLoadsHdr) {
 TEST_F(StudioTest, FitInspectorInspectsTheClickedPixel) {
   // a fitted session: the simulated coin, 32 x 32 px, 60 point lights, K = 2, one iteration
   const QString dir = path("fitted");
-  md::sim::SimOptions so;
-  so.plan.sh_patterns = false;
-  so.point_lights = 60;
-  md::sim::simulateSession(dir.toStdString(), "coin", 32, 3, so);
+  simulateCoin(dir);
   {
     md::Session s = md::Session::open(dir.toStdString());
     md::svbrdf::FitOptions fo;
@@ -285,10 +291,7 @@ TEST_F(StudioTest, FitInspectorInspectsTheClickedPixel) {
 
 TEST_F(StudioTest, ProcessMenuRunsTheStepsOnAWorker) {
   const QString dir = path("process");
-  md::sim::SimOptions so;
-  so.plan.sh_patterns = false;  // photometric-stereo normals
-  so.point_lights = 60;
-  md::sim::simulateSession(dir.toStdString(), "coin", 32, 3, so);
+  simulateCoin(dir);
   MainWindow w(options);
   w.show();
   ASSERT_TRUE(w.openSession(dir, true));
@@ -341,10 +344,7 @@ TEST_F(StudioTest, ProcessMenuRunsTheStepsOnAWorker) {
 // again next time; cancelling the dialog fits nothing.
 TEST_F(StudioTest, FitDialogRunsTheChosenOptionsAndOffersThemAgain) {
   const QString dir = path("fitdialog");
-  md::sim::SimOptions so;
-  so.plan.sh_patterns = false;
-  so.point_lights = 60;
-  md::sim::simulateSession(dir.toStdString(), "coin", 32, 3, so);
+  simulateCoin(dir);
   MainWindow w(options);
   w.show();
   ASSERT_TRUE(w.openSession(dir, true));
