@@ -19,8 +19,8 @@ option(MICRODOME_BUILD_TESTS "Build the test suite" ON)
 # alone, leaving out every other area and the executables. Empty (the default) builds everything.
 set(MICRODOME_ONLY "" CACHE STRING "Configure only these area folders (developer aid)")
 
-# The instruction set. "auto" (the default) builds for x86-64-v3 (AVX2, FMA: the fit runs about 18 %
-# faster, docs/benchmarks.md) when the building machine runs such code, else for Debian's baseline
+# The instruction set. "auto" (the default) builds for x86-64-v3 (AVX2, FMA: the fit takes 17-23 %
+# less time, docs/benchmarks.md) when the building machine runs such code, else for Debian's baseline
 # x86-64. A build that must run on other machines (a package) sets "baseline"; any other value is
 # passed as -march (e.g. "native").
 set(MICRODOME_ARCH "auto" CACHE STRING "Instruction set: auto, baseline, or a -march value")
