@@ -111,6 +111,8 @@ std::vector<int> spreadLeds(int K, int N) {
   return v;
 }
 
+}  // namespace
+
 void writeGroundTruth(Session& s, const Sample& sample, const Json& driftDoc) {
   const fs::path gt = s.groundTruthDir();
   std::error_code ec;
@@ -143,8 +145,6 @@ void writeGroundTruth(Session& s, const Sample& sample, const Json& driftDoc) {
   writeJsonFile(gt / "sample.json", sample.toJson());
   writeJsonFile(gt / "drift.json", driftDoc);
 }
-
-}  // namespace
 
 SimReport simulateSession(const fs::path& out_dir, const std::string& preset, int size, unsigned long long seed,
                           const SimOptions& opt, const ProgressFn& progress, const CancelToken* cancel) {

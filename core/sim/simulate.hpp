@@ -9,6 +9,7 @@
 #include <string>
 
 #include "core/capture/standard_plan.hpp"
+#include "core/session/session.hpp"
 #include "core/sim/effects.hpp"
 #include "core/sim/render.hpp"
 #include "core/sim/sample.hpp"
@@ -48,6 +49,11 @@ struct SimReport {
 // The rig a simulated session uses: the default 374-LED dome, LED brightness/colour spread drawn
 // from `seed`, camera size x size at the given pitch.
 Rig simulatedRig(int size, unsigned long long seed, const SimOptions& opt = {});
+
+// Writes ground_truth/ (normals.exr, height_um.exr, material_ids.png, albedo.exr, materials.json,
+// sample.json, drift.json = `driftDoc`) of the sample's field into the session. Used by `simulate` and
+// by captures on the simulated rig.
+void writeGroundTruth(Session& s, const Sample& sample, const Json& driftDoc);
 
 // Creates (or resumes) the session in `out_dir`. A folder holding a different simulation (preset,
 // seed, size) is refused with InputError. Throws md::Cancelled when `cancel` fires (what was

@@ -10,6 +10,7 @@
 #include "core/sim/sample.hpp"
 #include "core/sim/sensor.hpp"
 #include "core/sim/simulate.hpp"
+#include "core/session/session.hpp"
 #include "core/util/error.hpp"
 
 namespace md::dev {
@@ -113,6 +114,32 @@ int PhysicsScene::ledCount() const { return static_cast<int>(impl_->rig.lights.s
 int PhysicsScene::size() const { return impl_->o.size; }
 int PhysicsScene::bitDepth() const { return impl_->sensor.bit_depth; }
 double PhysicsScene::blackLevel() const { return impl_->sensor.black_level_dn; }
+
+md::Rig PhysicsScene::rig() const { return impl_->rig; }
+
+Json PhysicsScene::sensorJson() const { return impl_->sensor.toJson(); }
+
+Json PhysicsScene::sampleJson() const { return impl_->sample.toJson(); }
+
+void PhysicsScene::writeGroundTruth(md::Session& session, const std::vector<std::pair<std::string, double>>& condition_times) const {
+  const Impl& s = *impl_;
+  auto driftAt = [&](double t) { return s.o.drift_max_px > 0 ? s.drift.at(t) : md::sim::DriftSample{}; };
+  const md::sim::DriftSample ref = condition_times.empty() ? md::sim::DriftSample{} : driftAt(condition_times.front().second);
+  Json conds = Json::object();
+  for (const auto& [id, t] : condition_times) {
+    const md::sim::DriftSample d = driftAt(t);
+    conds[id] = {{"dx_px", d.dx_px - ref.dx_px}, {"dy_px", d.dy_px - ref.dy_px}, {"rotation_deg", d.rotation_deg - ref.rotation_deg}, {"time_s", t}};
+  }
+  Json doc = {{"convention", "reference (ground truth) pixel p maps to frame pixel R(rot)(p - c) + c + (dx, dy), "
+                             "c = ((w-1)/2, (h-1)/2), R = [cos sin; -sin cos] in (col,row); as md::reg::RigidTransform"},
+              {"reference", condition_times.empty() ? std::string() : condition_times.front().first},
+              {"max_px", s.o.drift_max_px},
+              {"max_rotation_deg", 0.0},
+              {"center_px", {(s.o.size - 1) * 0.5, (s.o.size - 1) * 0.5}},
+              {"conditions", conds}};
+  std::lock_guard lock(s.m);
+  md::sim::writeGroundTruth(session, s.sample, doc);
+}
 
 cv::Mat PhysicsScene::radiance(const std::vector<float>& levels, double stage_z_um, double t_s) const {
   std::lock_guard lock(impl_->m);

@@ -8,7 +8,15 @@
 #include <memory>
 #include <opencv2/core.hpp>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "core/rig/rig.hpp"
+#include "core/util/json_util.hpp"
+
+namespace md {
+class Session;
+}
 
 namespace md::dev {
 
@@ -49,6 +57,18 @@ public:
   // scene was made, exposure and analogue gain (dB, scales the signal before the noise).
   cv::Mat frame(const std::vector<float>& levels, double stage_z_um, double t_s, double exposure_us,
                 double gain_db, std::uint64_t seed) const;
+  // The rig the scene renders with: the default dome with the seed's LED spread, a size x size
+  // camera at the scene's pitch (as `simulate` makes it).
+  md::Rig rig() const;
+  // The sensor as md::hdr::sensorFromSession reads it from session.json /devices/camera.
+  Json sensorJson() const;
+  // The sample's description (preset, seed, size, pitch, relief, materials), as `simulate` records it.
+  Json sampleJson() const;
+  // Writes the scene's ground truth into `session` (core/sim's writeGroundTruth), with the drift of
+  // each condition at its capture time (condition id, seconds on the scene's clock); the drift is
+  // given relative to the first condition listed.
+  void writeGroundTruth(md::Session& session, const std::vector<std::pair<std::string, double>>& condition_times) const;
+
   // The noiseless radiance (DN/s, CV_32FC3, field size) for the same inputs, for tests.
   cv::Mat radiance(const std::vector<float>& levels, double stage_z_um, double t_s) const;
 

@@ -15,6 +15,10 @@ int PhysicsScene::ledCount() const { return 0; }
 int PhysicsScene::size() const { return 0; }
 int PhysicsScene::bitDepth() const { return 12; }
 double PhysicsScene::blackLevel() const { return 0; }
+md::Rig PhysicsScene::rig() const { return {}; }
+Json PhysicsScene::sensorJson() const { return Json::object(); }
+Json PhysicsScene::sampleJson() const { return Json::object(); }
+void PhysicsScene::writeGroundTruth(md::Session&, const std::vector<std::pair<std::string, double>>&) const {}
 cv::Mat PhysicsScene::frame(const std::vector<float>&, double, double, double, double, std::uint64_t) const { return {}; }
 cv::Mat PhysicsScene::radiance(const std::vector<float>&, double, double) const { return {}; }
 

@@ -51,6 +51,8 @@ void registerSimDrivers(DriverRegistry& r) {
           o.frame_rate_hz = s.numOr("frame_rate_hz", o.frame_rate_hz);
           o.readout_us = s.numOr("readout_us", o.readout_us);
           o.pixel_format = s.strOr("pixel_format", o.pixel_format);
+          o.disconnect_after_frames = static_cast<int>(s.numOr("disconnect_after_frames", o.disconnect_after_frames));
+          o.offline_s = s.numOr("offline_s", o.offline_s);
           checked(s, [&] { o.check(); return 0; });
           auto world = SimWorld::shared(s.strOr("world", "default"), sceneOptions(s));
           return std::make_unique<SimCamera>(QString::fromStdString(spec.name), world, o);
@@ -61,6 +63,8 @@ void registerSimDrivers(DriverRegistry& r) {
           SimDomeOptions o;
           o.baud = static_cast<int>(s.numOr("baud", o.baud));
           o.latch_ms = s.numOr("latch_ms", o.latch_ms);
+          o.nak_after = static_cast<int>(s.numOr("nak_after", o.nak_after));
+          o.nak_count = static_cast<int>(s.numOr("nak_count", o.nak_count));
           if (o.baud <= 0) s["baud"].fail("must be positive");
           return std::make_unique<SimDome>(QString::fromStdString(spec.name), SimWorld::shared(s.strOr("world", "default")), o);
         });
@@ -72,6 +76,7 @@ void registerSimDrivers(DriverRegistry& r) {
           o.z_max_um = s.numOr("z_max_um", o.z_max_um);
           o.speed_um_s = s.numOr("speed_um_s", o.speed_um_s);
           o.settle_ms = s.numOr("settle_ms", o.settle_ms);
+          o.fail_moves = static_cast<int>(s.numOr("fail_moves", o.fail_moves));
           checked(s, [&] { o.check(); return 0; });
           return std::make_unique<SimStage>(QString::fromStdString(spec.name), SimWorld::shared(s.strOr("world", "default")), o);
         });

@@ -110,6 +110,11 @@ quint64 SimCamera::open() {
       notifyOpened();
       return;
     }
+    if (unplugged()) {
+      fail(req, "open", DeviceError::Kind::Disconnected, "no camera answers (simulated: the cable is pulled)");
+      setState(DeviceState::Disconnected);
+      return;
+    }
     setState(DeviceState::Busy);
     try {
       (void)world_->scene();  // builds the sample and the renderer once
@@ -119,6 +124,7 @@ quint64 SimCamera::open() {
       return;
     }
     sleepFor(o_.open_ms / 1000.0);
+    frames_since_open_ = 0;
     open_ = true;
     notifyOpened();
   });
@@ -146,8 +152,9 @@ quint64 SimCamera::grab(int timeout_ms) {
     setState(DeviceState::Busy);
     Frame f;
     QString why;
-    if (produce(req, &f, &why)) post([this, f] { emit frameReady(f); });
-    else fail(req, "grab", DeviceError::Kind::Hardware, why);
+    DeviceError::Kind kind = DeviceError::Kind::Hardware;
+    if (produce(req, &f, &why, &kind)) post([this, f] { emit frameReady(f); });
+    else fail(req, "grab", kind, why);
     setState(open_ ? DeviceState::Idle : DeviceState::Disconnected);
   });
   return req;
@@ -240,7 +247,14 @@ void SimCamera::applyProperty(quint64 request, const QString& name, const QVaria
   });
 }
 
+bool SimCamera::unplugged() const { return world_->now_s() < offline_until_s_; }
+
 bool SimCamera::sleepFor(double seconds) {
+  seconds *= world_->timeScale();
+  if (seconds <= 0.0) {
+    std::lock_guard lock(m_);
+    return !quit_;
+  }
   std::unique_lock lock(m_);
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                                             std::chrono::duration<double>(std::max(0.0, seconds)));
@@ -248,39 +262,62 @@ bool SimCamera::sleepFor(double seconds) {
   return !quit_;
 }
 
-bool SimCamera::produce(quint64 request, Frame* out, QString* why) {
-  // The exposure starts when the previous readout has ended and the frame period allows.
-  // Exposures start at most frame_rate_hz apart and never before the previous readout ended.
-  const double period = 1.0 / frame_rate_hz_;
+bool SimCamera::produce(quint64 request, Frame* out, QString* why, DeviceError::Kind* kind) {
+  if (o_.disconnect_after_frames > 0 && !unplugged_once_ && frames_since_open_ >= static_cast<quint64>(o_.disconnect_after_frames)) {
+    unplugged_once_ = true;
+    open_ = false;
+    streaming_ = false;
+    offline_until_s_ = world_->now_s() + std::max(0.05, o_.offline_s * world_->timeScale());
+    *why = "the camera went away (simulated: the cable was pulled)";
+    if (kind) *kind = DeviceError::Kind::Disconnected;
+    setState(DeviceState::Disconnected);
+    return false;
+  }
+  // Exposures start at most 1 / frame_rate_hz apart and never before the previous readout ended
+  // (in wall time, scaled by the world's time scale).
+  const double scale = world_->timeScale();
+  const double period = scale / frame_rate_hz_;
   const double now = world_->now_s();
   const double start = std::max({now, last_frame_start_s_ + period, last_frame_end_s_});
-  if (start > now && !sleepFor(start - now)) return false;
+  if (start > now && scale > 0 && !sleepFor((start - now) / scale)) return false;
   const double t0 = world_->now_s();
   last_frame_start_s_ = t0;
   // What the sample sees during this exposure: the latched LEDs and the stage Z at its middle.
   const std::vector<float> levels = world_->levels();
   if (!sleepFor(exposure_us_ * 0.5e-6)) return false;
   const double z = world_->z_um();
-  const double t_mid = world_->now_s();
+  const std::optional<double> pinned = world_->sceneTime();
+  const double t_mid = pinned ? *pinned + exposure_us_ * 0.5e-6 : world_->now_s();
+  std::uint64_t seed = mixSeedFrame(frame_id_ + 1);
+  if (pinned) {
+    // A function of what the frame shows alone (see SimWorld::setSceneTime).
+    seed = mixSeedFrame(world_->sceneOptions().seed ^ 0x5ca9);
+    for (const float v : levels) seed = mixSeedFrame(seed ^ static_cast<std::uint64_t>(std::llround(double(v) * 1e6)));
+    seed = mixSeedFrame(seed ^ static_cast<std::uint64_t>(std::llround(exposure_us_ * 1e3)));
+    seed = mixSeedFrame(seed ^ static_cast<std::uint64_t>(std::llround(gain_db_ * 1e3)));
+    seed = mixSeedFrame(seed ^ static_cast<std::uint64_t>(std::llround(z * 1e3)));
+    seed = mixSeedFrame(seed ^ static_cast<std::uint64_t>(std::llround(t_mid * 1e6)));
+  }
   cv::Mat raw;
   try {
-    raw = world_->scene().frame(levels, z, t_mid, exposure_us_, gain_db_, mixSeedFrame(frame_id_ + 1));
+    raw = world_->scene().frame(levels, z, t_mid, exposure_us_, gain_db_, seed);
   } catch (const std::exception& e) {
     *why = e.what();
     return false;
   }
   // Rest of the exposure and the readout (the render's own time counts toward it).
-  const double end = t0 + (exposure_us_ + o_.readout_us) * 1e-6;
+  const double end = t0 + (exposure_us_ + o_.readout_us) * 1e-6 * scale;
   const double left = end - world_->now_s();
-  if (left > 0 && !sleepFor(left)) return false;
+  if (left > 0 && scale > 0 && !sleepFor(left / scale)) return false;
   last_frame_end_s_ = std::max(end, world_->now_s());
+  ++frames_since_open_;
 
   Frame f;
   f.camera = name();
   f.frame_id = ++frame_id_;
   f.sequence = ++sequence_;
   f.request = request;
-  f.timestamp_ns = static_cast<qint64>(t0 * 1e9);
+  f.timestamp_ns = static_cast<qint64>((pinned ? *pinned : t0) * 1e9);
   f.system_timestamp_ns = QDateTime::currentMSecsSinceEpoch() * 1000000LL;
   f.format = format_;
   f.exposure_us = exposure_us_;

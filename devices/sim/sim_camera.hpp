@@ -26,6 +26,11 @@ struct SimCameraOptions {
   double readout_us = 8000.0;    // sensor readout after each exposure
   std::string pixel_format = "RGB12";
   double open_ms = 100.0;
+  // Fault injection (tests and demos): after this many frames since it was opened the camera goes
+  // away once, as if its cable were pulled (0 = never), and refuses to open for `offline_s` (scaled
+  // by the world's time scale, at least 50 ms of wall time).
+  int disconnect_after_frames = 0;
+  double offline_s = 1.0;
   void check() const;
 };
 
@@ -48,6 +53,7 @@ public:
   quint64 requestFeatureTree() override;
 
   const SimWorld& world() const { return *world_; }
+  SimWorld& world() { return *world_; }
 
 protected:
   void applyProperty(quint64 request, const QString& name, const QVariant& value) override;
@@ -56,7 +62,8 @@ private:
   void enqueue(std::function<void()> fn);
   void loop();
   // Exposes and reads out one frame (sleeping the real time); false if interrupted.
-  bool produce(quint64 request, Frame* out, QString* why);
+  bool produce(quint64 request, Frame* out, QString* why, DeviceError::Kind* kind = nullptr);
+  bool unplugged() const;
   bool sleepFor(double seconds);  // interruptible by close/stop/quit
   void publishAll();
 
@@ -79,6 +86,9 @@ private:
   PixelFormat format_;
   TriggerMode trigger_ = TriggerMode::FreeRun;
   double last_frame_end_s_ = -1e9, last_frame_start_s_ = -1e9;
+  quint64 frames_since_open_ = 0;
+  bool unplugged_once_ = false;
+  double offline_until_s_ = -1.0;
 };
 
 }  // namespace md::dev

@@ -27,7 +27,7 @@ double SimDome::patternLatency_s() const { return (2.0 * ledCount() + 8.0) * 10.
 
 quint64 SimDome::open() {
   const quint64 req = nextRequest();
-  QTimer::singleShot(static_cast<int>(o_.open_ms), this, [this] {
+  QTimer::singleShot(static_cast<int>(o_.open_ms * world_->timeScale()), this, [this] {
     open_ = true;
     notifyOpened();
   });
@@ -45,9 +45,16 @@ void SimDome::applyProperty(quint64 request, const QString& name, const QVariant
 }
 
 void SimDome::schedule(quint64 request, double bytes, LedLevels latched) {
+  ++requests_;
+  if (o_.nak_count > 0 && requests_ > o_.nak_after && requests_ <= o_.nak_after + o_.nak_count) {
+    QTimer::singleShot(0, this, [this, request] {
+      fail(request, "set levels", DeviceError::Kind::Protocol, "the dome answered NAK (simulated: corrupted frame)");
+    });
+    return;
+  }
   const double now = static_cast<double>(clock_.nsecsElapsed()) * 1e-9;
   const double start = std::max(now, busy_until_s_);
-  const double done = start + bytes * 10.0 / o_.baud + o_.latch_ms / 1000.0;
+  const double done = start + (bytes * 10.0 / o_.baud + o_.latch_ms / 1000.0) * world_->timeScale();
   busy_until_s_ = done;
   setState(DeviceState::Busy);
   const int delay_ms = static_cast<int>(std::ceil((done - now) * 1000.0));

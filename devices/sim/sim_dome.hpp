@@ -14,6 +14,10 @@ struct SimDomeOptions {
   int baud = 115200;        // the real dome's serial link (docs/dome-protocol.md)
   double latch_ms = 0.5;    // TLC5940 shift-out and latch
   double open_ms = 50.0;    // "handshake"
+  // Fault injection (tests and demos): requests number nak_after + 1 .. nak_after + nak_count are
+  // answered with a NAK (a Protocol error), as a corrupted frame would be. 0 = none.
+  int nak_after = 0;
+  int nak_count = 0;
 };
 
 class SimDome : public LightDome {
@@ -40,6 +44,7 @@ private:
   QElapsedTimer clock_;
   double busy_until_s_ = 0.0;
   bool open_ = false;
+  int requests_ = 0;
 };
 
 }  // namespace md::dev

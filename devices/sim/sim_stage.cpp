@@ -37,7 +37,7 @@ SimStage::SimStage(QString name, std::shared_ptr<SimWorld> world, SimStageOption
 
 quint64 SimStage::open() {
   const quint64 req = nextRequest();
-  QTimer::singleShot(static_cast<int>(o_.command_latency_ms) + 10, this, [this] {
+  QTimer::singleShot(static_cast<int>((o_.command_latency_ms + 10) * world_->timeScale()), this, [this] {
     open_ = true;
     reportPosition(Axis::Z, world_->z_um());
     notifyOpened();
@@ -77,14 +77,22 @@ void SimStage::moveTo(quint64 request, double target_um, bool home) {
     fail(request, home ? "home" : "move z", DeviceError::Kind::Rejected, "the stage is still moving");
     return;
   }
+  if (failed_moves_ < o_.fail_moves) {
+    ++failed_moves_;
+    QTimer::singleShot(0, this, [this, request, home] {
+      fail(request, home ? "home" : "move z", DeviceError::Kind::Hardware, "motor stalled (simulated fault)");
+    });
+    return;
+  }
+  const double scale = world_->timeScale();
   const double from = world_->z_um();
-  const double dur_s = std::abs(target_um - from) / o_.speed_um_s + o_.settle_ms / 1000.0;
-  world_->startZMotion(from, target_um, dur_s - o_.settle_ms / 1000.0);
+  const double dur_s = (std::abs(target_um - from) / o_.speed_um_s + o_.settle_ms / 1000.0) * scale;
+  world_->startZMotion(from, target_um, dur_s - o_.settle_ms / 1000.0 * scale);
   motion_request_ = request;
   motion_home_ = home;
   motion_target_ = target_um;
   setState(DeviceState::Busy);
-  motion_.start(static_cast<int>(std::ceil((dur_s * 1000.0) + o_.command_latency_ms)));
+  motion_.start(static_cast<int>(std::ceil((dur_s * 1000.0) + o_.command_latency_ms * scale)));
 }
 
 void SimStage::applyMove(quint64 request, Axis, double value_um, bool relative) {
@@ -99,7 +107,7 @@ void SimStage::applyMove(quint64 request, Axis, double value_um, bool relative) 
 void SimStage::applyHome(quint64 request) { moveTo(request, 0.0, true); }
 
 void SimStage::applyReadPosition(quint64 request) {
-  QTimer::singleShot(static_cast<int>(o_.command_latency_ms), this, [this, request] {
+  QTimer::singleShot(static_cast<int>(o_.command_latency_ms * world_->timeScale()), this, [this, request] {
     reportPosition(Axis::Z, world_->z_um());
     finishRead(request);
   });

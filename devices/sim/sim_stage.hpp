@@ -14,6 +14,8 @@ struct SimStageOptions {
   double speed_um_s = 2000.0;
   double settle_ms = 20.0;
   double command_latency_ms = 2.0;
+  // Fault injection (tests and demos): the first this many moves fail ("motor stalled"). 0 = none.
+  int fail_moves = 0;
   void check() const;
 };
 
@@ -43,6 +45,7 @@ private:
   bool motion_home_ = false;
   double motion_target_ = 0.0;
   bool open_ = false;
+  int failed_moves_ = 0;
 };
 
 }  // namespace md::dev

@@ -73,6 +73,27 @@ std::vector<float> SimWorld::levels() const {
 
 double SimWorld::now_s() const { return static_cast<double>(clock_.nsecsElapsed()) * 1e-9; }
 
+void SimWorld::setTimeScale(double f) {
+  if (!(f >= 0.0 && f <= 1000.0)) throw md::InputError("simulated rig", "time_scale", "must be in [0, 1000]");
+  std::lock_guard lock(m_);
+  time_scale_ = f;
+}
+
+double SimWorld::timeScale() const {
+  std::lock_guard lock(m_);
+  return time_scale_;
+}
+
+void SimWorld::setSceneTime(std::optional<double> t_s) {
+  std::lock_guard lock(m_);
+  scene_time_ = t_s;
+}
+
+std::optional<double> SimWorld::sceneTime() const {
+  std::lock_guard lock(m_);
+  return scene_time_;
+}
+
 void SimWorld::startZMotion(double from_um, double to_um, double duration_s) {
   const double t = now_s();
   std::lock_guard lock(m_);

@@ -5,6 +5,7 @@
 #include <QElapsedTimer>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,7 +37,18 @@ public:
   void setZ(double um);
   double z_um() const;  // interpolated during a motion
 
-  double now_s() const;  // seconds since the world was made
+  double now_s() const;  // seconds since the world was made (wall clock)
+
+  // Every wait of the simulated devices (exposure, readout, dome latch, stage travel, open) is
+  // multiplied by this: 1 = the real devices' timing, 0 = no waiting. Thread-safe.
+  void setTimeScale(double f);
+  double timeScale() const;
+  // While set, the scene's time (its drift) and each frame's noise follow this clock instead of the
+  // wall clock, and the noise seed is a function of the scene seed, the LED levels, the exposure, the
+  // gain, the stage Z and this time alone. The capture engine pins it to its schedule before every
+  // frame, so a capture of a seed is the same frame for frame however often it is interrupted.
+  void setSceneTime(std::optional<double> t_s);
+  std::optional<double> sceneTime() const;
 
 private:
   PhysicsSceneOptions scene_opt_;
@@ -48,6 +60,8 @@ private:
   std::vector<float> levels_;
   double z_from_ = 0, z_to_ = 0, z_t0_ = 0, z_t1_ = 0;
   QElapsedTimer clock_;
+  double time_scale_ = 1.0;
+  std::optional<double> scene_time_;
 };
 
 }  // namespace md::dev
