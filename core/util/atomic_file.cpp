@@ -1,6 +1,7 @@
 #include "core/util/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -127,7 +128,11 @@ void appendLineDurable(const fs::path& path, std::string_view line) {
   if (fd < 0) throwIo(path, "cannot open for append", errno);
   std::string buf(line);
   buf.push_back('\n');
+  struct stat st {};
+  const off_t before = ::fstat(fd, &st) == 0 ? st.st_size : -1;
   if (const int err = writeFully(fd, buf)) {
+    // A short write (a full disk) would leave a torn line before the next one: cut it off again.
+    if (before >= 0 && ::ftruncate(fd, before) == 0) ::fsync(fd);
     ::close(fd);
     throwIo(path, "cannot append", err);
   }
