@@ -4,6 +4,9 @@
 # Qt's LinguistTools and embedded as resources under :/i18n.
 add_library(microdome_studio STATIC
   main_window.cpp main_window.hpp
+  capture_panel.cpp capture_panel.hpp
+  capture_runner.cpp capture_runner.hpp
+  device_panel.cpp device_panel.hpp
   process_runner.cpp process_runner.hpp
   studio_document.cpp studio_document.hpp
   translations.cpp translations.hpp
@@ -14,10 +17,17 @@ target_include_directories(microdome_studio PUBLIC ${PROJECT_SOURCE_DIR} ${PROJE
 target_link_libraries(microdome_studio PUBLIC
   microdome_widgets_vtkview microdome_widgets_log microdome_widgets_domeview
   microdome_widgets_imageview microdome_widgets_session microdome_widgets_fitview microdome_core_session
-  microdome_core_normals microdome_core_svbrdf microdome_core_height Qt6::Concurrent
+  microdome_core_normals microdome_core_svbrdf microdome_core_height microdome_core_capture
+  microdome_devices_capture microdome_devices_rig Qt6::Concurrent
   Qt6::Widgets Qt6::OpenGLWidgets VTK::CommonCore Ceres::ceres OpenEXR::OpenEXR opencv_core)
 target_compile_definitions(microdome_studio PRIVATE MICRODOME_ARAVIS_VERSION="${ARAVIS_VERSION}")
 microdome_target_warnings(microdome_studio)
+# The Capture panel shows the last frame in widgets/liveview's LiveView when it is built (else in a
+# plain picture).
+if(TARGET microdome_widgets_liveview)
+  target_link_libraries(microdome_studio PUBLIC microdome_widgets_liveview)
+  target_compile_definitions(microdome_studio PRIVATE MICRODOME_HAVE_LIVEVIEW=1)
+endif()
 
 # `ninja update_translations` refreshes the .ts files from the studio's and the widgets' sources.
 file(GLOB_RECURSE _tr_sources CONFIGURE_DEPENDS

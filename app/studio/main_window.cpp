@@ -14,13 +14,17 @@
 #include <QMessageBox>
 #include <QProgressBar>
 #include <QToolButton>
+#include <QScrollArea>
 #include <QSettings>
 #include <QStatusBar>
 #include <QVBoxLayout>
 #include <algorithm>
 #include <cmath>
 
+#include "app/studio/capture_panel.hpp"
+#include "app/studio/device_panel.hpp"
 #include "app/studio/process_runner.hpp"
+#include "devices/capture/capture_setup.hpp"
 #include "app/studio/versions.hpp"
 #include "core/height/height_session.hpp"
 #include "core/normals/normals_session.hpp"
@@ -35,27 +39,6 @@
 #include "widgets/session/session_panel.hpp"
 
 namespace md::studio {
-
-namespace {
-
-QWidget* placeholder(QWidget* parent, const char* name) {
-  auto* w = new QWidget(parent);
-  w->setObjectName(QLatin1String(name));
-  auto* lay = new QVBoxLayout(w);
-  auto* label = new QLabel(w);
-  label->setObjectName(QStringLiteral("placeholderText"));
-  label->setAlignment(Qt::AlignCenter);
-  label->setWordWrap(true);
-  label->setEnabled(false);
-  lay->addWidget(label);
-  return w;
-}
-
-void setPlaceholderText(QWidget* w, const QString& text) {
-  if (auto* l = w->findChild<QLabel*>(QStringLiteral("placeholderText"))) l->setText(text);
-}
-
-}  // namespace
 
 MainWindow::MainWindow(const StudioOptions& options, QWidget* parent)
     : QMainWindow(parent), options_(options), doc_(new StudioDocument(this)) {
@@ -166,16 +149,34 @@ void MainWindow::createDocks() {
   dome_ = new widgets::DomeView(this);
   image_ = new widgets::ImageView(this);
   log_ = new widgets::LogPanel(this);
-  capturePlaceholder_ = placeholder(this, "capturePlaceholder");
+  capturePanel_ = new CapturePanel(this);
+  devicePanel_ = new DevicePanel(this);
   fit_ = new widgets::FitInspector(this);
+  capturePanel_->setDomeView(dome_);
+  capturePanel_->setDevicePanel(devicePanel_);
+  devicePanel_->setDomeView(dome_);
+  devicePanel_->setRigFile(capturePanel_->rigFile());
+  connect(capturePanel_, &CapturePanel::rigFileChanged, devicePanel_, &DevicePanel::setRigFile);
+  connect(capturePanel_, &CapturePanel::captureFinished, this, &MainWindow::onCaptureFinished);
 
   QDockWidget* session = makeDock(sessionPanel_, "sessionDock", Qt::LeftDockWidgetArea);
-  QDockWidget* capture = makeDock(capturePlaceholder_, "captureDock", Qt::LeftDockWidgetArea);
+  // the capture and device panels scroll, so their controls do not set the window's minimum size
+  auto scrolled = [this](QWidget* content) {
+    auto* area = new QScrollArea(this);
+    area->setObjectName(content->objectName() + QStringLiteral("Scroll"));
+    area->setWidget(content);
+    area->setWidgetResizable(true);
+    area->setFrameShape(QFrame::NoFrame);
+    return area;
+  };
+  QDockWidget* capture = makeDock(scrolled(capturePanel_), "captureDock", Qt::LeftDockWidgetArea);
+  QDockWidget* devices = makeDock(scrolled(devicePanel_), "deviceDock", Qt::LeftDockWidgetArea);
   QDockWidget* dome = makeDock(dome_, "domeDock", Qt::RightDockWidgetArea);
   QDockWidget* image = makeDock(image_, "imageDock", Qt::RightDockWidgetArea);
   QDockWidget* fit = makeDock(fit_, "fitDock", Qt::RightDockWidgetArea);
   QDockWidget* log = makeDock(log_, "logDock", Qt::BottomDockWidgetArea);
   tabifyDockWidget(session, capture);
+  tabifyDockWidget(capture, devices);
   session->raise();
   splitDockWidget(dome, image, Qt::Horizontal);
   tabifyDockWidget(image, fit);
@@ -339,12 +340,11 @@ void MainWindow::retranslate() {
 
   dock(QStringLiteral("sessionDock"))->setWindowTitle(tr("Session"));
   dock(QStringLiteral("captureDock"))->setWindowTitle(tr("Capture"));
+  dock(QStringLiteral("deviceDock"))->setWindowTitle(tr("Devices"));
   dock(QStringLiteral("domeDock"))->setWindowTitle(tr("Dome"));
   dock(QStringLiteral("imageDock"))->setWindowTitle(tr("Image"));
   dock(QStringLiteral("fitDock"))->setWindowTitle(tr("Fit Inspector"));
   dock(QStringLiteral("logDock"))->setWindowTitle(tr("Log"));
-  setPlaceholderText(capturePlaceholder_, tr("Capture control: camera, dome and stage settings and the capture queue "
-                                             "(comes with the capture engine)."));
   rebuildRecentMenu();
   updateTitle();
   updateStatus();
@@ -409,6 +409,10 @@ void MainWindow::rebuildRecentMenu() {
 }
 
 bool MainWindow::openSession(const QString& dir, bool quiet) {
+  return openSessionAsking(dir, quiet, !quiet && options_.ask_resume_capture);
+}
+
+bool MainWindow::openSessionAsking(const QString& dir, bool quiet, bool askResume) {
   QString error;
   if (!doc_->open(dir, &error)) {
     if (!quiet) QMessageBox::warning(this, tr("Open Session"), tr("Could not open the session:\n%1").arg(error));
@@ -416,7 +420,28 @@ bool MainWindow::openSession(const QString& dir, bool quiet) {
     return false;
   }
   addRecent(dir);
+  // an interrupted capture (onSessionChanged offered it in the Capture panel): ask to resume it
+  if (askResume && !capturePanel_->resumableDir().isEmpty() && !capturePanel_->isBusy() &&
+      QMessageBox::question(this, tr("Resume Capture"),
+                            tr("The capture of this session is incomplete. Resume it now on its rig?")) == QMessageBox::Yes) {
+    dock(QStringLiteral("captureDock"))->show();
+    dock(QStringLiteral("captureDock"))->raise();
+    capturePanel_->resumeInterrupted();
+  }
   return true;
+}
+
+// The capture's session opens in the studio (cancelled and failed ones too, when the session
+// exists: they can be resumed from the Capture panel).
+void MainWindow::onCaptureFinished(bool ok, bool cancelled, const QString& message, const QString& dir) {
+  statusBar()->showMessage(ok ? tr("Capture done: %1").arg(message)
+                              : cancelled ? tr("Capture cancelled; it can be resumed.") : tr("Capture failed: %1").arg(message),
+                           15000);
+  if (!ok && !cancelled) {
+    dock(QStringLiteral("logDock"))->show();
+    dock(QStringLiteral("logDock"))->raise();
+  }
+  if (!dir.isEmpty() && QFileInfo::exists(QDir(dir).filePath(QStringLiteral("session.json")))) openSessionAsking(dir, true, false);
 }
 
 bool MainWindow::newSession(const QString& dir, const QString& sampleName, bool quiet) {
@@ -446,8 +471,20 @@ bool MainWindow::setSampleDescription(const QString& description) {
 void MainWindow::onSessionChanged() {
   auto s = doc_->session();
   fit_->setSession(s ? doc_->dir() : QString());
+  // an incomplete capture made by a capture (its rig is recorded) is offered for resuming
+  QString resumable;
+  if (s) {
+    try {
+      const md::Json& d = s->devices();
+      if (d.is_object() && d.contains("rig_file") && md::capture::captureIncomplete(*s)) resumable = doc_->dir();
+    } catch (const std::exception& e) {
+      md::log::warning("studio", e.what());
+    }
+  }
+  if (!capturePanel_->isBusy()) capturePanel_->setResumable(resumable);
   if (s) {
     dome_->setRig(s->rig());
+    devicePanel_->setRig(s->rig());
     sessionPanel_->setSession(s);
     // Show the first lit condition (its LEDs, and its HDR image when there is one) so the window
     // says at once what the capture looks like.
@@ -520,6 +557,12 @@ QString MainWindow::aboutText() const {
 void MainWindow::showAbout() { QMessageBox::about(this, tr("About MicroDome"), aboutText()); }
 
 void MainWindow::closeEvent(QCloseEvent* e) {
+  if (capturePanel_->isBusy() &&
+      QMessageBox::question(this, tr("Quit"), tr("A capture is running. Stop it and quit? It can be resumed later.")) != QMessageBox::Yes) {
+    e->ignore();
+    return;
+  }
+  capturePanel_->cancelCapture();
   if (runner_->isRunning() &&
       QMessageBox::question(this, tr("Quit"), tr("%1 is still running. Stop it and quit? The session stays valid.").arg(runner_->currentName())) !=
           QMessageBox::Yes) {

@@ -4,7 +4,9 @@
 //   Dome         the rig's LEDs, lit for the selected light condition (widgets/domeview)
 //   Session      conditions, history, problems of the open session (widgets/session)
 //   Image        the selected condition's HDR image or any EXR (widgets/imageview)
-//   Capture, Fit placeholders for the panels later issues add
+//   Capture      set up, run, pause, cancel and resume a capture on a rig (CapturePanel)
+//   Devices      the rig's devices, their states, reconnect, the dome's LEDs (DevicePanel)
+//   Fit          the Fit Inspector
 // Menus File / Edit (undo stack) / View (dock toggles) / Help (About with versions). Window
 // geometry, dock layout and recent sessions are kept with QSettings.
 #include <QMainWindow>
@@ -32,10 +34,15 @@ class SessionPanel;
 
 namespace md::studio {
 class ProcessRunner;
+class CapturePanel;
+class DevicePanel;
 
 struct StudioOptions {
   QString settings_file;  // INI file for QSettings; empty = the user's default settings
   int max_recent = 8;
+  // Opening a session whose capture is incomplete asks whether to resume it (tests turn it off;
+  // the Capture panel's Resume capture button is offered either way).
+  bool ask_resume_capture = true;
 };
 
 class MainWindow : public QMainWindow {
@@ -59,6 +66,8 @@ public:
   md::widgets::ImageView* imageView() const { return image_; }
   md::widgets::FitInspector* fitInspector() const { return fit_; }
   ProcessRunner* processRunner() const { return runner_; }
+  CapturePanel* capturePanel() const { return capturePanel_; }
+  DevicePanel* devicePanel() const { return devicePanel_; }
   QMenu* processMenu() const { return processMenu_; }
 
   // The processing steps of the Process menu, run on a worker thread on the open session (as
@@ -103,6 +112,8 @@ private:
   void addRecent(const QString& dir);
   void rebuildRecentMenu();
   void onSessionChanged();
+  bool openSessionAsking(const QString& dir, bool quiet, bool askResume);
+  void onCaptureFinished(bool ok, bool cancelled, const QString& message, const QString& dir);
   void onStepFinished(const QString& name, const QString& dir, bool ok, bool cancelled, const QString& message);
   void updateProcessActions();
   void updateTitle();
@@ -121,7 +132,8 @@ private:
   md::widgets::DomeView* dome_ = nullptr;
   md::widgets::SessionPanel* sessionPanel_ = nullptr;
   md::widgets::ImageView* image_ = nullptr;
-  QWidget* capturePlaceholder_ = nullptr;
+  CapturePanel* capturePanel_ = nullptr;
+  DevicePanel* devicePanel_ = nullptr;
   md::widgets::FitInspector* fit_ = nullptr;
   QList<QDockWidget*> docks_;
   QStringList recent_;

@@ -6,6 +6,11 @@ include(${PROJECT_SOURCE_DIR}/tests/widgets/gui_test.cmake)
 # The main window, its undo stack, settings and translations (needs GL: xvfb-run -a).
 microdome_add_gui_test(NAME test_studio SOURCES test_studio.cpp LIBS microdome_studio microdome_core_sim microdome_core_svbrdf TIMEOUT 180)
 
+# The Capture panel (a capture on a small simulated rig: start, pause/resume, cancel and resume)
+# and the Device panel (states, All on) in the main window (needs GL: xvfb-run -a).
+microdome_add_gui_test(NAME test_capture_panel SOURCES test_capture_panel.cpp
+  LIBS microdome_studio microdome_devices_capture microdome_devices_sim microdome_core_session TIMEOUT 300)
+
 # The executable end to end: a screenshot under a display, and the message without one.
 add_test(NAME studio_screenshot
   COMMAND sh -c "rm -f \"$1\" \"$2\" && \"$0\" --settings \"$2\" --screenshot \"$1\" && test -s \"$1\""

@@ -19,3 +19,5 @@ microdome_add_gui_test(NAME test_fit_options_dialog OFFSCREEN SOURCES test_fit_o
 microdome_add_gui_test(NAME test_widgets_offscreen OFFSCREEN
   SOURCES test_log_panel.cpp test_image_view.cpp test_session_panel.cpp
   LIBS microdome_widgets_log microdome_widgets_imageview microdome_widgets_session microdome_core_session)
+microdome_add_gui_test(NAME test_live_view OFFSCREEN SOURCES test_live_view.cpp
+  LIBS microdome_widgets_liveview microdome_devices_sim microdome_core_image TIMEOUT 180)

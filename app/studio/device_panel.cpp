@@ -1,0 +1,440 @@
+#include "app/studio/device_panel.hpp"
+
+#include <QEvent>
+#include <QGridLayout>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QMetaObject>
+#include <QMouseEvent>
+#include <QPushButton>
+#include <QShowEvent>
+#include <QThread>
+#include <QTimer>
+#include <QVBoxLayout>
+#include <cmath>
+#include <limits>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+
+#include "core/rig/dome_layout.hpp"
+#include "core/util/log.hpp"
+#include "widgets/domeview/dome_view.hpp"
+
+namespace md::studio {
+
+using md::dev::Device;
+using md::dev::DeviceKind;
+using md::dev::DeviceState;
+
+// ---------------- DeviceHost (the devices thread) ----------------
+
+DeviceHost::~DeviceHost() { destroyDevices(); }
+
+Device* DeviceHost::device(int kind) const {
+  for (Device* d : devices_.all())
+    if (d && int(d->kind()) == kind) return d;
+  return nullptr;
+}
+
+void DeviceHost::destroyDevices() {
+  for (Device* d : devices_.all())
+    if (d) {
+      d->disconnect(this);
+      if (d->isOpen()) d->close();
+    }
+  devices_ = {};
+  closing_ = 0;
+}
+
+void DeviceHost::wire(Device* d) {
+  const int kind = int(d->kind());
+  connect(d, &Device::stateChanged, this, [this, kind](DeviceState s) { emit deviceState(kind, int(s), QString()); });
+  connect(d, &Device::error, this, [this, kind, d](const md::dev::DeviceError& e) {
+    emit deviceState(kind, int(d->state()), e.message());
+    emit operationFailed(e.message());
+  });
+  connect(d, &Device::closed, this, [this] {
+    if (releasing_ && closing_ > 0 && --closing_ == 0)
+      QMetaObject::invokeMethod(this, [this] {
+        if (!releasing_) return;
+        releasing_ = false;
+        destroyDevices();
+        emit released();
+      }, Qt::QueuedConnection);
+  });
+  if (auto* dome = qobject_cast<md::dev::LightDome*>(d))
+    connect(dome, &md::dev::LightDome::patternApplied, this, [this, dome](quint64) { emit domeLevels(dome->levels()); });
+}
+
+void DeviceHost::load(const QString& rigPath) {
+  releasing_ = false;
+  destroyDevices();
+  try {
+    const md::dev::RigFile rf =
+        md::dev::RigFile::load(rigPath.isEmpty() ? md::dev::defaultRigPath() : std::filesystem::path(rigPath.toStdString()));
+    devices_ = md::dev::createRig(rf);
+  } catch (const std::exception& e) {
+    devices_ = {};
+    emit rigLoaded({}, {}, {}, QString::fromStdString(e.what()));
+    return;
+  }
+  QList<int> kinds;
+  QStringList names, descriptions;
+  for (Device* d : devices_.all())
+    if (d) {
+      kinds << int(d->kind());
+      names << d->name();
+      descriptions << QStringLiteral("%1: %2").arg(d->driver(), d->description());
+    }
+  emit rigLoaded(kinds, names, descriptions, QString());
+  for (Device* d : devices_.all())
+    if (d) {
+      wire(d);
+      emit deviceState(int(d->kind()), int(d->state()), QString());
+      d->open();
+    }
+}
+
+void DeviceHost::release() {
+  releasing_ = true;
+  closing_ = 0;
+  for (Device* d : devices_.all())
+    if (d && d->isOpen()) ++closing_;
+  if (closing_ == 0) {
+    releasing_ = false;
+    destroyDevices();
+    emit released();
+    return;
+  }
+  for (Device* d : devices_.all())
+    if (d && d->isOpen()) d->close();
+  // close() never fails, but a driver that does not answer must not hold the capture up
+  QTimer::singleShot(3000, this, [this] {
+    if (!releasing_) return;
+    releasing_ = false;
+    destroyDevices();
+    emit released();
+  });
+}
+
+void DeviceHost::reconnect(int kind) {
+  Device* d = device(kind);
+  if (!d) return;
+  if (d->isOpen()) {
+    connect(d, &Device::closed, this, [d] { d->open(); },
+            Qt::ConnectionType(Qt::QueuedConnection | Qt::SingleShotConnection));
+    d->close();
+  } else {
+    d->open();
+  }
+}
+
+void DeviceHost::allOn() {
+  if (devices_.dome && devices_.dome->isOpen()) devices_.dome->allOn();
+  else emit operationFailed(tr("the dome is not connected"));
+}
+
+void DeviceHost::allOff() {
+  if (devices_.dome && devices_.dome->isOpen()) devices_.dome->allOff();
+  else emit operationFailed(tr("the dome is not connected"));
+}
+
+void DeviceHost::showLed(int index) {
+  if (devices_.dome && devices_.dome->isOpen()) devices_.dome->showSingleLed(index);
+  else emit operationFailed(tr("the dome is not connected"));
+}
+
+// ---------------- DevicePanel (the GUI thread) ----------------
+
+DevicePanel::DevicePanel(QWidget* parent) : QWidget(parent), thread_(new QThread), host_(new DeviceHost) {
+  setObjectName(QStringLiteral("devicePanel"));
+  thread_->setObjectName(QStringLiteral("devices"));
+  host_->moveToThread(thread_);
+  connect(thread_, &QThread::finished, thread_, &QObject::deleteLater);
+  connect(host_, &DeviceHost::rigLoaded, this, &DevicePanel::onRigLoaded);
+  connect(host_, &DeviceHost::deviceState, this, &DevicePanel::onDeviceState);
+  connect(host_, &DeviceHost::domeLevels, this, &DevicePanel::onDomeLevels);
+  connect(host_, &DeviceHost::operationFailed, this, [this](const QString& m) {
+    error_label_->setText(m);
+    md::log::warning("devices", m.toStdString());
+  });
+  connect(host_, &DeviceHost::released, this, [this] {
+    for (auto it = rows_.begin(); it != rows_.end(); ++it) {
+      it->value = DeviceState::Disconnected;
+      it->text = tr("in use by the capture");
+    }
+    updateButtons();
+    emit released();
+  });
+  thread_->start();
+
+  auto* lay = new QVBoxLayout(this);
+  rig_label_ = new QLabel(this);
+  rig_label_->setObjectName(QStringLiteral("rigLabel"));
+  rig_label_->setWordWrap(true);
+  lay->addWidget(rig_label_);
+  grid_ = new QGridLayout;
+  lay->addLayout(grid_);
+  auto* domeRow = new QHBoxLayout;
+  all_on_ = new QPushButton(this);
+  all_on_->setObjectName(QStringLiteral("allOnButton"));
+  all_off_ = new QPushButton(this);
+  all_off_->setObjectName(QStringLiteral("allOffButton"));
+  domeRow->addWidget(all_on_);
+  domeRow->addWidget(all_off_);
+  domeRow->addStretch(1);
+  lay->addLayout(domeRow);
+  connect(all_on_, &QPushButton::clicked, this, &DevicePanel::allOn);
+  connect(all_off_, &QPushButton::clicked, this, &DevicePanel::allOff);
+  hint_ = new QLabel(this);
+  hint_->setWordWrap(true);
+  hint_->setEnabled(false);
+  lay->addWidget(hint_);
+  error_label_ = new QLabel(this);
+  error_label_->setObjectName(QStringLiteral("deviceError"));
+  error_label_->setWordWrap(true);
+  lay->addWidget(error_label_);
+  lay->addStretch(1);
+  lights_ = md::defaultDomeLayout();
+  retranslate();
+  updateButtons();
+}
+
+// The devices are closed and deleted in their thread, which then ends and deletes itself: the GUI
+// thread does not wait for it.
+DevicePanel::~DevicePanel() {
+  if (dome_view_) dome_view_->removeEventFilter(this);
+  host_->disconnect(this);
+  DeviceHost* host = host_;
+  QMetaObject::invokeMethod(host, [host] {
+    delete host;
+    QThread::currentThread()->quit();
+  }, Qt::QueuedConnection);
+}
+
+void DevicePanel::setRigFile(const QString& path) {
+  rig_file_ = path;
+  if (released_ || !active_) return;  // a capture has the rig; reopen() loads this one
+  loaded_ = false;
+  const QString p = path;
+  DeviceHost* host = host_;
+  QMetaObject::invokeMethod(host, [host, p] { host->load(p); }, Qt::QueuedConnection);
+}
+
+void DevicePanel::releaseDevices() {
+  released_ = true;
+  DeviceHost* host = host_;
+  QMetaObject::invokeMethod(host, [host] { host->release(); }, Qt::QueuedConnection);
+}
+
+void DevicePanel::reopen() {
+  released_ = false;
+  setRigFile(rig_file_);
+}
+
+void DevicePanel::allOn() {
+  if (released_) return;
+  DeviceHost* host = host_;
+  QMetaObject::invokeMethod(host, [host] { host->allOn(); }, Qt::QueuedConnection);
+}
+
+void DevicePanel::allOff() {
+  if (released_) return;
+  DeviceHost* host = host_;
+  QMetaObject::invokeMethod(host, [host] { host->allOff(); }, Qt::QueuedConnection);
+}
+
+void DevicePanel::showLed(int index) {
+  if (released_) return;
+  DeviceHost* host = host_;
+  QMetaObject::invokeMethod(host, [host, index] { host->showLed(index); }, Qt::QueuedConnection);
+}
+
+void DevicePanel::reconnect(DeviceKind kind) {
+  if (released_) return;
+  error_label_->clear();
+  DeviceHost* host = host_;
+  const int k = int(kind);
+  QMetaObject::invokeMethod(host, [host, k] { host->reconnect(k); }, Qt::QueuedConnection);
+}
+
+DeviceState DevicePanel::state(DeviceKind kind) const {
+  const auto it = rows_.find(int(kind));
+  return it == rows_.end() ? DeviceState::Disconnected : it->value;
+}
+
+QString DevicePanel::lastMessage(DeviceKind kind) const {
+  const auto it = rows_.find(int(kind));
+  return it == rows_.end() ? QString() : it->text;
+}
+
+void DevicePanel::clearRows() {
+  for (Row& r : rows_) {
+    delete r.name;
+    delete r.state;
+    delete r.message;
+    delete r.reconnect;
+  }
+  rows_.clear();
+}
+
+void DevicePanel::onRigLoaded(const QList<int>& kinds, const QStringList& names, const QStringList& descriptions,
+                              const QString& error) {
+  clearRows();
+  levels_.clear();
+  loaded_ = true;
+  error_label_->setText(error);
+  rig_label_->setText(tr("Rig: %1").arg(rig_file_.isEmpty() ? tr("simulated (default)") : rig_file_));
+  for (int i = 0; i < kinds.size(); ++i) {
+    Row r;
+    r.name = new QLabel(QStringLiteral("<b>%1</b>").arg(names[i].toHtmlEscaped()), this);
+    r.name->setToolTip(descriptions[i]);
+    r.state = new QLabel(this);
+    r.state->setObjectName(QStringLiteral("state_%1").arg(QLatin1String(md::dev::deviceKindName(DeviceKind(kinds[i])))));
+    r.message = new QLabel(this);
+    r.message->setWordWrap(true);
+    r.reconnect = new QPushButton(tr("Reconnect"), this);
+    r.reconnect->setObjectName(QStringLiteral("reconnect_%1").arg(QLatin1String(md::dev::deviceKindName(DeviceKind(kinds[i])))));
+    const DeviceKind kind = DeviceKind(kinds[i]);
+    connect(r.reconnect, &QPushButton::clicked, this, [this, kind] { reconnect(kind); });
+    grid_->addWidget(r.name, i, 0);
+    grid_->addWidget(r.state, i, 1);
+    grid_->addWidget(r.reconnect, i, 2);
+    grid_->addWidget(r.message, i, 3);
+    rows_.insert(kinds[i], r);
+  }
+  updateButtons();
+  emit rigLoaded();
+}
+
+void DevicePanel::onDeviceState(int kind, int state, const QString& message) {
+  auto it = rows_.find(kind);
+  if (it == rows_.end()) return;
+  it->value = DeviceState(state);
+  if (!message.isEmpty() || DeviceState(state) == DeviceState::Idle) it->text = message;
+  updateButtons();
+  emit stateChanged(DeviceKind(kind), DeviceState(state));
+}
+
+void DevicePanel::onDomeLevels(const QVector<quint16>& levels) {
+  levels_ = levels;
+  if (dome_view_ && !dome_view_busy_ && levels.size() == dome_view_->lightCount()) {
+    std::vector<float> v(size_t(levels.size()));
+    for (int i = 0; i < levels.size(); ++i) v[size_t(i)] = float(levels[i]) / float(md::dev::kDomeLevelMax);
+    dome_view_->setLevels(v);
+  }
+  emit domeLevelsChanged();
+}
+
+QString DevicePanel::stateText(DeviceState s) const {
+  switch (s) {
+    case DeviceState::Disconnected: return tr("disconnected");
+    case DeviceState::Idle: return tr("idle");
+    case DeviceState::Busy: return tr("busy");
+    case DeviceState::Error: return tr("error");
+  }
+  return {};
+}
+
+void DevicePanel::updateButtons() {
+  for (Row& r : rows_) {
+    r.state->setText(stateText(r.value));
+    r.message->setText(r.text);
+    r.reconnect->setEnabled(!released_);
+  }
+  const bool dome = !released_ && rows_.contains(int(DeviceKind::LightDome)) &&
+                    (state(DeviceKind::LightDome) == DeviceState::Idle || state(DeviceKind::LightDome) == DeviceState::Busy);
+  all_on_->setEnabled(dome);
+  all_off_->setEnabled(dome);
+}
+
+void DevicePanel::retranslate() {
+  all_on_->setText(tr("All on"));
+  all_off_->setText(tr("All off"));
+  hint_->setText(tr("Click an LED in the Dome view to light it alone."));
+  for (Row& r : rows_) r.reconnect->setText(tr("Reconnect"));
+  if (!loaded_) rig_label_->setText(tr("Rig: %1").arg(rig_file_.isEmpty() ? tr("simulated (default)") : rig_file_));
+  updateButtons();
+}
+
+void DevicePanel::changeEvent(QEvent* e) {
+  if (e->type() == QEvent::LanguageChange) retranslate();
+  QWidget::changeEvent(e);
+}
+
+void DevicePanel::setDomeView(md::widgets::DomeView* view) {
+  if (dome_view_) dome_view_->removeEventFilter(this);
+  dome_view_ = view;
+  if (dome_view_) dome_view_->installEventFilter(this);
+}
+
+// As DomeView::setRig draws them: directional lights on the hemisphere of the reference distance.
+void DevicePanel::setRig(const md::Rig& rig) {
+  lights_ = rig.lights;
+  if (rig.light_model == md::LightModel::Directional) {
+    const double radius = rig.reference_distance_mm > 0 ? rig.reference_distance_mm : 40.0;
+    for (auto& l : lights_) l.position_mm = l.direction.normalized() * radius;
+  }
+}
+
+void DevicePanel::activate() {
+  if (active_) return;
+  active_ = true;
+  setRigFile(rig_file_);
+}
+
+void DevicePanel::showEvent(QShowEvent* e) {
+  QWidget::showEvent(e);
+  activate();
+}
+
+QPoint DevicePanel::ledPosition(int index) const {
+  if (!dome_view_ || index < 0 || index >= int(lights_.size()) || index >= dome_view_->lightCount()) return {-1, -1};
+  vtkRenderer* ren = dome_view_->renderer();
+  if (!ren || !ren->GetRenderWindow()) return {-1, -1};
+  const Eigen::Vector3d& p = lights_[size_t(index)].position_mm;
+  ren->SetWorldPoint(p.x(), p.y(), p.z(), 1.0);
+  ren->WorldToDisplay();
+  const double* d = ren->GetDisplayPoint();
+  const int* size = ren->GetRenderWindow()->GetSize();
+  const double dpr = dome_view_->devicePixelRatioF();
+  return {int(std::lround(d[0] / dpr)), int(std::lround((size[1] - d[1]) / dpr))};
+}
+
+int DevicePanel::ledAt(const QPoint& pos) const {
+  int best = -1;
+  double bestD = 12.0 * 12.0;
+  const int n = std::min(int(lights_.size()), dome_view_ ? dome_view_->lightCount() : 0);
+  for (int i = 0; i < n; ++i) {
+    const QPoint q = ledPosition(i);
+    if (q.x() < 0) continue;
+    const double dx = q.x() - pos.x(), dy = q.y() - pos.y();
+    if (dx * dx + dy * dy < bestD) {
+      bestD = dx * dx + dy * dy;
+      best = i;
+    }
+  }
+  return best;
+}
+
+// A click (press and release without a drag) on the Dome view lights the LED under it alone; the
+// view still gets every event (the drag rotates it).
+bool DevicePanel::eventFilter(QObject* watched, QEvent* event) {
+  if (watched == dome_view_) {
+    if (event->type() == QEvent::MouseButtonPress) {
+      auto* m = static_cast<QMouseEvent*>(event);
+      pressed_ = m->button() == Qt::LeftButton;
+      press_pos_ = m->position().toPoint();
+    } else if (event->type() == QEvent::MouseButtonRelease && pressed_) {
+      auto* m = static_cast<QMouseEvent*>(event);
+      pressed_ = false;
+      if (m->button() == Qt::LeftButton && (m->position().toPoint() - press_pos_).manhattanLength() <= 4 && !released_) {
+        const int led = ledAt(m->position().toPoint());
+        if (led >= 0) showLed(led);
+      }
+    }
+  }
+  return QWidget::eventFilter(watched, event);
+}
+
+}  // namespace md::studio
