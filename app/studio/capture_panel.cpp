@@ -1,6 +1,9 @@
 #include "app/studio/capture_panel.hpp"
 
+#include "devices/capture/capture_options.hpp"
+
 #include <QBrush>
+#include <QCheckBox>
 #include <QComboBox>
 #include <QDir>
 #include <QDoubleSpinBox>
@@ -19,6 +22,7 @@
 #include <QPixmap>
 #include <QProgressBar>
 #include <QPushButton>
+#include <QSpinBox>
 #include <QSplitter>
 #include <QTableWidget>
 #include <QToolButton>
@@ -34,6 +38,7 @@
 #include "core/capture/standard_plan.hpp"
 #include "core/rig/dome_layout.hpp"
 #include "core/util/json_util.hpp"
+#include "devices/capture/capture_options.hpp"
 #include "core/util/log.hpp"
 #include "devices/rig/rig_file.hpp"
 #include "widgets/domeview/dome_view.hpp"
@@ -139,6 +144,45 @@ CapturePanel::CapturePanel(QWidget* parent) : QWidget(parent), runner_(new Captu
   scale_spin_->setValue(1.0);
   form->addRow(scale_label_, scale_spin_);
   lay->addWidget(setup_box_);
+
+  // The engine's options, one field per entry of the declared table (the CLI's flags).
+  options_box_ = new QGroupBox(this);
+  options_box_->setObjectName(QStringLiteral("captureOptions"));
+  options_box_->setCheckable(true);
+  options_box_->setChecked(false);
+  auto* optForm = new QFormLayout(options_box_);
+  for (const auto& spec : md::capture::engineOptionSpecs()) {
+    QWidget* field = nullptr;
+    const QString name = QString::fromStdString(spec.name);
+    if (spec.type == md::capture::OptionSpec::Type::Flag) {
+      field = new QCheckBox(options_box_);
+    } else if (spec.type == md::capture::OptionSpec::Type::Integer) {
+      auto* sb = new QSpinBox(options_box_);
+      sb->setRange(int(spec.minimum), int(spec.maximum));
+      field = sb;
+    } else {
+      auto* sb = new QDoubleSpinBox(options_box_);
+      sb->setDecimals(3);
+      sb->setRange(spec.minimum, spec.maximum);
+      if (!spec.unit.empty()) sb->setSuffix(" " + QString::fromStdString(spec.unit));
+      field = sb;
+    }
+    field->setObjectName("option-" + name);
+    field->setToolTip(QString::fromStdString(spec.help));
+    optForm->addRow(name, field);
+    option_fields_.push_back(field);
+  }
+  // Collapsed by default: the fields show when the box is ticked.
+  auto showFields = [this](bool on) {
+    for (QWidget* w : option_fields_) w->setVisible(on);
+    for (QLabel* l : options_box_->findChildren<QLabel*>()) l->setVisible(on);
+  };
+  connect(options_box_, &QGroupBox::toggled, this, showFields);
+  showFields(false);
+  options_box_->setEnabled(true);
+  for (QWidget* w : option_fields_) w->setEnabled(true);
+  lay->addWidget(options_box_);
+  setEngineOptions({});
 
   auto* buttons = new QGridLayout;
   start_ = new QPushButton(this);
@@ -395,6 +439,30 @@ bool CapturePanel::startCapture() {
   return true;
 }
 
+void CapturePanel::setEngineOptions(const md::capture::EngineOptions& o) {
+  engine_options_ = o;
+  const auto& specs = md::capture::engineOptionSpecs();
+  for (int i = 0; i < option_fields_.size(); ++i) {
+    const double v = specs[size_t(i)].get(o);
+    if (auto* c = qobject_cast<QCheckBox*>(option_fields_[i])) c->setChecked(v != 0);
+    else if (auto* sb = qobject_cast<QSpinBox*>(option_fields_[i])) sb->setValue(int(std::lround(v)));
+    else if (auto* db = qobject_cast<QDoubleSpinBox*>(option_fields_[i])) db->setValue(v);
+  }
+}
+
+md::capture::EngineOptions CapturePanel::engineOptions() const {
+  md::capture::EngineOptions o = engine_options_;
+  const auto& specs = md::capture::engineOptionSpecs();
+  for (int i = 0; i < option_fields_.size(); ++i) {
+    double v = 0;
+    if (auto* c = qobject_cast<QCheckBox*>(option_fields_[i])) v = c->isChecked() ? 1 : 0;
+    else if (auto* sb = qobject_cast<QSpinBox*>(option_fields_[i])) v = sb->value();
+    else if (auto* db = qobject_cast<QDoubleSpinBox*>(option_fields_[i])) v = db->value();
+    specs[size_t(i)].set(o, v);
+  }
+  return o;
+}
+
 bool CapturePanel::resumeInterrupted() {
   if (busy_ || resumable_.isEmpty()) return false;
   pending_request_.reset();
@@ -418,8 +486,8 @@ void CapturePanel::launch(bool resume) {
     if (release_connection_) disconnect(release_connection_);
     release_connection_ = {};
     bool ok = false;
-    if (resume) ok = runner_->startResume(pending_resume_, timeScale(), engine_options_);
-    else if (pending_request_) ok = runner_->start(*pending_request_, engine_options_);
+    if (resume) ok = runner_->startResume(pending_resume_, timeScale(), engineOptions());
+    else if (pending_request_) ok = runner_->start(*pending_request_, engineOptions());
     if (!ok) {
       busy_ = false;
       setMessage(tr("The capture could not start."));
@@ -599,6 +667,7 @@ void CapturePanel::updateButtons() {
 
 void CapturePanel::retranslate() {
   setup_box_->setTitle(tr("Setup"));
+  options_box_->setTitle(tr("Capture options"));
   rig_label_->setText(tr("Rig:"));
   rig_combo_->setItemText(0, tr("Simulated rig (default)"));
   rig_combo_->setItemText(rig_combo_->count() - 1, tr("Rig file…"));

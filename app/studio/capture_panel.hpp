@@ -69,7 +69,9 @@ public:
   void setTimeScale(double scale);
   double timeScale() const;
   // Engine options for the next capture (the CLI's flags; tests shorten the fault waits).
-  void setEngineOptions(const md::capture::EngineOptions& o) { engine_options_ = o; }
+  // The options form (one field per md::capture::engineOptionSpecs() entry) shows them.
+  void setEngineOptions(const md::capture::EngineOptions& o);
+  md::capture::EngineOptions engineOptions() const;
 
   // Control. False (with the reason in lastMessage()) when the capture cannot start.
   bool startCapture();
@@ -126,7 +128,9 @@ private:
   CaptureRunner* runner_;
   QPointer<md::widgets::DomeView> dome_view_;
   QPointer<DevicePanel> device_panel_;
-  md::capture::EngineOptions engine_options_;
+  md::capture::EngineOptions engine_options_;  // what the form does not show (ROI, stage Z, cancel token)
+  QGroupBox* options_box_ = nullptr;
+  QList<QWidget*> option_fields_;  // in engineOptionSpecs() order
 
   bool busy_ = false;
   QString dir_, resumable_, message_, pause_line_;

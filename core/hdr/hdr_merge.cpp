@@ -1,17 +1,24 @@
 #include "core/hdr/hdr_merge.hpp"
 
+#include <array>
+
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <limits>
 #include <map>
 #include <numeric>
+#include <opencv2/core/utility.hpp>
 #include <sstream>
 
 #include "core/util/error.hpp"
 #include "core/util/log.hpp"
 
 namespace md::hdr {
+
+namespace {
+constexpr size_t kMaxBracket = 32;  // exposures in one bracket at most
+}  // namespace
 
 namespace {
 
@@ -109,7 +116,6 @@ MergeResult mergeBracketWithDarks(const std::vector<cv::Mat>& frames16, const st
   const double gain = opt.sensor.gain_e_per_dn;
   const double read2 = opt.sensor.read_noise_dn * opt.sensor.read_noise_dn;
   const double black = opt.sensor.black_level_dn;
-  const size_t count = size_t(size.area()) * size_t(nch);
 
   MergeResult res;
   res.image.create(size, CV_32FC(nch));
@@ -129,56 +135,81 @@ MergeResult mergeBracketWithDarks(const std::vector<cv::Mat>& frames16, const st
   std::vector<double> sumLo(n, 0), sumHi(n, 0);
   std::vector<int> pairPixels(n, 0);
 
+  if (n > kMaxBracket)
+    throw InputError(w, "exposures_us", std::to_string(n) + " exposures in one bracket; at most " + std::to_string(kMaxBracket));
+  // Every element is independent: pixel bands in parallel, each with its own extremes and count
+  // (max, min and a count do not depend on the order of the bands, so neither does the result).
+  const size_t px_total = size_t(size.area());
+  const int bands = int(std::min<size_t>(px_total, 64));
+  std::vector<double> bandMax(size_t(bands), 0.0), bandMin(size_t(bands), std::numeric_limits<double>::infinity());
+  std::vector<size_t> bandInvalid(size_t(bands), 0);
+  cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& br) {
+    std::array<double, kMaxBracket> sig{};
+    std::array<char, kMaxBracket> ok{}, sat{};
+    for (int b = br.start; b < br.end; ++b) {
+      const size_t p0 = px_total * size_t(b) / size_t(bands), p1 = px_total * size_t(b + 1) / size_t(bands);
+      double maxValid = 0, minValid = std::numeric_limits<double>::infinity();
+      size_t invalidPixels = 0;
+      for (size_t px = p0; px < p1; ++px) {
+        int pxValid = 255;
+        for (size_t i = px * size_t(nch), ie = i + size_t(nch); i < ie; ++i) {
+          int nValid = 0;
+          int longestValid = -1;
+          for (size_t k = 0; k < n; ++k) {
+            const double r = rp[k][i];
+            const double d = dp[k] ? dp[k][i] : black;
+            sig[k] = r - d;
+            sat[k] = r >= satThreshold;
+            ok[k] = !sat[k] && sig[k] >= minSignal;
+            if (ok[k]) {
+              ++nValid;
+              longestValid = int(k);
+            }
+          }
+          double value;
+          if (nValid > 0) {
+            // Predicted signal from the best single estimate (the longest valid exposure), so that
+            // the weights do not correlate with each frame's own noise.
+            const double x0 = sig[size_t(longestValid)] / t[size_t(longestValid)];
+            double sw = 0, swx = 0;
+            for (size_t k = 0; k < n; ++k) {
+              if (!ok[k]) continue;
+              const double pred = std::max(x0 * t[k], 0.0);
+              const double var = pred / gain + read2 + 1e-12;
+              const double wk = t[k] * t[k] / var;
+              sw += wk;
+              swx += wk * (sig[k] / t[k]);
+            }
+            value = swx / sw;
+            maxValid = std::max(maxValid, value);
+            if (value > 0) minValid = std::min(minValid, value);
+          } else {
+            // Fallback: the longest unsaturated exposure (all too dark), else the shortest one
+            // clipped at saturation (a lower bound). Flagged through valid_exposures == 0.
+            int use = -1;
+            for (size_t k = 0; k < n; ++k)
+              if (!sat[k]) use = int(k);
+            if (use < 0) use = 0;
+            value = std::max(sig[size_t(use)], 0.0) / t[size_t(use)];
+          }
+          out[i] = float(value);
+          pxValid = std::min(pxValid, nValid);
+        }
+        valid[px] = uint8_t(pxValid);
+        if (pxValid == 0) ++invalidPixels;
+      }
+      bandMax[size_t(b)] = maxValid;
+      bandMin[size_t(b)] = minValid;
+      bandInvalid[size_t(b)] = invalidPixels;
+    }
+  });
   double maxValid = 0, minValid = std::numeric_limits<double>::infinity();
   size_t invalidPixels = 0;
-  std::vector<double> sig(n);
-  std::vector<char> ok(n), sat(n);
-  for (size_t i = 0; i < count; ++i) {
-    int nValid = 0;
-    int longestValid = -1;
-    for (size_t k = 0; k < n; ++k) {
-      const double r = rp[k][i];
-      const double d = dp[k] ? dp[k][i] : black;
-      sig[k] = r - d;
-      sat[k] = r >= satThreshold;
-      ok[k] = !sat[k] && sig[k] >= minSignal;
-      if (ok[k]) {
-        ++nValid;
-        longestValid = int(k);
-      }
-    }
-    double value;
-    if (nValid > 0) {
-      // Predicted signal from the best single estimate (the longest valid exposure), so that the
-      // weights do not correlate with each frame's own noise.
-      const double x0 = sig[size_t(longestValid)] / t[size_t(longestValid)];
-      double sw = 0, swx = 0;
-      for (size_t k = 0; k < n; ++k) {
-        if (!ok[k]) continue;
-        const double pred = std::max(x0 * t[k], 0.0);
-        const double var = pred / gain + read2 + 1e-12;
-        const double wk = t[k] * t[k] / var;
-        sw += wk;
-        swx += wk * (sig[k] / t[k]);
-      }
-      value = swx / sw;
-      maxValid = std::max(maxValid, value);
-      if (value > 0) minValid = std::min(minValid, value);
-    } else {
-      // Fallback: the longest unsaturated exposure (all too dark), else the shortest one clipped
-      // at saturation (a lower bound). Flagged through valid_exposures == 0.
-      int use = -1;
-      for (size_t k = 0; k < n; ++k)
-        if (!sat[k]) use = int(k);
-      if (use < 0) use = 0;
-      value = std::max(sig[size_t(use)], 0.0) / t[size_t(use)];
-    }
-    out[i] = float(value);
-    const size_t px = i / size_t(nch);
-    valid[px] = uint8_t(std::min<int>(valid[px], nValid));
+  for (int b = 0; b < bands; ++b) {
+    maxValid = std::max(maxValid, bandMax[size_t(b)]);
+    minValid = std::min(minValid, bandMin[size_t(b)]);
+    invalidPixels += bandInvalid[size_t(b)];
   }
-  for (size_t p = 0; p < size_t(size.area()); ++p)
-    if (valid[p] == 0) ++invalidPixels;
 
   res.invalid_fraction = double(invalidPixels) / double(size.area());
   res.dynamic_range_db = (maxValid > 0 && std::isfinite(minValid)) ? 20.0 * std::log10(maxValid / minValid) : 0.0;

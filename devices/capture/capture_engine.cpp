@@ -14,6 +14,7 @@
 #include "core/hdr/hdr_merge.hpp"
 #include "core/util/log.hpp"
 #include "devices/api/sync.hpp"
+#include "devices/capture/capture_options.hpp"
 #include "devices/sim/sim_dome.hpp"
 #include "devices/sim/sim_world.hpp"
 
@@ -683,7 +684,7 @@ struct CaptureEngine::Impl {
     if (start_epoch_s == 0)
       start_epoch_s = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
     journal("capture_start", {{"resumed", resumed}, {"start_epoch_s", start_epoch_s},
-                              {"adaptive_exposure", o.exposure.toJson()}, {"simulated", sim != nullptr},
+                              {"options", engineOptionsToJson(o)}, {"simulated", sim != nullptr},
                               {"time_scale", sim ? sim->timeScale() : 1.0}});
     applyCameraSettings();
     if (o.z_um && dev.stage) {
@@ -726,7 +727,7 @@ struct CaptureEngine::Impl {
     if (sim) writeGroundTruth();
     rep.wall_s = since(t_run);
     journal("capture_done", {{"report", rep.toJson()}});
-    S.addHistory("capture", {{"report", rep.toJson()}, {"adaptive_exposure", o.exposure.toJson()}, {"resumed", resumed}});
+    S.addHistory("capture", {{"report", rep.toJson()}, {"options", engineOptionsToJson(o)}, {"resumed", resumed}});
     reportProgress(-1, "", "");
     return rep;
   }

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/capture/standard_plan.hpp"
@@ -133,6 +134,9 @@ CapturePlan loadPlan(const std::string& plan, const Rig& rig, const dev::LightDo
                        "LED " + std::to_string(c.led) + " does not exist: the dome has " + std::to_string(dome.ledCount()) + " LEDs");
   }
   if (p.conditions.empty()) throw InputError(plan, "/conditions", "the plan has no conditions");
+  // The session records the levels the dome shows: its 12-bit steps.
+  for (auto& c : p.conditions)
+    for (float& v : c.levels) v = float(std::lround(std::clamp(double(v), 0.0, 1.0) * dev::kDomeLevelMax)) / float(dev::kDomeLevelMax);
   return p;
 }
 

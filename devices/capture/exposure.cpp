@@ -87,7 +87,7 @@ Metering meterFrame(const cv::Mat& raw, double exposure_us, const cv::Rect& roiI
   Metering mt;
   mt.exposure_us = exposure_us;
   mt.clipped_fraction = double(clipped) / double(std::max<long long>(1, n));
-  mt.high_dn = quantile(hist, n, 1.0 - o.clip_fraction);
+  mt.high_dn = quantile(hist, n, 1.0);  // the brightest pixel: highlights carry the specular lobe
   mt.lit_pixels = static_cast<int>(lit);
   mt.dark_rate_dn_per_s = lit > 0 ? quantile(litHist, lit, o.dark_quantile) / (exposure_us * 1e-6) : 0.0;
   return mt;
@@ -95,7 +95,7 @@ Metering meterFrame(const cv::Mat& raw, double exposure_us, const cv::Rect& roiI
 
 double nextPreviewExposure(const Metering& m, const AdaptiveExposureOptions& o, const SensorLimits& s) {
   const double lo = s.min_exposure_us, hi = std::min(s.max_exposure_us, o.max_exposure_us);
-  if (m.clipped_fraction > o.clip_fraction && m.exposure_us > lo * 1.0001) return std::max(lo, m.exposure_us / o.step_ratio);
+  if (m.clipped_fraction > 0 && m.exposure_us > lo * 1.0001) return std::max(lo, m.exposure_us / o.step_ratio);
   const double range = s.full_scale_dn - s.black_level_dn;
   // Too little signal to scale from (under 2 % of the range): a longer preview.
   if (m.high_dn < 0.02 * range && m.exposure_us < hi * 0.9999) return std::min(hi, m.exposure_us * o.step_ratio);
@@ -105,7 +105,7 @@ double nextPreviewExposure(const Metering& m, const AdaptiveExposureOptions& o, 
 std::vector<double> chooseBracket(const Metering& m, const AdaptiveExposureOptions& o, const SensorLimits& s) {
   const double lo = std::max(1.0, s.min_exposure_us), hi = std::max(lo, std::min(s.max_exposure_us, o.max_exposure_us));
   const double range = s.full_scale_dn - s.black_level_dn;
-  // Shortest: the high quantile at `headroom` of the range (linear sensor).
+  // Shortest: the brightest pixel of an unclipped preview at `headroom` of the range (linear sensor).
   double shortest = m.high_dn > 0 ? m.exposure_us * o.headroom * range / m.high_dn : hi;
   if (m.clipped_fraction > o.clip_fraction) shortest = std::min(shortest, m.exposure_us);  // still clipping at the limit
   shortest = std::clamp(shortest, lo, hi);

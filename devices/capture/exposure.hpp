@@ -1,7 +1,9 @@
 #pragma once
 // Adaptive exposure: the bracket of a light condition chosen from a metered preview frame.
-//  * The shortest exposure puts the ROI's (1 - clip_fraction) quantile at `headroom` of full scale,
-//    so fewer than clip_fraction of the ROI's pixels clip in it.
+//  * The shortest exposure puts the ROI's brightest pixel, metered on a preview in which no pixel
+//    clips, at `headroom` of full scale: specular highlights, which carry the lobe's peak, are kept
+//    (and far fewer than clip_fraction of the pixels clip). Only when the camera's shortest exposure
+//    still clips is clipping accepted there.
 //  * The longest exposure brings the dim lit parts (the `dark_quantile` of the pixels with signal)
 //    to `target_snr` under the sensor's shot and read noise.
 //  * In between, exposures are spaced geometrically, at most `step_ratio` apart, and there are at
@@ -16,10 +18,10 @@ namespace md::capture {
 
 struct AdaptiveExposureOptions {
   bool enabled = true;
-  double clip_fraction = 0.001;  // at most this share of the ROI's pixels clip in the shortest exposure
-  double headroom = 0.85;        // ... whose (1 - clip_fraction) quantile sits at this share of full scale
+  double clip_fraction = 0.001;  // the share of the ROI's pixels the shortest exposure may clip at most
+  double headroom = 0.85;        // the brightest pixel sits at this share of full scale in the shortest
   double dark_quantile = 0.05;   // "the dark parts": this quantile of the pixels that have signal
-  double target_snr = 10.0;      // ... reach this signal-to-noise ratio in the longest exposure
+  double target_snr = 30.0;      // ... reach this signal-to-noise ratio in the longest exposure
   double step_ratio = 8.0;       // neighbouring exposures differ by at most this factor
   int max_exposures = 4;
   double max_exposure_us = 100000.0;  // never longer (besides the camera's own limit)
@@ -42,7 +44,7 @@ struct SensorLimits {
 struct Metering {
   double exposure_us = 0;
   double clipped_fraction = 0;   // ROI pixels at or above 98 % of full scale (any channel)
-  double high_dn = 0;            // the (1 - clip_fraction) quantile of the signal (above black), max over channels
+  double high_dn = 0;            // the brightest pixel's signal (above black), max over channels
   double dark_rate_dn_per_s = 0; // the dark_quantile of the lit pixels' signal, per second
   int lit_pixels = 0;            // pixels with signal above 5 read-noise sigmas
   Json toJson() const;

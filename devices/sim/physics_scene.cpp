@@ -48,7 +48,7 @@ struct PhysicsScene::Impl {
     return cache.emplace(k, std::make_pair(img, lru.begin())).first->second.first;
   }
 
-  cv::Mat radiance(const std::vector<float>& levels, double stage_z_um, double t_s) const {
+  cv::Mat radiance(const std::vector<float>& levels, double stage_z_um, double t_s, bool blur = true) const {
     const size_t n = rig.lights.size();
     if (levels.size() != n)
       throw md::InputError("simulated camera", "levels", "got " + std::to_string(levels.size()) + " LED levels for " + std::to_string(n) + " LEDs");
@@ -60,7 +60,7 @@ struct PhysicsScene::Impl {
     }
     md::sim::DefocusOptions d = defocus;
     d.stage_z_um = stage_z_um;
-    cv::Mat img = d.enabled ? md::sim::applyDefocus(padded, sample.height_um, d) : padded;
+    cv::Mat img = d.enabled && blur ? md::sim::applyDefocus(padded, sample.height_um, d) : padded;
     const md::sim::DriftSample ds = o.drift_max_px > 0 ? drift.at(t_s) : md::sim::DriftSample{};
     return md::sim::warpToFrame(img, sample.spec.margin_px, cv::Size(o.size, o.size), ds);
   }
@@ -88,7 +88,7 @@ PhysicsScene::PhysicsScene(const PhysicsSceneOptions& options) : impl_(std::make
   s.defocus.depth_of_field_um = options.depth_of_field_um;
   s.defocus.sigma_px_per_um = options.sigma_px_per_um;
   s.defocus.validate();
-  spec.margin_px = static_cast<int>(std::ceil(options.drift_max_px)) + 8;
+  spec.margin_px = options.margin_px >= 0 ? options.margin_px : static_cast<int>(std::ceil(options.drift_max_px)) + 8;
   s.sample = md::sim::makeSample(spec);
   s.rig = md::sim::simulatedRig(options.size, options.seed, simopt);
   md::sim::RenderOptions ro;
@@ -144,6 +144,23 @@ void PhysicsScene::writeGroundTruth(md::Session& session, const std::vector<std:
 cv::Mat PhysicsScene::radiance(const std::vector<float>& levels, double stage_z_um, double t_s) const {
   std::lock_guard lock(impl_->m);
   return impl_->radiance(levels, stage_z_um, t_s);
+}
+
+cv::Mat PhysicsScene::allInFocusRadiance(const std::vector<float>& levels, double t_s) const {
+  std::lock_guard lock(impl_->m);
+  return impl_->radiance(levels, 0.0, t_s, false);
+}
+
+cv::Mat PhysicsScene::heightField() const {
+  const Impl& s = *impl_;
+  const int m = s.sample.spec.margin_px;
+  return s.sample.height_um(cv::Rect(m, m, s.o.size, s.o.size)).clone();
+}
+
+cv::Mat PhysicsScene::inFocusStageZ() const {
+  // A pixel of height h is sharpest where h + stage_z = focus (md::sim::applyDefocus).
+  cv::Mat z = impl_->defocus.focus_z_um - heightField();
+  return z;
 }
 
 cv::Mat PhysicsScene::frame(const std::vector<float>& levels, double stage_z_um, double t_s, double exposure_us,

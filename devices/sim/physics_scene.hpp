@@ -36,6 +36,7 @@ struct PhysicsSceneOptions {
   double gain_e_per_dn = 1.0;
   double led_dn_per_s = 6.0e6;
   double cache_budget_mb = 256.0;  // per-LED images kept for one-light-at-a-time captures
+  int margin_px = -1;              // the sample's margin around the field; -1 = room for the drift and defocus blur
 };
 
 class PhysicsScene {
@@ -71,6 +72,12 @@ public:
 
   // The noiseless radiance (DN/s, CV_32FC3, field size) for the same inputs, for tests.
   cv::Mat radiance(const std::vector<float>& levels, double stage_z_um, double t_s) const;
+  // The same radiance with every pixel in focus (no defocus blur): a focus stack's all-in-focus truth.
+  cv::Mat allInFocusRadiance(const std::vector<float>& levels, double t_s) const;
+  // The stage Z (um) at which each pixel of the field is in focus (the middle of its depth of field),
+  // and the sample's height (um) there; CV_32FC1, field size, without drift.
+  cv::Mat inFocusStageZ() const;
+  cv::Mat heightField() const;
 
 private:
   struct Impl;

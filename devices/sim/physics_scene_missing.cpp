@@ -21,5 +21,8 @@ Json PhysicsScene::sampleJson() const { return Json::object(); }
 void PhysicsScene::writeGroundTruth(md::Session&, const std::vector<std::pair<std::string, double>>&) const {}
 cv::Mat PhysicsScene::frame(const std::vector<float>&, double, double, double, double, std::uint64_t) const { return {}; }
 cv::Mat PhysicsScene::radiance(const std::vector<float>&, double, double) const { return {}; }
+cv::Mat PhysicsScene::allInFocusRadiance(const std::vector<float>&, double) const { return {}; }
+cv::Mat PhysicsScene::inFocusStageZ() const { return {}; }
+cv::Mat PhysicsScene::heightField() const { return {}; }
 
 }  // namespace md::dev

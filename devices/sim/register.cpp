@@ -26,6 +26,8 @@ PhysicsSceneOptions sceneOptions(const JsonRef& s) {
   o.read_noise_dn = sc.numOr("read_noise_dn", o.read_noise_dn);
   o.black_level_dn = sc.numOr("black_level_dn", o.black_level_dn);
   o.led_dn_per_s = sc.numOr("led_dn_per_s", o.led_dn_per_s);
+  o.margin_px = static_cast<int>(sc.numOr("margin_px", o.margin_px));
+  if (o.margin_px < -1 || o.margin_px > 1024) sc["margin_px"].fail("must be -1 (automatic) or 0..1024 pixels");
   if (o.size < 8 || o.size > 4096) sc["size"].fail("must be 8..4096 pixels");
   if (!(o.depth_of_field_um > 0)) sc["depth_of_field_um"].fail("must be positive");
   return o;

@@ -23,10 +23,12 @@ inline fs::path freshDir(const std::string& name) {
   return d;
 }
 
-// The shipped simulated rig with a `size` px scene (no defocus blur unless dof_um is small) and
-// the given extra settings merged into the camera's, dome's and stage's.
+// The shipped simulated rig (its scene drifts by up to 0.5 px over 600 s) with a `size` px scene (no
+// defocus blur unless dof_um is small), `scene` merged into the scene's settings and the given
+// extra settings merged into the camera's, dome's and stage's.
 inline fs::path writeRig(const fs::path& dir, int size, const Json& camera = Json::object(), const Json& dome = Json::object(),
-                         const Json& stage = Json::object(), double dof_um = 10000, const std::string& preset = "coin") {
+                         const Json& stage = Json::object(), double dof_um = 10000, const std::string& preset = "coin",
+                         const Json& scene = Json::object()) {
   Json rig = readJsonFile(fs::path(MICRODOME_SOURCE_DIR) / "resources/rigs/simulated.json");
   for (auto& d : rig["devices"]) {
     const std::string kind = d["kind"];
@@ -35,6 +37,7 @@ inline fs::path writeRig(const fs::path& dir, int size, const Json& camera = Jso
       s["scene"]["size"] = size;
       s["scene"]["preset"] = preset;
       s["scene"]["depth_of_field_um"] = dof_um;
+      for (auto it = scene.begin(); it != scene.end(); ++it) s["scene"][it.key()] = it.value();
       s["world"] = "capture-test";
       for (auto it = camera.begin(); it != camera.end(); ++it) s[it.key()] = it.value();
     } else {

@@ -428,7 +428,21 @@ TEST(CaptureBadInput, RefusedBeforeTheFirstFrame) {
   refuse(rig, d / "o4", (d / "exp.json").string(), "outside the camera's limits");
   // An existing folder; an unwritable one (below a regular file).
   fs::create_directories(d / "exists");
-  refuse(rig, d / "exists", plan.string(), "already exists");
+  writeJsonFile(d / "exists" / "notes.json", Json::object());
+  refuse(rig, d / "exists", plan.string(), "not empty");
+  EXPECT_TRUE(fs::exists(d / "exists" / "notes.json"));
+  // An empty folder (a start killed before its session existed) is taken.
+  fs::create_directories(d / "empty" / "frames");
+  {
+    CaptureRequest req;
+    req.rig_file = rig;
+    req.out = d / "empty";
+    req.plan = plan.string();
+    req.time_scale = 0;
+    PreparedCapture pc = prepareCapture(req);
+    EXPECT_TRUE(fs::exists(d / "empty" / "session.json"));
+    closeRig(pc.devices);
+  }
   writeJsonFile(d / "afile", Json::object());
   refuse(rig, d / "afile" / "S", plan.string(), "cannot create");
   // A session that was not captured cannot be resumed.

@@ -135,21 +135,20 @@ TEST(CaptureCli, BadInputExitsThreeBeforeAnyFrame) {
   EXPECT_EQ(run(md::test::cli() + " capture --resume " + (d / "sim").string()), 3);
 }
 
-// Disabled: on the 64^2 coin the captured session's mean normal error is 0.52 deg (0.54 deg with the
-// plan's fixed brackets) against 0.34 deg for `simulate` of the same preset and seed; the gap comes
-// from the scene, not from the exposure (the simulated camera's sample is built with an 8 px margin,
-// simulate's with none). Run by hand with --gtest_also_run_disabled_tests.
-TEST(CaptureCli, DISABLED_CapturedCoinFitsWithinTenPercentOfSimulate) {
+TEST(CaptureCli, CapturedCoinFitsWithinTenPercentOfSimulate) {
   const fs::path d = md::test::freshDir("e2e");
   const int size = 64;
-  const fs::path rig = md::test::writeRig(d, size);
+  // The simulated camera's scene as `simulate` builds it by default: no drift, no defocus blur, so
+  // no margin around the field.
+  const fs::path rig = md::test::writeRig(d, size, Json::object(), Json::object(), Json::object(), 10000, "coin",
+                                          {{"margin_px", 0}, {"drift_max_px", 0}});
   const std::string cap = (d / "cap").string(), sim = (d / "sim").string();
   ASSERT_EQ(run(md::test::cli() + " capture --rig " + rig.string() + " --out " + cap + " --time-scale 0"), 0);
   ASSERT_EQ(run(md::test::cli() + " simulate --preset coin --size " + std::to_string(size) + " --seed 1 --out " + sim), 0);
   for (const std::string& s : {cap, sim}) {
     ASSERT_EQ(run(md::test::cli() + " register " + s), 0) << s;
     ASSERT_EQ(run(md::test::cli() + " normals " + s), 0) << s;
-    ASSERT_EQ(run(md::test::cli() + " fit " + s), 0) << s;
+    ASSERT_EQ(run(md::test::cli() + " fit " + s + " --k 3"), 0) << s;
   }
   const Json a = evaluateJson(cap), b = evaluateJson(sim);
   ASSERT_TRUE(a.contains("normals") && b.contains("normals")) << a.dump().substr(0, 400);

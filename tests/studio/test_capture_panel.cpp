@@ -3,12 +3,14 @@
 // opens its session; pause and resume during a capture; a cancelled capture is resumable and
 // Resume capture completes it; the Device panel shows the rig's devices idle, All on / All off and
 // one LED (also by a click in the Dome view) reach the simulated dome.
+#include <QCheckBox>
 #include <QDir>
 #include <QDockWidget>
 #include <QFileInfo>
 #include <QProgressBar>
 #include <QPushButton>
 #include <QSignalSpy>
+#include <QSpinBox>
 #include <QTableWidget>
 #include <QTemporaryDir>
 #include <QTest>
@@ -21,6 +23,7 @@
 #include "app/studio/main_window.hpp"
 #include "core/session/session.hpp"
 #include "core/util/json_util.hpp"
+#include "devices/capture/capture_options.hpp"
 #include "devices/capture/capture_setup.hpp"
 #include "widgets/domeview/dome_view.hpp"
 #include "widgets/gui_test_util.hpp"
@@ -117,6 +120,28 @@ TEST_F(CapturePanelTest, PlanInfoCountsConditionsAndEstimatesTime) {
   EXPECT_TRUE(button(p, "startButton")->isEnabled());
   EXPECT_FALSE(button(p, "pauseButton")->isEnabled());
   EXPECT_FALSE(button(p, "cancelButton")->isEnabled());
+}
+
+TEST_F(CapturePanelTest, OptionsFormFollowsTheDeclaredTable) {
+  MainWindow w(options);
+  CapturePanel* p = w.capturePanel();
+  const auto& specs = md::capture::engineOptionSpecs();
+  for (const auto& spec : specs)
+    EXPECT_NE(p->findChild<QWidget*>(QString::fromStdString("option-" + spec.name)), nullptr) << spec.name;
+  // The form shows what it is given and gives back what it shows.
+  md::capture::EngineOptions o;
+  o.exposure.max_exposures = 2;
+  o.exposure.enabled = false;
+  o.faults.fault_wait_s = 12.5;
+  p->setEngineOptions(o);
+  EXPECT_EQ(md::capture::engineOptionsToJson(p->engineOptions()), md::capture::engineOptionsToJson(o));
+  auto* spin = p->findChild<QSpinBox*>(QStringLiteral("option-max-exposures"));
+  ASSERT_NE(spin, nullptr);
+  EXPECT_EQ(spin->maximum(), int(md::capture::findEngineOption("max-exposures")->maximum));
+  spin->setValue(3);
+  EXPECT_EQ(p->engineOptions().exposure.max_exposures, 3);
+  p->findChild<QCheckBox*>(QStringLiteral("option-fixed-exposures"))->setChecked(false);
+  EXPECT_TRUE(p->engineOptions().exposure.enabled);
 }
 
 TEST_F(CapturePanelTest, CaptureCompletesAndOpensTheSession) {

@@ -5,11 +5,15 @@
 //    exposure's time against the fixed brackets.
 //  * BM_Capture_HdrMerge/<px>: one condition's merge (3 exposures, RGB) against the time the
 //    camera takes to capture a condition (capture_s counter: exposures + readouts + dome latch).
+//  * BM_Capture_Soak3000: 3000 frames; RSS and open files after 300 frames and at the end.
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <opencv2/core.hpp>
 
+#include "core/capture/standard_plan.hpp"
 #include "core/hdr/hdr_merge.hpp"
 #include "core/util/json_util.hpp"
 #include "devices/capture/capture_engine.hpp"
@@ -87,5 +91,84 @@ void BM_Capture_HdrMerge(benchmark::State& state) {
   state.SetLabel(std::to_string(n) + "^2 px RGB, 3 exposures");
 }
 BENCHMARK(BM_Capture_HdrMerge)->Arg(1024)->Arg(2424)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+namespace {
+
+long rssKb() {
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  long pages = 0, resident = 0;
+  if (f) {
+    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+    std::fclose(f);
+  }
+  return resident * (sysconf(_SC_PAGESIZE) / 1024);
+}
+
+long openFiles() {
+  long n = 0;
+  std::error_code ec;
+  for (auto it = fs::directory_iterator("/proc/self/fd", ec); !ec && it != fs::directory_iterator(); ++it) ++n;
+  return n;
+}
+
+// A 3000-frame soak: dark + 374 point lights, 8 fixed exposures each, on a 32^2 scene without
+// waiting. Counters: RSS and open files after the first 300 frames and at the end.
+void BM_Capture_Soak3000(benchmark::State& state) {
+  md::cli::ensureApp();
+  const fs::path dir = fs::temp_directory_path() / "md-bench-soak";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  md::Json rig = md::readJsonFile(md::dev::defaultRigPath());
+  for (auto& d : rig["devices"])
+    if (d["kind"] == "camera") d["settings"]["scene"]["size"] = 32;
+  md::writeJsonFile(dir / "rig.json", rig);
+  md::CapturePlan plan;
+  plan.default_exposures_us = {100, 200, 400, 800, 1600, 3200, 6400, 12800};
+  plan.conditions.push_back({md::kDarkConditionId, md::ConditionKind::Dark});
+  for (int k = 0; k < 374; ++k) {
+    md::LightCondition c;
+    c.id = md::pointConditionId(k);
+    c.kind = md::ConditionKind::Point;
+    c.led = k;
+    plan.conditions.push_back(c);
+  }
+  md::writeJsonFile(dir / "plan.json", plan.toJson());
+  struct Obs : md::capture::CaptureObserver {
+    int frames = 0;
+    long rss0 = 0, fd0 = 0;
+    void frameCaptured(const std::string&, const md::dev::Frame&) override {
+      if (++frames == 300) {
+        rss0 = rssKb();
+        fd0 = openFiles();
+      }
+    }
+  } obs;
+  md::capture::CaptureReport r;
+  for (auto _ : state) {
+    md::capture::CaptureRequest req;
+    req.rig_file = dir / "rig.json";
+    req.out = dir / "S";
+    req.plan = (dir / "plan.json").string();
+    req.time_scale = 0;
+    md::capture::PreparedCapture pc = md::capture::prepareCapture(req);
+    md::capture::EngineOptions eo;
+    eo.exposure.enabled = false;
+    md::capture::CaptureEngine engine(pc.devices, *pc.session, eo, &obs, pc.sim);
+    r = engine.run();
+    md::capture::closeRig(pc.devices);
+  }
+  const long rss1 = rssKb(), fd1 = openFiles();
+  state.counters["frames"] = r.frames_written;
+  state.counters["rss_300_mb"] = obs.rss0 / 1024.0;
+  state.counters["rss_end_mb"] = rss1 / 1024.0;
+  state.counters["rss_growth"] = obs.rss0 > 0 ? double(rss1 - obs.rss0) / double(obs.rss0) : 0.0;
+  state.counters["fds_300"] = double(obs.fd0);
+  state.counters["fds_end"] = double(fd1);
+  state.SetLabel("3000 frames, 32^2 px, time scale 0");
+  fs::remove_all(dir);
+}
+BENCHMARK(BM_Capture_Soak3000)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 }  // namespace

@@ -11,30 +11,29 @@
 #include "qt_app.hpp"
 #include "core/util/error.hpp"
 #include "devices/capture/capture_engine.hpp"
+#include "devices/capture/capture_options.hpp"
 #include "devices/capture/capture_setup.hpp"
 #include "devices/sim/sim_world.hpp"
 
 namespace md::cli {
 namespace {
 
-const char* kUsageText =
-    "usage: microdome capture --rig RIG.json --out S [options]\n"
-    "       microdome capture --resume S [--time-scale F]\n"
-    "  --rig RIG.json       the rig file (default: the simulated rig, $MICRODOME_RIG)\n"
-    "  --out S              the session folder to create (refused if it exists)\n"
-    "  --plan standard|FILE the capture plan: the standard plan (default) or a plan JSON file\n"
-    "  --resume S           continue an interrupted capture from its journal\n"
-    "  --time-scale F       simulated rig: every device wait times F (default 1 = real timing; 0 = none)\n"
-    "  --roi X,Y,W,H        the region the adaptive exposure meters (default: the whole frame)\n"
-    "  --name N             the sample's name;  --description TEXT  its description\n"
-    "  --fixed-exposures    take the plan's brackets as they are (no adaptive exposure)\n"
-    "  --max-exposures N    adaptive exposure: at most N exposures per condition (default 4)\n"
-    "  --target-snr S       adaptive exposure: the dim lit parts reach this SNR (default 10)\n"
-    "  --z-um Z             move the stage to Z before the first frame\n"
-    "  --fault-wait-s S     a capture paused by a fault retries for S seconds, then stops (default 600)\n"
-    "  --json               print the capture's report as JSON on stdout\n"
-    "Progress and the ETA go to stderr. Ctrl-C stops at the next frame and leaves the capture resumable\n"
-    "(exit 130). Exit 3: bad rig, plan or folder; 4: disk or folder; 5: a device failed.\n";
+std::string usageText() {
+  return "usage: microdome capture --rig RIG.json --out S [options]\n"
+         "       microdome capture --resume S [--time-scale F] [options]\n"
+         "  --rig RIG.json         the rig file (default: the simulated rig, $MICRODOME_RIG)\n"
+         "  --out S                the session folder to create (refused if it holds files)\n"
+         "  --plan standard|FILE   the capture plan: the standard plan (default) or a plan JSON file\n"
+         "  --resume S             continue an interrupted capture from its journal\n"
+         "  --time-scale F         simulated rig: every device wait times F (default 1 = real timing; 0 = none)\n"
+         "  --roi X,Y,W,H          the region the adaptive exposure meters (default: the whole frame)\n"
+         "  --name N               the sample's name;  --description TEXT  its description\n"
+         "  --z-um Z               move the stage to Z before the first frame\n"
+         "  --json                 print the capture's report as JSON on stdout\n" +
+         capture::engineOptionsUsage() +
+         "Progress and the ETA go to stderr. Ctrl-C stops at the next frame and leaves the capture resumable\n"
+         "(exit 130). Exit 3: bad rig, plan or folder; 4: a missing file, the disk or the folder; 5: a device.\n";
+}
 
 cv::Rect parseRoi(const std::string& s) {
   int v[4];
@@ -80,9 +79,13 @@ private:
 };
 
 int runCapture(const std::vector<std::string>& argv) {
-  const Args args(argv, {"fixed-exposures", "json"});
-  args.allowOnly({"rig", "out", "plan", "resume", "time-scale", "roi", "name", "description", "fixed-exposures",
-                  "max-exposures", "target-snr", "z-um", "fault-wait-s", "json"});
+  std::vector<std::string> flags{"json"}, known{"rig", "out", "plan", "resume", "time-scale", "roi", "name", "description", "z-um", "json"};
+  for (const auto& spec : capture::engineOptionSpecs()) {
+    known.push_back(spec.name);
+    if (spec.type == capture::OptionSpec::Type::Flag) flags.push_back(spec.name);
+  }
+  const Args args(argv, flags);
+  args.allowOnly(known);
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional()[0] + "'");
   const bool resume = args.has("resume");
   if (resume && (args.has("out") || args.has("rig") || args.has("plan")))
@@ -92,11 +95,14 @@ int runCapture(const std::vector<std::string>& argv) {
   if (!(scale >= 0 && scale <= 1000)) throw UsageError("--time-scale must be 0 .. 1000");
 
   capture::EngineOptions eo;
+  try {
+    for (const auto& spec : capture::engineOptionSpecs())
+      if (args.has(spec.name))
+        capture::setEngineOption(eo, spec, spec.type == capture::OptionSpec::Type::Flag ? "1" : args.get(spec.name));
+  } catch (const InputError& e) {
+    throw UsageError("--" + e.field() + " " + e.reason());
+  }
   if (args.has("roi")) eo.roi = parseRoi(args.get("roi"));
-  eo.exposure.enabled = !args.has("fixed-exposures");
-  eo.exposure.max_exposures = int(args.integer("max-exposures", eo.exposure.max_exposures));
-  eo.exposure.target_snr = args.number("target-snr", eo.exposure.target_snr);
-  eo.faults.fault_wait_s = args.number("fault-wait-s", eo.faults.fault_wait_s);
   if (args.has("z-um")) {
     eo.z_um = args.number("z-um", 0);
     if (!std::isfinite(*eo.z_um)) throw UsageError("--z-um must be a number (micrometres)");
@@ -161,6 +167,6 @@ int runCapture(const std::vector<std::string>& argv) {
   return kOk;
 }
 
-const Registrar reg({"capture", "capture a session on a rig (or resume one) through the capture engine", kUsageText, runCapture});
+const Registrar reg({"capture", "capture a session on a rig (or resume one) through the capture engine", usageText(), runCapture});
 }  // namespace
 }  // namespace md::cli
