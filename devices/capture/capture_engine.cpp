@@ -12,6 +12,7 @@
 
 #include "core/capture/standard_plan.hpp"
 #include "core/hdr/hdr_merge.hpp"
+#include "core/util/atomic_file.hpp"
 #include "core/util/log.hpp"
 #include "devices/api/sync.hpp"
 #include "devices/capture/capture_options.hpp"
@@ -523,7 +524,7 @@ struct CaptureEngine::Impl {
 
   // Removes the temporary files of writes that a kill interrupted (they never became a file).
   void removeTornTemporaries() {
-    for (const char* sub : {"frames", "hdr", ""}) {
+    for (const char* sub : {"frames", "hdr", "ground_truth", "results", "calibration", ""}) {
       std::error_code ec;
       for (const auto& f : fs::directory_iterator(S.dir() / sub, ec)) {
         const std::string n = f.path().filename().string();
@@ -533,6 +534,19 @@ struct CaptureEngine::Impl {
         }
       }
     }
+  }
+
+  // A journal whose last line a kill cut short gets that line removed before anything is appended
+  // (it would otherwise stand before the next line).
+  void repairJournalTail() {
+    bool torn = false;
+    (void)S.journal().entries(&torn);
+    if (!torn) return;
+    const fs::path f = S.journal().file();
+    std::string text = readFile(f);
+    const size_t keep = text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1;
+    writeFileAtomic(f, std::string_view(text).substr(0, keep));
+    log::warning("capture", f.string() + ": removed the incomplete last line an interrupted write left");
   }
 
   // The bracket of a lit condition from metered previews, starting from the previous similar one's.
@@ -679,6 +693,7 @@ struct CaptureEngine::Impl {
     dome_latency_s += o.dome_settle_ms * 1e-3;
 
     removeTornTemporaries();
+    repairJournalTail();
     readJournal();
     const bool resumed = !records.empty();
     if (start_epoch_s == 0)

@@ -140,15 +140,35 @@ CapturePlan loadPlan(const std::string& plan, const Rig& rig, const dev::LightDo
   return p;
 }
 
+// A session.json that a start wrote before it recorded the rig (prepareCapture was killed between
+// Session::create and setDevices): no capture has run in it.
+bool unfinishedStart(const fs::path& dir) {
+  try {
+    const Json doc = readJsonFile(dir / "session.json");
+    return !(doc.contains("devices") && doc["devices"].is_object() && doc["devices"].contains("rig_file")) &&
+           !fs::exists(dir / "journal.jsonl");
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+// The probe and the temporary files of atomic writes that a killed start can leave.
+bool leftByAStart(const fs::path& p) {
+  const std::string n = p.filename().string();
+  return n == ".write-test" || (n.rfind('.', 0) == 0 && n.find(".tmp-") != std::string::npos);
+}
+
 // Refuses an existing folder and proves the parent writable by creating the folder.
 void claimFolder(const fs::path& out) {
   if (out.empty()) throw InputError("capture", "out", "no output folder given");
   std::error_code ec;
   if (fs::exists(out, ec)) {
-    // A folder that holds no file at all (a start killed before the session existed) is taken.
+    // A folder that holds no file at all, or only the session.json of a start killed before it
+    // recorded its rig (nothing captured yet), is taken.
     bool empty = fs::is_directory(out, ec);
     for (auto it = fs::recursive_directory_iterator(out, ec); empty && !ec && it != fs::recursive_directory_iterator(); ++it)
-      if (!it->is_directory()) empty = false;
+      if (!it->is_directory() && !(it->path() == out / "session.json" && unfinishedStart(out)) && !leftByAStart(it->path()))
+        empty = false;
     if (!empty)
       throw InputError(out.string(), {}, fs::exists(out / "session.json")
                                              ? "already holds a session (use --resume to continue an interrupted capture)"
@@ -209,7 +229,10 @@ PreparedCapture prepareResume(const fs::path& dir, double time_scale) {
   const Json& d = pc.session->devices();
   const std::string where = (dir / "session.json").string();
   if (!d.is_object() || !d.contains("rig_file"))
-    throw InputError(where, "/devices/rig_file", "this session was not made by a capture (no rig recorded), so it cannot be resumed");
+    throw InputError(where, "/devices/rig_file",
+                     unfinishedStart(dir) ? "this capture was stopped before it recorded its rig, so nothing was captured: "
+                                            "run the capture again with --out (the folder is taken)"
+                                          : "this session was not made by a capture (no rig recorded), so it cannot be resumed");
   pc.rig_file = dev::RigFile::parse(d["rig_file"], where + "#/devices/rig_file");
   if (!captureIncomplete(*pc.session)) log::info("capture", "every condition already has its HDR image");
   pc.devices = openRig(pc.rig_file, time_scale, &pc.sim);

@@ -79,7 +79,13 @@ TEST(CaptureCli, KilledAtTwentyRandomInstantsAndResumedEqualsAnUninterruptedCapt
     bool done = false;
     for (int attempt = 0; attempt < 100 && !done; ++attempt) {
       std::vector<std::string> a;
-      if (!fs::exists(S / "session.json"))
+      // A start killed before it recorded its rig is started again as it was (its folder is taken).
+      bool started = false;
+      try {
+        started = fs::exists(S / "session.json") && readJsonFile(S / "session.json")["devices"].contains("rig_file");
+      } catch (const std::exception&) {
+      }
+      if (!started)
         a = {"capture", "--rig", rig.string(), "--plan", plan.string(), "--out", S.string(), "--time-scale", scale};
       else a = {"capture", "--resume", S.string(), "--time-scale", scale};
       const pid_t pid = spawn(a);
@@ -92,8 +98,7 @@ TEST(CaptureCli, KilledAtTwentyRandomInstantsAndResumedEqualsAnUninterruptedCapt
           continue;
         }
       }
-      done = waitExit(pid) == 0 || (fs::exists(S / "session.json") &&
-                                    run(md::test::cli() + " capture --resume " + S.string() + " --time-scale 0") == 0);
+      done = waitExit(pid) == 0;
     }
     ASSERT_TRUE(done) << S << " did not complete";
     captured.push_back(S);
