@@ -1,0 +1,7 @@
+# The slanted-edge MTF and PSF (synthetic edges with analytic MTF50s, the shared real edges, bad
+# input), Richardson-Lucy deconvolution, and `microdome calibrate mtf` end to end.
+microdome_add_test(NAME test_calibration SOURCES test_slanted_edge.cpp test_deconvolution.cpp
+  LIBS microdome_core_calibration)
+microdome_add_test(NAME test_calibration_cli SOURCES test_calibrate_mtf_cli.cpp
+  LIBS microdome_core_calibration LABELS cli)
+add_dependencies(test_calibration_cli microdome)
