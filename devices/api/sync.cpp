@@ -60,14 +60,12 @@ bool waitUntil(const std::function<bool()>& done, int timeout_ms) {
     while (!done() && clock.elapsed() < timeout_ms) QThread::msleep(2);
     return done();
   }
-  QEventLoop loop;
+  // Each event (a device's answer arrives as one) is followed by a look at done(), so an answer ends
+  // the wait at once; the timer wakes the loop every 2 ms for conditions no event announces.
   QTimer poll;
   poll.setInterval(2);
-  QObject::connect(&poll, &QTimer::timeout, &loop, [&] {
-    if (done() || clock.elapsed() >= timeout_ms) loop.quit();
-  });
   poll.start();
-  while (!done() && clock.elapsed() < timeout_ms) loop.exec();
+  while (!done() && clock.elapsed() < timeout_ms) QCoreApplication::processEvents(QEventLoop::WaitForMoreEvents);
   return done();
 }
 

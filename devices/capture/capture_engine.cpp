@@ -120,6 +120,7 @@ struct CaptureEngine::Impl {
     int previews = 0;
   };
   std::map<std::string, Record> records;
+  std::set<std::string> frames_on_record;  // frames the journal recorded when this run started
   std::vector<ConditionStatus> status;
   int frames_this_run = 0;
   double frame_wall_s = 0;  // wall seconds spent per frame (capture loop incl. dome and previews)
@@ -130,6 +131,7 @@ struct CaptureEngine::Impl {
     const LightCondition* c = nullptr;
     std::vector<double> exposures;
     std::vector<cv::Mat> frames;
+    std::vector<std::pair<size_t, FrameInfo>> to_write;  // frames (by index) still to write and journal
     double time_s = 0;
   };
   std::thread worker;
@@ -372,19 +374,6 @@ struct CaptureEngine::Impl {
   }
 
   // ---------------- files ----------------
-  void writeFrame(const LightCondition& c, double ex, double clock_s, const cv::Mat& raw16) {
-    auto write = [&] {
-      std::lock_guard lk(session_m);
-      S.writeFrame({c.id, ex, clock_s}, raw16);
-    };
-    try {
-      write();
-    } catch (const IoError& e) {
-      faultPause(std::string("cannot write the frame (") + e.what() + "); free some space or fix the folder, then resume",
-                 CaptureStopped::Kind::Io, write);
-    }
-  }
-
   void startWorker() {
     worker = std::thread([this] { workerLoop(); });
   }
@@ -409,6 +398,11 @@ struct CaptureEngine::Impl {
       std::string err;
       const auto t = Clock::now();
       try {
+        // The frames first, each written atomically and journalled, then the merge.
+        for (const auto& [k, info] : job.to_write) {
+          std::lock_guard lk(session_m);
+          S.writeFrame(info, job.frames[k]);
+        }
         hdr::MergeOptions m = merge_opt;
         m.condition = job.c->id;
         m.dark_bracket = job.c->kind == ConditionKind::Dark;
@@ -423,7 +417,7 @@ struct CaptureEngine::Impl {
         std::lock_guard lk(session_m);
         S.writeHdr(info, mr.image);
       } catch (const std::exception& e) {
-        err = std::string("cannot write the HDR image of ") + job.c->id + " (" + e.what() + ")";
+        err = std::string("cannot write the frames or the HDR image of ") + job.c->id + " (" + e.what() + ")";
       }
       const double dt = since(t);
       {
@@ -507,6 +501,7 @@ struct CaptureEngine::Impl {
 
   // ---------------- the schedule ----------------
   void readJournal() {
+    frames_on_record = S.journal().framesDone();
     for (const Json& e : S.journal().entries()) {
       const std::string ev = e.value("event", "");
       if (ev == "condition" && e.contains("condition")) {
@@ -577,7 +572,7 @@ struct CaptureEngine::Impl {
     const LightCondition& c = plan.conditions[size_t(i)];
     const auto tc = Clock::now();
     const std::vector<double> planned = plan.exposuresFor(c);
-    const auto framesDone = S.journal().framesDone();
+    const auto& framesDone = frames_on_record;
     for (double e : planned) rep.fixed_bracket_s += e * 1e-6 + readout_s;
 
     Record rec;
@@ -631,7 +626,7 @@ struct CaptureEngine::Impl {
         job.c = &c;
         job.exposures = rec.exposures;
         double tsum = 0;
-        const auto fd = S.journal().framesDone();
+        const auto& fd = frames_on_record;
         for (double e : rec.exposures) {
           checkpoint();
           const double tf = t;
@@ -645,7 +640,7 @@ struct CaptureEngine::Impl {
           const auto tw = Clock::now();
           const dev::Frame f = grab(c.id, e, sim ? tf : captureClock());
           const cv::Mat raw = toRaw16(f);
-          writeFrame(c, e, sim ? tf + 0.5 * e * 1e-6 : captureClock(), raw);
+          job.to_write.push_back({job.frames.size(), FrameInfo{c.id, e, sim ? tf + 0.5 * e * 1e-6 : captureClock()}});
           job.frames.push_back(raw);
           rep.adaptive_s += e * 1e-6 + readout_s;
           rep.exposure_readout_s += e * 1e-6 + readout_s;

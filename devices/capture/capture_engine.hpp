@@ -2,10 +2,10 @@
 // The capture engine: runs a session's capture plan on a rig (docs/capture.md).
 //
 // For each light condition it sets the dome and waits for the dome's confirmation that the levels
-// are latched, meters a preview and chooses the exposure bracket (adaptive exposure, exposure.hpp),
-// takes the bracket with software-triggered grabs, writes each raw frame atomically into frames/
-// and appends the journal durably (fsync) after each one. The condition's HDR image is merged on a
-// worker thread while the next condition is captured.
+// are latched, meters a preview and chooses the exposure bracket (adaptive exposure, exposure.hpp)
+// and takes the bracket with software-triggered grabs. A worker thread writes each raw frame
+// atomically into frames/, appends the journal durably (fsync) after each one and merges the
+// condition's HDR image, while the camera goes on with the next condition.
 //
 // Everything durable is in the journal: a capture killed at any instant is resumed by running the
 // engine again on the same session; it skips what the journal records and the disk holds and retakes

@@ -29,6 +29,8 @@ struct PhysicsScene::Impl {
   mutable std::map<size_t, std::pair<cv::Mat, std::list<size_t>::iterator>> cache;
   mutable std::list<size_t> lru;
   size_t cache_max = 0;
+  mutable std::vector<float> last_levels;
+  mutable cv::Mat last_sum;
 
   const cv::Mat& ledImage(size_t k) const {
     auto it = cache.find(k);
@@ -52,17 +54,25 @@ struct PhysicsScene::Impl {
     const size_t n = rig.lights.size();
     if (levels.size() != n)
       throw md::InputError("simulated camera", "levels", "got " + std::to_string(levels.size()) + " LED levels for " + std::to_string(n) + " LEDs");
-    cv::Mat padded = cv::Mat::zeros(sample.height_um.size(), CV_32FC3);
-    for (size_t k = 0; k < n; ++k) {
-      const float v = levels[k];
-      if (!(v > 0.0f)) continue;
-      cv::scaleAdd(ledImage(k), static_cast<double>(v), padded, padded);
+    // The sum over the LEDs is kept for the last levels: a bracket shows one pattern several times.
+    if (levels != last_levels || last_sum.empty()) {
+      cv::Mat sum = cv::Mat::zeros(sample.height_um.size(), CV_32FC3);
+      for (size_t k = 0; k < n; ++k) {
+        const float v = levels[k];
+        if (!(v > 0.0f)) continue;
+        cv::scaleAdd(ledImage(k), static_cast<double>(v), sum, sum);
+      }
+      last_sum = sum;
+      last_levels = levels;
     }
+    const cv::Mat& padded = last_sum;
     md::sim::DefocusOptions d = defocus;
     d.stage_z_um = stage_z_um;
     cv::Mat img = d.enabled && blur ? md::sim::applyDefocus(padded, sample.height_um, d) : padded;
     const md::sim::DriftSample ds = o.drift_max_px > 0 ? drift.at(t_s) : md::sim::DriftSample{};
-    return md::sim::warpToFrame(img, sample.spec.margin_px, cv::Size(o.size, o.size), ds);
+    cv::Mat out = md::sim::warpToFrame(img, sample.spec.margin_px, cv::Size(o.size, o.size), ds);
+    if (out.datastart == last_sum.datastart) out = out.clone();  // an exact crop of the kept sum: callers may scale it
+    return out;
   }
 };
 

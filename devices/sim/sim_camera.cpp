@@ -273,10 +273,11 @@ bool SimCamera::produce(quint64 request, Frame* out, QString* why, DeviceError::
     setState(DeviceState::Disconnected);
     return false;
   }
-  // Exposures start at most 1 / frame_rate_hz apart and never before the previous readout ended
-  // (in wall time, scaled by the world's time scale).
+  // A free-running stream starts its exposures at most 1 / frame_rate_hz apart; a triggered grab as
+  // soon as the previous readout has ended (in wall time, scaled by the world's time scale).
   const double scale = world_->timeScale();
-  const double period = scale / frame_rate_hz_;
+  const bool freeRun = request == 0 && trigger_ == TriggerMode::FreeRun;
+  const double period = freeRun ? scale / frame_rate_hz_ : 0.0;
   const double now = world_->now_s();
   const double start = std::max({now, last_frame_start_s_ + period, last_frame_end_s_});
   if (start > now && scale > 0 && !sleepFor((start - now) / scale)) return false;

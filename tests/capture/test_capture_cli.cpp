@@ -113,7 +113,7 @@ TEST(CaptureCli, KilledAtTwentyRandomInstantsAndResumedEqualsAnUninterruptedCapt
 TEST(CaptureCli, CtrlCLeavesAResumableCapture) {
   const fs::path d = md::test::freshDir("sigint");
   const fs::path rig = md::test::writeRig(d, 16), plan = md::test::writePlan(d, 8);
-  const pid_t pid = spawn({"capture", "--rig", rig.string(), "--plan", plan.string(), "--out", (d / "S").string(), "--time-scale", "0.5"});
+  const pid_t pid = spawn({"capture", "--rig", rig.string(), "--plan", plan.string(), "--out", (d / "S").string(), "--time-scale", "3"});
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   kill(pid, SIGINT);
   EXPECT_EQ(waitExit(pid), 130);

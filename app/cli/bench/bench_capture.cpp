@@ -113,8 +113,9 @@ long openFiles() {
   return n;
 }
 
-// A 3000-frame soak: dark + 374 point lights, 8 fixed exposures each, on a 32^2 scene without
-// waiting. Counters: RSS and open files after the first 300 frames and at the end.
+// A 3000-frame soak: dark + 374 point-light conditions cycling over 37 LEDs (so the simulated
+// camera's per-LED render cache is full by frame 300), 8 fixed exposures each, on a 32^2 scene
+// without waiting. Counters: RSS and open files after the first 300 frames and at the end.
 void BM_Capture_Soak3000(benchmark::State& state) {
   md::cli::ensureApp();
   const fs::path dir = fs::temp_directory_path() / "md-bench-soak";
@@ -129,9 +130,9 @@ void BM_Capture_Soak3000(benchmark::State& state) {
   plan.conditions.push_back({md::kDarkConditionId, md::ConditionKind::Dark});
   for (int k = 0; k < 374; ++k) {
     md::LightCondition c;
-    c.id = md::pointConditionId(k);
+    c.id = "P" + std::to_string(1000 + k);
     c.kind = md::ConditionKind::Point;
-    c.led = k;
+    c.led = (k * 10) % 370;
     plan.conditions.push_back(c);
   }
   md::writeJsonFile(dir / "plan.json", plan.toJson());
