@@ -139,65 +139,80 @@ MergeResult mergeBracketWithDarks(const std::vector<cv::Mat>& frames16, const st
     throw InputError(w, "exposures_us", std::to_string(n) + " exposures in one bracket; at most " + std::to_string(kMaxBracket));
   // Every element is independent: pixel bands in parallel, each with its own extremes and count
   // (max, min and a count do not depend on the order of the bands, so neither does the result).
+  // Within a band, chunks of elements pass over the exposures one at a time in simple loops the
+  // compiler vectorises: first the longest valid exposure's estimate (the weights' predicted
+  // signal, so that they do not correlate with each frame's own noise) and the fallback, then the
+  // inverse-variance weighted sum.
   const size_t px_total = size_t(size.area());
   const int bands = int(std::min<size_t>(px_total, 64));
   std::vector<double> bandMax(size_t(bands), 0.0), bandMin(size_t(bands), std::numeric_limits<double>::infinity());
   std::vector<size_t> bandInvalid(size_t(bands), 0);
+  std::array<float, kMaxBracket> tf{}, invt{}, t2{};
+  for (size_t k = 0; k < n; ++k) {
+    tf[k] = float(t[k]);
+    invt[k] = float(1.0 / t[k]);
+    t2[k] = float(t[k] * t[k]);
+  }
+  const float satF = float(satThreshold), minF = float(minSignal), invGain = float(1.0 / gain), varFloor = float(read2 + 1e-12),
+              blackF = float(black);
   cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& br) {
-    std::array<double, kMaxBracket> sig{};
-    std::array<char, kMaxBracket> ok{}, sat{};
+    constexpr size_t kChunk = 1024;
+    std::vector<float> x0(kChunk), fb(kChunk), sw(kChunk), swx(kChunk);
+    std::vector<int> nv(kChunk);
     for (int b = br.start; b < br.end; ++b) {
-      const size_t p0 = px_total * size_t(b) / size_t(bands), p1 = px_total * size_t(b + 1) / size_t(bands);
+      const size_t e0 = px_total * size_t(b) / size_t(bands) * size_t(nch), e1 = px_total * size_t(b + 1) / size_t(bands) * size_t(nch);
       double maxValid = 0, minValid = std::numeric_limits<double>::infinity();
-      size_t invalidPixels = 0;
-      for (size_t px = p0; px < p1; ++px) {
-        int pxValid = 255;
-        for (size_t i = px * size_t(nch), ie = i + size_t(nch); i < ie; ++i) {
-          int nValid = 0;
-          int longestValid = -1;
-          for (size_t k = 0; k < n; ++k) {
-            const double r = rp[k][i];
-            const double d = dp[k] ? dp[k][i] : black;
-            sig[k] = r - d;
-            sat[k] = r >= satThreshold;
-            ok[k] = !sat[k] && sig[k] >= minSignal;
-            if (ok[k]) {
-              ++nValid;
-              longestValid = int(k);
-            }
+      for (size_t c0 = e0; c0 < e1; c0 += kChunk) {
+        const size_t m = std::min(kChunk, e1 - c0);
+        std::fill_n(x0.begin(), m, 0.0f);
+        std::fill_n(sw.begin(), m, 0.0f);
+        std::fill_n(swx.begin(), m, 0.0f);
+        std::fill_n(nv.begin(), m, 0);
+        for (size_t k = 0; k < n; ++k) {
+          const uint16_t* r = rp[k] + c0;
+          const float* d = dp[k] ? dp[k] + c0 : nullptr;
+          const float it = invt[k];
+          for (size_t j = 0; j < m; ++j) {
+            const float rv = float(r[j]);
+            const float sg = rv - (d ? d[j] : blackF);
+            const bool unsat = rv < satF;
+            const bool ok = unsat && sg >= minF;
+            x0[j] = ok ? sg * it : x0[j];
+            nv[j] += ok ? 1 : 0;
+            // The fallback: the longest unsaturated exposure, else the shortest one (a lower bound).
+            fb[j] = (k == 0 || unsat) ? std::max(sg, 0.0f) * it : fb[j];
           }
-          double value;
-          if (nValid > 0) {
-            // Predicted signal from the best single estimate (the longest valid exposure), so that
-            // the weights do not correlate with each frame's own noise.
-            const double x0 = sig[size_t(longestValid)] / t[size_t(longestValid)];
-            double sw = 0, swx = 0;
-            for (size_t k = 0; k < n; ++k) {
-              if (!ok[k]) continue;
-              const double pred = std::max(x0 * t[k], 0.0);
-              const double var = pred / gain + read2 + 1e-12;
-              const double wk = t[k] * t[k] / var;
-              sw += wk;
-              swx += wk * (sig[k] / t[k]);
-            }
-            value = swx / sw;
-            maxValid = std::max(maxValid, value);
-            if (value > 0) minValid = std::min(minValid, value);
-          } else {
-            // Fallback: the longest unsaturated exposure (all too dark), else the shortest one
-            // clipped at saturation (a lower bound). Flagged through valid_exposures == 0.
-            int use = -1;
-            for (size_t k = 0; k < n; ++k)
-              if (!sat[k]) use = int(k);
-            if (use < 0) use = 0;
-            value = std::max(sig[size_t(use)], 0.0) / t[size_t(use)];
-          }
-          out[i] = float(value);
-          pxValid = std::min(pxValid, nValid);
         }
-        valid[px] = uint8_t(pxValid);
-        if (pxValid == 0) ++invalidPixels;
+        for (size_t k = 0; k < n; ++k) {
+          const uint16_t* r = rp[k] + c0;
+          const float* d = dp[k] ? dp[k] + c0 : nullptr;
+          const float it = invt[k], tk = tf[k], tk2 = t2[k];
+          for (size_t j = 0; j < m; ++j) {
+            const float rv = float(r[j]);
+            const float sg = rv - (d ? d[j] : blackF);
+            const bool ok = rv < satF && sg >= minF;
+            const float var = std::max(x0[j] * tk, 0.0f) * invGain + varFloor;
+            const float wk = ok ? tk2 / var : 0.0f;
+            sw[j] += wk;
+            swx[j] += wk * (sg * it);
+          }
+        }
+        for (size_t j = 0; j < m; ++j) {
+          const float value = nv[j] > 0 ? swx[j] / sw[j] : fb[j];
+          out[c0 + j] = value;
+          if (nv[j] > 0) {
+            maxValid = std::max(maxValid, double(value));
+            if (value > 0) minValid = std::min(minValid, double(value));
+          }
+        }
+        for (size_t j = 0; j < m; ++j) {
+          const size_t px = (c0 + j) / size_t(nch);
+          valid[px] = uint8_t(std::min<int>(valid[px], nv[j]));
+        }
       }
+      size_t invalidPixels = 0;
+      for (size_t px = e0 / size_t(nch); px < e1 / size_t(nch); ++px)
+        if (valid[px] == 0) ++invalidPixels;
       bandMax[size_t(b)] = maxValid;
       bandMin[size_t(b)] = minValid;
       bandInvalid[size_t(b)] = invalidPixels;
@@ -239,22 +254,37 @@ MergeResult mergeBracketWithDarks(const std::vector<cv::Mat>& frames16, const st
         // Constant black level: integer arithmetic on the raw values (sums of four raw values).
         const int loLimit = int(std::ceil(4 * (wellLo + black))), hiLimit = int(std::floor(4 * (hiMax + black)));
         const int sat = int(std::ceil(satThreshold));
-        for (int y = 1; y + 1 < H; ++y) {
-          long long accLo = 0, accHi = 0;
-          int used = 0;
-          for (size_t i = size_t(y) * rs + st, end = size_t(y + 1) * rs - st; i < end; ++i) {
-            const int nlo = int(lo[i - st]) + int(lo[i + st]) + int(lo[i - rs]) + int(lo[i + rs]);
-            const int nhi = int(hi[i - st]) + int(hi[i + st]) + int(hi[i - rs]) + int(hi[i + rs]);
-            // Also the pixel itself unsaturated in both (clipped values are not measurements).
-            const int use = int(nlo >= loLimit) & int(nhi <= hiLimit) & int(lo[i] < sat) & int(hi[i] < sat);
-            accLo += use * int(lo[i]);
-            accHi += use * int(hi[i]);
-            used += use;
+        // Integer sums over row bands in parallel (exact, so the order of the bands does not matter).
+        const int rowBands = std::max(1, std::min(H - 2, 32));
+        std::vector<long long> bLo(size_t(rowBands), 0), bHi(size_t(rowBands), 0), bUsed(size_t(rowBands), 0);
+        cv::parallel_for_(cv::Range(0, rowBands), [&](const cv::Range& rr) {
+          for (int band = rr.start; band < rr.end; ++band) {
+            const int y0 = 1 + (H - 2) * band / rowBands, y1 = 1 + (H - 2) * (band + 1) / rowBands;
+            long long accLo = 0, accHi = 0, used = 0;
+            for (int y = y0; y < y1; ++y)
+              for (size_t i = size_t(y) * rs + st, end = size_t(y + 1) * rs - st; i < end; ++i) {
+                const int nlo = int(lo[i - st]) + int(lo[i + st]) + int(lo[i - rs]) + int(lo[i + rs]);
+                const int nhi = int(hi[i - st]) + int(hi[i + st]) + int(hi[i - rs]) + int(hi[i + rs]);
+                // Also the pixel itself unsaturated in both (clipped values are not measurements).
+                const int use = int(nlo >= loLimit) & int(nhi <= hiLimit) & int(lo[i] < sat) & int(hi[i] < sat);
+                accLo += use * int(lo[i]);
+                accHi += use * int(hi[i]);
+                used += use;
+              }
+            bLo[size_t(band)] = accLo;
+            bHi[size_t(band)] = accHi;
+            bUsed[size_t(band)] = used;
           }
-          sumLo[k] += double(accLo) - used * black;
-          sumHi[k] += double(accHi) - used * black;
-          pairPixels[k] += used;
+        });
+        long long accLo = 0, accHi = 0, used = 0;
+        for (int band = 0; band < rowBands; ++band) {
+          accLo += bLo[size_t(band)];
+          accHi += bHi[size_t(band)];
+          used += bUsed[size_t(band)];
         }
+        sumLo[k] += double(accLo) - double(used) * black;
+        sumHi[k] += double(accHi) - double(used) * black;
+        pairPixels[k] += int(used);
         continue;
       }
       const float blk = float(black), loLimit = float(4 * wellLo), hiLimit = float(4 * hiMax), sat = float(satThreshold);

@@ -81,6 +81,7 @@ void BM_Capture_HdrMerge(benchmark::State& state) {
   }
   md::hdr::MergeOptions o;
   o.sensor.black_level_dn = 32;
+  o.check_exposures = state.range(1) != 0;
   for (auto _ : state) {
     auto r = md::hdr::mergeBracket(frames, ex, o);
     benchmark::DoNotOptimize(r.image.data);
@@ -88,9 +89,9 @@ void BM_Capture_HdrMerge(benchmark::State& state) {
   // What the simulated camera and dome take for one condition of this bracket: exposures, an 8 ms
   // readout per frame, the 66 ms pattern latch.
   state.counters["capture_s"] = (250 + 2000 + 16000) * 1e-6 + 3 * 0.008 + 0.066;
-  state.SetLabel(std::to_string(n) + "^2 px RGB, 3 exposures");
+  state.SetLabel(std::to_string(n) + "^2 px RGB, 3 exposures" + (o.check_exposures ? "" : ", no exposure check"));
 }
-BENCHMARK(BM_Capture_HdrMerge)->Arg(1024)->Arg(2424)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Capture_HdrMerge)->Args({1024, 1})->Args({2424, 1})->Args({2424, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
