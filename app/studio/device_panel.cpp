@@ -16,8 +16,12 @@
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
 
+#include "core/focus/focus_measure.hpp"
 #include "core/rig/dome_layout.hpp"
 #include "core/util/log.hpp"
+#include "devices/api/camera.hpp"
+#include "devices/capture/capture_setup.hpp"
+#include "devices/focus/focus_control.hpp"
 #include "widgets/domeview/dome_view.hpp"
 
 namespace md::studio {
@@ -64,9 +68,21 @@ void DeviceHost::wire(Device* d) {
   });
   if (auto* dome = qobject_cast<md::dev::LightDome*>(d))
     connect(dome, &md::dev::LightDome::patternApplied, this, [this, dome](quint64) { emit domeLevels(dome->levels()); });
+  wireStage(d);
+  wireCamera(d);
 }
 
 void DeviceHost::load(const QString& rigPath) {
+  if (autofocusing_) {
+    autofocus_cancel_.cancel();
+    after_autofocus_ = After::Load;
+    after_rig_ = rigPath;
+    return;
+  }
+  stage_request_ = 0;
+  pending_delta_um_ = 0;
+  stop_requested_ = false;
+  focus_request_ = 0;
   releasing_ = false;
   destroyDevices();
   try {
@@ -96,6 +112,11 @@ void DeviceHost::load(const QString& rigPath) {
 }
 
 void DeviceHost::release() {
+  if (autofocusing_) {
+    autofocus_cancel_.cancel();
+    after_autofocus_ = After::Release;
+    return;
+  }
   releasing_ = true;
   closing_ = 0;
   for (Device* d : devices_.all())
@@ -118,6 +139,7 @@ void DeviceHost::release() {
 }
 
 void DeviceHost::reconnect(int kind) {
+  if (refuseWhileAutofocus()) return;
   Device* d = device(kind);
   if (!d) return;
   if (d->isOpen()) {
@@ -130,18 +152,230 @@ void DeviceHost::reconnect(int kind) {
 }
 
 void DeviceHost::allOn() {
+  if (refuseWhileAutofocus()) return;
   if (devices_.dome && devices_.dome->isOpen()) devices_.dome->allOn();
   else emit operationFailed(tr("the dome is not connected"));
 }
 
 void DeviceHost::allOff() {
+  if (refuseWhileAutofocus()) return;
   if (devices_.dome && devices_.dome->isOpen()) devices_.dome->allOff();
   else emit operationFailed(tr("the dome is not connected"));
 }
 
 void DeviceHost::showLed(int index) {
+  if (refuseWhileAutofocus()) return;
   if (devices_.dome && devices_.dome->isOpen()) devices_.dome->showSingleLed(index);
   else emit operationFailed(tr("the dome is not connected"));
+}
+
+// ---------------- DeviceHost: the stage, focus measure and autofocus ----------------
+
+bool DeviceHost::refuseWhileAutofocus() {
+  if (!autofocusing_) return false;
+  emit operationFailed(tr("autofocus is running; cancel it first"));
+  return true;
+}
+
+bool DeviceHost::deferDeletion() {
+  if (!autofocusing_) return false;
+  autofocus_cancel_.cancel();
+  delete_after_autofocus_ = true;
+  return true;
+}
+
+md::dev::Stage* DeviceHost::openStage() {
+  md::dev::Stage* s = devices_.stage.get();
+  return s && s->isOpen() && s->hasAxis(md::dev::Axis::Z) ? s : nullptr;
+}
+
+void DeviceHost::wireStage(Device* d) {
+  auto* stage = qobject_cast<md::dev::Stage*>(d);
+  if (!stage) return;
+  using md::dev::Axis;
+  connect(stage, &Device::opened, this, &DeviceHost::reportStage);
+  connect(stage, &md::dev::Stage::positionChanged, this, [this](Axis a, double um) {
+    if (a == Axis::Z) emit stagePosition(um);
+  });
+  connect(stage, &md::dev::Stage::moveFinished, this, [this](quint64 r, Axis, double) {
+    if (r != 0 && r == stage_request_) stageMoveEnded();
+  });
+  connect(stage, &md::dev::Stage::homed, this, [this](quint64 r) {
+    if (r != 0 && r == stage_request_) stageMoveEnded();
+  });
+  connect(stage, &Device::error, this, [this, stage](const md::dev::DeviceError& e) {
+    if (e.request != 0 && e.request == stage_request_) {
+      stage_request_ = 0;
+      pending_delta_um_ = 0;
+      const bool stopped = stop_requested_;
+      stop_requested_ = false;
+      emit stageMoving(false);
+      if (stopped) emit stageStopped(stage->position_um(md::dev::Axis::Z));
+      else emit stageFailed(e.message());
+    } else if (!autofocusing_) {
+      emit stageFailed(e.message());  // a refused move, speed or open
+    }
+  });
+  connect(stage, &Device::propertyChanged, this, [this](const md::dev::Property& p) {
+    if (p.name == QLatin1String("speed_um_s")) emit stageSpeed(p.value.toDouble());
+  });
+}
+
+void DeviceHost::wireCamera(Device* d) {
+  auto* cam = qobject_cast<md::dev::Camera*>(d);
+  if (!cam) return;
+  connect(cam, &md::dev::Camera::frameReady, this, [this](const md::dev::Frame& f) {
+    if (focus_request_ != 0 && f.request == focus_request_) {
+      focus_request_ = 0;
+      try {
+        const double v = md::focus::focusMeasure(f.toLinearGray(), md::focus::kDefaultMeasure);
+        emit focusMeasured(focus_z_um_, v, QLatin1String(md::focus::measureName(md::focus::kDefaultMeasure)));
+      } catch (const std::exception& e) {
+        emit focusFailed(QString::fromStdString(e.what()));
+      }
+    } else if (autofocusing_) {
+      ++autofocus_frames_;
+      const md::dev::Stage* s = devices_.stage.get();
+      emit autofocusProgress(autofocus_frames_, s ? s->position_um(md::dev::Axis::Z) : 0.0);
+    }
+  });
+  connect(cam, &Device::error, this, [this](const md::dev::DeviceError& e) {
+    if (focus_request_ != 0 && e.request == focus_request_) {
+      focus_request_ = 0;
+      emit focusFailed(e.message());
+    }
+  });
+}
+
+void DeviceHost::reportStage() {
+  md::dev::Stage* s = openStage();
+  if (!s) return;
+  const md::dev::AxisLimits l = s->limits(md::dev::Axis::Z);
+  const auto speed = s->findProperty(QStringLiteral("speed_um_s"));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  emit stageInfo(l.min_um, l.max_um, s->position_um(md::dev::Axis::Z), speed.has_value(), speed ? speed->value.toDouble() : nan,
+                 speed && speed->minimum.isValid() ? speed->minimum.toDouble() : nan,
+                 speed && speed->maximum.isValid() ? speed->maximum.toDouble() : nan);
+}
+
+void DeviceHost::startStageMove(quint64 request) {
+  stage_request_ = request;
+  stop_requested_ = false;
+  emit stageMoving(true);
+}
+
+void DeviceHost::stageMoveEnded() {
+  stage_request_ = 0;
+  stop_requested_ = false;
+  md::dev::Stage* s = openStage();
+  if (pending_delta_um_ != 0 && s) {
+    const double d = pending_delta_um_;
+    pending_delta_um_ = 0;
+    emit stageMoving(false);
+    startStageMove(s->moveRelative(md::dev::Axis::Z, d));
+    return;
+  }
+  pending_delta_um_ = 0;
+  emit stageMoving(false);
+  if (measure_after_move_) measureFocus();
+}
+
+void DeviceHost::stageMoveAbsolute(double z_um) {
+  if (refuseWhileAutofocus()) return;
+  md::dev::Stage* s = openStage();
+  if (!s) emit stageFailed(tr("the stage is not connected"));
+  else if (stage_request_ != 0) emit stageFailed(tr("the stage is still moving; stop it first"));
+  else startStageMove(s->moveAbsolute(md::dev::Axis::Z, z_um));
+}
+
+void DeviceHost::stageMoveRelative(double delta_um) {
+  if (refuseWhileAutofocus()) return;
+  md::dev::Stage* s = openStage();
+  if (!s) emit stageFailed(tr("the stage is not connected"));
+  else if (stage_request_ != 0) pending_delta_um_ += delta_um;
+  else startStageMove(s->moveRelative(md::dev::Axis::Z, delta_um));
+}
+
+void DeviceHost::stageHome() {
+  if (refuseWhileAutofocus()) return;
+  md::dev::Stage* s = openStage();
+  if (!s) emit stageFailed(tr("the stage is not connected"));
+  else if (stage_request_ != 0) emit stageFailed(tr("the stage is still moving; stop it first"));
+  else startStageMove(s->home());
+}
+
+void DeviceHost::stageStop() {
+  pending_delta_um_ = 0;
+  if (autofocusing_) autofocus_cancel_.cancel();
+  md::dev::Stage* s = devices_.stage.get();
+  if (!s || !s->isOpen()) return;
+  if (stage_request_ != 0) stop_requested_ = true;
+  s->stop();
+}
+
+void DeviceHost::stageSetSpeed(double um_s) {
+  md::dev::Stage* s = openStage();
+  if (!s) emit stageFailed(tr("the stage is not connected"));
+  else if (!s->findProperty(QStringLiteral("speed_um_s"))) emit stageFailed(tr("this stage has no speed setting"));
+  else s->setDeviceProperty(QStringLiteral("speed_um_s"), um_s);
+}
+
+void DeviceHost::measureFocus() {
+  if (autofocusing_ || focus_request_ != 0) return;
+  md::dev::Camera* cam = devices_.camera.get();
+  if (!cam || !cam->isOpen()) {
+    emit focusFailed(tr("the camera is not connected"));
+    return;
+  }
+  const md::dev::Stage* s = devices_.stage.get();
+  focus_z_um_ = s ? s->position_um(md::dev::Axis::Z) : std::numeric_limits<double>::quiet_NaN();
+  focus_request_ = cam->grab();
+}
+
+void DeviceHost::autofocus(double range_um, int max_frames) {
+  if (autofocusing_) return;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  auto refuse = [&](const QString& m) { emit autofocusFinished(false, false, nan, 0, 0, 0, {}, m); };
+  if (!devices_.camera || !devices_.camera->isOpen()) return refuse(tr("autofocus needs the camera connected"));
+  if (!openStage()) return refuse(tr("autofocus needs the stage connected"));
+  if (stage_request_ != 0) return refuse(tr("the stage is still moving"));
+  autofocusing_ = true;
+  autofocus_frames_ = 0;
+  autofocus_cancel_.reset();
+  emit autofocusStarted();
+  md::focus::AutofocusOptions o;
+  o.range_um = range_um;
+  o.max_frames = max_frames;
+  o.cancel = &autofocus_cancel_;
+  bool ok = false;
+  QString message;
+  md::focus::AutofocusResult r;
+  try {
+    r = md::focus::autofocus(devices_, o, md::capture::simulatedWorld(devices_));
+    ok = true;
+  } catch (const md::dev::DeviceFailure& e) {
+    message = e.error().message();
+  } catch (const std::exception& e) {
+    message = QString::fromStdString(e.what());
+  }
+  autofocusing_ = false;
+  const bool cancelled = !ok && autofocus_cancel_.cancelled();
+  if (delete_after_autofocus_) {
+    QMetaObject::invokeMethod(this, [this] {
+      delete this;
+      QThread::currentThread()->quit();
+    }, Qt::QueuedConnection);
+    return;
+  }
+  QList<QPointF> samples;
+  for (const auto& [z, m] : r.samples) samples << QPointF(z, m);
+  const md::dev::Stage* s = devices_.stage.get();
+  emit autofocusFinished(ok, cancelled, ok ? r.z_um : (s ? s->position_um(md::dev::Axis::Z) : nan), ok ? r.frames : autofocus_frames_,
+                         r.depth_of_field_um, r.wall_s, samples, message);
+  const After after = after_autofocus_;
+  after_autofocus_ = After::Nothing;
+  if (after == After::Load) load(after_rig_);
+  else if (after == After::Release) release();
 }
 
 // ---------------- DevicePanel (the GUI thread) ----------------
@@ -206,7 +440,9 @@ DevicePanel::~DevicePanel() {
   if (dome_view_) dome_view_->removeEventFilter(this);
   host_->disconnect(this);
   DeviceHost* host = host_;
+  host->cancelAutofocus();
   QMetaObject::invokeMethod(host, [host] {
+    if (host->deferDeletion()) return;
     delete host;
     QThread::currentThread()->quit();
   }, Qt::QueuedConnection);

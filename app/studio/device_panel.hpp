@@ -7,10 +7,12 @@
 // as the Device threading contract asks): operations are queued into that thread with
 // QMetaObject::invokeMethod and states come back as queued signals. The GUI thread never waits.
 // A capture opens its own devices: releaseDevices() closes these first (released() when they are
-// closed), reopen() opens them again afterwards.
+// closed), reopen() opens them again afterwards. The Stage panel (stage_panel.hpp) drives the same
+// devices through host(): the stage's moves, a focus measure of a grabbed frame and the autofocus.
 #include <QHash>
 #include <QObject>
 #include <QPoint>
+#include <QPointF>
 #include <QPointer>
 #include <QString>
 #include <QStringList>
@@ -19,8 +21,10 @@
 #include <vector>
 
 #include "core/rig/rig.hpp"
+#include "core/util/progress.hpp"
 #include "devices/api/device.hpp"
 #include "devices/api/light_dome.hpp"
+#include "devices/api/stage.hpp"
 #include "devices/rig/rig_file.hpp"
 
 class QLabel;
@@ -49,6 +53,29 @@ public:
   void allOff();
   void showLed(int index);
 
+  // The stage's Z axis (the Stage panel). A relative jog that arrives while a move runs is added to
+  // the next one, sent when the move ends; other moves are refused until it ends.
+  void stageMoveAbsolute(double z_um);
+  void stageMoveRelative(double delta_um);
+  void stageHome();
+  void stageStop();                    // also cancels a running autofocus
+  void stageSetSpeed(double um_s);     // the stage's speed_um_s property
+  void reportStage();                  // stageInfo now, when the stage is open
+  // Grabs one frame and measures its focus (focusMeasured or focusFailed); with
+  // setMeasureAfterMove(true) also after every finished stage move.
+  void measureFocus();
+  void setMeasureAfterMove(bool on) { measure_after_move_ = on; }
+  // Runs devices/focus autofocus on these devices, in this thread; the stage is left at the focus.
+  // Meanwhile the thread keeps answering (the blocking helpers run nested event loops): moves,
+  // reconnects and dome operations are refused, a release or load cancels the autofocus and
+  // follows when it has ended.
+  void autofocus(double range_um, int max_frames);
+  // Thread-safe: a running autofocus stops before its next frame.
+  void cancelAutofocus() { autofocus_cancel_.cancel(); }
+  // For the panel's destructor, in this thread: false when idle; during an autofocus cancels it,
+  // and the host deletes itself and ends its thread once the autofocus has returned.
+  bool deferDeletion();
+
 signals:
   // One entry per device of the rig: its kind (md::dev::DeviceKind), name, driver and description.
   void rigLoaded(const QList<int>& kinds, const QStringList& names, const QStringList& descriptions, const QString& error);
@@ -56,14 +83,48 @@ signals:
   void domeLevels(const QVector<quint16>& levels);
   void released();
   void operationFailed(const QString& message);
+  // The stage's Z axis: travel, position and speed (has_speed: it has a speed_um_s property).
+  void stageInfo(double min_um, double max_um, double position_um, bool has_speed, double speed_um_s,
+                 double speed_min, double speed_max);
+  void stagePosition(double z_um);
+  void stageMoving(bool moving);
+  void stageFailed(const QString& message);  // DeviceError::message() of a refused or failed stage operation
+  void stageStopped(double z_um);            // a move ended by stageStop()
+  void stageSpeed(double um_s);
+  void focusMeasured(double z_um, double value, const QString& measure);
+  void focusFailed(const QString& message);
+  void autofocusStarted();
+  void autofocusProgress(int frames, double z_um);
+  // samples: (Z, measure) in the order taken.
+  void autofocusFinished(bool ok, bool cancelled, double z_um, int frames, double depth_of_field_um, double wall_s,
+                         const QList<QPointF>& samples, const QString& message);
 
 private:
+  void wireStage(md::dev::Device* d);
+  void wireCamera(md::dev::Device* d);
+  void startStageMove(quint64 request);
+  void stageMoveEnded();
+  bool refuseWhileAutofocus();
+  md::dev::Stage* openStage();
   void wire(md::dev::Device* d);
   void destroyDevices();
   md::dev::Device* device(int kind) const;
   md::dev::RigDevices devices_;
   int closing_ = 0;
   bool releasing_ = false;
+
+  quint64 stage_request_ = 0;  // the running move or home (0: none)
+  double pending_delta_um_ = 0;
+  bool stop_requested_ = false;
+  bool measure_after_move_ = false;
+  quint64 focus_request_ = 0;
+  double focus_z_um_ = 0;
+  bool autofocusing_ = false;
+  int autofocus_frames_ = 0;
+  md::CancelToken autofocus_cancel_;
+  enum class After { Nothing, Release, Load } after_autofocus_ = After::Nothing;
+  QString after_rig_;
+  bool delete_after_autofocus_ = false;
 };
 
 class DevicePanel : public QWidget {
@@ -109,6 +170,9 @@ public:
   // The levels the dome last confirmed (empty before the first confirmation).
   md::dev::LedLevels domeLevels() const { return levels_; }
   bool isLoaded() const { return loaded_; }
+  // The devices' host, for other panels that drive these devices (the Stage panel): queue calls
+  // into its thread with QMetaObject::invokeMethod, connect to its signals.
+  DeviceHost* host() const { return host_; }
 
 signals:
   void released();

@@ -24,6 +24,7 @@
 #include "app/studio/capture_panel.hpp"
 #include "app/studio/device_panel.hpp"
 #include "app/studio/process_runner.hpp"
+#include "app/studio/stage_panel.hpp"
 #include "devices/capture/capture_setup.hpp"
 #include "app/studio/versions.hpp"
 #include "core/height/height_session.hpp"
@@ -151,6 +152,8 @@ void MainWindow::createDocks() {
   log_ = new widgets::LogPanel(this);
   capturePanel_ = new CapturePanel(this);
   devicePanel_ = new DevicePanel(this);
+  stagePanel_ = new StagePanel(this);
+  stagePanel_->setDevicePanel(devicePanel_);
   fit_ = new widgets::FitInspector(this);
   capturePanel_->setDomeView(dome_);
   capturePanel_->setDevicePanel(devicePanel_);
@@ -171,12 +174,14 @@ void MainWindow::createDocks() {
   };
   QDockWidget* capture = makeDock(scrolled(capturePanel_), "captureDock", Qt::LeftDockWidgetArea);
   QDockWidget* devices = makeDock(scrolled(devicePanel_), "deviceDock", Qt::LeftDockWidgetArea);
+  QDockWidget* stage = makeDock(scrolled(stagePanel_), "stageDock", Qt::LeftDockWidgetArea);
   QDockWidget* dome = makeDock(dome_, "domeDock", Qt::RightDockWidgetArea);
   QDockWidget* image = makeDock(image_, "imageDock", Qt::RightDockWidgetArea);
   QDockWidget* fit = makeDock(fit_, "fitDock", Qt::RightDockWidgetArea);
   QDockWidget* log = makeDock(log_, "logDock", Qt::BottomDockWidgetArea);
   tabifyDockWidget(session, capture);
   tabifyDockWidget(capture, devices);
+  tabifyDockWidget(devices, stage);
   session->raise();
   splitDockWidget(dome, image, Qt::Horizontal);
   tabifyDockWidget(image, fit);
@@ -341,6 +346,7 @@ void MainWindow::retranslate() {
   dock(QStringLiteral("sessionDock"))->setWindowTitle(tr("Session"));
   dock(QStringLiteral("captureDock"))->setWindowTitle(tr("Capture"));
   dock(QStringLiteral("deviceDock"))->setWindowTitle(tr("Devices"));
+  dock(QStringLiteral("stageDock"))->setWindowTitle(tr("Stage"));
   dock(QStringLiteral("domeDock"))->setWindowTitle(tr("Dome"));
   dock(QStringLiteral("imageDock"))->setWindowTitle(tr("Image"));
   dock(QStringLiteral("fitDock"))->setWindowTitle(tr("Fit Inspector"));

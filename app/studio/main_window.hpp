@@ -6,6 +6,7 @@
 //   Image        the selected condition's HDR image or any EXR (widgets/imageview)
 //   Capture      set up, run, pause, cancel and resume a capture on a rig (CapturePanel)
 //   Devices      the rig's devices, their states, reconnect, the dome's LEDs (DevicePanel)
+//   Stage        the Devices panel's Z stage: position, jog, go to, home, stop, speed, focus, autofocus (StagePanel)
 //   Fit          the Fit Inspector
 // Menus File / Edit (undo stack) / View (dock toggles) / Help (About with versions). Window
 // geometry, dock layout and recent sessions are kept with QSettings.
@@ -36,6 +37,7 @@ namespace md::studio {
 class ProcessRunner;
 class CapturePanel;
 class DevicePanel;
+class StagePanel;
 
 struct StudioOptions {
   QString settings_file;  // INI file for QSettings; empty = the user's default settings
@@ -68,6 +70,7 @@ public:
   ProcessRunner* processRunner() const { return runner_; }
   CapturePanel* capturePanel() const { return capturePanel_; }
   DevicePanel* devicePanel() const { return devicePanel_; }
+  StagePanel* stagePanel() const { return stagePanel_; }
   QMenu* processMenu() const { return processMenu_; }
 
   // The processing steps of the Process menu, run on a worker thread on the open session (as
@@ -134,6 +137,7 @@ private:
   md::widgets::ImageView* image_ = nullptr;
   CapturePanel* capturePanel_ = nullptr;
   DevicePanel* devicePanel_ = nullptr;
+  StagePanel* stagePanel_ = nullptr;
   md::widgets::FitInspector* fit_ = nullptr;
   QList<QDockWidget*> docks_;
   QStringList recent_;

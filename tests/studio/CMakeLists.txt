@@ -11,6 +11,11 @@ microdome_add_gui_test(NAME test_studio SOURCES test_studio.cpp LIBS microdome_s
 microdome_add_gui_test(NAME test_capture_panel SOURCES test_capture_panel.cpp
   LIBS microdome_studio microdome_devices_capture microdome_devices_sim microdome_core_session TIMEOUT 300)
 
+# The Stage panel (jog, keys, go to, stop, autofocus) on the Device panel's small simulated rig
+# (needs GL: xvfb-run -a).
+microdome_add_gui_test(NAME test_stage_panel SOURCES test_stage_panel.cpp
+  LIBS microdome_studio microdome_devices_sim TIMEOUT 300)
+
 # The executable end to end: a screenshot under a display, and the message without one.
 add_test(NAME studio_screenshot
   COMMAND sh -c "rm -f \"$1\" \"$2\" && \"$0\" --settings \"$2\" --screenshot \"$1\" && test -s \"$1\""
