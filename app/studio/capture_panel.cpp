@@ -439,6 +439,14 @@ bool CapturePanel::startCapture() {
   return true;
 }
 
+void CapturePanel::setLiveCamera(md::dev::Camera* camera) {
+#ifdef MICRODOME_HAVE_LIVEVIEW
+  static_cast<md::widgets::LiveView*>(preview_)->setCamera(camera);
+#else
+  (void)camera;
+#endif
+}
+
 void CapturePanel::setEngineOptions(const md::capture::EngineOptions& o) {
   engine_options_ = o;
   const auto& specs = md::capture::engineOptionSpecs();

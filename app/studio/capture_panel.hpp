@@ -32,6 +32,9 @@ class QPushButton;
 class QTableWidget;
 class QToolButton;
 
+namespace md::dev {
+class Camera;
+}
 namespace md::widgets {
 class DomeView;
 class LiveView;
@@ -71,6 +74,8 @@ public:
   // Engine options for the next capture (the CLI's flags; tests shorten the fault waits).
   // The options form (one field per md::capture::engineOptionSpecs() entry) shows them.
   void setEngineOptions(const md::capture::EngineOptions& o);
+  // The camera the live view streams from between captures (the Device panel's; nullptr: none).
+  void setLiveCamera(md::dev::Camera* camera);
   md::capture::EngineOptions engineOptions() const;
 
   // Control. False (with the reason in lastMessage()) when the capture cannot start.

@@ -1,5 +1,7 @@
 #include "app/studio/device_panel.hpp"
 
+#include <algorithm>
+
 #include <QEvent>
 #include <QGridLayout>
 #include <QHBoxLayout>
@@ -41,6 +43,7 @@ Device* DeviceHost::device(int kind) const {
 }
 
 void DeviceHost::destroyDevices() {
+  if (devices_.camera) emit cameraGoing();
   for (Device* d : devices_.all())
     if (d) {
       d->disconnect(this);
@@ -109,6 +112,7 @@ void DeviceHost::load(const QString& rigPath) {
       emit deviceState(int(d->kind()), int(d->state()), QString());
       d->open();
     }
+  if (devices_.camera) emit cameraReady(devices_.camera.get());
 }
 
 void DeviceHost::release() {
@@ -386,6 +390,8 @@ DevicePanel::DevicePanel(QWidget* parent) : QWidget(parent), thread_(new QThread
   host_->moveToThread(thread_);
   connect(thread_, &QThread::finished, thread_, &QObject::deleteLater);
   connect(host_, &DeviceHost::rigLoaded, this, &DevicePanel::onRigLoaded);
+  connect(host_, &DeviceHost::cameraReady, this, [this](md::dev::Camera* c) { emit liveCamera(c); });
+  connect(host_, &DeviceHost::cameraGoing, this, [this] { emit liveCamera(nullptr); }, Qt::BlockingQueuedConnection);
   connect(host_, &DeviceHost::deviceState, this, &DevicePanel::onDeviceState);
   connect(host_, &DeviceHost::domeLevels, this, &DevicePanel::onDomeLevels);
   connect(host_, &DeviceHost::operationFailed, this, [this](const QString& m) {
@@ -449,9 +455,13 @@ DevicePanel::~DevicePanel() {
 }
 
 void DevicePanel::setRigFile(const QString& path) {
+  const bool same = path == rig_file_ && requested_;
   rig_file_ = path;
   if (released_ || !active_) return;  // a capture has the rig; reopen() loads this one
+  if (same) return;                   // that rig is loaded or loading already
+  requested_ = true;
   loaded_ = false;
+  ++pending_loads_;
   const QString p = path;
   DeviceHost* host = host_;
   QMetaObject::invokeMethod(host, [host, p] { host->load(p); }, Qt::QueuedConnection);
@@ -459,6 +469,7 @@ void DevicePanel::setRigFile(const QString& path) {
 
 void DevicePanel::releaseDevices() {
   released_ = true;
+  requested_ = false;
   DeviceHost* host = host_;
   QMetaObject::invokeMethod(host, [host] { host->release(); }, Qt::QueuedConnection);
 }
@@ -516,9 +527,11 @@ void DevicePanel::clearRows() {
 
 void DevicePanel::onRigLoaded(const QList<int>& kinds, const QStringList& names, const QStringList& descriptions,
                               const QString& error) {
+  if (!error.isEmpty()) requested_ = false;  // the same rig may be asked for again
   clearRows();
   levels_.clear();
-  loaded_ = true;
+  pending_loads_ = std::max(0, pending_loads_ - 1);
+  loaded_ = pending_loads_ == 0;  // a later load is still on its way: these devices are about to go
   error_label_->setText(error);
   rig_label_->setText(tr("Rig: %1").arg(rig_file_.isEmpty() ? tr("simulated (default)") : rig_file_));
   for (int i = 0; i < kinds.size(); ++i) {

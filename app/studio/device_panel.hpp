@@ -79,6 +79,11 @@ public:
 signals:
   // One entry per device of the rig: its kind (md::dev::DeviceKind), name, driver and description.
   void rigLoaded(const QList<int>& kinds, const QStringList& names, const QStringList& descriptions, const QString& error);
+  // The rig's camera, opened or opening, for a live view; it stays valid until cameraGoing().
+  void cameraReady(md::dev::Camera* camera);
+  // Emitted before the camera is deleted; DevicePanel takes it with a blocking connection, so every
+  // user of the pointer has let go of it when this returns.
+  void cameraGoing();
   void deviceState(int kind, int state, const QString& message);
   void domeLevels(const QVector<quint16>& levels);
   void released();
@@ -169,6 +174,7 @@ public:
   QString lastMessage(md::dev::DeviceKind kind) const;
   // The levels the dome last confirmed (empty before the first confirmation).
   md::dev::LedLevels domeLevels() const { return levels_; }
+  // The rig last asked for is loaded (its devices may still be opening).
   bool isLoaded() const { return loaded_; }
   // The devices' host, for other panels that drive these devices (the Stage panel): queue calls
   // into its thread with QMetaObject::invokeMethod, connect to its signals.
@@ -176,6 +182,9 @@ public:
 
 signals:
   void released();
+  // The camera for a live view (nullptr: none, or it is about to go). It lives in the devices
+  // thread: call it through QMetaObject::invokeMethod (LiveView does).
+  void liveCamera(md::dev::Camera* camera);
   void stateChanged(md::dev::DeviceKind kind, md::dev::DeviceState state);
   void domeLevelsChanged();
   void rigLoaded();
@@ -204,10 +213,12 @@ private:
 
   QThread* thread_;
   DeviceHost* host_;
+  bool requested_ = false;  // a load of rig_file_ was queued (setRigFile then does nothing for the same path)
   QString rig_file_;
   bool released_ = false;
   bool active_ = false;
   bool loaded_ = false;
+  int pending_loads_ = 0;  // loads queued to the host whose rigLoaded has not come back
   bool dome_view_busy_ = false;
   QHash<int, Row> rows_;
   md::dev::LedLevels levels_;

@@ -160,6 +160,7 @@ void MainWindow::createDocks() {
   devicePanel_->setDomeView(dome_);
   devicePanel_->setRigFile(capturePanel_->rigFile());
   connect(capturePanel_, &CapturePanel::rigFileChanged, devicePanel_, &DevicePanel::setRigFile);
+  connect(devicePanel_, &DevicePanel::liveCamera, capturePanel_, &CapturePanel::setLiveCamera);
   connect(capturePanel_, &CapturePanel::captureFinished, this, &MainWindow::onCaptureFinished);
 
   QDockWidget* session = makeDock(sessionPanel_, "sessionDock", Qt::LeftDockWidgetArea);

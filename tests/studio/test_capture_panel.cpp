@@ -7,12 +7,14 @@
 #include <QDir>
 #include <QDockWidget>
 #include <QFileInfo>
+#include <QLabel>
 #include <QProgressBar>
 #include <QPushButton>
 #include <QSignalSpy>
 #include <QSpinBox>
 #include <QTableWidget>
 #include <QTemporaryDir>
+#include <QThread>
 #include <QTest>
 #include <filesystem>
 #include <fstream>
@@ -26,6 +28,7 @@
 #include "devices/capture/capture_options.hpp"
 #include "devices/capture/capture_setup.hpp"
 #include "widgets/domeview/dome_view.hpp"
+#include "widgets/liveview/live_view.hpp"
 #include "widgets/gui_test_util.hpp"
 
 using md::capture::ConditionStatus;
@@ -272,6 +275,34 @@ TEST_F(CapturePanelTest, ClosingTheWindowDuringACaptureLeavesItResumable) {
   EXPECT_TRUE(md::capture::captureIncomplete(s));
 }
 
+TEST_F(CapturePanelTest, LiveViewStreamsFromTheDevicePanelsCameraAndLetsGoForACapture) {
+  MainWindow w(options);
+  w.show();
+  CapturePanel* p = w.capturePanel();
+  DevicePanel* d = w.devicePanel();
+  p->setRigFile(rig_file);
+  d->activate();
+  auto* live = p->findChild<md::widgets::LiveView*>();
+  ASSERT_NE(live, nullptr);
+  ASSERT_TRUE(waitUntil([&] { return d->isLoaded() && live->camera() != nullptr && live->camera()->isOpen(); }, 30000))
+      << "the Device panel's camera did not reach the live view";
+  // The camera lives in the devices thread; the live view drives it through that thread.
+  EXPECT_NE(live->camera()->thread(), QThread::currentThread());
+  live->startStream();
+  ASSERT_TRUE(waitUntil([&] { return live->displayedFrameCount() >= 3; }, 20000))
+      << "no frames streamed; received " << live->receivedFrameCount() << ", status: "
+      << live->findChild<QLabel*>(QStringLiteral("liveStatus"))->text().toStdString();
+  live->stopStream();
+  ASSERT_TRUE(waitUntil([&] { return !live->camera()->isStreaming(); }, 10000));
+  // A capture takes the devices: the live view lets the camera go first, shows the capture's
+  // frames, and gets the camera back afterwards.
+  setUpCapture(p, "live-S", 0.0);
+  ASSERT_TRUE(p->startCapture()) << p->lastMessage().toStdString();
+  ASSERT_TRUE(waitUntil([&] { return !p->isBusy(); }, 120000)) << "the capture did not finish";
+  EXPECT_EQ(countStatus(p, ConditionStatus::Done), kConditions);
+  ASSERT_TRUE(waitUntil([&] { return live->camera() != nullptr; }, 30000)) << "the camera did not come back";
+}
+
 TEST_F(CapturePanelTest, DevicePanelShowsStatesAndDrivesTheDome) {
   MainWindow w(options);
   w.show();
@@ -281,7 +312,7 @@ TEST_F(CapturePanelTest, DevicePanelShowsStatesAndDrivesTheDome) {
   EXPECT_EQ(d->rigFile(), rig_file);
   d->activate();
   auto allIdle = [&] {
-    return d->hasDevice(DeviceKind::Camera) && d->hasDevice(DeviceKind::LightDome) && d->hasDevice(DeviceKind::Stage) &&
+    return d->isLoaded() && d->hasDevice(DeviceKind::Camera) && d->hasDevice(DeviceKind::LightDome) && d->hasDevice(DeviceKind::Stage) &&
            d->state(DeviceKind::Camera) == DeviceState::Idle && d->state(DeviceKind::LightDome) == DeviceState::Idle &&
            d->state(DeviceKind::Stage) == DeviceState::Idle;
   };

@@ -1,5 +1,6 @@
 #include "widgets/liveview/live_view.hpp"
 
+
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
@@ -14,6 +15,7 @@
 #include <QPainter>
 #include <QPainterPath>
 #include <QPushButton>
+#include <QThread>
 #include <QTimer>
 #include <QVBoxLayout>
 #include <QWheelEvent>
@@ -471,11 +473,11 @@ LiveView::LiveView(QWidget* parent) : QWidget(parent) {
   });
   connect(exposure_, &QDoubleSpinBox::valueChanged, this, [this](double v) {
     if (updating_ || !camera_) return;
-    exposure_request_ = camera_->setExposure_us(v);
+    onCamera([v](md::dev::Camera& c) { return c.setExposure_us(v); }, &exposure_request_);
   });
   connect(gain_, &QDoubleSpinBox::valueChanged, this, [this](double v) {
     if (updating_ || !camera_) return;
-    gain_request_ = camera_->setGain(v);
+    onCamera([v](md::dev::Camera& c) { return c.setGain(v); }, &gain_request_);
   });
 
   watcher_ = new QFutureWatcher<Result>(this);
@@ -510,15 +512,29 @@ LiveView::~LiveView() {
   // A running conversion or snapshot finishes on its own (it holds copies); we stop listening.
   watcher_->disconnect(this);
   snapshot_watcher_->disconnect(this);
-  if (camera_ && started_stream_ && camera_->isStreaming()) camera_->stopStream();
+  if (camera_ && started_stream_ && camera_->isStreaming()) onCamera([](md::dev::Camera& c) { c.stopStream(); return quint64(0); });
   for (const auto& c : connections_) disconnect(c);
 }
 
 QWidget* LiveView::canvas() const { return canvas_; }
 
+void LiveView::onCamera(std::function<quint64(md::dev::Camera&)> fn, quint64* request) {
+  md::dev::Camera* cam = camera_.data();
+  if (!cam) return;
+  if (cam->thread() == QThread::currentThread()) {
+    const quint64 id = fn(*cam);
+    if (request) *request = id;
+    return;
+  }
+  // Another thread owns the camera (the Device contract): queued into it; its answers come back as
+  // signals. The request id is not known here then.
+  if (request) *request = 0;
+  QMetaObject::invokeMethod(cam, [cam, fn = std::move(fn)] { fn(*cam); }, Qt::QueuedConnection);
+}
+
 void LiveView::setCamera(md::dev::Camera* camera) {
   if (camera == camera_.data()) return;
-  if (camera_ && started_stream_ && camera_->isStreaming()) camera_->stopStream();
+  if (camera_ && started_stream_ && camera_->isStreaming()) onCamera([](md::dev::Camera& c) { c.stopStream(); return quint64(0); });
   for (const auto& c : connections_) disconnect(c);
   connections_.clear();
   started_stream_ = false;
@@ -538,6 +554,7 @@ void LiveView::setCamera(md::dev::Camera* camera) {
     connections_ << connect(camera, &Device::opened, this, [this] {
       loadRanges();
       updateControls();
+      if (want_stream_ && !camera_->isStreaming()) startStream();  // a replaced camera streams on
     });
     connections_ << connect(camera, &Device::closed, this, [this] { updateControls(); });
     connections_ << connect(camera, &Device::propertyChanged, this, &LiveView::onPropertyChanged);
@@ -558,8 +575,9 @@ void LiveView::startStream() {
     status_->setText(tr("No open camera"));
     return;
   }
+  want_stream_ = true;
   if (camera_->isStreaming()) return;
-  camera_->startStream(md::dev::StreamOptions{});
+  onCamera([](md::dev::Camera& c) { return c.startStream(md::dev::StreamOptions{}); });
   started_stream_ = true;
   status_->setText(tr("Streaming from %1").arg(camera_->name()));
   start_->setEnabled(false);
@@ -567,8 +585,9 @@ void LiveView::startStream() {
 }
 
 void LiveView::stopStream() {
+  want_stream_ = false;
   if (!camera_) return;
-  camera_->stopStream();
+  onCamera([](md::dev::Camera& c) { c.stopStream(); return quint64(0); });
   started_stream_ = false;
   stop_->setEnabled(false);
 }

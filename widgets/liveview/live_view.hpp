@@ -21,6 +21,7 @@
 #include <QVector>
 #include <QWidget>
 #include <deque>
+#include <functional>
 #include <optional>
 
 #include "devices/api/camera.hpp"
@@ -152,6 +153,10 @@ private:
   void retranslate();
 
   QPointer<md::dev::Camera> camera_;
+  bool want_stream_ = false;  // Start was pressed (and not Stop): a camera that replaces this one streams too
+  // Calls the camera in its own thread (the Device threading contract); *request gets the request
+  // id when that thread is this one. The camera's owner keeps it alive while it is set here.
+  void onCamera(std::function<quint64(md::dev::Camera&)> fn, quint64* request = nullptr);
   QList<QMetaObject::Connection> connections_;
   bool started_stream_ = false;
 
