@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <sstream>
 
 namespace md::cli {
 
@@ -86,6 +87,18 @@ std::string Args::oneOf(const std::string& key, const std::vector<std::string>& 
 void Args::allowOnly(const std::vector<std::string>& known) const {
   for (const auto& [k, v] : opts_)
     if (std::find(known.begin(), known.end(), k) == known.end()) throw UsageError("unknown option --" + k);
+}
+
+cv::Rect Args::rect(const std::string& key, const cv::Rect& fallback, int min_size) const {
+  if (!has(key)) return fallback;
+  const std::string s = get(key);
+  int v[4];
+  char c1 = 0, c2 = 0, c3 = 0;
+  std::istringstream in(s);
+  if (!(in >> v[0] >> c1 >> v[1] >> c2 >> v[2] >> c3 >> v[3]) || c1 != ',' || c2 != ',' || c3 != ',' || v[2] < min_size ||
+      v[3] < min_size || v[0] < 0 || v[1] < 0 || !(in >> std::ws).eof())
+    throw UsageError("--" + key + " expects X,Y,W,H (pixels; W and H at least " + std::to_string(min_size) + "), got '" + s + "'");
+  return {v[0], v[1], v[2], v[3]};
 }
 
 }  // namespace md::cli

@@ -8,6 +8,7 @@
 
 #include "core/util/progress.hpp"
 #include <map>
+#include <opencv2/core/types.hpp>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,9 @@ public:
   const std::vector<std::string>& positional() const { return positional_; }
   // Throws UsageError if an option not in `known` was given.
   void allowOnly(const std::vector<std::string>& known) const;
+  // The value of --key as a pixel rectangle X,Y,W,H (X, Y >= 0; W, H >= min_size), or `fallback`
+  // when it was not given. UsageError "--key expects X,Y,W,H ..." otherwise.
+  cv::Rect rect(const std::string& key, const cv::Rect& fallback = {}, int min_size = 1) const;
 
 private:
   std::map<std::string, std::string> opts_;

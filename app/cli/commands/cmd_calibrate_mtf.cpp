@@ -13,23 +13,13 @@
 namespace md::cli {
 namespace {
 
-cv::Rect parseRoiOption(const std::string& s) {
-  int v[4];
-  char c1, c2, c3;
-  std::istringstream in(s);
-  if (!(in >> v[0] >> c1 >> v[1] >> c2 >> v[2] >> c3 >> v[3]) || c1 != ',' || c2 != ',' || c3 != ',' || v[2] <= 0 ||
-      v[3] <= 0 || v[0] < 0 || v[1] < 0 || !(in >> std::ws).eof())
-    throw UsageError("--roi expects X,Y,W,H (pixels, W and H positive), got '" + s + "'");
-  return {v[0], v[1], v[2], v[3]};
-}
-
 int runCalibrateMtf(const std::vector<std::string>& argv) {
   const Args args(argv, {"json"});
   args.allowOnly({"roi", "pitch-um", "json"});
   if (args.positional().size() != 1) throw UsageError("expected exactly one image file");
   const std::string file = args.positional()[0];
   calibration::SlantedEdgeOptions opt;
-  if (args.has("roi")) opt.roi = parseRoiOption(args.get("roi"));
+  if (args.has("roi")) opt.roi = args.rect("roi");
   if (args.has("pitch-um")) {
     opt.pitch_um = args.number("pitch-um", 0);
     if (!(opt.pitch_um > 0)) throw UsageError("--pitch-um expects a positive pixel pitch in µm");

@@ -35,16 +35,6 @@ std::string usageText() {
          "(exit 130). Exit 3: bad rig, plan or folder; 4: a missing file, the disk or the folder; 5: a device.\n";
 }
 
-cv::Rect parseRoi(const std::string& s) {
-  int v[4];
-  char c1, c2, c3;
-  std::istringstream in(s);
-  if (!(in >> v[0] >> c1 >> v[1] >> c2 >> v[2] >> c3 >> v[3]) || c1 != ',' || c2 != ',' || c3 != ',' || v[2] <= 0 || v[3] <= 0 ||
-      v[0] < 0 || v[1] < 0)
-    throw UsageError("--roi expects X,Y,W,H (pixels, W and H positive), got '" + s + "'");
-  return {v[0], v[1], v[2], v[3]};
-}
-
 // Progress lines on stderr, at most two a second, and every pause.
 class StderrObserver : public capture::CaptureObserver {
 public:
@@ -102,7 +92,7 @@ int runCapture(const std::vector<std::string>& argv) {
   } catch (const InputError& e) {
     throw UsageError("--" + e.field() + " " + e.reason());
   }
-  if (args.has("roi")) eo.roi = parseRoi(args.get("roi"));
+  eo.roi = args.rect("roi", eo.roi);
   if (args.has("z-um")) {
     eo.z_um = args.number("z-um", 0);
     if (!std::isfinite(*eo.z_um)) throw UsageError("--z-um must be a number (micrometres)");

@@ -23,16 +23,6 @@ namespace {
 namespace fs = std::filesystem;
 using namespace md::focus;
 
-cv::Rect parseRoi(const std::string& s) {
-  int v[4];
-  char c1, c2, c3;
-  std::istringstream in(s);
-  if (!(in >> v[0] >> c1 >> v[1] >> c2 >> v[2] >> c3 >> v[3]) || c1 != ',' || c2 != ',' || c3 != ',' || v[2] < 8 || v[3] < 8 ||
-      v[0] < 0 || v[1] < 0)
-    throw UsageError("--roi expects X,Y,W,H (pixels, W and H at least 8), got '" + s + "'");
-  return {v[0], v[1], v[2], v[3]};
-}
-
 double peakRssMb() {
   std::FILE* f = std::fopen("/proc/self/status", "r");
   double kb = 0;
@@ -97,7 +87,7 @@ int runAuto(const std::vector<std::string>& argv) {
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional()[0] + "'");
   AutofocusOptions o;
   o.measure = *parseMeasure(args.oneOf("measure", {"tenengrad", "laplacian", "brenner"}, measureName(kDefaultMeasure)));
-  if (args.has("roi")) o.roi = parseRoi(args.get("roi"));
+  o.roi = args.rect("roi", o.roi, 8);
   if (args.has("start-um")) o.start_um = args.number("start-um", 0);
   o.range_um = args.number("range-um", o.range_um);
   o.max_frames = int(args.integer("max-frames", o.max_frames));
