@@ -57,6 +57,13 @@ void MergeOptions::validate() const {
 
 MergeResult mergeBracketWithDarks(const std::vector<cv::Mat>& frames16, const std::vector<double>& exposures_us,
                                   const MergeOptions& opt, const std::vector<cv::Mat>& darks32) {
+  MergeResult res;
+  mergeBracketInto(frames16, exposures_us, opt, darks32, res);
+  return res;
+}
+
+void mergeBracketInto(const std::vector<cv::Mat>& frames16, const std::vector<double>& exposures_us, const MergeOptions& opt,
+                      const std::vector<cv::Mat>& darks32, MergeResult& res) {
   opt.validate();
   const std::string w = where(opt);
   if (frames16.empty()) throw InputError(w, "frames", "no frames to merge");
@@ -87,16 +94,6 @@ MergeResult mergeBracketWithDarks(const std::vector<cv::Mat>& frames16, const st
     }
   }
   const double fullScale = opt.sensor.full_well_dn();
-  double maxRaw = 0;
-  for (const auto& f : frames16) {
-    double mn, mx;
-    cv::minMaxLoc(f.reshape(1), &mn, &mx);
-    maxRaw = std::max(maxRaw, mx);
-  }
-  if (maxRaw > fullScale)
-    throw InputError(w, "frames",
-                     "raw value " + fmt(maxRaw, 6) + " exceeds the " + std::to_string(opt.sensor.bit_depth) +
-                         "-bit full scale " + fmt(fullScale, 6) + ": wrong bit depth in the sensor model?");
 
   // Sort exposures ascending.
   const size_t n = frames16.size();
@@ -117,9 +114,14 @@ MergeResult mergeBracketWithDarks(const std::vector<cv::Mat>& frames16, const st
   const double read2 = opt.sensor.read_noise_dn * opt.sensor.read_noise_dn;
   const double black = opt.sensor.black_level_dn;
 
-  MergeResult res;
+  // The buffers of `res` are reused when they have the size and type (no new pages to fault in).
   res.image.create(size, CV_32FC(nch));
-  res.valid_exposures = cv::Mat(size, CV_8U, cv::Scalar(255));
+  res.valid_exposures.create(size, CV_8U);
+  res.valid_exposures.setTo(cv::Scalar(255));
+  res.dynamic_range_db = 0;
+  res.invalid_fraction = 0;
+  res.warnings.clear();
+  res.ratio_checks.clear();
   float* out = res.image.ptr<float>();
   uint8_t* valid = res.valid_exposures.ptr<uint8_t>();
 
@@ -147,6 +149,7 @@ MergeResult mergeBracketWithDarks(const std::vector<cv::Mat>& frames16, const st
   const int bands = int(std::min<size_t>(px_total, 64));
   std::vector<double> bandMax(size_t(bands), 0.0), bandMin(size_t(bands), std::numeric_limits<double>::infinity());
   std::vector<size_t> bandInvalid(size_t(bands), 0);
+  std::vector<int> bandRawMax(size_t(bands), 0);
   std::array<float, kMaxBracket> tf{}, invt{}, t2{};
   for (size_t k = 0; k < n; ++k) {
     tf[k] = float(t[k]);
@@ -162,40 +165,53 @@ MergeResult mergeBracketWithDarks(const std::vector<cv::Mat>& frames16, const st
     for (int b = br.start; b < br.end; ++b) {
       const size_t e0 = px_total * size_t(b) / size_t(bands) * size_t(nch), e1 = px_total * size_t(b + 1) / size_t(bands) * size_t(nch);
       double maxValid = 0, minValid = std::numeric_limits<double>::infinity();
+      int rawMax = 0;
       for (size_t c0 = e0; c0 < e1; c0 += kChunk) {
         const size_t m = std::min(kChunk, e1 - c0);
         std::fill_n(x0.begin(), m, 0.0f);
         std::fill_n(sw.begin(), m, 0.0f);
         std::fill_n(swx.begin(), m, 0.0f);
         std::fill_n(nv.begin(), m, 0);
-        for (size_t k = 0; k < n; ++k) {
+        // The dark offset as a functor, so that each loop is compiled once with and once without
+        // a dark frame and has no test inside.
+        auto passes = [&](size_t k, auto dark) {
           const uint16_t* r = rp[k] + c0;
-          const float* d = dp[k] ? dp[k] + c0 : nullptr;
           const float it = invt[k];
+          const bool first = k == 0;
+          int rm = 0;
+          for (size_t j = 0; j < m; ++j) rm = std::max(rm, int(r[j]));
+          rawMax = std::max(rawMax, rm);
           for (size_t j = 0; j < m; ++j) {
             const float rv = float(r[j]);
-            const float sg = rv - (d ? d[j] : blackF);
+            const float sg = rv - dark(j);
             const bool unsat = rv < satF;
             const bool ok = unsat && sg >= minF;
             x0[j] = ok ? sg * it : x0[j];
             nv[j] += ok ? 1 : 0;
             // The fallback: the longest unsaturated exposure, else the shortest one (a lower bound).
-            fb[j] = (k == 0 || unsat) ? std::max(sg, 0.0f) * it : fb[j];
+            fb[j] = (first || unsat) ? std::max(sg, 0.0f) * it : fb[j];
           }
-        }
-        for (size_t k = 0; k < n; ++k) {
+        };
+        auto weights = [&](size_t k, auto dark) {
           const uint16_t* r = rp[k] + c0;
-          const float* d = dp[k] ? dp[k] + c0 : nullptr;
           const float it = invt[k], tk = tf[k], tk2 = t2[k];
           for (size_t j = 0; j < m; ++j) {
             const float rv = float(r[j]);
-            const float sg = rv - (d ? d[j] : blackF);
+            const float sg = rv - dark(j);
             const bool ok = rv < satF && sg >= minF;
             const float var = std::max(x0[j] * tk, 0.0f) * invGain + varFloor;
             const float wk = ok ? tk2 / var : 0.0f;
             sw[j] += wk;
             swx[j] += wk * (sg * it);
           }
+        };
+        for (size_t k = 0; k < n; ++k) {
+          if (dp[k]) passes(k, [d = dp[k] + c0](size_t j) { return d[j]; });
+          else passes(k, [blackF](size_t) { return blackF; });
+        }
+        for (size_t k = 0; k < n; ++k) {
+          if (dp[k]) weights(k, [d = dp[k] + c0](size_t j) { return d[j]; });
+          else weights(k, [blackF](size_t) { return blackF; });
         }
         for (size_t j = 0; j < m; ++j) {
           const float value = nv[j] > 0 ? swx[j] / sw[j] : fb[j];
@@ -216,8 +232,14 @@ MergeResult mergeBracketWithDarks(const std::vector<cv::Mat>& frames16, const st
       bandMax[size_t(b)] = maxValid;
       bandMin[size_t(b)] = minValid;
       bandInvalid[size_t(b)] = invalidPixels;
+      bandRawMax[size_t(b)] = rawMax;
     }
   });
+  const double maxRaw = double(*std::max_element(bandRawMax.begin(), bandRawMax.end()));
+  if (maxRaw > fullScale)
+    throw InputError(w, "frames",
+                     "raw value " + fmt(maxRaw, 6) + " exceeds the " + std::to_string(opt.sensor.bit_depth) +
+                         "-bit full scale " + fmt(fullScale, 6) + ": wrong bit depth in the sensor model?");
   double maxValid = 0, minValid = std::numeric_limits<double>::infinity();
   size_t invalidPixels = 0;
   for (int b = 0; b < bands; ++b) {
@@ -330,7 +352,6 @@ MergeResult mergeBracketWithDarks(const std::vector<cv::Mat>& frames16, const st
   if (res.invalid_fraction > 0.5 && !opt.dark_bracket)
     res.warnings.push_back(w + ": " + fmt(100 * res.invalid_fraction, 3) +
                            " % of pixels have no valid exposure (all saturated or too dark)");
-  return res;
 }
 
 MergeResult mergeBracket(const std::vector<cv::Mat>& frames16, const std::vector<double>& exposures_us,

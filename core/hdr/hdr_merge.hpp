@@ -70,6 +70,10 @@ MergeResult mergeBracket(const std::vector<cv::Mat>& frames16, const std::vector
 // full offset to subtract from that exposure's raw values). Empty vector: black_level_dn is subtracted.
 MergeResult mergeBracketWithDarks(const std::vector<cv::Mat>& frames16, const std::vector<double>& exposures_us,
                                   const MergeOptions& opt, const std::vector<cv::Mat>& darks32);
+// Same, into `out`, whose image and valid_exposures buffers are reused when they have the size and
+// type: a worker that merges condition after condition allocates (and faults in) the memory once.
+void mergeBracketInto(const std::vector<cv::Mat>& frames16, const std::vector<double>& exposures_us, const MergeOptions& opt,
+                      const std::vector<cv::Mat>& darks32, MergeResult& out);
 
 // Statistics of one mergeSession run.
 struct SessionMergeStats {

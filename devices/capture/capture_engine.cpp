@@ -140,6 +140,7 @@ struct CaptureEngine::Impl {
   std::deque<Job> queue;
   bool worker_busy = false, worker_stop = false, worker_retry = false;
   std::string worker_error;  // a failed write (the job stays at the front)
+  hdr::MergeResult merged;   // the worker's merge buffers, reused condition after condition
 
   Impl(CaptureEngine& e, dev::RigDevices& d, Session& s, EngineOptions opt, CaptureObserver* ob, dev::SimWorld* w)
       : self(e), dev(d), S(s), o(std::move(opt)), obs(ob), sim(w) {}
@@ -406,7 +407,8 @@ struct CaptureEngine::Impl {
         hdr::MergeOptions m = merge_opt;
         m.condition = job.c->id;
         m.dark_bracket = job.c->kind == ConditionKind::Dark;
-        const hdr::MergeResult mr = hdr::mergeBracket(job.frames, job.exposures, m);
+        hdr::mergeBracketInto(job.frames, job.exposures, m, {}, merged);
+        const hdr::MergeResult& mr = merged;
         for (const auto& w : mr.warnings) log::warning("hdr", job.c->id + ": " + w);
         HdrInfo info;
         info.condition = job.c->id;

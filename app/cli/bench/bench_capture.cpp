@@ -82,8 +82,9 @@ void BM_Capture_HdrMerge(benchmark::State& state) {
   md::hdr::MergeOptions o;
   o.sensor.black_level_dn = 32;
   o.check_exposures = state.range(1) != 0;
+  md::hdr::MergeResult r;  // reused, as the capture engine's worker does
   for (auto _ : state) {
-    auto r = md::hdr::mergeBracket(frames, ex, o);
+    md::hdr::mergeBracketInto(frames, ex, o, {}, r);
     benchmark::DoNotOptimize(r.image.data);
   }
   // What the simulated camera and dome take for one condition of this bracket: exposures, an 8 ms
