@@ -8,6 +8,7 @@
 #include "command.hpp"
 #include "core/util/error.hpp"
 #include "core/util/log.hpp"
+#include "devices/api/device.hpp"
 #include "microdome/version.hpp"
 
 namespace {
@@ -91,6 +92,9 @@ int main(int argc, char** argv) {
   } catch (const md::IoError& e) {
     std::cerr << "microdome " << cmd->name << ": error: " << e.what() << "\n";
     return md::cli::kIo;
+  } catch (const md::dev::DeviceFailure& e) {
+    std::cerr << "microdome " << cmd->name << ": device error: " << e.what() << "\n";
+    return md::cli::kDevice;
   } catch (const std::exception& e) {
     std::cerr << "microdome " << cmd->name << ": error: " << e.what() << "\n";
     return md::cli::kFailure;

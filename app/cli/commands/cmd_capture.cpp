@@ -106,22 +106,17 @@ int runCapture(const std::vector<std::string>& argv) {
 
   ensureApp();
   capture::PreparedCapture pc;
-  try {
-    if (resume) {
-      pc = capture::prepareResume(args.get("resume"), scale);
-    } else {
-      capture::CaptureRequest req;
-      req.rig_file = args.get("rig", "");
-      req.out = args.get("out");
-      req.plan = args.get("plan", "standard");
-      req.name = args.get("name", "");
-      req.description = args.get("description", "");
-      req.time_scale = scale;
-      pc = capture::prepareCapture(req);
-    }
-  } catch (const dev::DeviceFailure& e) {
-    std::cerr << "microdome capture: error: " << e.what() << "\n";
-    return kDevice;
+  if (resume) {
+    pc = capture::prepareResume(args.get("resume"), scale);
+  } else {
+    capture::CaptureRequest req;
+    req.rig_file = args.get("rig", "");
+    req.out = args.get("out");
+    req.plan = args.get("plan", "standard");
+    req.name = args.get("name", "");
+    req.description = args.get("description", "");
+    req.time_scale = scale;
+    pc = capture::prepareCapture(req);
   }
   const std::string dir = pc.session->dir().string();
   std::cerr << "capture: " << pc.session->plan().conditions.size() << " conditions into " << dir

@@ -99,20 +99,15 @@ int runAuto(const std::vector<std::string>& argv) {
   } catch (const InputError& e) {
     throw UsageError(e.what());
   }
-  try {
-    FocusRig rig(args.get("rig", ""), timeScale(args));
-    const AutofocusResult r = autofocus(rig.devices, o, rig.sim);
-    Json doc = r.toJson();
-    if (rig.sim) {
-      doc["sim"] = Json{{"focus_z_um", rig.sim->sceneOptions().focus_z_um}, {"error_um", r.z_um - rig.sim->sceneOptions().focus_z_um}};
-    }
-    std::cerr << "focus: z = " << r.z_um << " um after " << r.frames << " frames (" << r.measure << ", " << r.wall_s << " s)\n";
-    if (args.has("json")) std::cout << doc.dump(2) << "\n";
-    else std::cout << r.z_um << "\n";
-  } catch (const dev::DeviceFailure& e) {
-    std::cerr << "microdome focus auto: device error: " << e.what() << "\n";
-    return kDevice;
+  FocusRig rig(args.get("rig", ""), timeScale(args));
+  const AutofocusResult r = autofocus(rig.devices, o, rig.sim);
+  Json doc = r.toJson();
+  if (rig.sim) {
+    doc["sim"] = Json{{"focus_z_um", rig.sim->sceneOptions().focus_z_um}, {"error_um", r.z_um - rig.sim->sceneOptions().focus_z_um}};
   }
+  std::cerr << "focus: z = " << r.z_um << " um after " << r.frames << " frames (" << r.measure << ", " << r.wall_s << " s)\n";
+  if (args.has("json")) std::cout << doc.dump(2) << "\n";
+  else std::cout << r.z_um << "\n";
   return kOk;
 }
 
@@ -145,16 +140,11 @@ int runStack(const std::vector<std::string>& argv) {
   } catch (const InputError& e) {
     throw UsageError(e.what());
   }
-  try {
-    FocusRig rig(args.get("rig", ""), timeScale(args));
-    o.progress = [](double f, const std::string& t) { std::cerr << "focus stack: " << int(std::round(100 * f)) << " % " << t << "\n"; };
-    const StackReport r = captureStack(rig.devices, o, rig.sim);
-    if (args.has("json")) std::cout << r.toJson().dump(2) << "\n";
-    else std::cout << r.dir.string() << "\n";
-  } catch (const dev::DeviceFailure& e) {
-    std::cerr << "microdome focus stack: device error: " << e.what() << "\n";
-    return kDevice;
-  }
+  FocusRig rig(args.get("rig", ""), timeScale(args));
+  o.progress = [](double f, const std::string& t) { std::cerr << "focus stack: " << int(std::round(100 * f)) << " % " << t << "\n"; };
+  const StackReport r = captureStack(rig.devices, o, rig.sim);
+  if (args.has("json")) std::cout << r.toJson().dump(2) << "\n";
+  else std::cout << r.dir.string() << "\n";
   return kOk;
 }
 
