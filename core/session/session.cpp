@@ -356,8 +356,7 @@ std::vector<SessionProblem> Session::check() const {
   for (const char* sub : kSubdirs) {
     std::error_code ec;
     for (const auto& f : fs::directory_iterator(dir_ / sub, ec))
-      if (f.path().filename().string().rfind(".", 0) == 0 &&
-          f.path().filename().string().find(".tmp-") != std::string::npos)
+      if (isAtomicWriteTemporary(f.path()))
         out.push_back({rel(f.path()), {}, "temporary file left by an interrupted write (safe to delete)"});
   }
   return out;

@@ -122,6 +122,11 @@ void writeFileAtomicWith(const fs::path& path, const std::function<void(const fs
   fsyncPath(path.parent_path().empty() ? fs::path(".") : path.parent_path(), true);
 }
 
+bool isAtomicWriteTemporary(const fs::path& path) {
+  const std::string n = path.filename().string();
+  return n.rfind('.', 0) == 0 && n.find(".tmp-") != std::string::npos;
+}
+
 void appendLineDurable(const fs::path& path, std::string_view line) {
   checkSpace(path, line.size() + 1);
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);

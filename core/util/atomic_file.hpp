@@ -19,6 +19,10 @@ void writeFileAtomic(const std::filesystem::path& path, std::string_view bytes);
 void writeFileAtomicWith(const std::filesystem::path& path,
                          const std::function<void(const std::filesystem::path& tmp)>& writer);
 
+// True for the temporary file an atomic write makes beside its target (".<name>.tmp-<pid>-<n>"): one
+// that is still there was left by an interrupted write and never became a file.
+bool isAtomicWriteTemporary(const std::filesystem::path& path);
+
 // Appends one line to `path` and fsyncs it (the session journal). Creates the file if needed.
 void appendLineDurable(const std::filesystem::path& path, std::string_view line);
 

@@ -525,7 +525,7 @@ struct CaptureEngine::Impl {
       std::error_code ec;
       for (const auto& f : fs::directory_iterator(S.dir() / sub, ec)) {
         const std::string n = f.path().filename().string();
-        if (n.rfind('.', 0) == 0 && n.find(".tmp-") != std::string::npos) {
+        if (isAtomicWriteTemporary(f.path())) {
           fs::remove(f.path(), ec);
           log::info("capture", "removed " + (S.dir() / sub / n).string() + " (an interrupted write)");
         }

@@ -154,8 +154,7 @@ bool unfinishedStart(const fs::path& dir) {
 
 // The probe and the temporary files of atomic writes that a killed start can leave.
 bool leftByAStart(const fs::path& p) {
-  const std::string n = p.filename().string();
-  return n == ".write-test" || (n.rfind('.', 0) == 0 && n.find(".tmp-") != std::string::npos);
+  return p.filename() == ".write-test" || isAtomicWriteTemporary(p);
 }
 
 // Refuses an existing folder and proves the parent writable by creating the folder.
