@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "core/sim/targets.hpp"
 #include "core/util/error.hpp"
 
 namespace md::sim {
@@ -26,6 +27,10 @@ const PresetInfo kPresets[] = {
     {"roughness-s2", "isotropic random surface, Ra 0.4 µm (one material: nickel)", 0.4},
     {"roughness-s3", "isotropic random surface, Ra 0.8 µm (one material: nickel)", 0.8},
     {"roughness-s4", "isotropic random surface, Ra 3.2 µm (one material: nickel)", 3.2},
+    {"chrome-ball", "calibration target: a polished chrome ball on a matte black stage (light positions, stray light)", 0},
+    {"white-target", "calibration target: a flat diffuse white target (stage normal, LED intensities, flat field)", 0},
+    {"colorchecker", "calibration target: a ColorChecker Classic, 24 Lambertian patches (colour)", 0},
+    {"slanted-edge", "calibration target: an etched slanted edge, about 5 degrees from vertical (resolution, PSF)", 0},
 };
 // FNV-1a: a platform-independent hash (std::hash is not).
 unsigned fnv1a(const std::string& s) {
@@ -402,7 +407,13 @@ Sample makeSample(const SampleSpec& spec) {
   else if (p == "banknote") makeBanknote(s, g, rng);
   else if (p == "printout") makePrintout(s, g, rng);
   else if (p == "leather") makeLeather(s, g, rng);
-  else makeRoughness(s, g, rng, presetTargetRa_um(p));
+  else if (p == "chrome-ball" || p == "white-target" || p == "colorchecker" || p == "slanted-edge") {
+    const TargetGrid tg{g.n, g.m, g.size, g.pitch};
+    if (p == "chrome-ball") makeChromeBall(s, tg, rng);
+    else if (p == "white-target") makeWhiteTarget(s, tg, rng);
+    else if (p == "colorchecker") makeColorChecker(s, tg, rng);
+    else makeSlantedEdge(s, tg, rng);
+  } else makeRoughness(s, g, rng, presetTargetRa_um(p));
   if (!spec.material_override.empty()) {
     s.materials = {merlMaterial(spec.material_override)};
     s.material_id.setTo(0);
@@ -444,7 +455,7 @@ Json Sample::toJson() const {
   const Stats st = stats();
   Json mats = Json::array();
   for (const auto& m : materials) mats.push_back(m.name);
-  return {{"preset", spec.preset},
+  Json doc = {{"preset", spec.preset},
           {"seed", spec.seed},
           {"size", spec.size},
           {"pixel_pitch_um", spec.pixel_pitch_um},
@@ -457,6 +468,27 @@ Json Sample::toJson() const {
           {"materials", mats},
           {"material_override", spec.material_override},
           {"description", presetDescription(spec.preset)}};
+  // The calibration targets' geometry, in field pixels (without the margin).
+  if (spec.preset == "chrome-ball") {
+    const BallTruth b = chromeBallTruth(spec);
+    doc["target"] = {{"kind", "chrome-ball"},
+                     {"center_px", {b.cx_px - spec.margin_px, b.cy_px - spec.margin_px}},
+                     {"radius_px", b.radius_px},
+                     {"radius_um", b.radius_um},
+                     {"center_height_um", b.radius_um}};
+  } else if (spec.preset == "slanted-edge") {
+    doc["target"] = {{"kind", "slanted-edge"}, {"angle_from_vertical_deg", slantedEdgeAngleDeg(spec)}};
+  } else if (spec.preset == "colorchecker") {
+    Json patches = Json::array();
+    for (int i = 0; i < 24; ++i) {
+      const cv::Rect r = colorCheckerPatchRect(spec, i);
+      patches.push_back({{"index", i + 1}, {"rect_px", {r.x - spec.margin_px, r.y - spec.margin_px, r.width, r.height}}});
+    }
+    doc["target"] = {{"kind", "colorchecker"}, {"patches", patches}};
+  } else if (spec.preset == "white-target") {
+    doc["target"] = {{"kind", "white-target"}, {"albedo", 0.8}};
+  }
+  return doc;
 }
 
 }  // namespace md::sim

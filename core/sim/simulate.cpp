@@ -34,6 +34,7 @@ void SimOptions::validate() const {
   sensor.validate();
   drift.validate();
   defocus.validate();
+  rig_perturbation.validate();
   if (point_lights == 0 || point_lights < -1) throw InputError("simulate", "lights", "must be 'all' or a positive count");
   if (!(led_intensity_spread >= 0 && led_intensity_spread < 0.5))
     throw InputError("simulate", "led_intensity_spread", "must be in [0, 0.5)");
@@ -56,6 +57,7 @@ Json SimOptions::toJson() const {
                        {"depth_of_field_um", defocus.depth_of_field_um}, {"sigma_px_per_um", defocus.sigma_px_per_um}}},
           {"led_intensity_spread", led_intensity_spread},
           {"led_colour_spread", led_colour_spread},
+          {"rig_perturbation", rig_perturbation.toJson()},
           {"pixel_pitch_um", pixel_pitch_um},
           {"material_override", material_override},
           {"keep_frames", keep_frames}};
@@ -74,6 +76,7 @@ Rig simulatedRig(int size, unsigned long long seed, const SimOptions& opt) {
     const double u = (double(rng() >> 11) + 0.5) / 9007199254740992.0, v = (double(rng() >> 11) + 0.5) / 9007199254740992.0;
     return std::sqrt(-2 * std::log(u)) * std::cos(2 * 3.14159265358979323846 * v);
   };
+  if (opt.rig_perturbation.enabled()) return rig;
   for (auto& l : rig.lights) {
     const double b = std::max(0.5, 1.0 + opt.led_intensity_spread * normal());
     for (int c = 0; c < 3; ++c) l.intensity_rgb[c] = b * std::max(0.5, 1.0 + opt.led_colour_spread * normal());
@@ -81,13 +84,18 @@ Rig simulatedRig(int size, unsigned long long seed, const SimOptions& opt) {
   return rig;
 }
 
+RigTruth simulatedRigTruth(int size, unsigned long long seed, const SimOptions& opt) {
+  return makeRigTruth(simulatedRig(size, seed, opt), opt.rig_perturbation);
+}
+
 namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 int marginFor(const SimOptions& opt, int size, const cv::Mat* height = nullptr) {
-  if (!opt.drift.enabled() && !opt.defocus.enabled) return 0;
-  double m = 0;
+  const int psf = psfMargin(simulatedRigTruth(size, 1, opt));
+  if (!opt.drift.enabled() && !opt.defocus.enabled) return psf;
+  double m = psf;
   if (opt.drift.enabled()) {
     const double halfDiag = size * 0.7072;
     m += opt.drift.max_px + opt.drift.max_rotation_deg * 3.14159265358979323846 / 180.0 * halfDiag + 6.0;
@@ -113,7 +121,7 @@ std::vector<int> spreadLeds(int K, int N) {
 
 }  // namespace
 
-void writeGroundTruth(Session& s, const Sample& sample, const Json& driftDoc) {
+void writeGroundTruth(Session& s, const Sample& sample, const Json& driftDoc, const RigTruth* truth) {
   const fs::path gt = s.groundTruthDir();
   std::error_code ec;
   fs::create_directories(gt, ec);
@@ -144,6 +152,7 @@ void writeGroundTruth(Session& s, const Sample& sample, const Json& driftDoc) {
                  {"materials", mats}});
   writeJsonFile(gt / "sample.json", sample.toJson());
   writeJsonFile(gt / "drift.json", driftDoc);
+  if (truth && truth->perturbed()) writeJsonFile(gt / "rig_truth.json", truth->toJson());
 }
 
 SimReport simulateSession(const fs::path& out_dir, const std::string& preset, int size, unsigned long long seed,
@@ -183,12 +192,14 @@ SimReport simulateSession(const fs::path& out_dir, const std::string& preset, in
   sampleDoc["name"] = "simulated " + preset;
   sampleDoc["simulated"] = true;
   sampleDoc["margin_px"] = spec.margin_px;
+  sampleDoc["rig_perturbation_seed"] = opt.rig_perturbation.seed;
   std::optional<Session> sess;
   if (fs::exists(out_dir / "session.json")) {
     sess.emplace(Session::open(out_dir));
     const Json& sd = sess->sample();
     if (!sd.is_object() || sd.value("preset", "") != preset || sd.value("seed", 0ull) != seed || sd.value("size", 0) != size ||
-        sd.value("material_override", std::string()) != opt.material_override)
+        sd.value("material_override", std::string()) != opt.material_override ||
+        sd.value("rig_perturbation_seed", 0ull) != opt.rig_perturbation.seed)
       throw InputError((out_dir / "session.json").string(), "sample",
                        "this folder holds a different simulation (preset " + sd.value("preset", std::string("?")) +
                            ", seed " + std::to_string(sd.value("seed", 0ull)) + ", size " +
@@ -243,7 +254,9 @@ SimReport simulateSession(const fs::path& out_dir, const std::string& preset, in
     dconds[c.id] = {{"dx_px", d.dx_px}, {"dy_px", d.dy_px}, {"rotation_deg", d.rotation_deg}, {"time_s", c.time_s}};
   }
   driftDoc["conditions"] = dconds;
-  writeGroundTruth(S, sample, driftDoc);
+  // The rig the light really comes from: the session's rig unless the rig is perturbed.
+  const RigTruth truth = makeRigTruth(rig, opt.rig_perturbation);
+  writeGroundTruth(S, sample, driftDoc, &truth);
 
   // ---- what is left to do ----
   std::vector<const LightCondition*> todo;
@@ -257,7 +270,7 @@ SimReport simulateSession(const fs::path& out_dir, const std::string& preset, in
     return rep;
   }
 
-  const Renderer renderer(sample, rig, opt.render);
+  const Renderer renderer(sample, truth.stage_frame, opt.render);
   const size_t K = rig.lights.size();
   const cv::Size field(size, size);
   std::map<std::string, int> planIndex;
@@ -357,7 +370,9 @@ SimReport simulateSession(const fs::path& out_dir, const std::string& preset, in
     checkCancel();
     auto t = Clock::now();
     cv::Mat img = opt.defocus.enabled ? applyDefocus(padded, sample.height_um, opt.defocus) : padded;
+    img = applyPsf(img, truth);
     img = warpToFrame(img, spec.margin_px, field, drift.at(c.time_s));
+    applyCameraResponse(img, truth);
     rep.render_seconds += since(t);
     t = Clock::now();
     Job job{&c, plan.exposuresFor(c), {}};

@@ -12,6 +12,7 @@
 #include "core/session/session.hpp"
 #include "core/sim/effects.hpp"
 #include "core/sim/render.hpp"
+#include "core/sim/rig_truth.hpp"
 #include "core/sim/sample.hpp"
 #include "core/sim/sensor.hpp"
 #include "core/util/progress.hpp"
@@ -27,6 +28,10 @@ struct SimOptions {
   DefocusOptions defocus;
   double led_intensity_spread = 0.03;  // coefficient of variation of the LEDs' brightness
   double led_colour_spread = 0.01;     // per-channel relative variation of the LEDs' colour
+  // A rig that needs calibrating (seed != 0): the session records the nominal rig, the renderer
+  // uses the perturbed truth (LED positions, stage tilt, intensities, PSF, colour mixing,
+  // vignetting; ground_truth/rig_truth.json). The LED spreads above then do not apply.
+  RigPerturbation rig_perturbation;
   double pixel_pitch_um = 0.62;
   std::string material_override;       // MERL material replacing the preset's materials ("" = none)
   bool keep_frames = false;            // also write frames/ (large)
@@ -46,14 +51,18 @@ struct SimReport {
   std::vector<std::string> warnings;
 };
 
-// The rig a simulated session uses: the default 374-LED dome, LED brightness/colour spread drawn
-// from `seed`, camera size x size at the given pitch.
+// The rig a simulated session records: the default 374-LED dome, camera size x size at the given
+// pitch, and LED brightness/colour spread drawn from `seed` (none when the rig is perturbed: the
+// nominal rig then has every LED at 1).
 Rig simulatedRig(int size, unsigned long long seed, const SimOptions& opt = {});
+// The rig's true state for these options (unperturbed: equal to simulatedRig).
+RigTruth simulatedRigTruth(int size, unsigned long long seed, const SimOptions& opt = {});
 
 // Writes ground_truth/ (normals.exr, height_um.exr, material_ids.png, albedo.exr, materials.json,
 // sample.json, drift.json = `driftDoc`) of the sample's field into the session. Used by `simulate` and
 // by captures on the simulated rig.
-void writeGroundTruth(Session& s, const Sample& sample, const Json& driftDoc);
+// With a perturbed `truth`, also ground_truth/rig_truth.json.
+void writeGroundTruth(Session& s, const Sample& sample, const Json& driftDoc, const RigTruth* truth = nullptr);
 
 // Creates (or resumes) the session in `out_dir`. A folder holding a different simulation (preset,
 // seed, size) is refused with InputError. Throws md::Cancelled when `cancel` fires (what was

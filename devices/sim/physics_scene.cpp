@@ -7,6 +7,7 @@
 
 #include "core/sim/effects.hpp"
 #include "core/sim/render.hpp"
+#include "core/sim/rig_truth.hpp"
 #include "core/sim/sample.hpp"
 #include "core/sim/sensor.hpp"
 #include "core/sim/simulate.hpp"
@@ -19,6 +20,7 @@ struct PhysicsScene::Impl {
   PhysicsSceneOptions o;
   md::sim::Sample sample;
   md::Rig rig;
+  md::sim::RigTruth truth;
   std::unique_ptr<md::sim::Renderer> renderer;
   md::sim::SensorOptions sensor;
   md::sim::DefocusOptions defocus;
@@ -69,9 +71,11 @@ struct PhysicsScene::Impl {
     md::sim::DefocusOptions d = defocus;
     d.stage_z_um = stage_z_um;
     cv::Mat img = d.enabled && blur ? md::sim::applyDefocus(padded, sample.height_um, d) : padded;
+    img = md::sim::applyPsf(img, truth);
     const md::sim::DriftSample ds = o.drift_max_px > 0 ? drift.at(t_s) : md::sim::DriftSample{};
     cv::Mat out = md::sim::warpToFrame(img, sample.spec.margin_px, cv::Size(o.size, o.size), ds);
     if (out.datastart == last_sum.datastart) out = out.clone();  // an exact crop of the kept sum: callers may scale it
+    md::sim::applyCameraResponse(out, truth);  // colour mixing and vignetting of a perturbed rig
     return out;
   }
 };
@@ -98,12 +102,18 @@ PhysicsScene::PhysicsScene(const PhysicsSceneOptions& options) : impl_(std::make
   s.defocus.depth_of_field_um = options.depth_of_field_um;
   s.defocus.sigma_px_per_um = options.sigma_px_per_um;
   s.defocus.validate();
-  spec.margin_px = options.margin_px >= 0 ? options.margin_px : static_cast<int>(std::ceil(options.drift_max_px)) + 8;
-  s.sample = md::sim::makeSample(spec);
+  simopt.rig_perturbation.seed = options.perturbed_rig_seed;
+  simopt.rig_perturbation.stage_tilt_deg = options.stage_tilt_deg;
+  simopt.rig_perturbation.numerical_aperture = options.numerical_aperture;
+  simopt.rig_perturbation.validate();
   s.rig = md::sim::simulatedRig(options.size, options.seed, simopt);
+  s.truth = md::sim::makeRigTruth(s.rig, simopt.rig_perturbation);
+  spec.margin_px = options.margin_px >= 0 ? options.margin_px
+                                          : static_cast<int>(std::ceil(options.drift_max_px)) + 8 + md::sim::psfMargin(s.truth);
+  s.sample = md::sim::makeSample(spec);
   md::sim::RenderOptions ro;
   ro.led_dn_per_s = options.led_dn_per_s;
-  s.renderer = std::make_unique<md::sim::Renderer>(s.sample, s.rig, ro);
+  s.renderer = std::make_unique<md::sim::Renderer>(s.sample, s.truth.stage_frame, ro);
   s.sensor.noise = options.noise;
   s.sensor.read_noise_dn = options.read_noise_dn;
   s.sensor.black_level_dn = options.black_level_dn;
@@ -126,6 +136,8 @@ int PhysicsScene::bitDepth() const { return impl_->sensor.bit_depth; }
 double PhysicsScene::blackLevel() const { return impl_->sensor.black_level_dn; }
 
 md::Rig PhysicsScene::rig() const { return impl_->rig; }
+md::Rig PhysicsScene::trueRig() const { return impl_->truth.stage_frame; }
+bool PhysicsScene::perturbed() const { return impl_->truth.perturbed(); }
 
 Json PhysicsScene::sensorJson() const { return impl_->sensor.toJson(); }
 
@@ -148,7 +160,7 @@ void PhysicsScene::writeGroundTruth(md::Session& session, const std::vector<std:
               {"center_px", {(s.o.size - 1) * 0.5, (s.o.size - 1) * 0.5}},
               {"conditions", conds}};
   std::lock_guard lock(s.m);
-  md::sim::writeGroundTruth(session, s.sample, doc);
+  md::sim::writeGroundTruth(session, s.sample, doc, &s.truth);
 }
 
 cv::Mat PhysicsScene::radiance(const std::vector<float>& levels, double stage_z_um, double t_s) const {

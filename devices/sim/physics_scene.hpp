@@ -37,6 +37,11 @@ struct PhysicsSceneOptions {
   double led_dn_per_s = 6.0e6;
   double cache_budget_mb = 256.0;  // per-LED images kept for one-light-at-a-time captures
   int margin_px = -1;              // the sample's margin around the field; -1 = room for the drift and defocus blur
+  // A rig that needs calibrating (core/sim/rig_truth.hpp): > 0 names the physical rig. rig() stays
+  // the nominal rig; the light comes from the perturbed truth (written as ground_truth/rig_truth.json).
+  unsigned long long perturbed_rig_seed = 0;
+  double stage_tilt_deg = 0.75;
+  double numerical_aperture = 0.14;
 };
 
 class PhysicsScene {
@@ -58,9 +63,13 @@ public:
   // scene was made, exposure and analogue gain (dB, scales the signal before the noise).
   cv::Mat frame(const std::vector<float>& levels, double stage_z_um, double t_s, double exposure_us,
                 double gain_db, std::uint64_t seed) const;
-  // The rig the scene renders with: the default dome with the seed's LED spread, a size x size
-  // camera at the scene's pitch (as `simulate` makes it).
+  // The rig the scene's description gives: the default dome with the seed's LED spread, a size x
+  // size camera at the scene's pitch (as `simulate` makes it). With a perturbed rig this is the
+  // nominal rig, and the light comes from its true state (trueRig()).
   md::Rig rig() const;
+  // The rig the scene really renders with, in the stage frame (equal to rig() unless perturbed).
+  md::Rig trueRig() const;
+  bool perturbed() const;
   // The sensor as md::hdr::sensorFromSession reads it from session.json /devices/camera.
   Json sensorJson() const;
   // The sample's description (preset, seed, size, pitch, relief, materials), as `simulate` records it.

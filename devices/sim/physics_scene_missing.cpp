@@ -16,6 +16,8 @@ int PhysicsScene::size() const { return 0; }
 int PhysicsScene::bitDepth() const { return 12; }
 double PhysicsScene::blackLevel() const { return 0; }
 md::Rig PhysicsScene::rig() const { return {}; }
+md::Rig PhysicsScene::trueRig() const { return {}; }
+bool PhysicsScene::perturbed() const { return false; }
 Json PhysicsScene::sensorJson() const { return Json::object(); }
 Json PhysicsScene::sampleJson() const { return Json::object(); }
 void PhysicsScene::writeGroundTruth(md::Session&, const std::vector<std::pair<std::string, double>>&) const {}

@@ -27,6 +27,13 @@ PhysicsSceneOptions sceneOptions(const JsonRef& s) {
   o.black_level_dn = sc.numOr("black_level_dn", o.black_level_dn);
   o.led_dn_per_s = sc.numOr("led_dn_per_s", o.led_dn_per_s);
   o.margin_px = static_cast<int>(sc.numOr("margin_px", o.margin_px));
+  if (sc.has("perturbed_rig_seed")) {
+    const long long rs = sc["perturbed_rig_seed"].integer();
+    if (rs < 0) sc["perturbed_rig_seed"].fail("must be 0 (nominal rig) or a positive seed naming the physical rig");
+    o.perturbed_rig_seed = static_cast<unsigned long long>(rs);
+  }
+  o.stage_tilt_deg = sc.numOr("stage_tilt_deg", o.stage_tilt_deg);
+  o.numerical_aperture = sc.numOr("numerical_aperture", o.numerical_aperture);
   if (o.margin_px < -1 || o.margin_px > 1024) sc["margin_px"].fail("must be -1 (automatic) or 0..1024 pixels");
   if (o.size < 8 || o.size > 4096) sc["size"].fail("must be 8..4096 pixels");
   if (!(o.depth_of_field_um > 0)) sc["depth_of_field_um"].fail("must be positive");

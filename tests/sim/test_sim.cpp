@@ -69,6 +69,8 @@ TEST(SimSample, SameSeedGivesIdenticalSample) {
 
 TEST(SimSample, DifferentSeedsDiffer) {
   for (const auto& p : presetNames()) {
+    // Calibration targets are made objects: flat targets are the same whatever the seed.
+    if (presetDescription(p).rfind("calibration target", 0) == 0 && p != "chrome-ball") continue;
     const Sample a = makeSample(p, 48, 1), b = makeSample(p, 48, 2);
     EXPECT_GT(cv::norm(a.height_um, b.height_um, cv::NORM_L1), 0.0) << p;
   }

@@ -32,7 +32,13 @@ const char* kUsageText =
     "  --dof-um D           depth of field (default 100 um)\n"
     "  --material NAME      replace the preset's materials by one MERL material\n"
     "  --keep-frames        also write the raw 16-bit frames (frames/, large)\n"
-    "  --exposures-us A,B,C the point-light bracket (default 250,2000,16000)\n";
+    "  --exposures-us A,B,C the point-light bracket (default 250,2000,16000)\n"
+    "  --perturbed-rig SEED a rig that needs calibrating (SEED > 0 names one physical rig): the session\n"
+    "                       records the nominal rig; the light comes from LEDs displaced by 1-2 mm\n"
+    "                       with a +-10 % intensity and 3 % colour spread, a stage tilted by\n"
+    "                       --stage-tilt-deg (default 0.75), the objective's Airy PSF (NA\n"
+    "                       --na, default 0.14; 0: none), the camera's colour mixing and vignetting;\n"
+    "                       ground_truth/rig_truth.json holds the truth\n";
 
 int listPresets() {
   for (const auto& p : sim::presetNames()) std::cout << std::left << std::setw(14) << p << " " << sim::presetDescription(p) << "\n";
@@ -55,7 +61,7 @@ std::vector<double> parseList(const std::string& s) {
 int runSimulate(const std::vector<std::string>& argv) {
   const Args args(argv, {"list-presets", "no-noise", "no-shadows", "no-stray", "keep-frames"});
   args.allowOnly({"list-presets", "preset", "out", "size", "seed", "lights", "plan", "all-on-every", "no-noise", "no-shadows", "no-stray",
-                  "drift-px", "drift-rotation-deg", "stage-z-um", "dof-um", "material", "keep-frames", "exposures-us"});
+                  "drift-px", "drift-rotation-deg", "stage-z-um", "dof-um", "material", "keep-frames", "exposures-us", "perturbed-rig", "stage-tilt-deg", "na"});
   if (args.has("list-presets")) return listPresets();
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional()[0] + "'");
   const std::string preset = args.require("preset");
@@ -93,6 +99,15 @@ int runSimulate(const std::vector<std::string>& argv) {
   o.material_override = args.get("material", "");
   o.keep_frames = args.has("keep-frames");
   if (args.has("exposures-us")) o.plan.exposures_us = parseList(args.get("exposures-us"));
+  if (args.has("perturbed-rig")) {
+    const long long rs = args.integer("perturbed-rig", 0);
+    if (rs <= 0) throw UsageError("--perturbed-rig expects a positive seed (the rig's serial), got " + args.get("perturbed-rig"));
+    o.rig_perturbation.seed = static_cast<unsigned long long>(rs);
+    o.rig_perturbation.stage_tilt_deg = args.number("stage-tilt-deg", o.rig_perturbation.stage_tilt_deg);
+    o.rig_perturbation.numerical_aperture = args.number("na", o.rig_perturbation.numerical_aperture);
+  } else if (args.has("stage-tilt-deg") || args.has("na")) {
+    throw UsageError("--stage-tilt-deg and --na describe a perturbed rig: add --perturbed-rig SEED");
+  }
 
   const sim::SimReport r = sim::simulateSession(out, preset, int(size), static_cast<unsigned long long>(seed), o,
                                                 stderrProgress("simulate"), &interruptToken());

@@ -1,0 +1,3 @@
+microdome_area_library(microdome_core color
+  SOURCES colour.cpp
+  DEPENDS Eigen3::Eigen)
