@@ -2,16 +2,23 @@
 
 #include <QCoreApplication>
 #include <QThread>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
 #include <map>
 #include <numeric>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "core/capture/standard_plan.hpp"
+#include "core/focus/focus_planes.hpp"
+#include "core/focus/fusion.hpp"
+#include "core/focus/stack_file.hpp"
 #include "core/hdr/hdr_merge.hpp"
+#include "core/image/exr_io.hpp"
+#include "core/image/image_io.hpp"
 #include "core/util/atomic_file.hpp"
 #include "core/util/log.hpp"
 #include "devices/api/sync.hpp"
@@ -42,9 +49,16 @@ void FaultPolicy::validate() const {
   if (std::isnan(fault_wait_s)) throw InputError("capture", "fault_wait_s", "must be a number");
 }
 
+void FocusPlaneOptions::validate() const {
+  if (max_planes < 0 || max_planes > 64) throw InputError("capture", "focus-planes", "must be 0 .. 64");
+  if (!(range_um > 0 && range_um <= 1e5)) throw InputError("capture", "focus-range-um", "must be in (0, 100000] um");
+  if (!(depth_of_field_um >= 0 && depth_of_field_um <= 1e5)) throw InputError("capture", "depth-of-field-um", "must be >= 0 (0 = automatic)");
+}
+
 void EngineOptions::validate() const {
   exposure.validate();
   faults.validate();
+  focus.validate();
   if (roi.width < 0 || roi.height < 0 || roi.x < 0 || roi.y < 0) throw InputError("capture", "roi", "must be X,Y,W,H with non-negative values");
   if (!(dome_settle_ms >= 0 && dome_settle_ms < 60000)) throw InputError("capture", "dome_settle_ms", "must be 0..60000");
   if (merge_queue < 1) throw InputError("capture", "merge_queue", "must be at least 1");
@@ -58,7 +72,10 @@ Json CaptureReport::toJson() const {
           {"exposure_readout_s", exposure_readout_s}, {"overhead_fraction", overhead_fraction()},
           {"fixed_bracket_s", fixed_bracket_s}, {"adaptive_s", adaptive_s}, {"saved_fraction", saved_fraction()},
           {"merge_s", merge_s}, {"merge_max_s", merge_max_s}, {"capture_max_s", capture_max_s},
-          {"waited_for_merge_s", waited_for_merge_s}, {"clock_s", clock_s}, {"faults", faults}, {"reconnects", reconnects}, {"pauses", pauses}};
+          {"waited_for_merge_s", waited_for_merge_s}, {"clock_s", clock_s}, {"faults", faults}, {"reconnects", reconnects}, {"pauses", pauses},
+          {"focus_planes_um", focus_planes_um}, {"focus_stack_frames", focus_stack_frames}, {"focus_stack_s", focus_stack_s},
+          {"focus_stack_clock_s", focus_stack_clock_s}, {"stage_moves", stage_moves}, {"stage_s", stage_s},
+          {"extra_plane_frames", extra_plane_frames}};
 }
 
 namespace {
@@ -133,6 +150,9 @@ struct CaptureEngine::Impl {
     std::vector<cv::Mat> frames;
     std::vector<std::pair<size_t, FrameInfo>> to_write;  // frames (by index) still to write and journal
     double time_s = 0;
+    // Tall samples: the plane (index into the focus planes) of each frame's group, in the order taken;
+    // empty for a condition taken at one plane.
+    std::vector<int> planes;
   };
   std::thread worker;
   std::mutex qm;
@@ -141,6 +161,13 @@ struct CaptureEngine::Impl {
   bool worker_busy = false, worker_stop = false, worker_retry = false;
   std::string worker_error;  // a failed write (the job stays at the front)
   hdr::MergeResult merged;   // the worker's merge buffers, reused condition after condition
+  std::vector<hdr::MergeResult> plane_merged;  // ... per focus plane
+
+  // ---- tall samples (FocusPlaneOptions) ----
+  std::vector<double> planes_um;    // ascending; empty: off; one: every condition there
+  std::vector<cv::Mat> plane_w;     // per plane, the pixels' weights (sum 1)
+  double stage_speed_um_s = 0;      // nominal, for the schedule (0: moves take no time on it)
+  bool tall() const { return planes_um.size() > 1; }
 
   Impl(CaptureEngine& e, dev::RigDevices& d, Session& s, EngineOptions opt, CaptureObserver* ob, dev::SimWorld* w)
       : self(e), dev(d), S(s), o(std::move(opt)), obs(ob), sim(w) {}
@@ -254,7 +281,8 @@ struct CaptureEngine::Impl {
     for (size_t i = 0; i < status.size(); ++i)
       if (status[i] != ConditionStatus::Done && status[i] != ConditionStatus::Merging)
         left += int(records.count(plan.conditions[i].id) ? records[plan.conditions[i].id].exposures.size()
-                                                          : plan.exposuresFor(plan.conditions[i]).size());
+                                                          : plan.exposuresFor(plan.conditions[i]).size()) *
+                (tall() && plan.conditions[i].kind != ConditionKind::Dark ? int(planes_um.size()) : 1);
     p.frames_left = left;
     p.elapsed_s = since(t_run);
     p.seconds_per_frame = frames_this_run > 0 ? frame_wall_s / frames_this_run : 0.0;
@@ -374,6 +402,185 @@ struct CaptureEngine::Impl {
     }
   }
 
+  // ---------------- tall samples ----------------
+  static constexpr double kPlaneBlendPx = 1.0;  // the planes' selection masks are smoothed by this Gaussian
+
+  // Moves the stage's Z (a failing stage pauses the capture until the move succeeds).
+  void moveZ(double z) {
+    dev::Stage& st = *dev.stage;
+    if (std::abs(st.position_um(dev::Axis::Z) - z) < 1e-3) return;
+    const auto t = Clock::now();
+    auto move = [&] { dev::moveAbsoluteSync(st, dev::Axis::Z, z); };
+    try {
+      move();
+    } catch (const dev::DeviceFailure& e) {
+      faultPause("the stage failed: " + e.error().message().toStdString(), CaptureStopped::Kind::Device, move);
+    }
+    ++rep.stage_moves;
+    rep.stage_s += since(t);
+    rep.device_s += since(t);
+  }
+  double moveTime(double a, double b) const { return stage_speed_um_s > 0 ? std::abs(a - b) / stage_speed_um_s : 0.0; }
+
+  // The planes of a condition's frames in the order taken: descending, after the previews went up
+  // through them in ascending order, so each condition starts at the lowest plane where the last one
+  // ended. Empty for a condition taken at one plane (no tall-sample capture, one plane, or a dark
+  // condition, which focus does not change).
+  std::vector<int> planeOrder(const LightCondition& c) const {
+    std::vector<int> v;
+    if (!tall() || c.kind == ConditionKind::Dark) return v;
+    for (int k = int(planes_um.size()) - 1; k >= 0; --k) v.push_back(k);
+    return v;
+  }
+  // The schedule's time for a condition's frames: the bracket at each plane and the moves between them.
+  double framesSpan(const std::vector<double>& ex, const std::vector<int>& order) const {
+    double one = 0;
+    for (double e : ex) one += e * 1e-6 + readout_s;
+    if (order.empty()) return one;
+    double span = one * double(order.size());
+    for (size_t g = 1; g < order.size(); ++g) span += moveTime(planes_um[size_t(order[g - 1])], planes_um[size_t(order[g])]);
+    return span;
+  }
+
+  // Tall samples: the all-on focus stack, its depth map and the planes chosen from it (FocusPlaneOptions).
+  // A capture whose journal records its planes keeps them, whatever the options of the resume say.
+  void prepareFocusPlanes(double& clock) {
+    const fs::path dir = S.dir() / "focus";
+    std::optional<Json> recorded;
+    for (const Json& e : S.journal().entries())
+      if (e.value("event", "") == "focus_planes") recorded = e;
+    if (!recorded && o.focus.max_planes <= 0) return;
+    if (!dev.stage || !dev.stage->hasAxis(dev::Axis::Z))
+      throw InputError("capture", "focus-planes", "taking the conditions at several focus planes needs a stage with a Z axis");
+    stage_speed_um_s = dev.stage->propertyValue(QStringLiteral("speed_um_s"), 0.0).toDouble();
+    if (recorded && fs::exists(dir / "depth_um.exr")) {
+      planes_um = (*recorded)["planes_um"].get<std::vector<double>>();
+      cv::Mat depth = readExr(dir / "depth_um.exr");
+      if (depth.channels() != 1) cv::extractChannel(depth, depth, 0);
+      plane_w = focus::planeWeights(depth, planes_um, kPlaneBlendPx);
+      clock = recorded->value("clock_end_s", 0.0);
+      rep.focus_planes_um = planes_um;
+      log::info("capture", "focus planes from the journal: " + Json(planes_um).dump() + " um");
+      if (planes_um.size() == 1) moveZ(planes_um[0]);
+      return;
+    }
+    const auto t0 = Clock::now();
+    const double clock0 = clock;
+    const double dof = o.focus.depth_of_field_um > 0 ? o.focus.depth_of_field_um : sim ? sim->sceneOptions().depth_of_field_um : 50.0;
+    const dev::AxisLimits lim = dev.stage->limits(dev::Axis::Z);
+    const double z0 = dev.stage->position_um(dev::Axis::Z);
+    const double lo = std::max(lim.min_um, z0 - o.focus.range_um), hi = std::min(lim.max_um, z0 + o.focus.range_um);
+    const double step = 0.5 * dof;
+    const int n = int(std::floor((hi - lo) / step + 1e-9)) + 1;
+    if (n < 2) throw InputError("capture", "focus-range-um", "the all-on focus stack's range holds a single plane; give a larger range");
+    if (n > 401)
+      throw InputError("capture", "focus-range-um", "the all-on focus stack would take " + std::to_string(n) +
+                                                        " frames (at most 401); give a smaller range or a larger depth of field");
+    std::vector<double> zs;
+    for (int k = 0; k < n; ++k) zs.push_back(0.5 * (lo + hi) + step * (k - 0.5 * (n - 1)));
+    std::error_code ec;
+    fs::remove_all(dir, ec);  // a stack a kill interrupted is taken again
+    fs::create_directories(dir / "stack" / "frames", ec);
+    if (ec) throw IoError((dir / "stack").string(), {}, "cannot create the folder: " + ec.message());
+    log::info("capture", "all-on focus stack: " + std::to_string(n) + " frames from " + std::to_string(zs.front()) + " to " +
+                             std::to_string(zs.back()) + " um");
+
+    LightCondition allon;
+    allon.id = "focus-stack";
+    allon.kind = ConditionKind::AllOn;
+    setDome(allon);
+    clock += dome_latency_s;
+    // One exposure for the stack, metered at the start Z: its brightest pixel at the headroom.
+    std::vector<double> planned = S.plan().default_exposures_us;
+    if (planned.empty()) planned = {2000.0};
+    int previews = 0;
+    Json metering = Json::array();
+    const double ex = meter(allon, planned, clock, previews, metering, nullptr).front();
+    focus::StackFile sf;
+    sf.step_um = step;
+    sf.depth_of_field_um = dof;
+    sf.exposure_us = ex;
+    sf.black_level_dn = sensor.black_level_dn;
+    sf.white_level_dn = sensor.full_scale_dn;
+    sf.extra["lighting"] = "all";
+    sf.extra["start_um"] = z0;
+    std::vector<cv::Mat> slices;
+    double zprev = z0;
+    const double stack_t0 = clock;
+    for (int k = 0; k < n; ++k) {
+      checkpoint();
+      moveZ(zs[size_t(k)]);
+      clock += moveTime(zprev, zs[size_t(k)]);
+      zprev = zs[size_t(k)];
+      const dev::Frame f = grab(allon.id, ex, sim ? clock : captureClock());
+      clock += ex * 1e-6 + readout_s;
+      cv::Mat raw = toRaw16(f);
+      char name[48];
+      std::snprintf(name, sizeof name, "frames/slice_%03d.png", k);
+      writePng16(dir / "stack" / name, raw);
+      sf.frames.push_back({name, zs[size_t(k)]});
+      slices.push_back(std::move(raw));
+      ++rep.focus_stack_frames;
+    }
+    if (sim) {
+      // The simulated rig's truth, as `microdome focus stack` writes it: the noiseless all-in-focus
+      // render in the frames' codes, the stage Z at which each pixel is in focus, the height.
+      const dev::PhysicsScene& scene = sim->scene();
+      fs::create_directories(dir / "stack" / "truth");
+      const cv::Mat rad = scene.allInFocusRadiance(sim->levels(), stack_t0);
+      cv::Mat codes;
+      rad.convertTo(codes, CV_32F, ex * 1e-6 * std::pow(10.0, dev.camera->gain() / 20.0), sensor.black_level_dn);
+      cv::min(codes, sensor.full_scale_dn, codes);
+      ExrWriteOptions teo;
+      teo.half = false;
+      writeExr(dir / "stack/truth/all_in_focus.exr", codes, teo);
+      writeExr(dir / "stack/truth/focus_z_um.exr", scene.inFocusStageZ(), teo);
+      writeExr(dir / "stack/truth/height_um.exr", scene.heightField(), teo);
+      sf.truth_all_in_focus = "truth/all_in_focus.exr";
+      sf.truth_focus_z = "truth/focus_z_um.exr";
+      sf.truth_height = "truth/height_um.exr";
+    }
+    sf.save(dir / "stack");
+    focus::FuseOptions fo;
+    fo.align = false;  // the slices are the camera's frames at one drift; the planes are taken unaligned too
+    // The depth smoothed by 1 px only: the planes need the relief's extremes and the selection its
+    // small features (on the 64 px coin, 2 px narrows the measured range from -8.5 .. 6.6 to -5.5 .. 4.6 um
+    // against the true -9.6 .. 7.3 um).
+    fo.depth_smooth_px = 1.0;
+    fo.cancel = o.cancel;
+    const focus::FuseResult fr = focus::fuseImages(std::move(slices), zs, fo);
+    ExrWriteOptions eo;
+    eo.half = false;
+    writeExr(dir / "depth_um.exr", fr.depth_um, eo);
+    writeExr(dir / "confidence.exr", fr.confidence, eo);
+    focus::writeFused(dir / "all_in_focus.exr", fr);
+    focus::PlaneChoiceOptions pco;
+    pco.depth_of_field_um = dof;
+    pco.max_planes = o.focus.max_planes;
+    const focus::PlaneChoice pc = focus::choosePlanes(fr.depth_um, fr.confidence, pco);
+    planes_um = pc.planes_um;
+    plane_w = focus::planeWeights(fr.depth_um, planes_um, kPlaneBlendPx);
+    Json ev = pc.toJson();
+    ev["depth_of_field_um"] = dof;
+    ev["start_um"] = z0;
+    ev["stack_frames"] = n;
+    ev["stack_step_um"] = step;
+    ev["stack_exposure_us"] = ex;
+    ev["previews"] = previews;
+    ev["clock_end_s"] = clock;
+    ev["max_planes"] = o.focus.max_planes;
+    journal("focus_planes", ev);
+    rep.focus_planes_um = planes_um;
+    rep.focus_stack_s = since(t0);
+    rep.focus_stack_clock_s = clock - clock0;
+    std::ostringstream msg;
+    msg << "focus planes " << Json(planes_um).dump() << " um for depths " << pc.depth_lo_um << " .. " << pc.depth_hi_um
+        << " um (depth of field " << dof << " um; " << pc.needed << " needed, " << int(std::lround(100 * pc.covered_fraction))
+        << " % of the pixels within half of it)";
+    log::info("capture", msg.str());
+    if (planes_um.size() == 1) moveZ(planes_um[0]);
+  }
+
   // ---------------- files ----------------
   void startWorker() {
     worker = std::thread([this] { workerLoop(); });
@@ -399,25 +606,29 @@ struct CaptureEngine::Impl {
       std::string err;
       const auto t = Clock::now();
       try {
-        // The frames first, each written atomically and journalled, then the merge.
-        for (const auto& [k, info] : job.to_write) {
+        if (!job.planes.empty()) {
+          writePlanesJob(job);
+        } else {
+          // The frames first, each written atomically and journalled, then the merge.
+          for (const auto& [k, info] : job.to_write) {
+            std::lock_guard lk(session_m);
+            S.writeFrame(info, job.frames[k]);
+          }
+          hdr::MergeOptions m = merge_opt;
+          m.condition = job.c->id;
+          m.dark_bracket = job.c->kind == ConditionKind::Dark;
+          hdr::mergeBracketInto(job.frames, job.exposures, m, {}, merged);
+          const hdr::MergeResult& mr = merged;
+          for (const auto& w : mr.warnings) log::warning("hdr", job.c->id + ": " + w);
+          HdrInfo info;
+          info.condition = job.c->id;
+          info.exposures_us = job.exposures;
+          info.time_s = job.time_s;
+          info.dynamic_range_db = mr.dynamic_range_db;
+          info.invalid_fraction = mr.invalid_fraction;
           std::lock_guard lk(session_m);
-          S.writeFrame(info, job.frames[k]);
+          S.writeHdr(info, mr.image);
         }
-        hdr::MergeOptions m = merge_opt;
-        m.condition = job.c->id;
-        m.dark_bracket = job.c->kind == ConditionKind::Dark;
-        hdr::mergeBracketInto(job.frames, job.exposures, m, {}, merged);
-        const hdr::MergeResult& mr = merged;
-        for (const auto& w : mr.warnings) log::warning("hdr", job.c->id + ": " + w);
-        HdrInfo info;
-        info.condition = job.c->id;
-        info.exposures_us = job.exposures;
-        info.time_s = job.time_s;
-        info.dynamic_range_db = mr.dynamic_range_db;
-        info.invalid_fraction = mr.invalid_fraction;
-        std::lock_guard lk(session_m);
-        S.writeHdr(info, mr.image);
       } catch (const std::exception& e) {
         err = std::string("cannot write the frames or the HDR image of ") + job.c->id + " (" + e.what() + ")";
       }
@@ -438,6 +649,54 @@ struct CaptureEngine::Impl {
     }
   }
   std::vector<int> doneIndex;  // merged conditions not yet reported (guarded by qm)
+
+  // A condition taken at several focus planes: each plane's frames written into frames/plane_<k>/
+  // and journalled ("plane_frame"), each plane's bracket merged, and the planes blended per pixel
+  // with the weights from the all-on stack's depth map (the pixel's in-focus plane).
+  void writePlanesJob(const Job& job) {
+    const size_t ne = job.exposures.size();
+    for (const auto& [k, info] : job.to_write) {
+      const int plane = job.planes[k / ne];
+      const fs::path rel = fs::path("frames") / ("plane_" + std::to_string(plane)) /
+                           fs::path(S.framePath(info.condition, info.exposure_us)).filename();
+      std::lock_guard lk(session_m);
+      fs::create_directories(S.dir() / rel.parent_path());
+      writePng16(S.dir() / rel, job.frames[k]);
+      S.journal().append("plane_frame", {{"condition", info.condition}, {"plane", plane}, {"z_um", planes_um[size_t(plane)]},
+                                         {"exposure_us", info.exposure_us}, {"time_s", info.time_s}, {"file", rel.string()}});
+    }
+    if (plane_merged.size() < job.planes.size()) plane_merged.resize(job.planes.size());
+    hdr::MergeOptions m = merge_opt;
+    m.condition = job.c->id;
+    m.dark_bracket = false;
+    std::vector<cv::Mat> images(planes_um.size()), valid(planes_um.size());
+    std::vector<cv::Mat> weights(planes_um.size());
+    double dr = 0;
+    for (size_t g = 0; g < job.planes.size(); ++g) {
+      const std::vector<cv::Mat> frames(job.frames.begin() + long(g * ne), job.frames.begin() + long((g + 1) * ne));
+      hdr::mergeBracketInto(frames, job.exposures, m, {}, plane_merged[g]);
+      for (const auto& w : plane_merged[g].warnings)
+        log::warning("hdr", job.c->id + " at " + std::to_string(planes_um[size_t(job.planes[g])]) + " um: " + w);
+      const size_t p = size_t(job.planes[g]);
+      images[p] = plane_merged[g].image;
+      valid[p] = plane_merged[g].valid_exposures;
+      dr = std::max(dr, plane_merged[g].dynamic_range_db);
+    }
+    for (size_t p = 0; p < planes_um.size(); ++p) {
+      weights[p] = plane_w[p];
+      if (images[p].empty()) throw md::Error("capture", {}, job.c->id + ": plane " + std::to_string(p) + " was not taken");
+    }
+    cv::Mat invalid;
+    const cv::Mat blended = focus::blendPlanes(images, weights, valid, &invalid);
+    HdrInfo info;
+    info.condition = job.c->id;
+    info.exposures_us = job.exposures;
+    info.time_s = job.time_s;
+    info.dynamic_range_db = dr;
+    info.invalid_fraction = double(cv::countNonZero(invalid)) / double(std::max<size_t>(1, invalid.total()));
+    std::lock_guard lk(session_m);
+    S.writeHdr(info, blended);
+  }
 
   // Reports merged conditions; pauses when the worker failed to write. Waits while more than
   // `max_queued` conditions are queued.
@@ -521,7 +780,11 @@ struct CaptureEngine::Impl {
 
   // Removes the temporary files of writes that a kill interrupted (they never became a file).
   void removeTornTemporaries() {
-    for (const char* sub : {"frames", "hdr", "ground_truth", "results", "calibration", ""}) {
+    std::vector<std::string> subs{"frames", "hdr", "ground_truth", "results", "calibration", ""};
+    std::error_code ec0;
+    for (const auto& f : fs::directory_iterator(S.dir() / "frames", ec0))
+      if (f.is_directory() && f.path().filename().string().rfind("plane_", 0) == 0) subs.push_back("frames/" + f.path().filename().string());
+    for (const std::string& sub : subs) {
       std::error_code ec;
       for (const auto& f : fs::directory_iterator(S.dir() / sub, ec)) {
         const std::string n = f.path().filename().string();
@@ -549,8 +812,39 @@ struct CaptureEngine::Impl {
   // The bracket of a lit condition from metered previews, starting from the previous similar one's.
   std::vector<double> meter(const LightCondition& c, const std::vector<double>& planned, double& clock, int& previews,
                             Json& metering, const std::vector<double>* previous) {
-    double ex = previous && !previous->empty() ? previous->front()
-                                               : planned[planned.size() / 2];
+    const double ex = previous && !previous->empty() ? previous->front() : planned[planned.size() / 2];
+    return chooseBracket(meterAt(c, ex, clock, previews, metering), o.exposure, sensor);
+  }
+
+  // Tall samples: metered at every plane (ascending), each from the last one's exposure; the bracket
+  // covers the brightest pixel of any plane (a glint is brighter where it is sharp) and the dimmest
+  // lit parts of any.
+  std::vector<double> meterPlanes(const LightCondition& c, const std::vector<double>& planned, double& clock, int& previews,
+                                  Json& metering, const std::vector<double>* previous) {
+    double ex = previous && !previous->empty() ? previous->front() : planned[planned.size() / 2];
+    std::vector<Metering> ms;
+    for (size_t k = 0; k < planes_um.size(); ++k) {
+      if (k > 0) clock += moveTime(planes_um[k - 1], planes_um[k]);
+      moveZ(planes_um[k]);
+      const size_t first = metering.size();
+      ms.push_back(meterAt(c, ex, clock, previews, metering));
+      for (size_t j = first; j < metering.size(); ++j) metering[j]["z_um"] = planes_um[k];
+      ex = ms.back().exposure_us;
+    }
+    size_t ref = 0;
+    for (size_t k = 1; k < ms.size(); ++k)
+      if (ms[k].high_dn / ms[k].exposure_us > ms[ref].high_dn / ms[ref].exposure_us) ref = k;
+    Metering m = ms[ref];
+    for (const Metering& mk : ms) {
+      if (mk.dark_rate_dn_per_s > 0 && (m.dark_rate_dn_per_s <= 0 || mk.dark_rate_dn_per_s < m.dark_rate_dn_per_s))
+        m.dark_rate_dn_per_s = mk.dark_rate_dn_per_s;
+      m.lit_pixels = std::max(m.lit_pixels, mk.lit_pixels);
+    }
+    return chooseBracket(m, o.exposure, sensor);
+  }
+
+  // Previews from `ex` until one is good to choose a bracket from; returns its metering.
+  Metering meterAt(const LightCondition& c, double ex, double& clock, int& previews, Json& metering) {
     ex = std::clamp(ex, sensor.min_exposure_us, std::min(sensor.max_exposure_us, o.exposure.max_exposure_us));
     Metering m;
     for (int i = 0; i < o.exposure.max_previews; ++i) {
@@ -566,7 +860,7 @@ struct CaptureEngine::Impl {
       if (next <= 0) break;
       ex = next;
     }
-    return chooseBracket(m, o.exposure, sensor);
+    return m;
   }
 
   void captureCondition(int i, double& clock) {
@@ -584,6 +878,8 @@ struct CaptureEngine::Impl {
     if (known)
       for (double e : rec.exposures) allOnDisk = allOnDisk && framesDone.count(Journal::frameKey(c.id, e)) && S.hasFrame(c.id, e);
 
+    const std::vector<int> order = planeOrder(c);
+    if (!order.empty()) allOnDisk = false;
     for (int attempt = 0;; ++attempt) {
       try {
         double t = known ? rec.time_s : clock;
@@ -592,6 +888,8 @@ struct CaptureEngine::Impl {
                                                                                        : ConditionStatus::Metering);
           reportProgress(i, c.id, "");
           setDome(c);
+          // Metered at every plane from the lowest; with fixed brackets the frames start at the highest.
+          if (!order.empty()) moveZ(o.exposure.enabled && !known ? planes_um.front() : planes_um[size_t(order[0])]);
         }
         t += dome_latency_s;
         if (!known) {
@@ -607,20 +905,17 @@ struct CaptureEngine::Impl {
                 break;
               }
             }
-            ex = meter(c, planned, t, previews, metering, prev);
+            ex = order.empty() ? meter(c, planned, t, previews, metering, prev) : meterPlanes(c, planned, t, previews, metering, prev);
           }
           rec.exposures = ex;
           rec.previews = previews;
           rec.time_s = clock;
-          double frames_s = 0;
-          for (double e : ex) frames_s += e * 1e-6 + readout_s;
-          rec.duration_s = (t - clock) + frames_s;
+          rec.duration_s = (t - clock) + framesSpan(ex, order);
           journal("condition", {{"condition", c.id}, {"index", i}, {"exposures_us", ex}, {"time_s", rec.time_s},
                                 {"duration_s", rec.duration_s}, {"previews", previews}, {"metering", metering}});
           records[c.id] = rec;
         } else {
-          t = rec.time_s + (rec.duration_s - std::accumulate(rec.exposures.begin(), rec.exposures.end(), 0.0,
-                                                            [&](double a, double e) { return a + e * 1e-6 + readout_s; }));
+          t = rec.time_s + (rec.duration_s - framesSpan(rec.exposures, order));
         }
         setStatus(i, ConditionStatus::Capturing);
         Job job;
@@ -629,30 +924,40 @@ struct CaptureEngine::Impl {
         job.exposures = rec.exposures;
         double tsum = 0;
         const auto& fd = frames_on_record;
-        for (double e : rec.exposures) {
-          checkpoint();
-          const double tf = t;
-          t += e * 1e-6 + readout_s;
-          tsum += tf + 0.5 * e * 1e-6;
-          if (attempt == 0 && fd.count(Journal::frameKey(c.id, e)) && S.hasFrame(c.id, e)) {
-            job.frames.push_back(S.readFrame(c.id, e));
-            ++rep.frames_reused;
-            continue;
+        // Tall samples: the bracket at each plane in turn (a condition at one plane: one group).
+        const size_t groups = order.empty() ? 1 : order.size();
+        for (size_t g = 0; g < groups; ++g) {
+          if (!order.empty()) {
+            if (g > 0) t += moveTime(planes_um[size_t(order[g - 1])], planes_um[size_t(order[g])]);
+            moveZ(planes_um[size_t(order[g])]);
+            job.planes.push_back(order[g]);
           }
-          const auto tw = Clock::now();
-          const dev::Frame f = grab(c.id, e, sim ? tf : captureClock());
-          const cv::Mat raw = toRaw16(f);
-          job.to_write.push_back({job.frames.size(), FrameInfo{c.id, e, sim ? tf + 0.5 * e * 1e-6 : captureClock()}});
-          job.frames.push_back(raw);
-          rep.adaptive_s += e * 1e-6 + readout_s;
-          rep.exposure_readout_s += e * 1e-6 + readout_s;
-          ++rep.frames_written;
-          ++frames_this_run;
-          frame_wall_s += since(tw);
-          if (obs) obs->frameCaptured(c.id, f);
-          reportProgress(i, c.id, "");
+          for (double e : rec.exposures) {
+            checkpoint();
+            const double tf = t;
+            t += e * 1e-6 + readout_s;
+            tsum += tf + 0.5 * e * 1e-6;
+            if (order.empty() && attempt == 0 && fd.count(Journal::frameKey(c.id, e)) && S.hasFrame(c.id, e)) {
+              job.frames.push_back(S.readFrame(c.id, e));
+              ++rep.frames_reused;
+              continue;
+            }
+            const auto tw = Clock::now();
+            const dev::Frame f = grab(c.id, e, sim ? tf : captureClock());
+            const cv::Mat raw = toRaw16(f);
+            job.to_write.push_back({job.frames.size(), FrameInfo{c.id, e, sim ? tf + 0.5 * e * 1e-6 : captureClock()}});
+            job.frames.push_back(raw);
+            rep.adaptive_s += e * 1e-6 + readout_s;
+            rep.exposure_readout_s += e * 1e-6 + readout_s;
+            ++rep.frames_written;
+            if (g > 0) ++rep.extra_plane_frames;
+            ++frames_this_run;
+            frame_wall_s += since(tw);
+            if (obs) obs->frameCaptured(c.id, f);
+            reportProgress(i, c.id, "");
+          }
         }
-        job.time_s = tsum / double(std::max<size_t>(1, rec.exposures.size()));
+        job.time_s = tsum / double(std::max<size_t>(1, rec.exposures.size() * groups));
         clock = rec.time_s + rec.duration_s;
         setStatus(i, ConditionStatus::Merging);
         serviceWorker(size_t(o.merge_queue));
@@ -708,9 +1013,10 @@ struct CaptureEngine::Impl {
       }
     }
 
+    double clock = 0;
+    prepareFocusPlanes(clock);
     const auto hdrDone = S.journal().hdrDone();
     startWorker();
-    double clock = 0;
     try {
       for (size_t i = 0; i < plan.conditions.size(); ++i) {
         const LightCondition& c = plan.conditions[i];

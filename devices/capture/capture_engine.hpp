@@ -53,9 +53,25 @@ struct FaultPolicy {
   void validate() const;
 };
 
+// Tall samples (docs/focus.md, "Tall samples in the capture"): before the first condition an all-on
+// focus stack over the start Z +- range_um (steps of half the depth of field) is fused into a depth
+// map; the planes the measured depth range needs at one depth of field apart (at most max_planes)
+// are chosen from it, and every lit condition is taken at each of them with one bracket. Each
+// plane's bracket is merged, and the condition's HDR image keeps every pixel's in-focus plane (the
+// nearest to the pixel's depth, from the all-on stack). Written into the session: focus/ (the stack
+// as a `microdome focus fuse` folder, its fused image, depth and confidence) and
+// frames/plane_<k>/ (the raw frames of each plane).
+struct FocusPlaneOptions {
+  int max_planes = 0;            // 0: off (one plane, where the stage is)
+  double range_um = 100;         // the all-on stack spans the start Z +- this (within the stage's limits)
+  double depth_of_field_um = 0;  // 0: the simulated scene's, else 50
+  void validate() const;
+};
+
 struct EngineOptions {
   AdaptiveExposureOptions exposure;  // exposure.enabled = false: the plan's brackets as they are
   FaultPolicy faults;
+  FocusPlaneOptions focus;
   cv::Rect roi;                      // metering region in pixels (empty = the whole frame)
   double dome_settle_ms = 0.0;       // extra wait after the dome confirms, before the exposure
   int merge_queue = 4;               // conditions waiting for the merge at most; then the camera waits
@@ -92,6 +108,11 @@ struct CaptureReport {
   double waited_for_merge_s = 0; // time the camera waited for a full merge queue
   int faults = 0, reconnects = 0, pauses = 0;
   double clock_s = 0;            // the capture clock at the end: the whole plan's device time on the simulated rig
+  // Tall samples (FocusPlaneOptions): the planes taken, the all-on stack's frames, wall and schedule
+  // time, the stage's moves and the frames taken at the planes beyond the first.
+  std::vector<double> focus_planes_um;
+  int focus_stack_frames = 0, stage_moves = 0, extra_plane_frames = 0;
+  double focus_stack_s = 0, focus_stack_clock_s = 0, stage_s = 0;
   double overhead_fraction() const { return wall_s > 0 ? std::max(0.0, wall_s - device_s) / wall_s : 0.0; }
   double saved_fraction() const { return fixed_bracket_s > 0 ? 1.0 - adaptive_s / fixed_bracket_s : 0.0; }
   Json toJson() const;

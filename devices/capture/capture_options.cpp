@@ -63,6 +63,14 @@ const std::vector<OptionSpec>& engineOptionSpecs() {
                        [](EngineOptions& o) -> double& { return o.exposure.max_exposure_us; }));
     v.push_back(number("max-previews", T::Integer, d.exposure.max_previews, 1, 20, "", "adaptive exposure: metering frames per condition at most",
                        [](EngineOptions& o) -> int& { return o.exposure.max_previews; }));
+    v.push_back(number("focus-planes", T::Integer, d.focus.max_planes, 0, 9, "",
+                       "tall samples: each lit condition at up to N Z planes an all-on focus stack says the sample needs, each pixel from its in-focus plane (0: off)",
+                       [](EngineOptions& o) -> int& { return o.focus.max_planes; }));
+    v.push_back(number("focus-range-um", T::Number, d.focus.range_um, 1, 5000, "um", "tall samples: the all-on focus stack spans the start Z +- this",
+                       [](EngineOptions& o) -> double& { return o.focus.range_um; }));
+    v.push_back(number("depth-of-field-um", T::Number, d.focus.depth_of_field_um, 0, 10000, "um",
+                       "tall samples: the rig's depth of field; planes lie at most this far apart (0: the simulated scene's, else 50)",
+                       [](EngineOptions& o) -> double& { return o.focus.depth_of_field_um; }));
     v.push_back(number("dome-settle-ms", T::Number, d.dome_settle_ms, 0, 60000, "ms", "extra wait after the dome confirms, before the exposure",
                        [](EngineOptions& o) -> double& { return o.dome_settle_ms; }));
     v.push_back(number("merge-queue", T::Integer, d.merge_queue, 1, 64, "", "conditions waiting for the HDR merge at most (then the camera waits)",

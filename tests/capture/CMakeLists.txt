@@ -3,6 +3,9 @@
 microdome_add_test(NAME test_capture SOURCES test_capture.cpp
   LIBS microdome_devices_capture microdome_core_sim LABELS unit TIMEOUT 300)
 add_dependencies(test_capture microdome)
+# Tall samples: conditions taken at the focus planes an all-on stack chooses (docs/focus.md).
+microdome_add_test(NAME test_capture_focus SOURCES test_capture_focus.cpp
+  LIBS microdome_devices_capture microdome_core_sim LABELS unit TIMEOUT 300)
 microdome_add_test(NAME test_capture_cli SOURCES test_capture_cli.cpp
   LIBS microdome_devices_capture microdome_core_sim LABELS cli TIMEOUT 900)
 add_dependencies(test_capture_cli microdome)
