@@ -5,3 +5,8 @@ microdome_add_test(NAME test_calibration SOURCES test_slanted_edge.cpp test_deco
 microdome_add_test(NAME test_calibration_cli SOURCES test_calibrate_mtf_cli.cpp
   LIBS microdome_core_calibration LABELS cli)
 add_dependencies(test_calibration_cli microdome)
+# Colour from a ColorChecker: the simulated perturbed and nominal rigs against their truth, charts
+# rendered in the test (and from the BabelColor spectra in ../shared), bad input, `calibrate color`.
+microdome_add_test(NAME test_colour_calibration SOURCES test_colour_calibration.cpp
+  LIBS microdome_core_calibration microdome_core_sim LABELS cli)
+add_dependencies(test_colour_calibration microdome)
