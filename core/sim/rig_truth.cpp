@@ -179,6 +179,9 @@ Json RigTruth::toJson() const {
                    {"numerical_aperture", perturbation.numerical_aperture},
                    {"wavelength_nm", {perturbation.wavelength_nm[0], perturbation.wavelength_nm[1], perturbation.wavelength_nm[2]}},
                    {"gaussian_sigma_px", {psf_sigma_px[0], psf_sigma_px[1], psf_sigma_px[2]}},
+                   {"with_pixel_sigma_px", {std::sqrt(psf_sigma_px[0] * psf_sigma_px[0] + 1.0 / 12), std::sqrt(psf_sigma_px[1] * psf_sigma_px[1] + 1.0 / 12),
+                                            std::sqrt(psf_sigma_px[2] * psf_sigma_px[2] + 1.0 / 12)}},
+                   {"with_pixel_meaning", "the optics' Gaussian-equivalent sigma combined with a square pixel aperture (sigma^2 + 1/12): what a slanted edge measures"},
                    {"gaussian_sigma_um", {psf_sigma_px[0] * nominal.camera.pixel_pitch_um, psf_sigma_px[1] * nominal.camera.pixel_pitch_um,
                                           psf_sigma_px[2] * nominal.camera.pixel_pitch_um}}}},
           {"colour_matrix", mat(colour_matrix)},
@@ -209,7 +212,9 @@ cv::Mat airyKernel(double na, double wavelength_nm, double pitch_um) {
   const int half = std::max(1, int(std::ceil(rCut / pitch_um)));
   const int n = 2 * half + 1;
   cv::Mat ker(n, n, CV_32F);
-  constexpr int S = 4;
+  // Sampled at pixel centres: the Airy pattern is band-limited (cut-off 2 NA / lambda), and the pixel
+  // aperture belongs to the scene's sampling, not to the optics.
+  constexpr int S = 1;
   double sum = 0;
   for (int r = 0; r < n; ++r)
     for (int c = 0; c < n; ++c) {

@@ -62,8 +62,8 @@ struct RigTruth {
 // The truth for a nominal rig: unperturbed (all frames equal to `nominal`) when p.seed == 0.
 RigTruth makeRigTruth(const Rig& nominal, const RigPerturbation& p);
 
-// The Airy intensity pattern for numerical aperture `na` at `wavelength_nm`, integrated over square
-// pixels of `pitch_um` (4×4 sub-samples), cut at the fourth dark ring, normalised to sum 1 (CV_32F, odd size).
+// The Airy intensity pattern for numerical aperture `na` at `wavelength_nm`, sampled at the centres
+// of pixels of `pitch_um`, cut at the fourth dark ring, normalised to sum 1 (CV_32F, odd size).
 cv::Mat airyKernel(double na, double wavelength_nm, double pitch_um);
 // Blurs an RGB image (CV_32FC3) by the truth's per-channel Airy PSF (borders replicated). Returns the
 // input unchanged when the truth has no PSF. Applied on the padded grid, before drift and cropping.

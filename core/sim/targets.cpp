@@ -99,15 +99,23 @@ double slantedEdgeAngleDeg(const SampleSpec& spec) {
 }
 
 void makeSlantedEdge(Sample& s, const TargetGrid& g, std::mt19937_64&) {
-  s.materials = {lambertianMaterial("edge-dark", 0.04, 0.04, 0.04), lambertianMaterial("edge-bright", 0.8, 0.8, 0.8)};
+  // Materials 0..16: the dark and bright albedos mixed in sixteenths, so that each pixel holds its
+  // area's coverage of the edge (the camera's pixel aperture; Lambertian radiance mixes linearly).
+  constexpr int kLevels = 16;
+  constexpr double dark = 0.04, bright = 0.8;
+  s.materials.clear();
+  for (int k = 0; k <= kLevels; ++k) {
+    const double a = dark + (bright - dark) * k / double(kLevels);
+    s.materials.push_back(lambertianMaterial(k == 0 ? "edge-dark" : k == kLevels ? "edge-bright" : "edge-mix-" + std::to_string(k), a, a, a));
+  }
   s.height_um = cv::Mat(g.n, g.n, CV_32F, cv::Scalar(0));
   s.material_id = cv::Mat(g.n, g.n, CV_8U, cv::Scalar(0));
-  const double a = slantedEdgeAngleDeg(s.spec) * kPi / 180.0;
+  const double ang = slantedEdgeAngleDeg(s.spec) * kPi / 180.0;
   const double c0 = g.margin + (g.size - 1) * 0.5;
-  // Pixels right of the line through the centre at angle a from vertical are bright; each pixel's
-  // coverage is integrated with 8 x 8 sub-samples (a sharp etched edge).
-  constexpr int S = 8;
-  const double nx = std::cos(a), ny = std::sin(a);
+  // Right of the line through the centre at angle `ang` from vertical is bright; coverage from
+  // 16 x 16 sub-samples per pixel.
+  constexpr int S = 16;
+  const double nx = std::cos(ang), ny = std::sin(ang);
   for (int r = 0; r < g.n; ++r)
     for (int c = 0; c < g.n; ++c) {
       int in = 0;
@@ -116,7 +124,7 @@ void makeSlantedEdge(Sample& s, const TargetGrid& g, std::mt19937_64&) {
           const double x = c + (sx + 0.5) / S - 0.5 - c0, y = r + (sy + 0.5) / S - 0.5 - c0;
           if (x * nx + y * ny > 0) ++in;
         }
-      s.material_id.at<uint8_t>(r, c) = in * 2 >= S * S ? 1 : 0;
+      s.material_id.at<uint8_t>(r, c) = uint8_t(std::lround(double(in) * kLevels / (S * S)));
     }
 }
 

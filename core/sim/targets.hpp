@@ -33,7 +33,8 @@ void makeColorChecker(Sample& s, const TargetGrid& g, std::mt19937_64& rng);
 // The field cell (col, row, width, height on the padded grid) of ColorChecker patch i (0..23).
 cv::Rect colorCheckerPatchRect(const SampleSpec& spec, int i);
 // A flat, etched slanted edge: chrome-on-glass style bright (0.8) and dark (0.04) halves, the edge
-// through the field centre at 5° from vertical (sign and exact angle from the seed, 4 .. 6°).
+// through the field centre at 4 .. 6° from vertical (sign and angle from the seed). Pixels along the
+// edge hold their area's coverage (17 mixed materials): the camera's pixel aperture.
 void makeSlantedEdge(Sample& s, const TargetGrid& g, std::mt19937_64& rng);
 // The edge's angle from vertical (degrees) as makeSlantedEdge draws it.
 double slantedEdgeAngleDeg(const SampleSpec& spec);

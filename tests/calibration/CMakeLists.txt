@@ -10,3 +10,7 @@ add_dependencies(test_calibration_cli microdome)
 microdome_add_test(NAME test_colour_calibration SOURCES test_colour_calibration.cpp
   LIBS microdome_core_calibration microdome_core_sim LABELS cli)
 add_dependencies(test_colour_calibration microdome)
+# The calibration folder (sections, the rig check, applying it to rigs and sessions) and the parts'
+# plans; the resolution part on a perturbed simulated rig against its PSF.
+microdome_add_test(NAME test_calibration_file SOURCES test_calibration_file.cpp
+  LIBS microdome_core_calibration microdome_core_sim microdome_core_session microdome_core_capture)

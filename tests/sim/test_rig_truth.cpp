@@ -90,7 +90,7 @@ TEST(RigTruth, AiryKernelIsNormalisedAndItsWidthMatchesTheGaussianEquivalent) {
   EXPECT_EQ(k.rows % 2, 1);
   EXPECT_NEAR(cv::sum(k)[0], 1.0, 1e-5);
   // The full width at half maximum along the centre row: the Airy pattern's is 0.514 lambda/NA
-  // (the Gaussian of sigma 0.21 lambda/NA has 0.495 lambda/NA), widened a little by the pixel.
+  // (the Gaussian of sigma 0.21 lambda/NA has 0.495 lambda/NA).
   const int h = k.rows / 2;
   const float peak = k.at<float>(h, h);
   double half = 0;
@@ -102,8 +102,8 @@ TEST(RigTruth, AiryKernelIsNormalisedAndItsWidthMatchesTheGaussianEquivalent) {
     }
   }
   const double lambdaOverNaPx = 0.540 / 0.14 / 0.62;
-  EXPECT_GT(2 * half, 0.495 * lambdaOverNaPx);
-  EXPECT_LT(2 * half, 0.514 * lambdaOverNaPx + 0.4);
+  EXPECT_GT(2 * half, 0.514 * lambdaOverNaPx - 0.15);
+  EXPECT_LT(2 * half, 0.514 * lambdaOverNaPx + 0.15);
   EXPECT_THROW(airyKernel(0, 540, 0.62), InputError);
 }
 
@@ -145,7 +145,8 @@ TEST(SimTargets, ChromeBallWhiteTargetChartAndEdgeHaveTheirDeclaredGeometry) {
   // The row through the centre switches from dark to bright near the centre column.
   const int mid = s.size / 2;
   EXPECT_EQ(edge.material_id.at<uint8_t>(mid, 5), 0);
-  EXPECT_EQ(edge.material_id.at<uint8_t>(mid, s.size - 5), 1);
+  EXPECT_EQ(edge.material_id.at<uint8_t>(mid, s.size - 5), 16);
+  EXPECT_EQ(edge.materials.size(), 17u);
 }
 
 TEST(Colour, ConversionsRoundTripAndDeltaE2000MatchesSharmasTable) {
