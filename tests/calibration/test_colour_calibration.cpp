@@ -265,6 +265,18 @@ TEST(ColourCalibration, RenderedChartAnyOrientation) {
       EXPECT_LT(cal.matrix3.mean_delta_e, 0.3);
       EXPECT_LT(mc.frobenius, 0.01);
     }
+  // Turned by a quarter (the grid is 4 x 6 in the image) and small: 8.4 px patches.
+  std::vector<Eigen::Vector2d> centres;
+  const cv::Mat img = renderChart(rgb, {120, 130}, {61.0, 64.0}, 92.0, 12.0, false, &centres, 0.015);
+  const ChartDetection det = detectColorChecker(img, "quarter");
+  double err = 0;
+  for (int k = 0; k < 24; ++k) err = std::max(err, (det.patches[size_t(k)].centre_px - centres[size_t(k)]).norm());
+  const ColourCalibration cal = fitColourCorrection(samples(det), colorChecker24Lab(), "quarter");
+  std::printf("rendered, turned 92 deg, 12 px pitch: max centre error %.3f px, rotation %.2f deg, 3x3 mean %.3f\n", err, det.rotation_deg,
+              cal.matrix3.mean_delta_e);
+  EXPECT_LT(err, 0.3);
+  EXPECT_NEAR(det.rotation_deg, 92.0, 0.5);
+  EXPECT_LT(cal.matrix3.mean_delta_e, 0.5);
 }
 
 // The BabelColor average spectra (../shared/data/colorchecker) through a spectral camera (Gaussian

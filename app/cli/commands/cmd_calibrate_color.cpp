@@ -212,16 +212,18 @@ int runCalibrateColor(const std::vector<std::string>& argv) {
   std::cout << std::fixed << std::setprecision(2);
   std::cout << where << ": chart found (" << det.found << " of 24 patches as regions, pitch " << det.pitch_px << " px, rotation "
             << det.rotation_deg << " deg" << (det.mirrored ? ", mirrored" : "") << ")\n";
-  std::cout << "white balance " << cal.white_balance.transpose() << "\n";
+  std::cout << std::defaultfloat << std::setprecision(5) << "white balance " << cal.white_balance.transpose() << "\n"
+            << std::fixed << std::setprecision(2);
   std::cout << "model                mean dE00  max dE00  held-out mean  held-out max\n";
   for (const auto* f : {&cal.matrix3, &cal.root_poly})
     std::cout << std::left << std::setw(20) << calibration::colourModelName(f->model) << std::right << std::setw(11)
               << f->mean_delta_e << std::setw(10) << f->max_delta_e << std::setw(15) << f->loo_mean_delta_e << std::setw(14)
               << f->loo_max_delta_e << (f->model == cal.chosen ? "  (chosen)" : "") << "\n";
-  std::cout << "camera RGB -> linear sRGB (D65):\n" << std::setprecision(5) << cal.matrix << "\n" << std::setprecision(2);
-  std::cout << "patch  name              dE00\n";
+  std::cout << "camera RGB -> linear sRGB (D65), white-balanced (matrix_balanced):\n" << std::setprecision(4) << cal.matrix3.coefficients
+            << "\n" << std::setprecision(2);
+  std::cout << "patch  name                   dE00\n";
   for (const auto& p : cal.patches)
-    std::cout << std::setw(5) << p.index << "  " << std::left << std::setw(16) << p.name << std::right << std::setw(6) << p.delta_e
+    std::cout << std::setw(5) << p.index << "  " << std::left << std::setw(20) << p.name << std::right << std::setw(7) << p.delta_e
               << (p.out_of_gamut ? "  (outside sRGB)" : "") << (p.excluded ? "  (excluded)" : "") << "\n";
   if (!truth.is_null() && truth.contains("matrix_times_mixing_frobenius_from_identity"))
     std::cout << "truth: |matrix * mixing / s - I| = " << std::setprecision(4)
