@@ -18,6 +18,139 @@ namespace md::hdr {
 
 namespace {
 constexpr size_t kMaxBracket = 32;  // exposures in one bracket at most
+
+// The per-exposure loops of the merge over one chunk of elements, as functions of their own so that
+// every pointer is a __restrict parameter and every constant a value (captured by reference in a
+// lambda, a float constant may alias the float arrays and its loads stay in the loop, which then
+// does not vectorise). The dark offset is a functor, so that each loop is compiled once with and
+// once without a dark frame and has no test inside.
+struct DarkFrame {
+  const float* d;
+  float operator()(size_t j) const { return d[j]; }
+};
+struct BlackLevel {
+  float black;
+  float operator()(size_t) const { return black; }
+};
+struct ChunkConstants {
+  float invt, t, t2;  // 1/t, t and t^2 of the exposure (s)
+  float sat, min_signal, inv_gain, var_floor;
+};
+
+// The longest valid exposure's estimate x0, the count of valid exposures nv and the fallback fb;
+// returns the largest raw value.
+template <class Dark>
+int firstPass(const uint16_t* __restrict r, Dark dark, size_t m, const ChunkConstants c, bool first, float* __restrict x0,
+              int* __restrict nv, float* __restrict fb) {
+  int rm = 0;
+  const float it = c.invt, sat = c.sat, minS = c.min_signal;
+  if (first) {
+    for (size_t j = 0; j < m; ++j) {
+      rm = std::max(rm, int(r[j]));
+      const float rv = float(r[j]);
+      const float sg = rv - dark(j);
+      const bool ok = (rv < sat) & (sg >= minS);
+      x0[j] = ok ? sg * it : 0.0f;
+      nv[j] = int(ok);
+      fb[j] = std::max(sg, 0.0f) * it;  // the shortest exposure's value, for when all are saturated
+    }
+  } else {
+    for (size_t j = 0; j < m; ++j) {
+      rm = std::max(rm, int(r[j]));
+      const float rv = float(r[j]);
+      const float sg = rv - dark(j);
+      const bool unsat = rv < sat;
+      const bool ok = unsat & (sg >= minS);
+      x0[j] = ok ? sg * it : x0[j];
+      nv[j] += int(ok);
+      // The fallback: the longest unsaturated exposure, else the shortest one (a lower bound).
+      fb[j] = unsat ? std::max(sg, 0.0f) * it : fb[j];
+    }
+  }
+  return rm;
+}
+
+// The inverse-variance weights with the signal predicted from x0, summed into sw and swx.
+template <class Dark>
+void weightPass(const uint16_t* __restrict r, Dark dark, size_t m, const ChunkConstants c, bool first, const float* __restrict x0,
+                float* __restrict sw, float* __restrict swx) {
+  const float it = c.invt, tk = c.t, tk2 = c.t2, sat = c.sat, minS = c.min_signal, invGain = c.inv_gain, varFloor = c.var_floor;
+  if (first) {  // the sums start at 0
+    for (size_t j = 0; j < m; ++j) {
+      sw[j] = 0.0f;
+      swx[j] = 0.0f;
+    }
+  }
+  for (size_t j = 0; j < m; ++j) {
+    const float rv = float(r[j]);
+    const float sg = rv - dark(j);
+    const bool ok = (rv < sat) & (sg >= minS);
+    const float var = std::max(x0[j] * tk, 0.0f) * invGain + varFloor;
+    const float q = tk2 / var;
+    const float wk = ok ? q : 0.0f;
+    sw[j] += wk;
+    swx[j] += wk * (sg * it);
+  }
+}
+
+// The weighted mean (or the fallback) into out, the per-position extremes of the valid values
+// (hi: largest; lo: smallest positive) and, per pixel, the smallest count over its channels.
+// Returns the number of pixels without a valid exposure.
+size_t finishChunk(size_t mp, size_t ch, const float* __restrict sw, const float* __restrict swx, const int* __restrict nv,
+                   const float* __restrict fb, float* __restrict out, float* __restrict hi, float* __restrict lo,
+                   uint8_t* __restrict valid) {
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  const size_t m = mp * ch;
+  for (size_t j = 0; j < m; ++j) {
+    const float q = swx[j] / sw[j];
+    const bool any = nv[j] > 0;
+    const float value = any ? q : fb[j];
+    out[j] = value;
+    hi[j] = std::max(hi[j], any ? value : 0.0f);
+    lo[j] = std::min(lo[j], (any & (value > 0.0f)) ? value : kInf);
+  }
+  size_t invalid = 0;
+  if (ch == 3) {
+    for (size_t p = 0; p < mp; ++p) {
+      const int v = std::min(nv[3 * p], std::min(nv[3 * p + 1], nv[3 * p + 2]));
+      valid[p] = uint8_t(v);
+      invalid += size_t(v == 0);
+    }
+  } else {
+    for (size_t p = 0; p < mp; ++p) {
+      valid[p] = uint8_t(nv[p]);
+      invalid += size_t(nv[p] == 0);
+    }
+  }
+  return invalid;
+}
+
+// The exposure check's sums for the elements [i0, i1) of a pair of raw frames (constant black
+// level): the elements whose four neighbours' sum is well exposed in both frames (>= loLimit in the
+// short one, <= hiLimit in the long one) and which are unsaturated in both. Blocks of at most 2^15
+// elements are summed in 32-bit integers (the widest vectors; 2^15 x 65535 < 2^31), then added to
+// the 64-bit totals: exact.
+void pairSums(const uint16_t* __restrict lo, const uint16_t* __restrict hi, size_t i0, size_t i1, size_t st, size_t rs, int loLimit,
+              int hiLimit, int sat, long long& sumLo, long long& sumHi, long long& used) {
+  constexpr size_t kBlock = size_t(1) << 15;
+  for (size_t b0 = i0; b0 < i1; b0 += kBlock) {
+    const size_t b1 = std::min(i1, b0 + kBlock);
+    int aLo = 0, aHi = 0, n = 0;
+    for (size_t i = b0; i < b1; ++i) {
+      const int nlo = int(lo[i - st]) + int(lo[i + st]) + int(lo[i - rs]) + int(lo[i + rs]);
+      const int nhi = int(hi[i - st]) + int(hi[i + st]) + int(hi[i - rs]) + int(hi[i + rs]);
+      // Also the pixel itself unsaturated in both (clipped values are not measurements).
+      const int use = int(nlo >= loLimit) & int(nhi <= hiLimit) & int(lo[i] < sat) & int(hi[i] < sat);
+      aLo += use * int(lo[i]);
+      aHi += use * int(hi[i]);
+      n += use;
+    }
+    sumLo += aLo;
+    sumHi += aHi;
+    used += n;
+  }
+}
+
 }  // namespace
 
 namespace {
@@ -116,8 +249,7 @@ void mergeBracketInto(const std::vector<cv::Mat>& frames16, const std::vector<do
 
   // The buffers of `res` are reused when they have the size and type (no new pages to fault in).
   res.image.create(size, CV_32FC(nch));
-  res.valid_exposures.create(size, CV_8U);
-  res.valid_exposures.setTo(cv::Scalar(255));
+  res.valid_exposures.create(size, CV_8U);  // every pixel written below
   res.dynamic_range_db = 0;
   res.invalid_fraction = 0;
   res.warnings.clear();
@@ -141,11 +273,15 @@ void mergeBracketInto(const std::vector<cv::Mat>& frames16, const std::vector<do
     throw InputError(w, "exposures_us", std::to_string(n) + " exposures in one bracket; at most " + std::to_string(kMaxBracket));
   // Every element is independent: pixel bands in parallel, each with its own extremes and count
   // (max, min and a count do not depend on the order of the bands, so neither does the result).
-  // Within a band, chunks of elements pass over the exposures one at a time in simple loops the
+  // Within a band, chunks of whole pixels pass over the exposures one at a time in simple loops the
   // compiler vectorises: first the longest valid exposure's estimate (the weights' predicted
   // signal, so that they do not correlate with each frame's own noise) and the fallback, then the
-  // inverse-variance weighted sum.
+  // inverse-variance weighted sum. The loops have no branches: every choice is a select, and the
+  // division is computed for every element and then selected (the file is compiled with
+  // -fno-trapping-math, without which GCC keeps the selects around comparisons and divisions as
+  // branches and vectorises none of these loops: 6x the time; the values are the same either way).
   const size_t px_total = size_t(size.area());
+  const size_t ch = size_t(nch);
   const int bands = int(std::min<size_t>(px_total, 64));
   std::vector<double> bandMax(size_t(bands), 0.0), bandMin(size_t(bands), std::numeric_limits<double>::infinity());
   std::vector<size_t> bandInvalid(size_t(bands), 0);
@@ -158,79 +294,46 @@ void mergeBracketInto(const std::vector<cv::Mat>& frames16, const std::vector<do
   }
   const float satF = float(satThreshold), minF = float(minSignal), invGain = float(1.0 / gain), varFloor = float(read2 + 1e-12),
               blackF = float(black);
+  constexpr float kInf = std::numeric_limits<float>::infinity();
   cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& br) {
-    constexpr size_t kChunk = 1024;
-    std::vector<float> x0(kChunk), fb(kChunk), sw(kChunk), swx(kChunk);
-    std::vector<int> nv(kChunk);
+    constexpr size_t kChunkPx = 256;  // 3 channels x 7 float/int arrays of 768 + the raw rows: within L1
+    const size_t cap = kChunkPx * ch;
+    std::vector<float> buf(6 * cap);
+    std::vector<int> nvBuf(cap);
+    float* __restrict x0 = buf.data();
+    float* __restrict fb = x0 + cap;
+    float* __restrict sw = fb + cap;
+    float* __restrict swx = sw + cap;
+    float* __restrict hi = swx + cap;  // per element position: the largest valid value of the band
+    float* __restrict lo = hi + cap;   // and the smallest positive one
+    int* __restrict nv = nvBuf.data();
     for (int b = br.start; b < br.end; ++b) {
-      const size_t e0 = px_total * size_t(b) / size_t(bands) * size_t(nch), e1 = px_total * size_t(b + 1) / size_t(bands) * size_t(nch);
-      double maxValid = 0, minValid = std::numeric_limits<double>::infinity();
+      const size_t p0 = px_total * size_t(b) / size_t(bands), p1 = px_total * size_t(b + 1) / size_t(bands);
+      std::fill_n(hi, cap, 0.0f);
+      std::fill_n(lo, cap, kInf);
       int rawMax = 0;
-      for (size_t c0 = e0; c0 < e1; c0 += kChunk) {
-        const size_t m = std::min(kChunk, e1 - c0);
-        std::fill_n(x0.begin(), m, 0.0f);
-        std::fill_n(sw.begin(), m, 0.0f);
-        std::fill_n(swx.begin(), m, 0.0f);
-        std::fill_n(nv.begin(), m, 0);
-        // The dark offset as a functor, so that each loop is compiled once with and once without
-        // a dark frame and has no test inside.
-        auto passes = [&](size_t k, auto dark) {
-          const uint16_t* r = rp[k] + c0;
-          const float it = invt[k];
-          const bool first = k == 0;
-          int rm = 0;
-          for (size_t j = 0; j < m; ++j) rm = std::max(rm, int(r[j]));
-          rawMax = std::max(rawMax, rm);
-          for (size_t j = 0; j < m; ++j) {
-            const float rv = float(r[j]);
-            const float sg = rv - dark(j);
-            const bool unsat = rv < satF;
-            const bool ok = unsat && sg >= minF;
-            x0[j] = ok ? sg * it : x0[j];
-            nv[j] += ok ? 1 : 0;
-            // The fallback: the longest unsaturated exposure, else the shortest one (a lower bound).
-            fb[j] = (first || unsat) ? std::max(sg, 0.0f) * it : fb[j];
-          }
-        };
-        auto weights = [&](size_t k, auto dark) {
-          const uint16_t* r = rp[k] + c0;
-          const float it = invt[k], tk = tf[k], tk2 = t2[k];
-          for (size_t j = 0; j < m; ++j) {
-            const float rv = float(r[j]);
-            const float sg = rv - dark(j);
-            const bool ok = rv < satF && sg >= minF;
-            const float var = std::max(x0[j] * tk, 0.0f) * invGain + varFloor;
-            const float wk = ok ? tk2 / var : 0.0f;
-            sw[j] += wk;
-            swx[j] += wk * (sg * it);
-          }
-        };
-        for (size_t k = 0; k < n; ++k) {
-          if (dp[k]) passes(k, [d = dp[k] + c0](size_t j) { return d[j]; });
-          else passes(k, [blackF](size_t) { return blackF; });
-        }
-        for (size_t k = 0; k < n; ++k) {
-          if (dp[k]) weights(k, [d = dp[k] + c0](size_t j) { return d[j]; });
-          else weights(k, [blackF](size_t) { return blackF; });
-        }
-        for (size_t j = 0; j < m; ++j) {
-          const float value = nv[j] > 0 ? swx[j] / sw[j] : fb[j];
-          out[c0 + j] = value;
-          if (nv[j] > 0) {
-            maxValid = std::max(maxValid, double(value));
-            if (value > 0) minValid = std::min(minValid, double(value));
-          }
-        }
-        for (size_t j = 0; j < m; ++j) {
-          const size_t px = (c0 + j) / size_t(nch);
-          valid[px] = uint8_t(std::min<int>(valid[px], nv[j]));
-        }
-      }
       size_t invalidPixels = 0;
-      for (size_t px = e0 / size_t(nch); px < e1 / size_t(nch); ++px)
-        if (valid[px] == 0) ++invalidPixels;
-      bandMax[size_t(b)] = maxValid;
-      bandMin[size_t(b)] = minValid;
+      for (size_t q0 = p0; q0 < p1; q0 += kChunkPx) {
+        const size_t mp = std::min(kChunkPx, p1 - q0), m = mp * ch, c0 = q0 * ch;
+        for (size_t k = 0; k < n; ++k) {
+          const ChunkConstants cc{invt[k], tf[k], t2[k], satF, minF, invGain, varFloor};
+          if (dp[k]) rawMax = std::max(rawMax, firstPass(rp[k] + c0, DarkFrame{dp[k] + c0}, m, cc, k == 0, x0, nv, fb));
+          else rawMax = std::max(rawMax, firstPass(rp[k] + c0, BlackLevel{blackF}, m, cc, k == 0, x0, nv, fb));
+        }
+        for (size_t k = 0; k < n; ++k) {
+          const ChunkConstants cc{invt[k], tf[k], t2[k], satF, minF, invGain, varFloor};
+          if (dp[k]) weightPass(rp[k] + c0, DarkFrame{dp[k] + c0}, m, cc, k == 0, x0, sw, swx);
+          else weightPass(rp[k] + c0, BlackLevel{blackF}, m, cc, k == 0, x0, sw, swx);
+        }
+        invalidPixels += finishChunk(mp, ch, sw, swx, nv, fb, out + c0, hi, lo, valid + q0);
+      }
+      float mx = 0.0f, mn = kInf;
+      for (size_t j = 0; j < cap; ++j) {
+        mx = std::max(mx, hi[j]);
+        mn = std::min(mn, lo[j]);
+      }
+      bandMax[size_t(b)] = double(mx);
+      bandMin[size_t(b)] = double(mn);
       bandInvalid[size_t(b)] = invalidPixels;
       bandRawMax[size_t(b)] = rawMax;
     }
@@ -284,15 +387,7 @@ void mergeBracketInto(const std::vector<cv::Mat>& frames16, const std::vector<do
             const int y0 = 1 + (H - 2) * band / rowBands, y1 = 1 + (H - 2) * (band + 1) / rowBands;
             long long accLo = 0, accHi = 0, used = 0;
             for (int y = y0; y < y1; ++y)
-              for (size_t i = size_t(y) * rs + st, end = size_t(y + 1) * rs - st; i < end; ++i) {
-                const int nlo = int(lo[i - st]) + int(lo[i + st]) + int(lo[i - rs]) + int(lo[i + rs]);
-                const int nhi = int(hi[i - st]) + int(hi[i + st]) + int(hi[i - rs]) + int(hi[i + rs]);
-                // Also the pixel itself unsaturated in both (clipped values are not measurements).
-                const int use = int(nlo >= loLimit) & int(nhi <= hiLimit) & int(lo[i] < sat) & int(hi[i] < sat);
-                accLo += use * int(lo[i]);
-                accHi += use * int(hi[i]);
-                used += use;
-              }
+              pairSums(lo, hi, size_t(y) * rs + st, size_t(y + 1) * rs - st, st, rs, loLimit, hiLimit, sat, accLo, accHi, used);
             bLo[size_t(band)] = accLo;
             bHi[size_t(band)] = accHi;
             bUsed[size_t(band)] = used;

@@ -404,3 +404,77 @@ TEST(HdrMerge, DarkFrameScalingAppliesToEveryChannel) {
     EXPECT_LT(std::abs(sum / n), 0.003) << "channel " << c;
   }
 }
+
+// The vectorised merge against the documented per-pixel steps written out plainly (in double), on
+// brackets that exercise every branch: saturated, too dark and fallback pixels, unsorted exposures,
+// mono and RGB, with and without dark frames, a width that leaves partial chunks and bands.
+TEST(HdrMerge, MatchesAPlainPerPixelReference) {
+  std::mt19937 rng(11);
+  for (int tc = 0; tc < 4; ++tc) {
+    const int nch = tc % 2 ? 1 : 3, W = 301 + 17 * tc, H = 37 + 5 * tc;
+    const bool withDark = tc >= 2;
+    std::vector<double> ex{2000, 250, 16000};  // unsorted on purpose
+    SensorModel s;
+    s.read_noise_dn = 2.5;
+    s.gain_e_per_dn = 0.7;
+    s.black_level_dn = 20;
+    cv::Mat X(H, W, CV_32FC(nch));
+    std::uniform_real_distribution<double> logx(std::log(50.0), std::log(3e7));
+    for (size_t i = 0; i < X.total() * size_t(nch); ++i) X.ptr<float>()[i] = float(std::exp(logx(rng)));
+    std::vector<cv::Mat> frames, darks;
+    for (double e : ex) {
+      frames.push_back(simulate(X, e, s, rng, 20));
+      if (withDark) {
+        cv::Mat d(H, W, CV_32FC(nch));
+        cv::randu(d, 15, 25);
+        darks.push_back(d);
+      }
+    }
+    MergeOptions o;
+    o.sensor = s;
+    o.check_exposures = false;
+    const MergeResult r = mergeBracketWithDarks(frames, ex, o, darks);
+    // The reference, sorted by exposure.
+    std::vector<size_t> ord{1, 0, 2};
+    const double sat = o.saturation_fraction * s.full_well_dn(), read2 = s.read_noise_dn * s.read_noise_dn;
+    int worst = 0;
+    double worstRel = 0;
+    size_t invalid = 0;
+    for (size_t px = 0; px < X.total(); ++px) {
+      int minValid = 255;
+      for (int c = 0; c < nch; ++c) {
+        const size_t i = px * size_t(nch) + size_t(c);
+        double x0 = 0, fb = 0;
+        int nv = 0;
+        for (size_t k = 0; k < 3; ++k) {
+          const double t = ex[ord[k]] * 1e-6, rv = frames[ord[k]].ptr<uint16_t>()[i];
+          const double sg = rv - (withDark ? darks[ord[k]].ptr<float>()[i] : s.black_level_dn);
+          if (rv < sat && sg >= o.min_signal_dn) {
+            x0 = sg / t;
+            ++nv;
+          }
+          if (k == 0 || rv < sat) fb = std::max(sg, 0.0) / t;
+        }
+        double sw = 0, swx = 0;
+        for (size_t k = 0; k < 3; ++k) {
+          const double t = ex[ord[k]] * 1e-6, rv = frames[ord[k]].ptr<uint16_t>()[i];
+          const double sg = rv - (withDark ? darks[ord[k]].ptr<float>()[i] : s.black_level_dn);
+          if (!(rv < sat && sg >= o.min_signal_dn)) continue;
+          const double w = t * t / (std::max(x0 * t, 0.0) / s.gain_e_per_dn + read2);
+          sw += w;
+          swx += w * sg / t;
+        }
+        const double want = nv > 0 ? swx / sw : fb;
+        const double got = r.image.ptr<float>()[i];
+        const double rel = std::abs(got - want) / std::max(std::abs(want), 1e-3);
+        if (rel > worstRel) worstRel = rel, worst = int(i);
+        minValid = std::min(minValid, nv);
+      }
+      ASSERT_EQ(int(r.valid_exposures.ptr<uint8_t>()[px]), minValid) << "case " << tc << ", pixel " << px;
+      invalid += minValid == 0;
+    }
+    EXPECT_LT(worstRel, 2e-6) << "case " << tc << ", element " << worst;
+    EXPECT_DOUBLE_EQ(r.invalid_fraction, double(invalid) / double(X.total())) << "case " << tc;
+    EXPECT_GT(invalid, 0u) << "case " << tc << ": the bracket should have pixels without a valid exposure";
+  }
+}
