@@ -6,10 +6,15 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "core/calibration/calibration_file.hpp"
 #include "core/color/colour.hpp"
+#include "core/registration/registration.hpp"
+#include "core/session/session.hpp"
 #include "core/util/error.hpp"
+#include "core/util/json_util.hpp"
 
 namespace md::calibration {
 namespace {
@@ -277,6 +282,161 @@ MatrixComparison compareWithInverse(const Eigen::Matrix3d& matrix, const Eigen::
   r.frobenius = (P / r.scale - Eigen::Matrix3d::Identity()).norm();
   r.max_element_error = (matrix / r.scale - mixing.inverse()).cwiseAbs().maxCoeff();
   return r;
+}
+
+ColourCalibrateOptions ColourCalibrateOptions::fromJson(const nlohmann::json& o) {
+  ColourCalibrateOptions r;
+  const std::string where = "calibrate color options";
+  if (!o.is_object()) throw InputError(where, "", "options must be an object");
+  if (o.contains("sample_fraction")) {
+    if (!o["sample_fraction"].is_number()) throw InputError(where, "sample_fraction", "must be a number");
+    r.chart.sample_fraction = o["sample_fraction"].get<double>();
+    if (!(r.chart.sample_fraction > 0.05 && r.chart.sample_fraction <= 1))
+      throw InputError(where, "sample_fraction", "must be a fraction of the patch side in (0.05, 1]");
+  }
+  if (o.contains("exclude")) {
+    if (!o["exclude"].is_array()) throw InputError(where, "exclude", "must be an array of patch numbers 1..24");
+    for (const auto& v : o["exclude"]) {
+      if (!v.is_number_integer() || v.get<int>() < 1 || v.get<int>() > 24)
+        throw InputError(where, "exclude", "patch numbers are 1..24, got " + v.dump());
+      r.fit.excluded_patches.push_back(v.get<int>());
+    }
+  }
+  if (o.contains("no_refine")) {
+    if (!o["no_refine"].is_boolean()) throw InputError(where, "no_refine", "must be true or false");
+    r.fit.perceptual = !o["no_refine"].get<bool>();
+  }
+  return r;
+}
+
+nlohmann::json colourSection(const cv::Mat& image, const std::string& where, const std::string& source,
+                             const std::vector<std::string>& images, const ColourCalibrateOptions& opt, ColourRun* out) {
+  using nlohmann::json;
+  ColourRun run;
+  run.chart = detectColorChecker(image, where, opt.chart);
+  std::vector<Eigen::Vector3d> cam;
+  for (const auto& p : run.chart.patches) cam.push_back(p.rgb);
+  run.fit = fitColourCorrection(cam, colorChecker24Lab(), where, opt.fit);
+  const ChartDetection& det = run.chart;
+  json section = toJson(run.fit);
+  section["source"] = source;
+  section["images"] = images;
+  section["reference"] = "X-Rite ColorChecker Classic, after November 2014 (L*a*b* D50)";
+  auto pt = [](const Eigen::Vector2d& p) { return json{p.x(), p.y()}; };
+  auto rect = [](const cv::Rect& r) { return json{r.x, r.y, r.width, r.height}; };
+  for (size_t k = 0; k < 24; ++k) {
+    const auto& p = det.patches[k];
+    auto& e = section["patches"][k];
+    e["rect_px"] = rect(p.rect_px);
+    e["sample_rect_px"] = rect(p.sample_rect_px);
+    e["centre_px"] = pt(p.centre_px);
+    e["corners_px"] = {pt(p.corners_px[0]), pt(p.corners_px[1]), pt(p.corners_px[2]), pt(p.corners_px[3])};
+    e["found"] = p.found;
+    e["camera_spread"] = vec(p.spread);
+    e["pixels"] = p.pixels;
+  }
+  section["chart"] = {{"found_patches", det.found},
+                      {"rotation_deg", det.rotation_deg},
+                      {"mirrored", det.mirrored},
+                      {"pitch_px", det.pitch_px},
+                      {"patch_side_px", det.patch_side_px},
+                      {"grid_rms_px", det.grid_rms_px},
+                      {"orientation_margin", det.orientation_margin},
+                      {"sample_fraction", opt.chart.sample_fraction}};
+  std::vector<std::string> warnings = det.warnings;
+  warnings.insert(warnings.end(), run.fit.warnings.begin(), run.fit.warnings.end());
+  std::string oog;
+  for (const auto& p : run.fit.patches)
+    if (p.out_of_gamut) oog += (oog.empty() ? "" : ", ") + std::to_string(p.index) + " " + p.name;
+  if (!oog.empty())
+    warnings.push_back("patches outside the sRGB gamut (linear sRGB outside [0, 1]; a simulated chart clips them): " + oog);
+  section["warnings"] = warnings;
+  if (out) *out = std::move(run);
+  return section;
+}
+
+cv::Mat sessionChartImage(const Session& s, std::vector<std::string>* used_out) {
+  const auto src = reg::openImageSource(s);
+  cv::Mat sum;
+  std::vector<std::string> used;
+  for (const LightCondition* c : s.plan().ofKind(ConditionKind::AllOn)) {
+    if (!s.hasHdr(c->id)) continue;
+    const cv::Mat img = src->read(c->id);
+    if (sum.empty())
+      sum = img.clone();
+    else
+      sum += img;
+    used.push_back(c->id);
+  }
+  if (used.empty())
+    throw InputError((s.dir() / "session.json").string(), "/plan",
+                     "the session has no all-on HDR image (hdr/ALLON_*.exr) to find the chart in");
+  if (used_out) *used_out = used;
+  return sum / double(used.size());
+}
+
+nlohmann::json colourTruth(const Session& s, const ColourRun& run) {
+  using nlohmann::json;
+  namespace fs = std::filesystem;
+  json t = json::object();
+  if (!s.hasGroundTruth()) return t;
+  const fs::path rt = s.groundTruthDir() / "rig_truth.json";
+  Eigen::Matrix3d mixing = Eigen::Matrix3d::Identity();  // an unperturbed simulated rig has no mixing
+  if (fs::exists(rt)) {
+    const Json j = readJsonFile(rt);
+    const JsonRef m = JsonRef(j, rt.string())["colour_matrix"];
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) mixing(r, c) = m[size_t(r)][size_t(c)].num();
+    t["rig_truth"] = rt.string();
+  }
+  const MatrixComparison mc = compareWithInverse(run.fit.matrix, mixing);
+  t["colour_matrix"] = mat(mixing);
+  t["colour_matrix_inverse"] = mat(mixing.inverse());
+  t["matrix_over_scale"] = mat(run.fit.matrix / mc.scale);
+  t["matrix_times_mixing_frobenius_from_identity"] = mc.frobenius;
+  t["matrix_max_element_error_vs_inverse"] = mc.max_element_error;
+  t["exposure_scale"] = mc.scale;
+  const fs::path sp = s.groundTruthDir() / "sample.json";
+  if (fs::exists(sp)) {
+    const Json j = readJsonFile(sp);
+    if (j.contains("target") && j["target"].value("kind", "") == "colorchecker") {
+      double sum = 0, worst = 0;
+      int n = 0;
+      for (const auto& p : j["target"]["patches"]) {
+        const int idx = p.at("index").get<int>();
+        const auto& r = p.at("rect_px");
+        if (idx < 1 || idx > 24) continue;
+        // The truth's rectangle covers pixels x .. x + w - 1: its centre in pixel coordinates.
+        const Eigen::Vector2d c(r[0].get<double>() + 0.5 * (r[2].get<double>() - 1), r[1].get<double>() + 0.5 * (r[3].get<double>() - 1));
+        const double e = (run.chart.patches[size_t(idx - 1)].centre_px - c).norm();
+        sum += e, worst = std::max(worst, e), ++n;
+      }
+      if (n) t["patch_centre_error_px"] = {{"mean", sum / n}, {"max", worst}};
+    }
+  }
+  return t;
+}
+
+nlohmann::json calibrateColourSession(const Session& s, const std::filesystem::path& calibration_dir,
+                                      const ColourCalibrateOptions& opt, ColourRun* out) {
+  std::vector<std::string> used;
+  const cv::Mat img = sessionChartImage(s, &used);
+  std::vector<std::string> files;
+  for (const auto& id : used) files.push_back(s.hdrPath(id).string());
+  ColourRun run;
+  const nlohmann::json section = colourSection(img, files.front(), s.dir().string(), files, opt, &run);
+  nlohmann::json report = section;
+  report["part"] = "color";
+  report["input"] = s.dir().string();
+  const nlohmann::json truth = colourTruth(s, run);
+  if (!truth.empty()) report["truth"] = truth;
+  if (!calibration_dir.empty()) {
+    calib::CalibrationFile cal = calib::CalibrationFile::openOrCreate(calibration_dir, s.rig());
+    cal.setSection("color", section);
+    report["calibration"] = {{"dir", calibration_dir.string()}, {"file", cal.jsonPath().string()}, {"revision", cal.revision()}};
+  }
+  if (out) *out = std::move(run);
+  return report;
 }
 
 }  // namespace md::calibration

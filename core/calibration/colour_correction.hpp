@@ -13,9 +13,17 @@
 // Patches whose reference lies outside the sRGB gamut (the simulator clips them) are flagged.
 #include <Eigen/Core>
 #include <array>
+#include <filesystem>
 #include <nlohmann/json_fwd.hpp>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
+
+#include "core/calibration/colour_chart.hpp"
+
+namespace md {
+class Session;
+}
 
 namespace md::calibration {
 
@@ -95,5 +103,43 @@ struct MatrixComparison {
   double scale = 0, frobenius = 0, max_element_error = 0;
 };
 MatrixComparison compareWithInverse(const Eigen::Matrix3d& matrix, const Eigen::Matrix3d& mixing);
+
+// ---- The whole colour calibration, as `microdome calibrate color` and the wizard run it ----
+struct ColourCalibrateOptions {
+  ChartOptions chart;
+  ColourFitOptions fit;
+  // From a request's options (the CLI's flags): {"sample_fraction": F, "exclude": [I, ...],
+  // "no_refine": true}. InputError naming the field for bad values.
+  static ColourCalibrateOptions fromJson(const nlohmann::json& options);
+};
+
+struct ColourRun {
+  ChartDetection chart;
+  ColourCalibration fit;
+};
+
+// The "color" section for a linear CV_32FC3 image: toJson(fit) plus "source", "images", "reference",
+// the patches' rect_px, sample_rect_px, centre_px, corners_px, found, camera_spread, pixels, "chart"
+// (found_patches, rotation_deg, mirrored, pitch_px, patch_side_px, grid_rms_px, orientation_margin,
+// sample_fraction) and "warnings" (the detection's and the fit's, and the out-of-gamut patches).
+// `where` names the image in errors (no chart found, ...).
+nlohmann::json colourSection(const cv::Mat& image, const std::string& where, const std::string& source,
+                             const std::vector<std::string>& images, const ColourCalibrateOptions& opt, ColourRun* run = nullptr);
+
+// A session's chart image: the mean of its all-on HDR images (registered when the session has a
+// registration). `used` gets their condition ids. InputError when it has none.
+cv::Mat sessionChartImage(const Session& s, std::vector<std::string>* used = nullptr);
+
+// For a simulated session (ground_truth/): the camera's mixing matrix from rig_truth.json (the
+// identity for an unperturbed rig) against the fitted matrix, and the patch centres against
+// sample.json's rectangles. An empty object for a session without ground truth.
+nlohmann::json colourTruth(const Session& s, const ColourRun& run);
+
+// Runs the colour calibration on a session's all-on images; with a non-empty `calibration_dir` writes
+// the "color" section there (CalibrationFile::openOrCreate for the session's rig). Returns the report
+// `calibrate color --json` prints: the section plus "part": "color", "input", "truth" (simulated
+// sessions) and "calibration": {"dir", "revision"}.
+nlohmann::json calibrateColourSession(const Session& s, const std::filesystem::path& calibration_dir,
+                                      const ColourCalibrateOptions& opt = {}, ColourRun* run = nullptr);
 
 }  // namespace md::calibration

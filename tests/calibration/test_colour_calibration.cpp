@@ -216,6 +216,14 @@ TEST(ColourCalibration, PerturbedRigMeetsTheTarget) {
   const MatrixComparison mc2 = compareWithInverse(cal2.matrix, mix);
   std::printf("  without cyan: 3x3 mean %.2f max %.2f, |M mix / s - I| = %.4f\n", cal2.matrix3.mean_delta_e, cal2.matrix3.max_delta_e,
               mc2.frobenius);
+  // The entry point the wizard calls: the same figures, the section written.
+  const Json report = calibrateColourSession(s, tmp.path / "cal", ColourCalibrateOptions::fromJson({{"sample_fraction", 0.5}}));
+  EXPECT_EQ(report["part"], "color");
+  EXPECT_LE(report["delta_e00"]["mean"].get<double>(), 2.0);
+  EXPECT_LT(report["truth"]["matrix_times_mixing_frobenius_from_identity"].get<double>(), 0.1);
+  EXPECT_EQ(readJsonFile(tmp.path / "cal" / "calibration.json")["sections"]["color"]["space"], "linear sRGB (D65)");
+  EXPECT_THROW(ColourCalibrateOptions::fromJson({{"exclude", {25}}}), InputError);
+  EXPECT_THROW(ColourCalibrateOptions::fromJson({{"sample_fraction", 0.0}}), InputError);
   bool cyan_flagged = false;
   for (const auto& p : cal.patches)
     if (p.index == 18) cyan_flagged = p.out_of_gamut;

@@ -14,7 +14,6 @@
 #include "core/calibration/calibration_file.hpp"
 #include "core/calibration/colour_chart.hpp"
 #include "core/calibration/colour_correction.hpp"
-#include "core/registration/registration.hpp"
 #include "core/session/session.hpp"
 #include "core/util/error.hpp"
 #include "core/util/json_util.hpp"
@@ -24,189 +23,72 @@ namespace fs = std::filesystem;
 namespace md::cli {
 namespace {
 
-nlohmann::json pt(const Eigen::Vector2d& p) { return {p.x(), p.y()}; }
-nlohmann::json rect(const cv::Rect& r) { return {r.x, r.y, r.width, r.height}; }
-
-// The mean of the session's all-on HDR images (registered when the session has a registration).
-cv::Mat allOnImage(const Session& s, std::vector<std::string>& used) {
-  const auto src = reg::openImageSource(s);
-  cv::Mat sum;
-  for (const LightCondition* c : s.plan().ofKind(ConditionKind::AllOn)) {
-    if (!s.hasHdr(c->id)) continue;
-    const cv::Mat img = src->read(c->id);
-    if (sum.empty())
-      sum = img.clone();
-    else
-      sum += img;
-    used.push_back(c->id);
-  }
-  if (used.empty())
-    throw InputError((s.dir() / "session.json").string(), "/plan", "the session has no all-on HDR image (hdr/ALLON_*.exr) to find the chart in");
-  return sum / double(used.size());
-}
-
-// What the simulator's truth says about this capture: the camera's mixing matrix and the patches' places.
-nlohmann::json truthComparison(const Session& s, const calibration::ChartDetection& det,
-                               const calibration::ColourCalibration& cal) {
-  nlohmann::json t = nlohmann::json::object();
-  const fs::path rt = s.groundTruthDir() / "rig_truth.json";
-  Eigen::Matrix3d mixing = Eigen::Matrix3d::Identity();
-  if (fs::exists(rt)) {
-    const Json j = readJsonFile(rt);
-    const JsonRef m = JsonRef(j, rt.string())["colour_matrix"];
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) mixing(r, c) = m[size_t(r)][size_t(c)].num();
-    t["rig_truth"] = rt.string();
-  } else if (!s.hasGroundTruth()) {
-    return t;
-  }
-  const calibration::MatrixComparison mc = calibration::compareWithInverse(cal.matrix, mixing);
-  nlohmann::json mj = nlohmann::json::array();
-  for (int r = 0; r < 3; ++r) mj.push_back({mixing(r, 0), mixing(r, 1), mixing(r, 2)});
-  const Eigen::Matrix3d inv = mixing.inverse(), scaled = cal.matrix / mc.scale;
-  nlohmann::json ij = nlohmann::json::array(), sj = nlohmann::json::array();
-  for (int r = 0; r < 3; ++r) ij.push_back({inv(r, 0), inv(r, 1), inv(r, 2)}), sj.push_back({scaled(r, 0), scaled(r, 1), scaled(r, 2)});
-  t["colour_matrix"] = mj;
-  t["colour_matrix_inverse"] = ij;
-  t["matrix_over_scale"] = sj;
-  t["matrix_times_mixing_frobenius_from_identity"] = mc.frobenius;
-  t["matrix_max_element_error_vs_inverse"] = mc.max_element_error;
-  t["exposure_scale"] = mc.scale;
-  const fs::path sp = s.groundTruthDir() / "sample.json";
-  if (fs::exists(sp)) {
-    const Json j = readJsonFile(sp);
-    if (j.contains("target") && j["target"].value("kind", "") == "colorchecker") {
-      double sum = 0, worst = 0;
-      int n = 0;
-      for (const auto& p : j["target"]["patches"]) {
-        const int idx = p.at("index").get<int>();
-        const auto& r = p.at("rect_px");
-        // The truth's rect covers pixels x .. x + w - 1: its centre in pixel coordinates.
-        const Eigen::Vector2d c(r[0].get<double>() + 0.5 * (r[2].get<double>() - 1), r[1].get<double>() + 0.5 * (r[3].get<double>() - 1));
-        if (idx < 1 || idx > 24) continue;
-        const double e = (det.patches[size_t(idx - 1)].centre_px - c).norm();
-        sum += e, worst = std::max(worst, e), ++n;
-      }
-      if (n) t["patch_centre_error_px"] = {{"mean", sum / n}, {"max", worst}};
-    }
-  }
-  return t;
-}
-
 int runCalibrateColor(const std::vector<std::string>& argv) {
   const Args args(argv, {"json", "no-refine"});
   args.allowOnly({"out", "json", "session", "sample-fraction", "no-refine", "exclude"});
   if (args.positional().size() != 1) throw UsageError("expected exactly one session folder or image file");
   const fs::path input = args.positional()[0];
-  calibration::ChartOptions copt;
+  nlohmann::json options = nlohmann::json::object();
   if (args.has("sample-fraction")) {
-    copt.sample_fraction = args.number("sample-fraction", 0.5);
-    if (!(copt.sample_fraction > 0.05 && copt.sample_fraction <= 1))
-      throw UsageError("--sample-fraction expects a fraction of the patch side in (0.05, 1]");
+    const double f = args.number("sample-fraction", 0.5);
+    if (!(f > 0.05 && f <= 1)) throw UsageError("--sample-fraction expects a fraction of the patch side in (0.05, 1]");
+    options["sample_fraction"] = f;
   }
-  calibration::ColourFitOptions fopt;
-  fopt.perceptual = !args.has("no-refine");
   if (args.has("exclude")) {
     std::stringstream ss(args.get("exclude"));
     std::string tok;
+    options["exclude"] = nlohmann::json::array();
     while (std::getline(ss, tok, ',')) {
       try {
-        const int k = std::stoi(tok);
-        if (k < 1 || k > 24) throw std::out_of_range("patch");
-        fopt.excluded_patches.push_back(k);
+        size_t used = 0;
+        const int k = std::stoi(tok, &used);
+        if (used != tok.size() || k < 1 || k > 24) throw std::out_of_range("patch");
+        options["exclude"].push_back(k);
       } catch (const std::exception&) {
         throw UsageError("--exclude expects patch numbers 1..24 separated by commas, got " + args.get("exclude"));
       }
     }
   }
-
-  std::optional<Session> session;
-  cv::Mat image;
-  std::string where;
-  std::vector<std::string> used;
+  if (args.has("no-refine")) options["no_refine"] = true;
+  const auto opt = calibration::ColourCalibrateOptions::fromJson(options);
+  if (args.has("session") && !args.has("out")) throw UsageError("--session names the rig for --out; give --out CALDIR too");
   if (!fs::exists(input)) throw IoError(input.string(), "", "no such session folder or image file");
+
+  calibration::ColourRun run;
+  nlohmann::json report;
+  std::string where;
   if (fs::is_directory(input)) {
-    session.emplace(Session::open(input, Session::Mode::ReadOnly));
-    image = allOnImage(*session, used);
-    where = session->hdrPath(used.front()).string();
+    const Session s = Session::open(input, Session::Mode::ReadOnly);
+    report = calibration::calibrateColourSession(s, args.has("out") ? fs::path(args.get("out")) : fs::path(), opt, &run);
+    where = report["images"][0].get<std::string>();
   } else {
-    image = calibration::readLinearColourImage(input);
     where = input.string();
-    used.push_back(input.string());
-  }
-  const calibration::ChartDetection det = calibration::detectColorChecker(image, where, copt);
-  std::vector<Eigen::Vector3d> cam;
-  for (const auto& p : det.patches) cam.push_back(p.rgb);
-  const calibration::ColourCalibration cal =
-      calibration::fitColourCorrection(cam, calibration::colorChecker24Lab(), where, fopt);
-
-  nlohmann::json section = calibration::toJson(cal);
-  section["source"] = session ? session->dir().string() : input.string();
-  section["images"] = used;
-  section["reference"] = "X-Rite ColorChecker Classic, after November 2014 (L*a*b* D50)";
-  for (size_t k = 0; k < 24; ++k) {
-    const auto& p = det.patches[k];
-    auto& e = section["patches"][k];
-    e["rect_px"] = rect(p.rect_px);
-    e["sample_rect_px"] = rect(p.sample_rect_px);
-    e["centre_px"] = pt(p.centre_px);
-    e["corners_px"] = {pt(p.corners_px[0]), pt(p.corners_px[1]), pt(p.corners_px[2]), pt(p.corners_px[3])};
-    e["found"] = p.found;
-    e["camera_spread"] = {p.spread[0], p.spread[1], p.spread[2]};
-    e["pixels"] = p.pixels;
-  }
-  section["chart"] = {{"found_patches", det.found},
-                      {"rotation_deg", det.rotation_deg},
-                      {"mirrored", det.mirrored},
-                      {"pitch_px", det.pitch_px},
-                      {"patch_side_px", det.patch_side_px},
-                      {"grid_rms_px", det.grid_rms_px},
-                      {"orientation_margin", det.orientation_margin},
-                      {"sample_fraction", copt.sample_fraction}};
-  std::vector<std::string> warnings = det.warnings;
-  warnings.insert(warnings.end(), cal.warnings.begin(), cal.warnings.end());
-  nlohmann::json oog_names = nlohmann::json::array();
-  for (const auto& p : cal.patches)
-    if (p.out_of_gamut) oog_names.push_back(std::to_string(p.index) + " " + p.name);
-  if (!oog_names.empty()) {
-    std::string w = "patches outside the sRGB gamut (linear sRGB outside [0, 1]; a simulated chart clips them): ";
-    for (size_t k = 0; k < oog_names.size(); ++k) w += (k ? ", " : "") + oog_names[k].get<std::string>();
-    warnings.push_back(w);
-  }
-  section["warnings"] = warnings;
-  nlohmann::json truth;
-  if (session) truth = truthComparison(*session, det, cal);
-
-  fs::path caldir;
-  int revision = 0;
-  if (args.has("out")) {
-    caldir = args.get("out");
-    if (session) {
-      auto f = calib::CalibrationFile::openOrCreate(caldir, session->rig());
-      f.setSection("color", section);
-      revision = f.revision();
-    } else if (args.has("session")) {
-      const Session rs = Session::open(args.get("session"), Session::Mode::ReadOnly);
-      auto f = calib::CalibrationFile::openOrCreate(caldir, rs.rig());
-      f.setSection("color", section);
-      revision = f.revision();
-    } else if (fs::exists(caldir / "calibration.json")) {
-      auto f = calib::CalibrationFile::open(caldir);
-      f.setSection("color", section);
-      revision = f.revision();
-    } else {
-      throw UsageError("an image file has no rig: give --session S (a session of the rig) or --out an existing calibration folder");
+    const cv::Mat image = calibration::readLinearColourImage(input);
+    std::optional<calib::CalibrationFile> f;
+    if (args.has("out")) {
+      const fs::path caldir = args.get("out");
+      if (args.has("session"))
+        f.emplace(calib::CalibrationFile::openOrCreate(caldir, Session::open(args.get("session"), Session::Mode::ReadOnly).rig()));
+      else if (fs::exists(caldir / "calibration.json"))
+        f.emplace(calib::CalibrationFile::open(caldir));
+      else
+        throw UsageError("an image file has no rig: give --session S (a session of the rig) or --out an existing calibration folder");
     }
-  } else if (args.has("session")) {
-    throw UsageError("--session names the rig for --out; give --out CALDIR too");
+    const nlohmann::json section = calibration::colourSection(image, where, input.string(), {input.string()}, opt, &run);
+    report = section;
+    report["part"] = "color";
+    report["input"] = input.string();
+    if (f) {
+      f->setSection("color", section);
+      report["calibration"] = {{"dir", f->dir().string()}, {"file", f->jsonPath().string()}, {"revision", f->revision()}};
+    }
   }
+  const calibration::ChartDetection& det = run.chart;
+  const calibration::ColourCalibration& cal = run.fit;
+  const nlohmann::json truth = report.value("truth", nlohmann::json());
 
   if (args.has("json")) {
-    nlohmann::json j = section;
-    j["input"] = input.string();
-    if (!caldir.empty()) j["calibration"] = {{"dir", caldir.string()}, {"revision", revision}};
-    if (!truth.is_null() && !truth.empty()) j["truth"] = truth;
-    std::cout << j.dump(2) << "\n";
+    std::cout << report.dump(2) << "\n";
     return kOk;
   }
   std::cout << std::fixed << std::setprecision(2);
@@ -228,8 +110,10 @@ int runCalibrateColor(const std::vector<std::string>& argv) {
   if (!truth.is_null() && truth.contains("matrix_times_mixing_frobenius_from_identity"))
     std::cout << "truth: |matrix * mixing / s - I| = " << std::setprecision(4)
               << truth["matrix_times_mixing_frobenius_from_identity"].get<double>() << "\n";
-  if (!caldir.empty()) std::cout << "wrote " << (caldir / "calibration.json").string() << " (color, revision " << revision << ")\n";
-  for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
+  if (report.contains("calibration"))
+    std::cout << "wrote " << report["calibration"]["file"].get<std::string>() << " (color, revision "
+              << report["calibration"]["revision"].get<int>() << ")\n";
+  for (const auto& w : report["warnings"]) std::cerr << "warning: " << w.get<std::string>() << "\n";
   return kOk;
 }
 
