@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/calibration/calibration_file.hpp"
+#include "core/calibration/colour_correction.hpp"
 #include "core/calibration/slanted_edge.hpp"
 #include "core/capture/standard_plan.hpp"
 #include "core/session/session.hpp"
@@ -143,6 +144,8 @@ Json calibratePart(const std::string& part, const CalibrateRequest& rq, const Pr
   if (progress) progress(0.0, "calibrating " + part);
   Json r;
   if (part == "resolution") r = calibrateResolution(ss, rq);
+  else if (part == "color")
+    r = calibration::calibrateColourSession(requireOne(ss, "color"), rq.calibration_dir, calibration::ColourCalibrateOptions::fromJson(rq.options));
   else throw InputError("calibrate " + part, "part", "this calibration is not available in this build");
   if (progress) progress(1.0, part + " calibrated");
   return r;

@@ -5,4 +5,4 @@
 microdome_area_library(microdome_devices capture QT
   SOURCES capture_engine.cpp capture_engine.hpp capture_options.cpp capture_options.hpp capture_setup.cpp capture_setup.hpp exposure.cpp exposure.hpp
   DEPENDS microdome_devices_api microdome_devices_rig microdome_devices_sim microdome_core_session
-          microdome_core_capture microdome_core_hdr microdome_core_focus microdome_core_image microdome_core_rig microdome_core_util Threads::Threads)
+          microdome_core_capture microdome_core_hdr microdome_core_focus microdome_core_calibration microdome_core_image microdome_core_rig microdome_core_util Threads::Threads)

@@ -1,9 +1,12 @@
 #include "devices/capture/capture_setup.hpp"
 
+#include "core/calibration/calibration_file.hpp"
+
 #include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "core/capture/standard_plan.hpp"
 #include "core/rig/dome_layout.hpp"
@@ -202,6 +205,16 @@ PreparedCapture prepareCapture(const CaptureRequest& req) {
     if (pc.sim) sample["simulated"] = true;
     sample["name"] = req.name.empty() ? (pc.sim ? "simulated " + sample.value("preset", std::string("sample")) : std::string("sample")) : req.name;
     if (!req.description.empty()) sample["description"] = req.description;
+    std::optional<calib::CalibrationFile> cal;
+    if (!pc.rig_file.calibration.empty()) {
+      const fs::path cdir = pc.rig_file.calibrationDir();
+      try {
+        cal.emplace(calib::CalibrationFile::open(cdir));
+        cal->checkRig(rig, "the rig file");
+      } catch (const InputError& e) {
+        throw InputError(pc.rig_file.file, "/calibration", std::string("the rig's calibration ") + cdir.string() + ": " + e.what());
+      }
+    }
     fs::remove(req.out);  // Session::create makes it again (it was only claimed)
     pc.session.emplace(Session::create(req.out, rig, plan, sample));
     Json devices = Json::object();
@@ -211,6 +224,9 @@ PreparedCapture prepareCapture(const CaptureRequest& req) {
     devices["rig_file"] = pc.rig_file.toJson();
     devices["rig_file_path"] = pc.rig_file.file;
     pc.session->setDevices(devices);
+    // The rig's calibration (referenced from the rig file, checked before the session was made): the
+    // session's rig becomes the calibrated one, with the calibration's provenance in session.json.
+    if (cal) calib::applyCalibrationToSession(*pc.session, *cal);
   } catch (...) {
     closeRig(pc.devices);
     std::error_code ec;

@@ -24,6 +24,7 @@ RigFile RigFile::parse(const Json& doc, const std::string& file) {
   r.file = file;
   r.name = root.strOr("name", "unnamed");
   r.description = root.strOr("description", "");
+  r.calibration = root.strOr("calibration", "");
   const JsonRef devs = root["devices"];
   devs.requireArray();
   std::set<std::string> names;
@@ -58,12 +59,20 @@ const DeviceSpec* RigFile::find(DeviceKind kind) const {
   return nullptr;
 }
 
+std::filesystem::path RigFile::calibrationDir() const {
+  if (calibration.empty()) return {};
+  const std::filesystem::path p(calibration);
+  if (p.is_absolute() || file.empty()) return p;
+  return std::filesystem::path(file).parent_path() / p;
+}
+
 Json RigFile::toJson() const {
   Json j;
   j["format"] = "microdome-rig";
   j["version"] = 1;
   j["name"] = name;
   j["description"] = description;
+  if (!calibration.empty()) j["calibration"] = calibration;
   j["devices"] = Json::array();
   for (const auto& d : devices)
     j["devices"].push_back({{"name", d.name}, {"kind", deviceKindName(d.kind)}, {"driver", d.driver}, {"settings", d.settings}});

@@ -3,6 +3,7 @@
 //   {
 //     "format": "microdome-rig", "version": 1,
 //     "name": "simulated", "description": "...",
+//     "calibration": "calibration/2026-12-24",   (optional: a calibration folder, relative to this file)
 //     "devices": [
 //       {"name": "camera", "kind": "camera", "driver": "sim",    "settings": {...}},
 //       {"name": "dome",   "kind": "dome",   "driver": "serial", "settings": {"port": "/dev/ttyACM0"}},
@@ -26,7 +27,11 @@ struct RigFile {
   std::string name;
   std::string description;
   std::vector<DeviceSpec> devices;
+  std::string calibration;  // the rig's calibration folder as written ("" = none)
   std::string file;  // where it was read from ("" for parsed text)
+
+  // The calibration folder, resolved against the rig file's folder; empty when there is none.
+  std::filesystem::path calibrationDir() const;
 
   static RigFile load(const std::filesystem::path& path);            // md::InputError / md::IoError
   static RigFile parse(const Json& doc, const std::string& file);    // md::InputError

@@ -14,3 +14,7 @@ add_dependencies(test_colour_calibration microdome)
 # plans; the resolution part on a perturbed simulated rig against its PSF.
 microdome_add_test(NAME test_calibration_file SOURCES test_calibration_file.cpp
   LIBS microdome_core_calibration microdome_core_sim microdome_core_session microdome_core_capture)
+# A rig file's calibration reaching every capture, `calibrate apply` and `show`, another rig refused.
+microdome_add_test(NAME test_calibration_capture_cli SOURCES test_calibration_capture_cli.cpp
+  LIBS microdome_core_calibration microdome_core_capture microdome_core_session LABELS cli)
+add_dependencies(test_calibration_capture_cli microdome)
