@@ -18,3 +18,12 @@ microdome_add_test(NAME test_calibration_file SOURCES test_calibration_file.cpp
 microdome_add_test(NAME test_calibration_capture_cli SOURCES test_calibration_capture_cli.cpp
   LIBS microdome_core_calibration microdome_core_capture microdome_core_session LABELS cli)
 add_dependencies(test_calibration_capture_cli microdome)
+# Light positions from a chrome ball (analytic balls and highlights of our own, bad input, the
+# simulated perturbed rig against its truth with the nominal rig's error beside it, two placements,
+# `microdome calibrate lights`) and the dome's stray light from the ball's shadow (`calibrate stray`).
+microdome_add_test(NAME test_light_calibration SOURCES test_light_calibration.cpp
+  LIBS microdome_core_calibration microdome_core_sim LABELS cli)
+add_dependencies(test_light_calibration microdome)
+microdome_add_test(NAME test_stray_calibration SOURCES test_stray_calibration.cpp
+  LIBS microdome_core_calibration microdome_core_sim LABELS cli)
+add_dependencies(test_stray_calibration microdome)
