@@ -1,8 +1,9 @@
 # The slanted-edge MTF and PSF (synthetic edges with analytic MTF50s, the shared real edges, bad
-# input), Richardson-Lucy deconvolution, and `microdome calibrate mtf` end to end.
-microdome_add_test(NAME test_calibration SOURCES test_slanted_edge.cpp test_deconvolution.cpp
-  LIBS microdome_core_calibration)
-microdome_add_test(NAME test_calibration_cli SOURCES test_calibrate_mtf_cli.cpp
+# input), Richardson-Lucy deconvolution (plain and RL-TV, the PSF files), and `microdome calibrate mtf` and
+# `microdome hdr --deconvolve` end to end.
+microdome_add_test(NAME test_calibration SOURCES test_slanted_edge.cpp test_deconvolution.cpp test_deconvolution_sim.cpp
+  LIBS microdome_core_calibration microdome_core_sim)
+microdome_add_test(NAME test_calibration_cli SOURCES test_calibrate_mtf_cli.cpp test_hdr_deconvolve_cli.cpp
   LIBS microdome_core_calibration LABELS cli)
 add_dependencies(test_calibration_cli microdome)
 # Colour from a ColorChecker: the simulated perturbed and nominal rigs against their truth, charts
