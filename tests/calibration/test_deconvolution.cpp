@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
@@ -188,4 +191,11 @@ TEST(Deconvolution, PsfSigmaFromReportsAndCalibrationFiles) {
   EXPECT_NE(message(R"({"psf_sigma_px": {"r": 1, "g": 1}})").find("needs r, g and b"), std::string::npos);
   EXPECT_NE(message(R"({"resolution": {"psf_sigma_px": [1, 2]}})").find("/resolution/psf_sigma_px"), std::string::npos);
   EXPECT_NE(message("{}").find("psf.json"), std::string::npos);
+  // A calibration folder stands for its calibration.json.
+  const auto dir = std::filesystem::temp_directory_path() / ("md-psf-cal-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "calibration.json") << R"({"format": "microdome-calibration", "sections": {"resolution": {"psf_sigma_px": [1.3, 1.2, 1.1]}}})";
+  EXPECT_EQ(readPsfSigmaFile(dir), (std::array<double, 3>{1.3, 1.2, 1.1}));
+  EXPECT_EQ(readPsfSigmaFile(dir / "calibration.json"), (std::array<double, 3>{1.3, 1.2, 1.1}));
+  std::filesystem::remove_all(dir);
 }
