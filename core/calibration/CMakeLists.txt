@@ -1,3 +1,3 @@
 microdome_area_library(microdome_core calibration
-  SOURCES slanted_edge.cpp colour_chart.cpp colour_correction.cpp deconvolution.cpp hdr_deconvolution.cpp calibration_file.cpp chrome_ball.cpp light_calibration.cpp stray_calibration.cpp calibrate.cpp
+  SOURCES slanted_edge.cpp colour_chart.cpp colour_correction.cpp deconvolution.cpp hdr_deconvolution.cpp calibration_file.cpp chrome_ball.cpp light_calibration.cpp stray_calibration.cpp calibrate.cpp white_target.cpp
   DEPENDS microdome_core_image microdome_core_session microdome_core_util microdome_core_rig microdome_core_color microdome_core_registration microdome_core_capture Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json opencv_core opencv_imgproc)

@@ -19,6 +19,12 @@ microdome_add_test(NAME test_calibration_file SOURCES test_calibration_file.cpp
 microdome_add_test(NAME test_calibration_capture_cli SOURCES test_calibration_capture_cli.cpp
   LIBS microdome_core_calibration microdome_core_capture microdome_core_session LABELS cli)
 add_dependencies(test_calibration_capture_cli microdome)
+# The stage normal, per-LED intensities and flat field from a white target (simulated perturbed rig
+# against its truth; the chrome-ball reference refused when it scatters; an analytic target; the flat
+# field through calibratedImageSource; bad input; `microdome calibrate stage|intensity`).
+microdome_add_test(NAME test_white_target SOURCES test_white_target.cpp
+  LIBS microdome_core_calibration microdome_core_sim LABELS cli)
+add_dependencies(test_white_target microdome)
 # Light positions from a chrome ball (analytic balls and highlights of our own, bad input, the
 # simulated perturbed rig against its truth with the nominal rig's error beside it, two placements,
 # `microdome calibrate lights`) and the dome's stray light from the ball's shadow (`calibrate stray`).
