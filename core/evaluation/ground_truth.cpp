@@ -56,6 +56,17 @@ GroundTruth loadGroundTruth(const Session& s) {
   return gt;
 }
 
+bool hasMaterialMap(const Session& s) { return std::filesystem::exists(s.groundTruthDir() / "material_ids.png"); }
+
+bool hasTrueNormals(const Session& s) { return std::filesystem::exists(s.groundTruthDir() / "normals.exr"); }
+
+std::string groundTruthPreset(const Session& s) {
+  const auto sPath = s.groundTruthDir() / "sample.json";
+  if (!std::filesystem::exists(sPath)) return "";
+  const Json sd = readJsonFile(sPath);
+  return JsonRef(sd, sPath.string()).strOr("preset", "");
+}
+
 double radiometricScale(const Session& s, std::string* source) {
   const Json& cal = s.calibration();
   if (cal.is_object() && cal.contains("radiometric_scale_dn_per_s") && cal["radiometric_scale_dn_per_s"].is_number()) {

@@ -27,6 +27,12 @@ struct GroundTruth {
 // the file when one is missing or malformed.
 GroundTruth loadGroundTruth(const Session& s);
 
+// What a session's ground truth holds. A simulated session has all of it; an imported one (DiLiGenT
+// with Normal_gt) only ground_truth/normals.exr, so the members that need a material map skip it.
+bool hasMaterialMap(const Session& s);    // ground_truth/material_ids.png (and so materials.json)
+bool hasTrueNormals(const Session& s);    // ground_truth/normals.exr
+std::string groundTruthPreset(const Session& s);  // ground_truth/sample.json "preset", "" if absent
+
 // The radiometric scale (DN/s per unit of BRDF x cosine x rig intensity x falloff) that turns the
 // fitted bases into BRDF units (1/sr): session.json calibration "radiometric_scale_dn_per_s" when
 // present, else the simulator's render option led_dn_per_s recorded in the "simulate" history

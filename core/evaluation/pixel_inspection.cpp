@@ -69,7 +69,7 @@ PixelInspector::PixelInspector(const Session& session, const InspectorOptions& o
     visibility_ = ledVisibility(rig_, fittedRelief(fit_, rig_));
     haveVisibility_ = true;
   }
-  if (s.hasGroundTruth()) {
+  if (s.hasGroundTruth() && hasMaterialMap(s)) {
     // optional: unreadable ground truth is reported and the inspection goes on without it
     try {
       const GroundTruth gt = loadGroundTruth(s);

@@ -56,7 +56,7 @@ const OurEvaluation& ourEvaluation(const Session& s, const Args& args) {
   eval::strayFromFit(s, fit, eo);  // the fit's own stray-light term, when it had one
   OurEvaluation out;
   // errors by true material too, where the session has the simulator's material map
-  if (s.hasGroundTruth() && std::filesystem::exists(s.groundTruthDir() / "material_ids.png")) {
+  if (s.hasGroundTruth() && eval::hasMaterialMap(s)) {
     const eval::GroundTruth gt = eval::loadGroundTruth(s);
     if (gt.material_ids.size() != fit.normals.size())
       throw InputError((s.groundTruthDir() / "material_ids.png").string(), "", "size differs from the fitted maps");
@@ -99,8 +99,9 @@ Json evalHeldout(const Session& s, const Args& args) {
   return withMaterials(eval::toJson(o.e.heldout), o.e.heldout_groups, o.material_names);
 }
 
+// Only where the truth has materials: an imported session's ground truth may hold normals alone.
 Json evalBrdf(const Session& s, const Args&) {
-  if (!hasFit(s) || !s.hasGroundTruth()) return nullptr;
+  if (!hasFit(s) || !s.hasGroundTruth() || !eval::hasMaterialMap(s)) return nullptr;
   const svbrdf::Svbrdf fit = svbrdf::loadSvbrdf(s);
   const eval::GroundTruth gt = eval::loadGroundTruth(s);
   std::string source;
@@ -113,8 +114,7 @@ Json evalBrdf(const Session& s, const Args&) {
 Json evalRoughness(const Session& s, const Args&) {
   if (!s.hasGroundTruth()) return nullptr;
   if (!hasFit(s) && !s.hasResult("normals.exr")) return nullptr;
-  const eval::GroundTruth gt = eval::loadGroundTruth(s);
-  if (gt.preset.rfind("roughness-", 0) != 0) return nullptr;
+  if (eval::groundTruthPreset(s).rfind("roughness-", 0) != 0) return nullptr;
   const eval::RoughnessRow row = eval::roughnessRow(s);
   return {{"preset", row.preset},
           {"target_ra_um", row.target_ra_um},
