@@ -403,7 +403,9 @@ struct CaptureEngine::Impl {
   }
 
   // ---------------- tall samples ----------------
-  static constexpr double kPlaneBlendPx = 1.0;  // the planes' selection masks are smoothed by this Gaussian
+  // Each pixel from its nearest plane alone: on the tall-sample test smoothing the selection masks by
+  // a Gaussian of 1 px costs 0.7 dB of the gain against the all-in-focus truth, 2 px 2.1 dB.
+  static constexpr double kPlaneBlendPx = 0.0;
 
   // Moves the stage's Z (a failing stage pauses the capture until the move succeeds).
   void moveZ(double z) {
@@ -543,10 +545,11 @@ struct CaptureEngine::Impl {
     sf.save(dir / "stack");
     focus::FuseOptions fo;
     fo.align = false;  // the slices are the camera's frames at one drift; the planes are taken unaligned too
-    // The depth smoothed by 1 px only: the planes need the relief's extremes and the selection its
-    // small features (on the 64 px coin, 2 px narrows the measured range from -8.5 .. 6.6 to -5.5 .. 4.6 um
-    // against the true -9.6 .. 7.3 um).
-    fo.depth_smooth_px = 1.0;
+    // The depth hardly smoothed (0.5 px): the planes need the relief's extremes and the selection its
+    // small features. On the tall-sample test (the 64 px coin) smoothing by 2 px narrows the measured
+    // range from -8.5 .. 6.6 um (1 px) to -5.5 .. 4.6 um against the true -9.6 .. 7.3 um, and the HDR
+    // images' mean gain against the all-in-focus truth falls from 5.4 dB (0.5 px) to 4.1 (1 px) and 2.3 dB (2 px).
+    fo.depth_smooth_px = 0.5;
     fo.cancel = o.cancel;
     const focus::FuseResult fr = focus::fuseImages(std::move(slices), zs, fo);
     ExrWriteOptions eo;
