@@ -1,7 +1,8 @@
 // The stage normal, the per-LED intensities and the flat field from a white target
 // (docs/calibration.md, "Stage normal" and "Intensity and flat field"): on the simulated perturbed
-// rig against ground_truth/rig_truth.json (true and nominal light positions, with and without the
-// chrome-ball reference), on an analytic white target made here (not by the simulator's renderer),
+// rig against ground_truth/rig_truth.json (true and nominal light positions; the simulator's chrome
+// ball refused as an intensity reference), on an analytic white target made here (not by the
+// simulator's renderer; with and without a reference),
 // the flat field applied to a session through calibratedImageSource, bad input, and the CLI.
 #include <gtest/gtest.h>
 
@@ -13,6 +14,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include "core/calibration/calibration_file.hpp"
@@ -32,30 +35,43 @@ constexpr double kPi = 3.14159265358979323846;
 
 fs::path tmp(const std::string& name) { return fs::temp_directory_path() / ("md-wt-" + name + "-" + std::to_string(::getpid())); }
 
-// One white-target and one chrome-ball capture of rig 7 at 64 px under all 374 LEDs, shared by the tests.
-struct Captures {
-  fs::path white, ball, white0;
-  Captures() {
-    white = tmp("white");
-    ball = tmp("ball");
-    white0 = tmp("white0");
-    for (const auto& d : {white, ball, white0}) fs::remove_all(d);
+// The simulated captures (64 px, all 374 LEDs), made once and shared by the test processes (ctest
+// runs each test alone): kept under the temp folder keyed by this test binary's time stamp (it is
+// relinked whenever the simulator changes), made under a lock. Tests only read them.
+fs::path cachedCapture(const std::string& preset, unsigned long long rig) {
+  const auto stamp = fs::last_write_time("/proc/self/exe").time_since_epoch().count();
+  const fs::path root = fs::temp_directory_path() / ("md-wt-sessions-" + std::to_string(stamp));
+  fs::create_directories(root);
+  const fs::path dir = root / (preset + "-rig" + std::to_string(rig));
+  const int fd = ::open((root / "lock").c_str(), O_CREAT | O_RDWR, 0644);
+  if (fd >= 0) ::flock(fd, LOCK_EX);
+  if (!fs::exists(dir / "complete")) {
+    // Older binaries' captures go.
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(fs::temp_directory_path(), ec))
+      if (e.path().filename().string().rfind("md-wt-sessions-", 0) == 0 && e.path() != root) fs::remove_all(e.path(), ec);
+    fs::remove_all(dir);
     sim::SimOptions o;
     o.plan.sh_patterns = false;
     o.plan.all_on_every = 0;
-    o.rig_perturbation.seed = 7;
-    sim::simulateSession(white, "white-target", 64, 1, o);
-    sim::simulateSession(ball, "chrome-ball", 64, 1, o);
-    sim::SimOptions u = o;
-    u.rig_perturbation.seed = 0;  // the unperturbed rig (its own small LED spread)
-    sim::simulateSession(white0, "white-target", 64, 1, u);
+    o.rig_perturbation.seed = rig;
+    sim::simulateSession(dir, preset, 64, 1, o);
+    std::FILE* f = std::fopen((dir / "complete").c_str(), "w");
+    if (f) std::fclose(f);
   }
-  ~Captures() {
-    for (const auto& d : {white, ball, white0}) fs::remove_all(d);
+  if (fd >= 0) {
+    ::flock(fd, LOCK_UN);
+    ::close(fd);
   }
+  return dir;
+}
+
+// Rig 7's white target and chrome ball; the unperturbed rig's white target (its own small LED spread).
+struct Captures {
+  fs::path white, ball, white0;
 };
 const Captures& captures() {
-  static Captures c;
+  static const Captures c{cachedCapture("white-target", 7), cachedCapture("chrome-ball", 7), cachedCapture("white-target", 0)};
   return c;
 }
 
@@ -303,14 +319,14 @@ TEST(WhiteTarget, Cli) {
     const int rc = std::system((cli + " " + args + " > " + out.string() + " 2>&1").c_str());
     return WEXITSTATUS(rc);
   };
-  EXPECT_EQ(run("calibrate stage " + c.white.string() + " --out " + cal.string() + " --ball " + c.ball.string()), 3);  // refused
   ASSERT_EQ(run("calibrate stage " + c.white.string() + " --out " + cal.string() + " --json"), 0);
   const Json j = readJsonFile(out);
   EXPECT_TRUE(j.contains("normal") && j.contains("tilt_deg") && j.contains("error_deg"));
   ASSERT_EQ(run("calibrate intensity " + c.white.string() + " --out " + cal.string() + " --json"), 0);
   const Json k = readJsonFile(out);
   EXPECT_TRUE(k["truth"].contains("camera"));
-  EXPECT_EQ(run("calibrate intensity " + c.white.string() + " --out " + cal.string()), 0);
+  EXPECT_EQ(k["stage_normal_from"].get<std::string>(), "calibration stage section");
+  EXPECT_TRUE(fs::exists(cal / "maps" / "flat_field.exr"));
   EXPECT_EQ(run("calibrate stage " + c.white.string()), 2);                                  // no --out
   EXPECT_EQ(run("calibrate stage " + c.white.string() + " --out " + cal.string() + " --block-px 0"), 2);
   EXPECT_EQ(run("calibrate stage " + tmp("missing").string() + " --out " + cal.string()), 4);  // no session.json
