@@ -8,6 +8,9 @@ add_library(microdome_studio STATIC
   capture_runner.cpp capture_runner.hpp
   device_panel.cpp device_panel.hpp
   stage_panel.cpp stage_panel.hpp
+  calibration_wizard.cpp calibration_wizard.hpp
+  calibration_overlay.cpp calibration_overlay.hpp
+  calibration_results.cpp calibration_results.hpp
   process_runner.cpp process_runner.hpp
   studio_document.cpp studio_document.hpp
   translations.cpp translations.hpp
@@ -19,7 +22,8 @@ target_link_libraries(microdome_studio PUBLIC
   microdome_widgets_vtkview microdome_widgets_log microdome_widgets_domeview
   microdome_widgets_imageview microdome_widgets_session microdome_widgets_fitview microdome_core_session
   microdome_core_normals microdome_core_svbrdf microdome_core_height microdome_core_capture
-  microdome_devices_capture microdome_devices_focus microdome_devices_rig Qt6::Concurrent
+  microdome_devices_capture microdome_devices_focus microdome_devices_rig microdome_devices_sim
+  microdome_core_calibration Qt6::Concurrent
   Qt6::Widgets Qt6::OpenGLWidgets VTK::CommonCore Ceres::ceres OpenEXR::OpenEXR opencv_core)
 target_compile_definitions(microdome_studio PRIVATE MICRODOME_ARAVIS_VERSION="${ARAVIS_VERSION}")
 microdome_target_warnings(microdome_studio)

@@ -21,10 +21,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "app/studio/calibration_wizard.hpp"
 #include "app/studio/capture_panel.hpp"
 #include "app/studio/device_panel.hpp"
 #include "app/studio/process_runner.hpp"
 #include "app/studio/stage_panel.hpp"
+#include "devices/api/camera.hpp"
 #include "devices/capture/capture_setup.hpp"
 #include "app/studio/versions.hpp"
 #include "core/height/height_session.hpp"
@@ -161,6 +163,7 @@ void MainWindow::createDocks() {
   devicePanel_->setRigFile(capturePanel_->rigFile());
   connect(capturePanel_, &CapturePanel::rigFileChanged, devicePanel_, &DevicePanel::setRigFile);
   connect(devicePanel_, &DevicePanel::liveCamera, capturePanel_, &CapturePanel::setLiveCamera);
+  connect(devicePanel_, &DevicePanel::liveCamera, this, [this](md::dev::Camera* c) { liveCamera_ = c; });
   connect(capturePanel_, &CapturePanel::captureFinished, this, &MainWindow::onCaptureFinished);
 
   QDockWidget* session = makeDock(sessionPanel_, "sessionDock", Qt::LeftDockWidgetArea);
@@ -250,6 +253,10 @@ void MainWindow::createActions() {
   describeAction_ = new QAction(this);
   connect(describeAction_, &QAction::triggered, this, &MainWindow::descriptionDialog);
 
+  calibrateAction_ = new QAction(this);
+  calibrateAction_->setObjectName(QStringLiteral("calibrateAction"));
+  connect(calibrateAction_, &QAction::triggered, this, [this] { openCalibrationWizard(); });
+
   resetLayoutAction_ = new QAction(this);
   connect(resetLayoutAction_, &QAction::triggered, this, [this] {
     restoreState(defaultState_);
@@ -293,6 +300,10 @@ void MainWindow::createMenus() {
   processMenu_->addSeparator();
   processMenu_->addAction(cancelStepAction_);
 
+  toolsMenu_ = menuBar()->addMenu(QString());
+  toolsMenu_->setObjectName(QStringLiteral("toolsMenu"));
+  toolsMenu_->addAction(calibrateAction_);
+
   viewMenu_ = menuBar()->addMenu(QString());
   viewMenu_->setObjectName(QStringLiteral("viewMenu"));
   for (QDockWidget* d : docks_) viewMenu_->addAction(d->toggleViewAction());
@@ -321,6 +332,9 @@ void MainWindow::retranslate() {
   cancelStepAction_->setText(tr("&Cancel"));
   cancelStepAction_->setStatusTip(tr("Stop the running step; the session stays valid"));
   helpMenu_->setTitle(tr("&Help"));
+  toolsMenu_->setTitle(tr("&Tools"));
+  calibrateAction_->setText(tr("&Calibrate Rig..."));
+  calibrateAction_->setStatusTip(tr("Light positions, stage normal, intensities, colour, resolution and stray light, part by part (the calibration wizard)"));
   recentMenu_->setTitle(tr("Open &Recent"));
   newAction_->setText(tr("&New Session..."));
   newAction_->setStatusTip(tr("Create a new session folder with the default dome"));
@@ -355,6 +369,27 @@ void MainWindow::retranslate() {
   rebuildRecentMenu();
   updateTitle();
   updateStatus();
+}
+
+CalibrationWizard* MainWindow::calibrationWizard() const { return calibrationWizard_.data(); }
+
+CalibrationWizard* MainWindow::openCalibrationWizard() { return openCalibrationWizard(CalibrationWizardOptions{}); }
+
+CalibrationWizard* MainWindow::openCalibrationWizard(const CalibrationWizardOptions& options) {
+  if (calibrationWizard_) {
+    calibrationWizard_->show();
+    calibrationWizard_->raise();
+    return calibrationWizard_;
+  }
+  CalibrationWizardOptions o = options;
+  if (o.rig_file.isEmpty()) o.rig_file = capturePanel_->rigFile();
+  if (o.time_scale == CalibrationWizardOptions{}.time_scale) o.time_scale = capturePanel_->timeScale();
+  auto* w = new CalibrationWizard(o, devicePanel_, doc_, this);
+  w->setAttribute(Qt::WA_DeleteOnClose);
+  if (auto* cam = qobject_cast<md::dev::Camera*>(liveCamera_.data())) w->setLiveCamera(cam);
+  calibrationWizard_ = w;
+  w->show();
+  return w;
 }
 
 QDockWidget* MainWindow::dock(const QString& objectName) const {

@@ -8,6 +8,8 @@
 //   Devices      the rig's devices, their states, reconnect, the dome's LEDs (DevicePanel)
 //   Stage        the Devices panel's Z stage: position, jog, go to, home, stop, speed, focus, autofocus (StagePanel)
 //   Fit          the Fit Inspector
+// Tools ▸ Calibrate Rig… opens the CalibrationWizard (calibration_wizard.hpp) on the Capture
+// panel's rig, with the Devices panel's camera in its live views.
 // Menus File / Edit (undo stack) / View (dock toggles) / Help (About with versions). Window
 // geometry, dock layout and recent sessions are kept with QSettings.
 #include <QMainWindow>
@@ -37,6 +39,8 @@ namespace md::studio {
 class ProcessRunner;
 class CapturePanel;
 class DevicePanel;
+class CalibrationWizard;
+struct CalibrationWizardOptions;
 class StagePanel;
 
 struct StudioOptions {
@@ -72,6 +76,12 @@ public:
   DevicePanel* devicePanel() const { return devicePanel_; }
   StagePanel* stagePanel() const { return stagePanel_; }
   QMenu* processMenu() const { return processMenu_; }
+  QMenu* toolsMenu() const { return toolsMenu_; }
+  // Tools ▸ Calibrate Rig…: the calibration wizard, made with `options` (their rig file and time
+  // scale are the Capture panel's when left empty / at the default), shown; the open one if any.
+  CalibrationWizard* openCalibrationWizard(const CalibrationWizardOptions& options);
+  CalibrationWizard* openCalibrationWizard();
+  CalibrationWizard* calibrationWizard() const;  // the open one, or nullptr
 
   // The processing steps of the Process menu, run on a worker thread on the open session (as
   // `microdome normals`, `fit` and `integrate`). Fit takes `fit` (the menu asks for them in a
@@ -139,6 +149,10 @@ private:
   DevicePanel* devicePanel_ = nullptr;
   StagePanel* stagePanel_ = nullptr;
   md::widgets::FitInspector* fit_ = nullptr;
+  QPointer<CalibrationWizard> calibrationWizard_;
+  QPointer<QObject> liveCamera_;  // the Devices panel's camera (md::dev::Camera), for the wizard
+  QMenu* toolsMenu_ = nullptr;
+  QAction* calibrateAction_ = nullptr;
   QList<QDockWidget*> docks_;
   QStringList recent_;
 

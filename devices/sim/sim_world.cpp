@@ -39,7 +39,12 @@ std::shared_ptr<SimWorld> SimWorld::shared(const std::string& name) {
 
 void SimWorld::configure(const PhysicsSceneOptions& scene) {
   std::lock_guard lock(m_);
-  if (!scene_) scene_opt_ = scene;
+  if (scene_) return;
+  scene_opt_ = scene;
+  if (placed_) {  // a sample placed before the scene was built stays on the stage
+    scene_opt_.preset = placed_->first;
+    scene_opt_.seed = placed_->second;
+  }
 }
 
 SimWorld::SimWorld(const PhysicsSceneOptions& scene) : scene_opt_(scene), levels_(374, 0.0f) {
@@ -48,17 +53,69 @@ SimWorld::SimWorld(const PhysicsSceneOptions& scene) : scene_opt_(scene), levels
 
 const PhysicsScene& SimWorld::scene() {
   std::call_once(scene_once_, [this] {
-    try {
-      scene_ = std::make_unique<PhysicsScene>(scene_opt_);
+    const std::lock_guard build(build_m_);  // a placeSample meanwhile waits, then replaces this scene
+    PhysicsSceneOptions o;
+    {
       std::lock_guard lock(m_);
-      led_count_ = scene_->ledCount();
+      o = scene_opt_;
+    }
+    try {
+      auto built = std::make_unique<PhysicsScene>(o);
+      std::lock_guard lock(m_);
+      led_count_ = built->ledCount();
       levels_.assign(static_cast<size_t>(led_count_), 0.0f);
+      scene_ = built.get();
+      scenes_.push_back(std::move(built));
+      scene_keys_.emplace_back(o.preset, o.seed);
     } catch (const std::exception& e) {
       scene_error_ = e.what();
     }
   });
+  std::lock_guard lock(m_);
   if (!scene_) throw md::Error("simulated camera", "scene", scene_error_);
   return *scene_;
+}
+
+void SimWorld::placeSample(const std::string& preset, unsigned long long seed) {
+  // One build at a time: a first build running now (with the sample that was there) ends before
+  // this one decides whether to record the sample or to build the scene again.
+  const std::lock_guard build(build_m_);
+  PhysicsSceneOptions o;
+  {
+    std::lock_guard lock(m_);
+    if (seed == 0) seed = scene_opt_.seed;
+    if (!scene_) {
+      // not built yet: the first build (with the camera's settings) takes it
+      scene_opt_.preset = preset;
+      scene_opt_.seed = seed;
+      placed_.emplace(preset, seed);
+      return;
+    }
+    for (size_t i = 0; i < scene_keys_.size(); ++i)
+      if (scene_keys_[i].first == preset && scene_keys_[i].second == seed) {
+        scene_ = scenes_[i].get();
+        scene_opt_.preset = preset;
+        scene_opt_.seed = seed;
+        return;
+      }
+    o = scene_opt_;
+  }
+  o.preset = preset;
+  o.seed = seed;
+  auto built = std::make_unique<PhysicsScene>(o);  // outside the lock: frames go on meanwhile
+  std::lock_guard lock(m_);
+  if (built->ledCount() != led_count_)
+    throw md::InputError("simulated rig", "preset", "the sample \"" + preset + "\" gives another rig");
+  scene_ = built.get();
+  scenes_.push_back(std::move(built));
+  scene_keys_.emplace_back(preset, seed);
+  scene_opt_.preset = preset;
+  scene_opt_.seed = seed;
+}
+
+std::string SimWorld::samplePreset() const {
+  std::lock_guard lock(m_);
+  return scene_opt_.preset;
 }
 
 void SimWorld::setLevels(std::vector<float> levels) {

@@ -7,6 +7,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "devices/sim/physics_scene.hpp"
@@ -27,6 +28,21 @@ public:
   const PhysicsSceneOptions& sceneOptions() const { return scene_opt_; }
   // The renderer, built on first use (a few hundred ms); throws md::Error when unavailable.
   const PhysicsScene& scene();
+
+  // Puts `preset` on the stage (a calibration target: "chrome-ball", "white-target",
+  // "colorchecker", "slanted-edge", or any other of core/sim's presets), as a technician would:
+  // the scene is built again with that sample and `seed` (0 keeps the scene's seed) and every
+  // other option as it was, the rig's perturbation (perturbed_rig_seed) and so the physical rig
+  // included. Before the scene has been built this only records the choice (the camera's scene
+  // settings, which configure() takes later, keep it). Takes as long as building a scene (call it
+  // off the GUI thread); throws md::InputError for an unknown preset, leaving the sample as it was.
+  // A scene that is replaced stays alive as long as the world (a frame being rendered on it ends
+  // normally, and references from scene() stay valid), and placing a sample placed before takes its
+  // scene again: the world holds one scene per distinct sample placed. Changing the seed while the
+  // camera streams is not supported (the camera reads it for each frame's noise).
+  void placeSample(const std::string& preset, unsigned long long seed = 0);
+  // The preset on the stage now (the scene's, or the one placed).
+  std::string samplePreset() const;
 
   int ledCount() const { return led_count_; }
   void setLevels(std::vector<float> levels);  // normalised [0,1], as latched on the LEDs
@@ -53,8 +69,12 @@ public:
 private:
   PhysicsSceneOptions scene_opt_;
   std::once_flag scene_once_;
-  std::unique_ptr<PhysicsScene> scene_;
+  PhysicsScene* scene_ = nullptr;                       // the current one, in scenes_ (guarded by m_)
+  std::vector<std::unique_ptr<PhysicsScene>> scenes_;   // every scene built, kept (see placeSample)
+  std::vector<std::pair<std::string, unsigned long long>> scene_keys_;  // preset and seed of each
+  std::optional<std::pair<std::string, unsigned long long>> placed_;    // placed before the first build
   std::string scene_error_;
+  std::mutex build_m_;  // held while a scene is built (the first one, or placeSample's)
   int led_count_ = 374;
   mutable std::mutex m_;
   std::vector<float> levels_;

@@ -16,6 +16,12 @@ microdome_add_gui_test(NAME test_capture_panel SOURCES test_capture_panel.cpp
 microdome_add_gui_test(NAME test_stage_panel SOURCES test_stage_panel.cpp
   LIBS microdome_studio microdome_devices_sim TIMEOUT 300)
 
+# The calibration wizard end to end on a small perturbed simulated rig (every page: target placed,
+# capture, calibration, detection, plot, accept; the Summary, apply, rig reference), and the
+# simulated world's placeSample (needs GL: xvfb-run -a).
+microdome_add_gui_test(NAME test_calibration_wizard SOURCES test_calibration_wizard.cpp
+  LIBS microdome_studio microdome_devices_sim microdome_core_calibration microdome_core_session TIMEOUT 180)
+
 # The executable end to end: a screenshot under a display, and the message without one.
 add_test(NAME studio_screenshot
   COMMAND sh -c "rm -f \"$1\" \"$2\" && \"$0\" --settings \"$2\" --screenshot \"$1\" && test -s \"$1\""
