@@ -7,6 +7,7 @@ add_library(microdome_studio STATIC
   capture_panel.cpp capture_panel.hpp
   capture_runner.cpp capture_runner.hpp
   device_panel.cpp device_panel.hpp
+  focus_stack_dialog.cpp focus_stack_dialog.hpp
   stage_panel.cpp stage_panel.hpp
   calibration_wizard.cpp calibration_wizard.hpp
   calibration_overlay.cpp calibration_overlay.hpp

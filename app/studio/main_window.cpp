@@ -24,6 +24,7 @@
 #include "app/studio/calibration_wizard.hpp"
 #include "app/studio/capture_panel.hpp"
 #include "app/studio/device_panel.hpp"
+#include "app/studio/focus_stack_dialog.hpp"
 #include "app/studio/process_runner.hpp"
 #include "app/studio/stage_panel.hpp"
 #include "devices/api/camera.hpp"
@@ -222,6 +223,9 @@ void MainWindow::createActions() {
   connect(closeAction_, &QAction::triggered, doc_, &StudioDocument::close);
   openImageAction_ = new QAction(this);
   connect(openImageAction_, &QAction::triggered, this, &MainWindow::openImageDialog);
+  openFocusStackAction_ = new QAction(this);
+  openFocusStackAction_->setObjectName(QStringLiteral("openFocusStackAction"));
+  connect(openFocusStackAction_, &QAction::triggered, this, [this] { showFocusStack(); });
   quitAction_ = new QAction(this);
   quitAction_->setShortcut(QKeySequence::Quit);
   quitAction_->setMenuRole(QAction::QuitRole);
@@ -280,6 +284,7 @@ void MainWindow::createMenus() {
   fileMenu_->addAction(closeAction_);
   fileMenu_->addSeparator();
   fileMenu_->addAction(openImageAction_);
+  fileMenu_->addAction(openFocusStackAction_);
   fileMenu_->addSeparator();
   fileMenu_->addAction(quitAction_);
 
@@ -343,6 +348,8 @@ void MainWindow::retranslate() {
   closeAction_->setText(tr("&Close Session"));
   openImageAction_->setText(tr("Open &Image..."));
   openImageAction_->setStatusTip(tr("Show an OpenEXR image in the image panel"));
+  openFocusStackAction_->setText(tr("Open &Focus Stack..."));
+  openFocusStackAction_->setStatusTip(tr("Fuse a focus stack folder (stack.json): the all-in-focus image, the depth map and a pixel's focus curve"));
   quitAction_->setText(tr("&Quit"));
   clearRecentAction_->setText(tr("Clear Recent Sessions"));
 
@@ -369,6 +376,17 @@ void MainWindow::retranslate() {
   rebuildRecentMenu();
   updateTitle();
   updateStatus();
+}
+
+FocusStackDialog* MainWindow::showFocusStack(const QString& dir) {
+  if (!focusStack_) focusStack_ = new FocusStackDialog(this);
+  // The open session's stack (a tall-sample capture's focus/stack) is offered first.
+  const QString own = doc_->isOpen() ? doc_->dir() + QStringLiteral("/focus/stack") : QString();
+  focusStack_->setSuggestedDir(!own.isEmpty() && QFileInfo::exists(own + QStringLiteral("/stack.json")) ? own : QString());
+  focusStack_->show();
+  focusStack_->raise();
+  if (!dir.isEmpty()) focusStack_->openStack(dir);
+  return focusStack_;
 }
 
 CalibrationWizard* MainWindow::calibrationWizard() const { return calibrationWizard_.data(); }

@@ -8,6 +8,8 @@
 //   Devices      the rig's devices, their states, reconnect, the dome's LEDs (DevicePanel)
 //   Stage        the Devices panel's Z stage: position, jog, go to, home, stop, speed, focus, autofocus (StagePanel)
 //   Fit          the Fit Inspector
+// File ▸ Open Focus Stack… opens the FocusStackDialog (a stack fused on a worker, its depth map and
+// the focus curve of a clicked pixel).
 // Tools ▸ Calibrate Rig… opens the CalibrationWizard (calibration_wizard.hpp) on the Capture
 // panel's rig, with the Devices panel's camera in its live views.
 // Menus File / Edit (undo stack) / View (dock toggles) / Help (About with versions). Window
@@ -39,6 +41,7 @@ namespace md::studio {
 class ProcessRunner;
 class CapturePanel;
 class DevicePanel;
+class FocusStackDialog;
 class CalibrationWizard;
 struct CalibrationWizardOptions;
 class StagePanel;
@@ -82,6 +85,9 @@ public:
   CalibrationWizard* openCalibrationWizard(const CalibrationWizardOptions& options);
   CalibrationWizard* openCalibrationWizard();
   CalibrationWizard* calibrationWizard() const;  // the open one, or nullptr
+  // The Focus Stack window (made on first use), shown; `dir` non-empty: that stack is opened and fused.
+  FocusStackDialog* showFocusStack(const QString& dir = {});
+  FocusStackDialog* focusStackDialog() const { return focusStack_; }
 
   // The processing steps of the Process menu, run on a worker thread on the open session (as
   // `microdome normals`, `fit` and `integrate`). Fit takes `fit` (the menu asks for them in a
@@ -149,6 +155,7 @@ private:
   DevicePanel* devicePanel_ = nullptr;
   StagePanel* stagePanel_ = nullptr;
   md::widgets::FitInspector* fit_ = nullptr;
+  FocusStackDialog* focusStack_ = nullptr;
   QPointer<CalibrationWizard> calibrationWizard_;
   QPointer<QObject> liveCamera_;  // the Devices panel's camera (md::dev::Camera), for the wizard
   QMenu* toolsMenu_ = nullptr;
@@ -175,6 +182,7 @@ private:
   QAction* openAction_ = nullptr;
   QAction* closeAction_ = nullptr;
   QAction* openImageAction_ = nullptr;
+  QAction* openFocusStackAction_ = nullptr;
   QAction* quitAction_ = nullptr;
   QAction* undoAction_ = nullptr;
   QAction* redoAction_ = nullptr;

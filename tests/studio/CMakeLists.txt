@@ -16,6 +16,11 @@ microdome_add_gui_test(NAME test_capture_panel SOURCES test_capture_panel.cpp
 microdome_add_gui_test(NAME test_stage_panel SOURCES test_stage_panel.cpp
   LIBS microdome_studio microdome_devices_sim TIMEOUT 300)
 
+# The Focus Stack window: a synthetic stack fused on a worker, the depth map, a clicked pixel's focus
+# curve (needs GL: xvfb-run -a).
+microdome_add_gui_test(NAME test_focus_stack SOURCES test_focus_stack.cpp
+  LIBS microdome_studio microdome_core_focus microdome_core_image TIMEOUT 120)
+
 # The calibration wizard end to end on a small perturbed simulated rig (every page: target placed,
 # capture, calibration, detection, plot, accept; the Summary, apply, rig reference), and the
 # simulated world's placeSample (needs GL: xvfb-run -a).
