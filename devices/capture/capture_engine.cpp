@@ -980,6 +980,8 @@ struct CaptureEngine::Impl {
     t_run = Clock::now();
     o.validate();
     if (!dev.camera || !dev.dome) throw InputError("capture", "rig", "a capture needs a camera and a dome");
+    if (o.focus.max_planes > 0 && (!dev.stage || !dev.stage->hasAxis(dev::Axis::Z)))
+      throw InputError("capture", "focus-planes", "taking the conditions at several focus planes needs a stage with a Z axis");
     const CapturePlan& plan = S.plan();
     rep.conditions_total = int(plan.conditions.size());
     status.assign(plan.conditions.size(), ConditionStatus::Pending);

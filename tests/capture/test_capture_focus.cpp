@@ -247,6 +247,28 @@ TEST(CaptureFocusPlanes, CancelledAndResumedEqualsUninterrupted) {
   }
 }
 
+TEST(CaptureFocusPlanes, ARigWithoutAZStageIsRefusedBeforeTheFirstFrame) {
+  const fs::path d = md::test::freshDir("focus-nostage");
+  const fs::path rig = tallRig(d, "focus-nostage");
+  Json j = readJsonFile(rig);
+  Json devices = Json::array();
+  for (const auto& dev : j["devices"])
+    if (dev["kind"] != "stage") devices.push_back(dev);
+  j["devices"] = devices;
+  writeJsonFile(rig, j);
+  EngineOptions tall;
+  tall.focus.max_planes = 3;
+  try {
+    captureWith(rig, md::test::writePlan(d, 2), d / "S", tall);
+    ADD_FAILURE() << "no refusal";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("Z axis"), std::string::npos) << e.what();
+  }
+  const Session s = Session::open(d / "S", Session::Mode::ReadOnly);
+  EXPECT_EQ(s.journal().framesDone().size(), 0u);
+  EXPECT_FALSE(fs::exists(d / "S/focus"));
+}
+
 TEST(CaptureFocusPlanes, OptionsAreDeclaredOnceAndChecked) {
   const OptionSpec* p = findEngineOption("focus-planes");
   ASSERT_NE(p, nullptr);
