@@ -4,6 +4,9 @@
 
 #include "core/calibration/calibration_file.hpp"
 #include "core/calibration/colour_correction.hpp"
+#include "core/calibration/light_calibration.hpp"
+#include "core/calibration/stray_calibration.hpp"
+#include "core/calibration/white_target.hpp"
 #include "core/calibration/slanted_edge.hpp"
 #include "core/capture/standard_plan.hpp"
 #include "core/session/session.hpp"
@@ -132,6 +135,9 @@ CapturePlan calibrationPlan(const Rig& rig, const std::string& part) {
   o.sh_patterns = false;
   o.point_lights = info.point_lights;
   o.all_on_every = 0;
+  // A chrome ball's highlights are far brighter than anything else: a short first exposure keeps
+  // them unclipped (the capture engine's adaptive exposure meters its own brackets anyway).
+  if (info.target == "chrome-ball") o.exposures_us = {20, 250, 2000, 16000};
   return standardCapturePlan(rig, o);
 }
 
@@ -144,6 +150,16 @@ Json calibratePart(const std::string& part, const CalibrateRequest& rq, const Pr
   if (progress) progress(0.0, "calibrating " + part);
   Json r;
   if (part == "resolution") r = calibrateResolution(ss, rq);
+  else if (part == "lights") {
+    std::vector<const Session*> ps;
+    for (const auto& x : ss) ps.push_back(&x);
+    r = calibration::runLightCalibration(ps, rq.calibration_dir, rq.options, progress, cancel);
+  } else if (part == "stage")
+    r = calibration::calibrateStage(requireOne(ss, "stage").dir(), rq.calibration_dir, rq.options);
+  else if (part == "intensity")
+    r = calibration::calibrateIntensity(requireOne(ss, "intensity").dir(), rq.calibration_dir, rq.options);
+  else if (part == "stray")
+    r = calibration::runStrayCalibration(requireOne(ss, "stray"), rq.calibration_dir, rq.options, progress, cancel);
   else if (part == "color")
     r = calibration::calibrateColourSession(requireOne(ss, "color"), rq.calibration_dir, calibration::ColourCalibrateOptions::fromJson(rq.options));
   else throw InputError("calibrate " + part, "part", "this calibration is not available in this build");

@@ -181,16 +181,26 @@ void applyCalibrationToSession(Session& s, const CalibrationFile& cal) {
     nominal = Rig::fromJson(JsonRef(prev["nominal_rig"], (s.dir() / "session.json").string(), "/calibration/nominal_rig"));
   cal.checkRig(nominal, (s.dir() / "session.json").string());
   const Rig calibrated = applyCalibration(nominal, cal);
-  // Copy the calibration into the session (calibration/<revision>/calibration.json) for provenance.
-  const fs::path dst = s.dir() / "calibration" / ("calibration-r" + std::to_string(cal.revision()) + ".json");
+  // Copy the calibration (calibration.json and its maps) into the session, so that the session
+  // carries everything it was processed with: calibration/r<revision>/.
+  const fs::path cdir = s.dir() / "calibration" / ("r" + std::to_string(cal.revision()));
+  const fs::path dst = cdir / "calibration.json";
   std::error_code ec;
-  fs::create_directories(dst.parent_path(), ec);
+  fs::create_directories(cdir / "maps", ec);
+  if (ec) throw IoError((cdir / "maps").string(), {}, "cannot create folder: " + ec.message());
   writeFileAtomic(dst, cal.doc().dump(2) + "\n");
+  if (fs::is_directory(cal.dir() / "maps"))
+    for (const auto& e : fs::directory_iterator(cal.dir() / "maps")) {
+      if (!e.is_regular_file()) continue;
+      fs::copy_file(e.path(), cdir / "maps" / e.path().filename(), fs::copy_options::overwrite_existing, ec);
+      if (ec) throw IoError((cdir / "maps" / e.path().filename()).string(), {}, "cannot copy the calibration's map: " + ec.message());
+    }
   Json sections = Json::array();
   for (const auto& n : CalibrationFile::sectionNames())
     if (cal.has(n)) sections.push_back(n);
   Json rec = {{"file", fs::absolute(cal.jsonPath()).lexically_normal().string()},
               {"copy", fs::relative(dst, s.dir()).string()},
+              {"copy_dir", fs::relative(cdir, s.dir()).string()},
               {"revision", cal.revision()},
               {"sections", sections},
               {"applied_utc", utcNowIso()},

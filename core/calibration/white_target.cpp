@@ -591,11 +591,18 @@ std::unique_ptr<reg::ImageSource> calibratedImageSource(const Session& s) {
   for (const auto& n : rec["sections"])
     if (n.is_string() && n.get<std::string>() == "intensity") hasIntensity = true;
   if (!hasIntensity) return src;
-  const fs::path file = r["file"].str();
-  if (!fs::exists(file))
-    throw InputError((s.dir() / "session.json").string(), "/calibration/file",
-                     "the calibration applied to this session (" + file.string() + ") is missing; its flat field cannot be applied");
-  FlatField ff = loadFlatField(file.parent_path());
+  // The session's own copy of the calibration (calibration/r<N>/), else the calibration folder.
+  fs::path dir;
+  if (r.has("copy_dir") && fs::exists(s.dir() / r["copy_dir"].str() / "calibration.json")) {
+    dir = s.dir() / r["copy_dir"].str();
+  } else {
+    const fs::path file = r["file"].str();
+    if (!fs::exists(file))
+      throw InputError((s.dir() / "session.json").string(), "/calibration/file",
+                       "the calibration applied to this session (" + file.string() + ") is missing; its flat field cannot be applied");
+    dir = file.parent_path();
+  }
+  FlatField ff = loadFlatField(dir);
   if (ff.empty()) return src;
   return flatFieldedSource(s, std::move(src), std::move(ff));
 }

@@ -1,5 +1,7 @@
 #include "core/normals/normals_session.hpp"
 
+#include "core/calibration/white_target.hpp"
+
 #include <chrono>
 #include <filesystem>
 
@@ -47,7 +49,7 @@ SessionNormalsReport computeSessionNormals(Session& s, const SessionNormalsOptio
   const auto t0 = std::chrono::steady_clock::now();
   const Rig& rig = s.rig();
   const cv::Size size(rig.camera.width, rig.camera.height);
-  const auto source = reg::openImageSource(s);
+  const auto source = calibration::calibratedImageSource(s);  // registered, and divided by the calibrated flat field
   const ImageReader read = [&](const std::string& id, const cv::Rect& roi) { return source->read(id, roi); };
   SessionNormalsReport rep;
   rep.method = opt.method ? *opt.method : (shAvailable(s) ? Method::Sh : Method::Ps);

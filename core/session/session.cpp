@@ -238,6 +238,8 @@ void Session::writeHdr(const HdrInfo& info, const cv::Mat& image, bool half) {
   opt.numbers["microdome.dynamic_range_db"] = info.dynamic_range_db;
   opt.numbers["microdome.invalid_fraction"] = info.invalid_fraction;
   opt.strings["microdome.units"] = "linear, per second of exposure";
+  opt.strings["microdome.colour_space"] = colourSpace();
+  if (const auto m = colourMatrix(); !m.empty()) opt.strings["microdome.colour_matrix"] = Json(m).dump();
   writeExr(p, image, opt);
   journal_.append("hdr", {{"condition", info.condition}, {"file", fs::relative(p, dir_).string()}});
 }
@@ -293,7 +295,24 @@ void Session::writeResultExr(const std::string& name, const cv::Mat& image,
   opt.half = half;
   opt.strings = attrs;
   opt.strings["microdome.program_version"] = kVersion;
+  if (!opt.strings.count("microdome.colour_space")) opt.strings["microdome.colour_space"] = colourSpace();
+  if (const auto m = colourMatrix(); !m.empty() && !opt.strings.count("microdome.colour_matrix"))
+    opt.strings["microdome.colour_matrix"] = Json(m).dump();
   writeExr(p, image, opt);
+}
+
+std::vector<double> Session::colourMatrix() const {
+  const Json& c = doc_["calibration"];
+  if (!c.is_object() || !c.contains("color") || !c["color"].contains("matrix")) return {};
+  std::vector<double> m;
+  for (const auto& row : c["color"]["matrix"])
+    for (const auto& v : row) m.push_back(v.get<double>());
+  return m.size() == 9 ? m : std::vector<double>{};
+}
+
+std::string Session::colourSpace() const {
+  return colourMatrix().empty() ? "camera RGB, linear (no colour calibration)"
+                                : "camera RGB, linear; microdome.colour_matrix (row-major) takes it to linear sRGB (D65)";
 }
 
 cv::Mat Session::readResultExr(const std::string& name) const {

@@ -78,6 +78,12 @@ public:
   const Json& sample() const { return doc_["sample"]; }
   const Json& devices() const { return doc_["devices"]; }
   const Json& calibration() const { return doc_["calibration"]; }
+  // The colour space of the session's images: camera RGB, linear; with a colour calibration applied,
+  // also the matrix to linear sRGB (D65). Written into every EXR the session writes
+  // ("microdome.colour_space", "microdome.colour_matrix").
+  std::string colourSpace() const;
+  // The calibrated 3x3 camera-RGB -> linear-sRGB matrix (row-major), or empty without one.
+  std::vector<double> colourMatrix() const;
   std::vector<HistoryEntry> history() const;
 
   // Edits of session.json; each saves atomically.

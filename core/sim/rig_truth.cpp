@@ -204,6 +204,64 @@ RigTruth RigTruth::fromJson(const JsonRef& j) {
   return t;
 }
 
+cv::Mat viewShearMap(const cv::Mat& h, const Rig& rig) {
+  const Eigen::Vector3d v = rig.camera.view.normalized();
+  if (std::abs(v.x()) < 1e-12 && std::abs(v.y()) < 1e-12) return {};
+  CV_Assert(h.type() == CV_32F);
+  // The camera ray through pixel p meets height z (µm) at stage pixel q(z) = p + z·k: columns along
+  // +x, rows along -y. The pixel sees the highest z with h(q(z)) >= z (the nearest surface: a tall
+  // part hides what lies behind it), found by marching down from the highest height in steps of a
+  // quarter pixel, then bisection.
+  const double kc = v.x() / v.z() / rig.camera.pixel_pitch_um, kr = -v.y() / v.z() / rig.camera.pixel_pitch_um;
+  double hmin = 0, hmax = 0;
+  cv::minMaxLoc(h, &hmin, &hmax);
+  const double kn = std::hypot(kc, kr);
+  const double step = std::max(1e-6, 0.25 / kn);
+  // A cell whose corners differ by more than this is a wall (a sphere's equator over the stage): it
+  // is as high as its highest corner, so a grazing ray meets the top of the wall, not its face.
+  const double wall_um = 20.0 * rig.camera.pixel_pitch_um;
+  auto bil = [&](double x, double y) {
+    x = std::clamp(x, 0.0, double(h.cols - 1));
+    y = std::clamp(y, 0.0, double(h.rows - 1));
+    const int x0 = std::min(int(x), std::max(0, h.cols - 2)), y0 = std::min(int(y), std::max(0, h.rows - 2));
+    const int x1 = std::min(x0 + 1, h.cols - 1), y1 = std::min(y0 + 1, h.rows - 1);
+    const double fx = x - x0, fy = y - y0;
+    const double a = h.at<float>(y0, x0), b = h.at<float>(y0, x1), c = h.at<float>(y1, x0), d = h.at<float>(y1, x1);
+    const double lo = std::min(std::min(a, b), std::min(c, d)), hi = std::max(std::max(a, b), std::max(c, d));
+    if (hi - lo > wall_um) return hi;
+    return (1 - fy) * ((1 - fx) * a + fx * b) + fy * ((1 - fx) * c + fx * d);
+  };
+  cv::Mat map(h.size(), CV_32FC2);
+  cv::parallel_for_(cv::Range(0, h.rows), [&](const cv::Range& rows) {
+    for (int r = rows.start; r < rows.end; ++r)
+      for (int c = 0; c < h.cols; ++c) {
+        auto f = [&](double z) { return bil(c + z * kc, r + z * kr) - z; };
+        double hi = hmax, lo = hmax;
+        if (f(hmax) < 0) {
+          lo = hmax - step;
+          while (lo > hmin && f(lo) < 0) {
+            hi = lo;
+            lo -= step;
+          }
+          if (lo <= hmin) lo = hmin;
+          for (int it = 0; it < 20; ++it) {  // f(lo) >= 0 > f(hi)
+            const double mid = 0.5 * (lo + hi);
+            (f(mid) >= 0 ? lo : hi) = mid;
+          }
+        }
+        map.at<cv::Vec2f>(r, c) = cv::Vec2f(float(c + lo * kc), float(r + lo * kr));
+      }
+  });
+  return map;
+}
+
+cv::Mat applyViewShear(const cv::Mat& image, const cv::Mat& map) {
+  if (map.empty()) return image;
+  cv::Mat out;
+  cv::remap(image, out, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  return out;
+}
+
 cv::Mat airyKernel(double na, double wavelength_nm, double pitch_um) {
   if (!(na > 0) || !(wavelength_nm > 0) || !(pitch_um > 0)) throw InputError("airyKernel", "na", "NA, wavelength and pitch must be positive");
   const double lambda_um = wavelength_nm * 1e-3;

@@ -62,6 +62,16 @@ struct RigTruth {
 // The truth for a nominal rig: unperturbed (all frames equal to `nominal`) when p.seed == 0.
 RigTruth makeRigTruth(const Rig& nominal, const RigPerturbation& p);
 
+// The camera looks along its own axis, which is the stage frame's tilted view: camera pixel p sees
+// the surface point q with q = p + h(q) · v_xy / v_z (heights over the stage, in pixels). The
+// renderer shades every stage-grid pixel for that view; remapping its image by q gives the camera's
+// image (a sphere images as a circle with camera-frame normals). Where several surface points lie on
+// one camera ray, the highest is seen. Returns the map (CV_32FC2, the padded grid, a bilinear height)
+// or an empty Mat when the view is +z.
+cv::Mat viewShearMap(const cv::Mat& height_um, const Rig& stage_rig);
+// Remaps a stage-grid image by viewShearMap (bilinear, borders replicated); the input when `map` is empty.
+cv::Mat applyViewShear(const cv::Mat& image, const cv::Mat& map);
+
 // The Airy intensity pattern for numerical aperture `na` at `wavelength_nm`, sampled at the centres
 // of pixels of `pitch_um`, cut at the fourth dark ring, normalised to sum 1 (CV_32F, odd size).
 cv::Mat airyKernel(double na, double wavelength_nm, double pitch_um);

@@ -271,6 +271,7 @@ SimReport simulateSession(const fs::path& out_dir, const std::string& preset, in
   }
 
   const Renderer renderer(sample, truth.stage_frame, opt.render);
+  const cv::Mat shear = viewShearMap(sample.height_um, truth.stage_frame);  // empty unless the stage is tilted
   const size_t K = rig.lights.size();
   const cv::Size field(size, size);
   std::map<std::string, int> planIndex;
@@ -370,6 +371,7 @@ SimReport simulateSession(const fs::path& out_dir, const std::string& preset, in
     checkCancel();
     auto t = Clock::now();
     cv::Mat img = opt.defocus.enabled ? applyDefocus(padded, sample.height_um, opt.defocus) : padded;
+    img = applyViewShear(img, shear);
     img = applyPsf(img, truth);
     img = warpToFrame(img, spec.margin_px, field, drift.at(c.time_s));
     applyCameraResponse(img, truth);

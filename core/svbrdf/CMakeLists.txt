@@ -2,7 +2,7 @@
 set(_svbrdf_deps microdome_core_util microdome_core_image microdome_core_rig microdome_core_session microdome_core_height
     Eigen3::Eigen opencv_core opencv_imgproc Threads::Threads)
 if(TARGET microdome_core_registration)
-  list(APPEND _svbrdf_deps microdome_core_registration)
+  list(APPEND _svbrdf_deps microdome_core_registration microdome_core_calibration)
 endif()
 microdome_area_library(microdome_core svbrdf
   SOURCES model.cpp nnls.cpp fit.cpp session_fit.cpp

@@ -12,6 +12,7 @@
 #include "core/util/error.hpp"
 #include "core/util/log.hpp"
 #ifdef MICRODOME_HAVE_REGISTRATION
+#include "core/calibration/white_target.hpp"
 #include "core/registration/registration.hpp"
 #endif
 
@@ -33,7 +34,7 @@ public:
                        "the session has no HDR images of point-light conditions: merge the frames first "
                        "(microdome hdr) or capture/simulate them");
 #ifdef MICRODOME_HAVE_REGISTRATION
-    src_ = reg::openImageSource(s);
+    src_ = calibration::calibratedImageSource(s);  // registered, and divided by the calibrated flat field
 #endif
   }
   cv::Size size() const override { return {s_.rig().camera.width, s_.rig().camera.height}; }
@@ -328,6 +329,13 @@ void loadSessionStartNormals(const Session& s, const FitOptions& opt, FitInput& 
 
 FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& progress, const CancelToken* cancel) {
   FitOptions opt = optIn;
+  // The dome's measured stray light (calibrate stray, applied with the session's calibration)
+  // replaces the default model.
+  if (s.calibration().is_object() && s.calibration().contains("stray") && s.calibration()["stray"].is_object()) {
+    const Json& st = s.calibration()["stray"];
+    opt.stray_zenith = st.value("zenith", opt.stray_zenith);
+    opt.stray_grazing = st.value("grazing", opt.stray_grazing);
+  }
   opt.validate();
   auto src = openSessionSource(s);
   FitInput in;

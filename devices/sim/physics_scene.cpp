@@ -21,6 +21,7 @@ struct PhysicsScene::Impl {
   md::sim::Sample sample;
   md::Rig rig;
   md::sim::RigTruth truth;
+  cv::Mat shear;  // the camera's view of the tilted stage (empty when untilted)
   std::unique_ptr<md::sim::Renderer> renderer;
   md::sim::SensorOptions sensor;
   md::sim::DefocusOptions defocus;
@@ -71,6 +72,7 @@ struct PhysicsScene::Impl {
     md::sim::DefocusOptions d = defocus;
     d.stage_z_um = stage_z_um;
     cv::Mat img = d.enabled && blur ? md::sim::applyDefocus(padded, sample.height_um, d) : padded;
+    img = md::sim::applyViewShear(img, shear);
     img = md::sim::applyPsf(img, truth);
     const md::sim::DriftSample ds = o.drift_max_px > 0 ? drift.at(t_s) : md::sim::DriftSample{};
     cv::Mat out = md::sim::warpToFrame(img, sample.spec.margin_px, cv::Size(o.size, o.size), ds);
@@ -114,6 +116,7 @@ PhysicsScene::PhysicsScene(const PhysicsSceneOptions& options) : impl_(std::make
   md::sim::RenderOptions ro;
   ro.led_dn_per_s = options.led_dn_per_s;
   s.renderer = std::make_unique<md::sim::Renderer>(s.sample, s.truth.stage_frame, ro);
+  s.shear = md::sim::viewShearMap(s.sample.height_um, s.truth.stage_frame);
   s.sensor.noise = options.noise;
   s.sensor.read_noise_dn = options.read_noise_dn;
   s.sensor.black_level_dn = options.black_level_dn;

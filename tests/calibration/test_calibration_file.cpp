@@ -105,13 +105,18 @@ TEST(CalibrationFile, SessionsAreReprocessedFromTheirNominalRig) {
     a.setSection("stage", {{"normal", vec(Eigen::Vector3d(0.01, 0, 1).normalized())}});
     calib::CalibrationFile b = calib::CalibrationFile::openOrCreate(c2, nominal);
     b.setSection("stage", {{"normal", vec(Eigen::Vector3d(0, 0.02, 1).normalized())}});
+    b.setSection("color", {{"matrix", {{1.5, -0.4, -0.1}, {-0.2, 1.4, -0.2}, {0.0, -0.5, 1.5}}}, {"space", "linear sRGB (D65)"}});
     calib::applyCalibrationToSession(s, a);
     calib::applyCalibrationToSession(s, b);  // from the nominal rig, not on top of a
   }
   const Session s = Session::open(sdir);
   EXPECT_NEAR(s.rig().camera.view.x(), 0.0, 1e-12);
   EXPECT_NEAR(s.rig().camera.view.y(), -0.02 / std::sqrt(1 + 0.0004), 1e-9);
-  EXPECT_EQ(s.calibration()["revision"].get<int>(), 1);
+  EXPECT_EQ(s.calibration()["revision"].get<int>(), 2);
+  // Its images say which colour space they are in, with the matrix to linear sRGB.
+  ASSERT_EQ(s.colourMatrix().size(), 9u);
+  EXPECT_DOUBLE_EQ(s.colourMatrix()[4], 1.4);
+  EXPECT_NE(s.colourSpace().find("sRGB"), std::string::npos);
   EXPECT_TRUE(fs::exists(sdir / s.calibration()["copy"].get<std::string>()));
   const auto h = s.history();
   ASSERT_GE(h.size(), 2u);

@@ -138,6 +138,8 @@ int runRender(const std::vector<std::string>& argv) {
   wo.half = false;
   wo.strings["microdome.session"] = s.dir().string();
   wo.strings["microdome.light"] = light.kind == relight::RenderLight::Kind::Point ? "point" : "directional";
+  wo.strings["microdome.colour_space"] = s.colourSpace();
+  if (const auto m = s.colourMatrix(); !m.empty()) wo.strings["microdome.colour_matrix"] = Json(m).dump();
   writeExr(out, img, wo);
   if (args.has("png")) writePng8(args.get("png"), toneMap8(img));
   std::cerr << "render: " << img.cols << "x" << img.rows << " px, " << sv.K() << " bases -> " << out << "\n";
