@@ -435,6 +435,8 @@ ImportReport importCapture(const fs::path& dirIn, const fs::path& out, const Imp
       m = ch[0];
     }
     cv::Mat m8 = m > 0;  // 255 where valid
+    if (cv::countNonZero(m8) == 0)
+      throw InputError(maskFile.string(), "pixels", "the mask is all black: it leaves no pixel to process");
     writePng8(s.resultsDir() / "mask.png", m8);
     rep.mask = true;
   }

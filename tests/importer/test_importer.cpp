@@ -374,3 +374,15 @@ TEST(ImportBadInput, RefusesExistingOutputAndUnknownFolders) {
   EXPECT_NE(inputErrorOf([&] { importCapture(t.path / "rti", t.path / "S8"); }).find("img 1.png"), std::string::npos);
   EXPECT_TRUE(noLeftovers(t.path));
 }
+
+TEST(ImportBadInput, AllBlackMaskIsRefused) {
+  // an all-black mask.png went through import, normals, integrate and fit ("relief 0.00 um")
+  TempDir t;
+  makeDiligent(t.path / "obj", 3);
+  writePng8(t.path / "obj" / "mask.png", cv::Mat(H, W, CV_8UC1, cv::Scalar(0)));
+  const std::string e = inputErrorOf([&] { importCapture(t.path / "obj", t.path / "S"); });
+  EXPECT_NE(e.find("mask.png"), std::string::npos) << e;
+  EXPECT_NE(e.find("all black"), std::string::npos) << e;
+  EXPECT_FALSE(fs::exists(t.path / "S"));
+  EXPECT_TRUE(noLeftovers(t.path));
+}
