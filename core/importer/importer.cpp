@@ -218,8 +218,58 @@ Layout detectLayout(const fs::path& dir) {
                    "neither an RTI .lp file nor a DiLiGenT folder (filenames.txt + light_directions.txt) found here");
 }
 
+// The largest image an import decodes, in pixels (8192 x 8192): a PNG of a few megabytes can
+// declare 30000 x 30000 pixels and take tens of gigabytes to decode.
+constexpr long long kMaxImportPixels = 1LL << 26;
+
+// Reads the width and height a PNG or JPEG file declares in its header, without decoding it.
+// Returns false for other formats or a header it cannot read (the decoder reports those).
+bool declaredSize(const fs::path& file, long long* width, long long* height) {
+  std::ifstream in(file, std::ios::binary);
+  unsigned char h[24] = {};
+  if (!in.read(reinterpret_cast<char*>(h), 24)) return false;
+  auto be32 = [&](int i) {
+    return (static_cast<long long>(h[i]) << 24) | (static_cast<long long>(h[i + 1]) << 16) | (static_cast<long long>(h[i + 2]) << 8) | h[i + 3];
+  };
+  if (h[0] == 0x89 && h[1] == 'P' && h[2] == 'N' && h[3] == 'G' && std::equal(h + 12, h + 16, "IHDR")) {
+    *width = be32(16);
+    *height = be32(20);
+    return true;
+  }
+  if (h[0] == 0xFF && h[1] == 0xD8) {  // JPEG: walk the markers to the first start of frame
+    in.seekg(2);
+    for (int guard = 0; guard < 1000; ++guard) {
+      unsigned char m[4];
+      if (!in.read(reinterpret_cast<char*>(m), 4) || m[0] != 0xFF) return false;
+      const int len = (m[2] << 8) | m[3];
+      const bool sof = m[1] >= 0xC0 && m[1] <= 0xCF && m[1] != 0xC4 && m[1] != 0xC8 && m[1] != 0xCC;
+      if (sof) {
+        unsigned char f[5];
+        if (!in.read(reinterpret_cast<char*>(f), 5)) return false;
+        *height = (f[1] << 8) | f[2];
+        *width = (f[3] << 8) | f[4];
+        return true;
+      }
+      if (len < 2) return false;
+      in.seekg(len - 2, std::ios::cur);
+    }
+  }
+  return false;
+}
+
+// Refuses an image whose header declares more than kMaxImportPixels, before it is decoded.
+void checkDeclaredSize(const fs::path& file) {
+  long long w = 0, h = 0;
+  if (!declaredSize(file, &w, &h)) return;
+  if (w <= 0 || h <= 0 || w * h > kMaxImportPixels)
+    throw InputError(file.string(), "size",
+                     "the header declares " + std::to_string(w) + "x" + std::to_string(h) + " pixels, beyond the import's limit of " +
+                         std::to_string(kMaxImportPixels) + " pixels (8192x8192); not decoded");
+}
+
 cv::Mat readLinearImage(const fs::path& file, bool expect16, double satFraction, std::string* transfer, double* saturated) {
   if (!fs::exists(file)) throw IoError(file.string(), {}, "image not found");
+  checkDeclaredSize(file);
   cv::Mat raw, out;
   std::string tr;
   double full = 0;
@@ -424,6 +474,7 @@ ImportReport importCapture(const fs::path& dirIn, const fs::path& out, const Imp
   // ---- mask ----
   const fs::path maskFile = folder / "mask.png";
   if (fs::exists(maskFile)) {
+    checkDeclaredSize(maskFile);
     cv::Mat m = readImageAnyDepth(maskFile);
     if (m.size() != size)
       throw InputError(maskFile.string(), "size",
@@ -462,6 +513,7 @@ ImportReport importCapture(const fs::path& dirIn, const fs::path& out, const Imp
                                                (k != need ? std::to_string(k) : "more"));
       src = "Normal_gt.txt";
     } else if (fs::exists(png)) {
+      checkDeclaredSize(png);
       cv::Mat v = readImageAnyDepth(png);
       if (v.channels() != 3) throw InputError(png.string(), {}, "normal map must be an RGB image");
       const double full = v.depth() == CV_16U ? 65535.0 : v.depth() == CV_8U ? 255.0 : 1.0;

@@ -386,3 +386,33 @@ TEST(ImportBadInput, AllBlackMaskIsRefused) {
   EXPECT_FALSE(fs::exists(t.path / "S"));
   EXPECT_TRUE(noLeftovers(t.path));
 }
+
+TEST(ImportBadInput, ImageDeclaringAHugeSizeIsRefusedFromItsHeader) {
+  // a 30000x30000 16-bit PNG of 1.7 MB took 20 GB and 90 s before failing: the header is read
+  // first, and the image is refused without being decoded
+  TempDir t;
+  makeDiligent(t.path / "obj", 3);
+  auto be32 = [](std::string& s, unsigned v) {
+    for (int k = 3; k >= 0; --k) s.push_back(char((v >> (8 * k)) & 0xFF));
+  };
+  std::string png("\x89PNG\r\n\x1a\n", 8);
+  be32(png, 13);
+  png += "IHDR";
+  be32(png, 30000);
+  be32(png, 30000);
+  png += std::string("\x10\x02\x00\x00\x00", 5);  // 16-bit RGB
+  be32(png, 0);                                    // (CRC not checked by the header read)
+  png += std::string(1 << 16, '\0');
+  writeText(t.path / "obj" / "002.png", png);
+  std::string e = inputErrorOf([&] { importCapture(t.path / "obj", t.path / "S"); });
+  EXPECT_NE(e.find("002.png"), std::string::npos) << e;
+  EXPECT_NE(e.find("30000x30000"), std::string::npos) << e;
+  EXPECT_NE(e.find("limit"), std::string::npos) << e;
+  EXPECT_TRUE(noLeftovers(t.path));
+  // the same for the mask
+  makeDiligent(t.path / "obj2", 3);
+  writeText(t.path / "obj2" / "mask.png", png);
+  e = inputErrorOf([&] { importCapture(t.path / "obj2", t.path / "S2"); });
+  EXPECT_NE(e.find("mask.png"), std::string::npos) << e;
+  EXPECT_NE(e.find("30000x30000"), std::string::npos) << e;
+}
