@@ -8,6 +8,9 @@
 namespace md {
 
 namespace {
+// The deepest nesting of arrays and objects readJsonFile accepts.
+constexpr int kMaxJsonDepth = 256;
+
 const char* typeName(const Json& j) { return j.type_name(); }
 
 // Converts a byte offset in `text` to "line L, column C".
@@ -23,10 +26,45 @@ std::string lineCol(const std::string& text, size_t offset) {
   }
   return "line " + std::to_string(line) + ", column " + std::to_string(col);
 }
+
+// Refuses a document nested deeper than kMaxJsonDepth before it is parsed: nlohmann's serializer
+// and our readers recurse, so a very deep document would overflow the stack later (a dump while
+// saving). Names the top-level key the deep value sits under, and where the limit is passed.
+void checkNestingDepth(const std::string& text, const std::filesystem::path& path) {
+  int depth = 0;
+  bool inString = false, escaped = false;
+  size_t stringStart = 0;
+  std::string lastString, topKey;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (inString) {
+      if (escaped) escaped = false;
+      else if (c == '\\') escaped = true;
+      else if (c == '"') {
+        inString = false;
+        if (depth == 1) lastString = text.substr(stringStart, i - stringStart);
+      }
+      continue;
+    }
+    if (c == '"') {
+      inString = true;
+      stringStart = i + 1;
+    } else if (c == ':' && depth == 1) {
+      topKey = lastString;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxJsonDepth)
+        throw InputError(path.string() + " (" + lineCol(text, i) + ")", topKey.empty() ? "/" : "/" + topKey,
+                         "JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+    } else if (c == ']' || c == '}') {
+      if (depth > 0) --depth;
+    }
+  }
+}
 }  // namespace
 
 Json readJsonFile(const std::filesystem::path& path) {
   const std::string text = readFile(path);
+  checkNestingDepth(text, path);
   try {
     return Json::parse(text);
   } catch (const Json::parse_error& e) {

@@ -8,6 +8,7 @@
 #include "core/image/image_io.hpp"
 #include "core/util/atomic_file.hpp"
 #include "core/util/error.hpp"
+#include "core/util/json_util.hpp"
 #include "session/session_fixture.hpp"
 
 namespace fs = std::filesystem;
@@ -142,6 +143,20 @@ TEST(SessionBadInput, BadJsonNamesFileLineAndColumn) {
   text.insert(text.find("\"rig\""), "{{oops ");
   md::writeFileAtomic(t.path / "s" / "session.json", text);
   expectError<md::InputError>([&] { md::Session::open(t.path / "s"); }, {"session.json", "line ", "column", "invalid JSON"});
+}
+
+TEST(SessionBadInput, DeeplyNestedJsonIsRefusedOnRead) {
+  // A 10^5-deep array would pass the reader and overflow the stack when session.json is saved.
+  TempDir t;
+  mdtest::makeSession(t.path / "s");
+  std::string text = md::readFile(t.path / "s" / "session.json");
+  text.insert(text.find('{') + 1, "\"sample\": " + std::string(100000, '[') + std::string(100000, ']') + ",");
+  md::writeFileAtomic(t.path / "s" / "session.json", text);
+  expectError<md::InputError>([&] { md::Session::open(t.path / "s"); },
+                              {"session.json", "line 1", "/sample", "nested deeper than 256 levels"});
+  // an ordinary nesting depth still reads
+  md::writeFileAtomic(t.path / "n.json", "{\"a\": " + std::string(200, '[') + std::string(200, ']') + ", \"s\": \"[[[{\"}");
+  EXPECT_EQ(md::readJsonFile(t.path / "n.json")["s"], "[[[{");
 }
 
 TEST(SessionBadInput, MissingKeyIsNamedByItsPath) {
