@@ -344,6 +344,9 @@ std::vector<SessionProblem> Session::check() const {
     out.push_back({"journal.jsonl", {}, e.reason()});
   }
   if (torn) out.push_back({"journal.jsonl", {}, "last entry incomplete (interrupted write); ignored"});
+  // Every session's journal starts with its "created" entry; without it nothing written can be checked.
+  if (!fs::exists(dir_ / "journal.jsonl"))
+    out.push_back({"journal.jsonl", {}, "missing: the record of the frames and HDR images written is lost, so none can be checked"});
   for (const auto& e : entries) {
     const std::string ev = e.value("event", "");
     if (ev == "frame") {

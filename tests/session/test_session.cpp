@@ -258,6 +258,19 @@ TEST(SessionBadInput, UnknownConditionAndNonFiniteHdr) {
   EXPECT_FALSE(s.hasHdr("L000"));
 }
 
+TEST(SessionBadInput, MissingJournalIsAProblem) {
+  // after journal.jsonl was deleted, `session check` called the session consistent
+  TempDir t;
+  md::Session s = mdtest::makeSession(t.path / "s");
+  s.writeHdr({"L000", {100}, 0, 0, 0}, hdr(16, 12, 1.0f));
+  EXPECT_TRUE(s.check().empty());
+  fs::remove(t.path / "s" / "journal.jsonl");
+  const auto problems = md::Session::open(t.path / "s", md::Session::Mode::ReadOnly).check();
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_EQ(problems[0].file, "journal.jsonl");
+  EXPECT_NE(problems[0].reason.find("missing"), std::string::npos) << problems[0].reason;
+}
+
 TEST(SessionJournal, TornLastLineIsIgnoredButEarlierGarbageIsAnError) {
   TempDir t;
   {
