@@ -160,6 +160,19 @@ cv::Mat readExr(const fs::path& path, std::optional<cv::Rect> roi, ExrHeaderInfo
       scale = sc->second;
     }
     cv::Mat out = (r.x == 0 && r.width == info.width) ? rows : rows(cv::Rect(r.x, 0, r.width, r.height)).clone();
+    // A half channel holding +-65504, the largest half, is an overflowed or corrupt value (writeExr
+    // scales or refuses what does not fit): refused like a non-finite one, never read as data.
+    const Imf::Channel* ch = file.header().channels().findChannel(nch == 3 ? "R" : "Y");
+    if (ch && ch->type == Imf::HALF) {
+      for (int y = 0; y < out.rows; ++y) {
+        const float* p = out.ptr<float>(y);
+        for (int i = 0; i < out.cols * nch; ++i)
+          if (std::abs(p[i]) >= 65504.0f)
+            throw InputError(path.string(), {},
+                             "value " + std::to_string(int(p[i])) + " (the half-float limit: overflowed or corrupt) at pixel (x " +
+                                 std::to_string(r.x + i / nch) + ", y " + std::to_string(r.y + y) + ")");
+      }
+    }
     if (scale != 1.0) out *= scale;  // only the requested region
     return out;
   } catch (const md::Error&) {

@@ -271,6 +271,25 @@ TEST(SessionBadInput, MissingJournalIsAProblem) {
   EXPECT_NE(problems[0].reason.find("missing"), std::string::npos) << problems[0].reason;
 }
 
+TEST(SessionBadInput, HalfFloatLimitBlockInHdrIsCaught) {
+  // a block of half -65504 passed session check and the fit (a weight map peaked at 32665)
+  TempDir t;
+  md::Session s = mdtest::makeSession(t.path / "s");
+  cv::Mat h = hdr(16, 12, 1.0f);
+  s.writeHdr({"L000", {100}, 0, 0, 0}, h, /*half=*/true);
+  h(cv::Rect(7, 5, 3, 2)).setTo(cv::Scalar::all(-65504.0));
+  md::ExrWriteOptions raw;
+  raw.half = true;
+  md::writeExr(s.hdrPath("L000"), h, raw);  // planted behind the session's back, as a corrupt file would be
+  expectError<md::InputError>([&] { s.readHdr("L000"); }, {"L000.exr", "-65504", "half-float limit", "x 7, y 5"});
+  const auto problems = s.check();
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_EQ(problems[0].file, "hdr/L000.exr");
+  EXPECT_NE(problems[0].reason.find("half-float limit"), std::string::npos) << problems[0].reason;
+  // a region clear of the block still reads
+  EXPECT_EQ(s.readHdr("L000", cv::Rect(0, 0, 4, 4)).cols, 4);
+}
+
 TEST(SessionJournal, TornLastLineIsIgnoredButEarlierGarbageIsAnError) {
   TempDir t;
   {
