@@ -72,13 +72,15 @@ int runFit(const std::vector<std::string>& argv) {
   // result is refused there (fitSession names it).
   svbrdf::FitOptions o = args.has("resume") ? svbrdf::recordedFitOptions(s) : svbrdf::FitOptions{};
   if (args.has("paper")) svbrdf::applyPaperSettings(o);  // the flags below still override it
-  const std::string k = args.get("k", o.K == 0 ? "auto" : std::to_string(o.K));
-  if (k == "auto") {
-    o.K = 0;
-  } else {
-    const long long kv = args.integer("k", 0);
-    if (kv < 1 || kv > 16) throw UsageError("--k expects 1..16 or 'auto'");
-    o.K = int(kv);
+  // Without --k, a resume keeps the recorded K (o.K); --k auto or a number replaces it.
+  if (args.has("k")) {
+    if (args.get("k") == "auto") {
+      o.K = 0;
+    } else {
+      const long long kv = args.integer("k", 0);
+      if (kv < 1 || kv > 16) throw UsageError("--k expects 1..16 or 'auto'");
+      o.K = int(kv);
+    }
   }
   o.k_max = int(args.integer("k-max", o.k_max));
   o.max_iterations = int(args.integer("max-iterations", o.max_iterations));

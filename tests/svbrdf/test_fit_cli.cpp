@@ -1,0 +1,121 @@
+// The fit, render and simulate commands refusing bad requests before any work (issue 26, section 1):
+// a resume of a fit with a fixed K, an absurd thread count, a render into a .png, a seed beyond
+// the integers. A small imported DiLiGenT sphere (40 px, 24 lights) is fitted once for all of them.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "core/util/json_util.hpp"
+
+namespace fs = std::filesystem;
+using md::Json;
+
+namespace {
+
+fs::path cli() { return fs::path(MICRODOME_BINARY_DIR) / "app" / "cli" / "microdome"; }
+
+// A Lambertian sphere cap (radius 0.9 of the half-width) on a flat floor, 40 px, 24 lights.
+void writeDiligentSphere(const fs::path& d) {
+  fs::create_directories(d);
+  const int N = 40;
+  cv::Mat n(N, N, CV_32FC3);
+  for (int r = 0; r < N; ++r)
+    for (int c = 0; c < N; ++c) {
+      const double x = (c + 0.5 - N / 2.0) / (0.45 * N), y = -(r + 0.5 - N / 2.0) / (0.45 * N);
+      const double q = x * x + y * y;
+      n.at<cv::Vec3f>(r, c) = q < 0.8 ? cv::Vec3f(float(x), float(y), float(std::sqrt(1 - q))) : cv::Vec3f(0, 0, 1);
+    }
+  std::ostringstream names, dirs, ints;
+  for (int i = 0; i < 24; ++i) {
+    const double th = (15.0 + 40.0 * (i % 3) / 2.0) * M_PI / 180.0, ph = 2 * M_PI * i / 24.0;
+    const cv::Vec3d l(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+    cv::Mat img(N, N, CV_16UC3);
+    for (int r = 0; r < N; ++r)
+      for (int c = 0; c < N; ++c) {
+        const cv::Vec3f v = n.at<cv::Vec3f>(r, c);
+        const double s = std::max(0.0, v[0] * l[0] + v[1] * l[1] + v[2] * l[2]);
+        // written in the file's BGR order: R 0.7, G 0.5, B 0.3
+        img.at<cv::Vec3w>(r, c) = cv::Vec3w(cv::saturate_cast<ushort>(65535 * 0.3 * s), cv::saturate_cast<ushort>(65535 * 0.5 * s),
+                                            cv::saturate_cast<ushort>(65535 * 0.7 * s));
+      }
+    char f[16];
+    std::snprintf(f, sizeof f, "%03d.png", i + 1);
+    cv::imwrite((d / f).string(), img);
+    names << f << "\n";
+    dirs << l[0] << " " << l[1] << " " << l[2] << "\n";
+    ints << "1 1 1\n";
+  }
+  std::ofstream(d / "filenames.txt") << names.str();
+  std::ofstream(d / "light_directions.txt") << dirs.str();
+  std::ofstream(d / "light_intensities.txt") << ints.str();
+  cv::imwrite((d / "mask.png").string(), cv::Mat(N, N, CV_8UC1, cv::Scalar(255)));
+  cv::Mat nb(N, N, CV_16UC3);
+  for (int r = 0; r < N; ++r)
+    for (int c = 0; c < N; ++c) {
+      const cv::Vec3f v = n.at<cv::Vec3f>(r, c);
+      nb.at<cv::Vec3w>(r, c) = cv::Vec3w(cv::saturate_cast<ushort>(65535 * (v[2] + 1) / 2), cv::saturate_cast<ushort>(65535 * (v[1] + 1) / 2),
+                                         cv::saturate_cast<ushort>(65535 * (v[0] + 1) / 2));
+    }
+  cv::imwrite((d / "Normal_gt.png").string(), nb);
+}
+
+struct Ran {
+  int code = -1;
+  std::string output;
+};
+
+// Runs the CLI with `args`, returning its exit code and what it wrote on stdout and stderr.
+Ran run(const fs::path& dir, const std::string& args) {
+  const fs::path log = dir / "out.txt";
+  const int st = std::system((cli().string() + " " + args + " >" + log.string() + " 2>&1").c_str());
+  std::ostringstream text;
+  text << std::ifstream(log).rdbuf();
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, text.str()};
+}
+
+class FitCli : public ::testing::Test {
+protected:
+  static void SetUpTestSuite() {
+    if (!fs::exists(cli())) return;
+    root_ = fs::temp_directory_path() / ("md-test-fit-cli-" + std::to_string(::getpid()));
+    fs::remove_all(root_);
+    writeDiligentSphere(root_ / "sphere");
+    session_ = root_ / "S";
+    ok_ = run(root_, "import " + (root_ / "sphere").string() + " --out " + session_.string()).code == 0 &&
+          run(root_, "normals " + session_.string() + " --method ps --quiet").code == 0;
+  }
+  static void TearDownTestSuite() {
+    if (!root_.empty()) fs::remove_all(root_);
+  }
+  void SetUp() override {
+    if (!fs::exists(cli())) GTEST_SKIP() << "the microdome CLI is not built";
+    ASSERT_TRUE(ok_) << "import or normals failed in " << root_;
+  }
+  static inline fs::path root_, session_;
+  static inline bool ok_ = false;
+};
+
+}  // namespace
+
+TEST_F(FitCli, ResumeOfAFitWithAFixedKKeepsItsK) {
+  // `fit --resume` of a `fit --k 2` exited 2 with "--k expects 1..16 or 'auto'"
+  Ran r = run(root_, "fit " + session_.string() + " --k 2 --max-iterations 1 --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = run(root_, "fit " + session_.string() + " --resume --max-iterations 2 --quiet");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.output.find("--k expects"), std::string::npos) << r.output;
+  const Json fj = md::readJsonFile(session_ / "results" / "svbrdf" / "fit.json");
+  EXPECT_EQ(fj["options"]["K"], 2) << fj["options"].dump();
+  // a resume that asks for another K is still refused, naming the field
+  r = run(root_, "fit " + session_.string() + " --resume --k 3 --quiet");
+  EXPECT_NE(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("options/K"), std::string::npos) << r.output;
+}
