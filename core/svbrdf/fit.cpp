@@ -1230,12 +1230,14 @@ void pixelFeatures(const Problem& pb, const PixelGeometry& g, const Eigen::Vecto
 
 // ---------------------------------------------------------------------------------------------
 void FitOptions::validate() const {
+  constexpr int kMaxFitThreads = 256;  // each thread holds its own tile buffers
   auto bad = [](const std::string& f, const std::string& why) { throw InputError("fit options", f, why); };
   if (K < 0 || K > 16) bad("k", "must be 1..16 (or 0 / auto)");
   if (k_max < 1 || k_max > 16) bad("k_max", "must be 1..16");
   if (max_iterations < 1) bad("max_iterations", "must be >= 1");
   if (tile_px < 8 || tile_px > 4096) bad("tile", "must be 8..4096 pixels");
-  if (threads < 0) bad("threads", "must be >= 0");
+  if (threads < 0 || threads > kMaxFitThreads)
+    bad("threads", "must be 0.." + std::to_string(kMaxFitThreads) + " (0 = all cores)");
   if (!(heldout_fraction >= 0 && heldout_fraction < 0.5)) bad("heldout_fraction", "must be in [0, 0.5)");
   if (cv_folds < 2) bad("cv_folds", "must be >= 2");
   if (basis_sample_pixels < 16) bad("basis_sample_pixels", "must be >= 16");

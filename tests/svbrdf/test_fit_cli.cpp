@@ -119,3 +119,10 @@ TEST_F(FitCli, ResumeOfAFitWithAFixedKKeepsItsK) {
   EXPECT_NE(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("options/K"), std::string::npos) << r.output;
 }
+
+TEST_F(FitCli, AbsurdThreadCountIsRefusedBeforeAnyWork) {
+  const Ran r = run(root_, "fit " + session_.string() + " --k 1 --threads 100000 --quiet");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("threads"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("0..256"), std::string::npos) << r.output;
+}

@@ -747,6 +747,24 @@ TEST(SvbrdfFit, OptionsAreValidated) {
   EXPECT_THROW(o.validate(), InputError);
 }
 
+TEST(SvbrdfFit, AbsurdThreadCountIsRefusedWithAReason) {
+  // --threads 100000 grew to 16 GB in the initialisation; it is refused before any work.
+  FitOptions o;
+  o.threads = 100000;
+  try {
+    o.validate();
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("threads"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("0..256"), std::string::npos) << msg;
+  }
+  o.threads = 256;
+  EXPECT_NO_THROW(o.validate());
+  o.threads = 0;
+  EXPECT_NO_THROW(o.validate());
+}
+
 TEST(SvbrdfSession, SessionWithoutHdrImagesIsAClearError) {
   Truth t;
   const fs::path dir = tempDir("nohdr");
