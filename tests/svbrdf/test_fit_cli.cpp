@@ -126,3 +126,20 @@ TEST_F(FitCli, AbsurdThreadCountIsRefusedBeforeAnyWork) {
   EXPECT_NE(r.output.find("threads"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("0..256"), std::string::npos) << r.output;
 }
+
+TEST_F(FitCli, RenderRefusesAnOutputThatIsNotOpenExr) {
+  // `render --out x.png` wrote OpenEXR bytes into a .png
+  ASSERT_EQ(run(root_, "fit " + session_.string() + " --k 1 --max-iterations 1 --quiet").code, 0);
+  const fs::path png = root_ / "x.png";
+  Ran r = run(root_, "render " + session_.string() + " --led 0 --out " + png.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find(".exr"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(png));
+  r = run(root_, "render " + session_.string() + " --led 0 --out " + (root_ / "x.exr").string() + " --png " +
+                     (root_ / "x.jpg").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_FALSE(fs::exists(root_ / "x.exr"));
+  r = run(root_, "render " + session_.string() + " --led 0 --out " + (root_ / "x.EXR").string());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(root_ / "x.EXR"));
+}

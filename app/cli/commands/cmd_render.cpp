@@ -1,6 +1,7 @@
 // `microdome render S --light x,y,z ...`: relights the fitted SVBRDF of a session (core/relight),
 // optionally after material edits (docs/evaluation.md, "Edit files").
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <iostream>
 #include <opencv2/imgproc.hpp>
@@ -91,6 +92,18 @@ int runRender(const std::vector<std::string>& argv) {
   args.allowOnly({"light", "directional", "led", "intensity", "view", "edit", "tile", "no-mirror", "downsample", "out", "png"});
   if (args.positional().size() != 1) throw UsageError("expected exactly one session folder");
   const std::string out = args.require("out");
+  {
+    // --out is always OpenEXR; a preview in another format is --png's job.
+    std::string ext = std::filesystem::path(out).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    if (ext != ".exr")
+      throw UsageError("--out writes a float OpenEXR and must end in .exr, got '" + out + "' (--png FILE.png writes a preview)");
+  }
+  if (args.has("png")) {
+    std::string ext = std::filesystem::path(args.get("png")).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    if (ext != ".png") throw UsageError("--png writes an 8-bit PNG and must end in .png, got '" + args.get("png") + "'");
+  }
   if (args.has("light") == args.has("led")) throw UsageError("give exactly one of --light X,Y,Z and --led N");
   const Session s = Session::open(args.positional()[0], Session::Mode::ReadOnly);
   if (!std::filesystem::exists(s.resultsDir() / "svbrdf" / "bases.json"))
