@@ -1,6 +1,8 @@
 #include "command.hpp"
 
 #include <algorithm>
+#include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <sstream>
 
@@ -60,8 +62,10 @@ double Args::number(const std::string& key, double fallback) const {
   auto it = opts_.find(key);
   if (it == opts_.end()) return fallback;
   char* end = nullptr;
+  errno = 0;
   const double v = std::strtod(it->second.c_str(), &end);
   if (end == it->second.c_str() || *end != '\0') throw UsageError("--" + key + " expects a number, got '" + it->second + "'");
+  if (errno == ERANGE && std::abs(v) > 1.0) throw UsageError("--" + key + " is out of range: '" + it->second + "'");
   return v;
 }
 
@@ -69,8 +73,10 @@ long long Args::integer(const std::string& key, long long fallback) const {
   auto it = opts_.find(key);
   if (it == opts_.end()) return fallback;
   char* end = nullptr;
+  errno = 0;
   const long long v = std::strtoll(it->second.c_str(), &end, 10);
   if (end == it->second.c_str() || *end != '\0') throw UsageError("--" + key + " expects an integer, got '" + it->second + "'");
+  if (errno == ERANGE) throw UsageError("--" + key + " is out of range: '" + it->second + "'");
   return v;
 }
 

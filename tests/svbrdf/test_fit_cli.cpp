@@ -143,3 +143,14 @@ TEST_F(FitCli, RenderRefusesAnOutputThatIsNotOpenExr) {
   EXPECT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(fs::exists(root_ / "x.EXR"));
 }
+
+TEST_F(FitCli, IntegerFlagsBeyondTheirRangeAreRefused) {
+  // `simulate --seed 99999999999999999999` was silently clamped to 2^63 - 1
+  Ran r = run(root_, "simulate --preset coin --size 16 --seed 99999999999999999999 --out " + (root_ / "sim").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--seed is out of range"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(root_ / "sim"));
+  r = run(root_, "fit " + session_.string() + " --seed 99999999999999999999 --quiet");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--seed is out of range"), std::string::npos) << r.output;
+}
