@@ -373,7 +373,24 @@ FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& prog
   };
   IterationCallback cb;
   if (opt.write_results) cb = [&](const Svbrdf& v, const FitReport& rep) { writeState(v, rep, "running"); };
+  // A half-written capture or simulation, or a deleted HDR image: the fit runs on the point
+  // lights that have an image, and says how many of the plan's it left out.
+  std::string missingWarning;
+  {
+    const auto points = s.plan().ofKind(ConditionKind::Point);
+    std::vector<std::string> missing;
+    for (const LightCondition* c : points)
+      if (!s.hasHdr(c->id)) missing.push_back(c->id);
+    if (!missing.empty()) {
+      missingWarning = std::to_string(missing.size()) + " of the plan's " + std::to_string(points.size()) +
+                       " point-light conditions have no HDR image (first: hdr/" + missing.front() +
+                       ".exr): fitted from the other " + std::to_string(points.size() - missing.size()) +
+                       "; complete the capture (or run `microdome hdr`) for the full fit";
+      log::warning("svbrdf", missingWarning);
+    }
+  }
   FitResult r = fitSvbrdf(in, opt, progress, cancel, cb);
+  if (!missingWarning.empty()) r.report.warnings.insert(r.report.warnings.begin(), missingWarning);
   if (opt.write_results) {
     writeState(r.svbrdf, r.report, "complete");
     Json hp = params;

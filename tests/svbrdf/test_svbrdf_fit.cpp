@@ -804,6 +804,29 @@ TEST(SvbrdfFit, FuseNormalsWeighsTheSecondMapByItsResidual) {
 }
 
 // fitSession takes results/normals_ps.exr beside normals_sh.exr (FitOptions::fuse_ps_normals).
+TEST(SvbrdfSession, MissingHdrImagesAreAWarning) {
+  // a fit on a half-written session (66 of 374 lights) or with a deleted HDR image exited 0 silently
+  Truth t;
+  const fs::path dir = tempDir("missinghdr");
+  Session s = makeSession(dir, t);
+  const auto points = s.plan().ofKind(ConditionKind::Point);
+  ASSERT_GT(points.size(), 6u);
+  fs::remove(s.hdrPath(points[2]->id));
+  fs::remove(s.hdrPath(points[5]->id));
+  FitOptions opt = quickOptions();
+  opt.max_iterations = 1;
+  const FitResult r = fitSession(s, opt);
+  ASSERT_FALSE(r.report.warnings.empty());
+  const std::string& w = r.report.warnings.front();
+  EXPECT_NE(w.find("2 of the plan's " + std::to_string(points.size()) + " point-light conditions have no HDR image"),
+            std::string::npos) << w;
+  EXPECT_NE(w.find("hdr/" + points[2]->id + ".exr"), std::string::npos) << w;
+  const Json fj = s.readResultJson("svbrdf/fit");
+  ASSERT_TRUE(fj.contains("warnings"));
+  EXPECT_EQ(fj["warnings"][0], w);
+  fs::remove_all(dir);
+}
+
 TEST(SvbrdfSession, UsesThePhotometricStereoNormalsBesideTheShNormals) {
   Truth t;
   const fs::path dir = tempDir("fuse");
