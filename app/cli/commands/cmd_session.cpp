@@ -50,20 +50,37 @@ int runInfo(const std::vector<std::string>& argv) {
 }
 
 int runCheck(const std::vector<std::string>& argv) {
-  const Args a(argv, {"json"});
-  a.allowOnly({"json"});
+  const Args a(argv, {"json", "complete"});
+  a.allowOnly({"json", "complete"});
   const Session s = openArg(a);  // structural validation happens here (throws with file/field/reason)
   const auto problems = s.check();
+  // A capture or simulation that stopped part way is consistent (resumable) but incomplete: the
+  // plan's conditions without an HDR image are counted, and the first of them named.
+  size_t hdr = 0;
+  std::string firstMissing;
+  for (const auto& c : s.plan().conditions) {
+    if (s.hasHdr(c.id)) ++hdr;
+    else if (firstMissing.empty()) firstMissing = c.id;
+  }
+  const size_t total = s.plan().conditions.size();
+  const bool complete = hdr == total;
   if (a.has("json")) {
     Json arr = Json::array();
     for (const auto& p : problems) arr.push_back({{"file", p.file}, {"field", p.field}, {"reason", p.reason}});
-    std::cout << Json{{"session", s.dir().string()}, {"problems", arr}}.dump(2) << "\n";
+    Json out{{"session", s.dir().string()}, {"problems", arr}, {"complete", complete}, {"hdr_images", hdr}, {"conditions", total}};
+    if (!complete) out["first_missing"] = firstMissing;
+    std::cout << out.dump(2) << "\n";
   } else {
     for (const auto& p : problems)
       std::cout << p.file << (p.field.empty() ? "" : ": " + p.field) << ": " << p.reason << "\n";
-    std::cout << (problems.empty() ? "session is consistent\n" : std::to_string(problems.size()) + " problem(s)\n");
+    if (!complete)
+      std::cout << "incomplete: " << hdr << " of " << total << " conditions have an HDR image (first missing: hdr/" << firstMissing
+                << ".exr); resume the capture or simulation, or run `microdome hdr`\n";
+    std::cout << (!problems.empty() ? std::to_string(problems.size()) + " problem(s)\n"
+                  : complete        ? "session is consistent and complete\n"
+                                    : "session is consistent so far, but incomplete\n");
   }
-  return problems.empty() ? kOk : kBadInput;
+  return !problems.empty() || (a.has("complete") && !complete) ? kBadInput : kOk;
 }
 
 int runHistory(const std::vector<std::string>& argv) {
@@ -82,8 +99,10 @@ int runHistory(const std::vector<std::string>& argv) {
 const Registrar r1({"session info", "summarise a session folder",
                     "usage: microdome session info SESSION [--json]", runInfo});
 const Registrar r2({"session check", "validate a session: files, sizes, journal (exit 3 on problems)",
-                    "usage: microdome session check SESSION [--json]\n"
-                    "  Checks session.json, then every frame and HDR image the journal records.", runCheck});
+                    "usage: microdome session check SESSION [--json] [--complete]\n"
+                    "  Checks session.json, then every frame and HDR image the journal records, and counts the\n"
+                    "  plan's conditions that have an HDR image: a capture or simulation that stopped part way\n"
+                    "  is reported as incomplete (exit 0: it can be resumed; with --complete, exit 3).", runCheck});
 const Registrar r3({"session history", "print a session's provenance history",
                     "usage: microdome session history SESSION [--json]", runHistory});
 }  // namespace
