@@ -1,8 +1,10 @@
 #include "core/importer/importer.hpp"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -373,6 +375,23 @@ ImportReport importCapture(const fs::path& dirIn, const fs::path& out, const Imp
   const fs::path tmp = absOut.parent_path() / ("." + absOut.filename().string() + ".importing-" + std::to_string(::getpid()));
   std::error_code ec;
   fs::remove_all(tmp, ec);
+  // A killed import leaves its temporary folder behind: one whose process is gone is removed (an
+  // import still running, in this or another process, keeps its own).
+  {
+    const std::string prefix = "." + absOut.filename().string() + ".importing-";
+    for (const auto& e : fs::directory_iterator(absOut.parent_path(), ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind(prefix, 0) != 0 || !e.is_directory()) continue;
+      const std::string digits = name.substr(prefix.size());
+      if (digits.empty() || digits.size() > 9 || !std::all_of(digits.begin(), digits.end(), ::isdigit)) continue;
+      const pid_t pid = static_cast<pid_t>(std::stol(digits));
+      if (pid > 0 && ::kill(pid, 0) != 0 && errno == ESRCH) {
+        std::error_code e2;
+        fs::remove_all(e.path(), e2);
+        log::info("import", "removed " + e.path().string() + ", left by an import that was killed");
+      }
+    }
+  }
   struct Cleanup {
     fs::path p;
     bool armed = true;

@@ -1,5 +1,8 @@
 // Importer: small generated fixtures for the RTI .lp and DiLiGenT layouts, and every bad input.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 
 #include <cmath>
 #include <filesystem>
@@ -415,4 +418,23 @@ TEST(ImportBadInput, ImageDeclaringAHugeSizeIsRefusedFromItsHeader) {
   e = inputErrorOf([&] { importCapture(t.path / "obj2", t.path / "S2"); });
   EXPECT_NE(e.find("mask.png"), std::string::npos) << e;
   EXPECT_NE(e.find("30000x30000"), std::string::npos) << e;
+}
+
+TEST(ImportBadInput, FolderOfAKilledImportIsRemovedByTheNextOne) {
+  // a killed import left its hidden .S.importing-<pid> folder behind for good
+  TempDir t;
+  makeDiligent(t.path / "obj", 3);
+  const pid_t dead = ::fork();
+  if (dead == 0) ::_exit(0);
+  ::waitpid(dead, nullptr, 0);  // a process id that no longer runs
+  const fs::path stale = t.path / (".S.importing-" + std::to_string(dead));
+  const fs::path live = t.path / (".S.importing-" + std::to_string(::getppid()));  // a running process's
+  fs::create_directories(stale / "hdr");
+  fs::create_directories(live);
+  writeText(stale / "session.json", "{}");
+  EXPECT_EQ(importCapture(t.path / "obj", t.path / "S").images, 3);
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_TRUE(fs::exists(live));
+  fs::remove_all(live);
+  EXPECT_TRUE(noLeftovers(t.path));
 }
