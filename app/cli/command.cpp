@@ -9,6 +9,13 @@
 namespace md::cli {
 
 namespace {
+constexpr const char* kNoValue = "\x01(no value)";
+
+// Throws UsageError when --key was given last without its value.
+void requireValue(const std::string& key, const std::string& value) {
+  if (value == kNoValue) throw UsageError("option --" + key + " needs a value");
+}
+
 std::map<std::string, Command>& registry() {
   static std::map<std::string, Command> r;
   return r;
@@ -37,8 +44,9 @@ Args::Args(const std::vector<std::string>& args, const std::vector<std::string>&
         opts_[key] = "1";
         continue;
       }
-      if (i + 1 >= args.size()) throw UsageError("option --" + key + " needs a value");
-      opts_[key] = args[++i];
+      // The last option without its value: marked, so that allowOnly can call an unknown one
+      // unknown, and reading a known one says it needs a value.
+      opts_[key] = i + 1 >= args.size() ? std::string(kNoValue) : args[++i];
     } else {
       positional_.push_back(a);
     }
@@ -49,18 +57,22 @@ bool Args::has(const std::string& key) const { return opts_.count(key) > 0; }
 
 std::string Args::get(const std::string& key, const std::string& fallback) const {
   auto it = opts_.find(key);
-  return it == opts_.end() ? fallback : it->second;
+  if (it == opts_.end()) return fallback;
+  requireValue(key, it->second);
+  return it->second;
 }
 
 std::string Args::require(const std::string& key) const {
   auto it = opts_.find(key);
   if (it == opts_.end()) throw UsageError("missing required option --" + key);
+  requireValue(key, it->second);
   return it->second;
 }
 
 double Args::number(const std::string& key, double fallback) const {
   auto it = opts_.find(key);
   if (it == opts_.end()) return fallback;
+  requireValue(key, it->second);
   char* end = nullptr;
   errno = 0;
   const double v = std::strtod(it->second.c_str(), &end);
@@ -72,6 +84,7 @@ double Args::number(const std::string& key, double fallback) const {
 long long Args::integer(const std::string& key, long long fallback) const {
   auto it = opts_.find(key);
   if (it == opts_.end()) return fallback;
+  requireValue(key, it->second);
   char* end = nullptr;
   errno = 0;
   const long long v = std::strtoll(it->second.c_str(), &end, 10);
@@ -93,6 +106,7 @@ std::string Args::oneOf(const std::string& key, const std::vector<std::string>& 
 void Args::allowOnly(const std::vector<std::string>& known) const {
   for (const auto& [k, v] : opts_)
     if (std::find(known.begin(), known.end(), k) == known.end()) throw UsageError("unknown option --" + k);
+  for (const auto& [k, v] : opts_) requireValue(k, v);
 }
 
 cv::Rect Args::rect(const std::string& key, const cv::Rect& fallback, int min_size) const {

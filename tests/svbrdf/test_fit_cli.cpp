@@ -154,3 +154,14 @@ TEST_F(FitCli, IntegerFlagsBeyondTheirRangeAreRefused) {
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("--seed is out of range"), std::string::npos) << r.output;
 }
+
+TEST_F(FitCli, UnknownLastOptionIsCalledUnknown) {
+  // an unknown last flag was reported as "option --frobnicate needs a value"
+  Ran r = run(root_, "fit " + session_.string() + " --quiet --frobnicate");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("unknown option --frobnicate"), std::string::npos) << r.output;
+  // a known option given last without its value still needs one
+  r = run(root_, "fit " + session_.string() + " --quiet --k");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("option --k needs a value"), std::string::npos) << r.output;
+}
