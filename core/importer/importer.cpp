@@ -131,7 +131,9 @@ Layout parseLayout(const std::string& name) {
 }
 
 void ImportOptions::validate() const {
-  if (!(pitch_um > 0) || !std::isfinite(pitch_um)) throw InputError("import options", "pitch_um", "must be a positive number of µm");
+  // A pixel on the sample between 1 nm and 10 mm: beyond that the field's geometry overflows later.
+  if (!(pitch_um >= 1e-3 && pitch_um <= 1e4))
+    throw InputError("import options", "pitch_um", "must be 0.001..10000 µm per pixel, got " + fmt(pitch_um));
   if (!(saturation_fraction > 0 && saturation_fraction <= 1))
     throw InputError("import options", "saturation_fraction", "must be in (0, 1]");
 }

@@ -438,3 +438,20 @@ TEST(ImportBadInput, FolderOfAKilledImportIsRemovedByTheNextOne) {
   fs::remove_all(live);
   EXPECT_TRUE(noLeftovers(t.path));
 }
+
+TEST(ImportBadInput, AbsurdPixelPitchIsRefusedUpFront) {
+  // import --pitch-um 1e308 was accepted and failed later
+  TempDir t;
+  makeDiligent(t.path / "obj", 3);
+  for (double p : {1e308, 0.0, -1.0, std::nan(""), 1e-9}) {
+    ImportOptions o;
+    o.pitch_um = p;
+    const std::string e = inputErrorOf([&] { importCapture(t.path / "obj", t.path / "S", o); });
+    EXPECT_NE(e.find("pitch_um"), std::string::npos) << p << ": " << e;
+    EXPECT_NE(e.find("0.001..10000"), std::string::npos) << p << ": " << e;
+  }
+  EXPECT_FALSE(fs::exists(t.path / "S"));
+  ImportOptions o;
+  o.pitch_um = 5000;
+  EXPECT_EQ(importCapture(t.path / "obj", t.path / "S", o).images, 3);
+}
