@@ -524,12 +524,21 @@ ImportReport importCapture(const fs::path& dirIn, const fs::path& out, const Imp
       float* p = n.ptr<float>();
       const size_t need = size_t(size.area()) * 3;
       size_t k = 0;
-      std::string tok;
-      while (k < need && in >> tok) {
-        const double v = parseNumber(tok, txt, 0, "normal");
-        p[k++] = float(v);
+      bool more = false;
+      std::string line, tok;
+      for (int lineNo = 1; std::getline(in, line); ++lineNo) {
+        std::istringstream ls(line);
+        while (ls >> tok) {
+          if (k == need) {
+            more = true;
+            break;
+          }
+          const double v = parseNumber(tok, txt, lineNo, "normal of pixel " + std::to_string(k / 3));
+          p[k++] = float(v);
+        }
+        if (more) break;
       }
-      if (k != need || (in >> tok))
+      if (k != need || more)
         throw InputError(txt.string(), {}, "expected " + std::to_string(need) + " numbers (3 per pixel, row-major), found " +
                                                (k != need ? std::to_string(k) : "more"));
       src = "Normal_gt.txt";

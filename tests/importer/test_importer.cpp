@@ -455,3 +455,20 @@ TEST(ImportBadInput, AbsurdPixelPitchIsRefusedUpFront) {
   o.pitch_um = 5000;
   EXPECT_EQ(importCapture(t.path / "obj", t.path / "S", o).images, 3);
 }
+
+TEST(ImportBadInput, NanInNormalTextNamesItsLine) {
+  // a NaN on line 8 of Normal_gt.txt was reported as "Normal_gt.txt:0"
+  TempDir t;
+  makeDiligent(t.path / "obj", 3);
+  fs::remove(t.path / "obj" / "Normal_gt.png");
+  std::ostringstream txt;
+  for (int i = 0; i < W * H; ++i) txt << (i == 7 ? "0 nan 1" : "0 0 1") << "\n";
+  writeText(t.path / "obj" / "Normal_gt.txt", txt.str());
+  const std::string e = inputErrorOf([&] { importCapture(t.path / "obj", t.path / "S"); });
+  EXPECT_NE(e.find("Normal_gt.txt:8"), std::string::npos) << e;
+  EXPECT_NE(e.find("pixel 7"), std::string::npos) << e;
+  EXPECT_NE(e.find("not finite"), std::string::npos) << e;
+  // too many numbers are still refused
+  writeText(t.path / "obj" / "Normal_gt.txt", txt.str() + "0 0 1\n");
+  EXPECT_NE(inputErrorOf([&] { importCapture(t.path / "obj", t.path / "S"); }).find("found more"), std::string::npos);
+}
