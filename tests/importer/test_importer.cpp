@@ -469,6 +469,8 @@ TEST(ImportBadInput, NanInNormalTextNamesItsLine) {
   EXPECT_NE(e.find("pixel 7"), std::string::npos) << e;
   EXPECT_NE(e.find("not finite"), std::string::npos) << e;
   // too many numbers are still refused
-  writeText(t.path / "obj" / "Normal_gt.txt", txt.str() + "0 0 1\n");
+  std::ostringstream extra;
+  for (int i = 0; i <= W * H; ++i) extra << "0 0 1\n";
+  writeText(t.path / "obj" / "Normal_gt.txt", extra.str());
   EXPECT_NE(inputErrorOf([&] { importCapture(t.path / "obj", t.path / "S"); }).find("found more"), std::string::npos);
 }
