@@ -87,9 +87,12 @@ Rig Rig::fromJson(const JsonRef& j) {
     r.lights.push_back(l);
   }
   const JsonRef c = j["camera"];
+  for (const char* side : {"width", "height"}) {
+    const long long v = c[side].integer();  // checked before it is narrowed to int
+    if (v < 1 || v > 65536) c[side].fail("must be 1..65536 pixels, got " + std::to_string(v));
+  }
   r.camera.width = static_cast<int>(c["width"].integer());
   r.camera.height = static_cast<int>(c["height"].integer());
-  if (r.camera.width <= 0 || r.camera.height <= 0) c.fail("image size must be positive");
   r.camera.pixel_pitch_um = c["pixel_pitch_um"].num();
   if (r.camera.pixel_pitch_um <= 0) c["pixel_pitch_um"].fail("must be positive");
   r.camera.magnification = c.numOr("magnification", 5.0);

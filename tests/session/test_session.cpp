@@ -166,6 +166,20 @@ TEST(SessionBadInput, MissingKeyIsNamedByItsPath) {
   expectError<md::InputError>([&] { md::Session::open(t.path / "s"); }, {"session.json", "/rig/camera/width", "missing key"});
 }
 
+TEST(SessionBadInput, CameraSizeBeyondIntIsNamedWithItsValue) {
+  // a width of 2^31 was called "image size must be positive" (it wrapped to a negative int)
+  TempDir t;
+  mdtest::makeSession(t.path / "s");
+  mdtest::editSessionJson(t.path / "s", [](md::Json& d) { d["rig"]["camera"]["width"] = 2147483648LL; });
+  expectError<md::InputError>([&] { md::Session::open(t.path / "s"); },
+                              {"session.json", "/rig/camera/width", "must be 1..65536 pixels, got 2147483648"});
+  mdtest::editSessionJson(t.path / "s", [](md::Json& d) {
+    d["rig"]["camera"]["width"] = 16;
+    d["rig"]["camera"]["height"] = 0;
+  });
+  expectError<md::InputError>([&] { md::Session::open(t.path / "s"); }, {"/rig/camera/height", "got 0"});
+}
+
 TEST(SessionBadInput, WrongTypeIsNamed) {
   TempDir t;
   mdtest::makeSession(t.path / "s");
