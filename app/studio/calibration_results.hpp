@@ -1,6 +1,6 @@
 #pragma once
 // What the calibration wizard shows of a calibration: the detection overlaid on the capture, the
-// result plots and the key figures, read from the report md::calib::calibratePart returns (the JSON
+// result plots and the key figures, read from the report md::calibration::calibratePart returns (the JSON
 // `microdome calibrate <part> --json` prints) and from calibration.json's sections. The reports'
 // shapes are read tolerantly: a field that is missing draws nothing, and positions may be [x, y]
 // arrays or {"x_px", "y_px"} / {"x", "y"} objects.

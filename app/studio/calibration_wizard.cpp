@@ -87,7 +87,7 @@ std::string reuseFor(const std::string& part) {
 }  // namespace
 
 md::CapturePlan wizardPlan(const md::Rig& rig, const std::string& part, int point_lights) {
-  md::CapturePlan plan = md::calib::calibrationPlan(rig, part);
+  md::CapturePlan plan = md::calibration::calibrationPlan(rig, part);
   if (point_lights <= 0) return plan;
   std::vector<int> points;
   for (size_t i = 0; i < plan.conditions.size(); ++i)
@@ -107,7 +107,7 @@ md::CapturePlan wizardPlan(const md::Rig& rig, const std::string& part, int poin
 // ---------------------------------------------------------------------------------------------
 // CalibrationPartPage
 
-CalibrationPartPage::CalibrationPartPage(CalibrationWizard* wizard, const md::calib::PartInfo& info)
+CalibrationPartPage::CalibrationPartPage(CalibrationWizard* wizard, const md::calibration::PartInfo& info)
     : QWizardPage(wizard), wizard_(wizard), info_(info), reuse_part_(reuseFor(info.part)) {
   setObjectName(toQ("page-" + info.part));
   setTitle(tr(info.title.c_str()));
@@ -139,7 +139,7 @@ CalibrationPartPage::CalibrationPartPage(CalibrationWizard* wizard, const md::ca
   accept_ = new QPushButton(tr("&Accept"), this);
   accept_->setObjectName(QStringLiteral("acceptButton"));
   if (!reuse_part_.empty()) {
-    reuse_ = new QCheckBox(tr("Use the %1 capture").arg(tr(md::calib::partInfo(reuse_part_).title.c_str())), this);
+    reuse_ = new QCheckBox(tr("Use the %1 capture").arg(tr(md::calibration::partInfo(reuse_part_).title.c_str())), this);
     reuse_->setObjectName(QStringLiteral("reuseCapture"));
     reuse_->setChecked(true);
     connect(reuse_, &QCheckBox::toggled, this, [this] { updateButtons(); });
@@ -387,15 +387,15 @@ int CalibrationSummaryPage::figureRows() const {
 
 void CalibrationSummaryPage::refresh() {
   table_->setRowCount(0);
-  std::optional<md::calib::CalibrationFile> now, before;
+  std::optional<md::calibration::CalibrationFile> now, before;
   QString error;
   try {
-    if (fs::exists(toPath(wizard_->calibrationDir()) / "calibration.json")) now = md::calib::CalibrationFile::open(toPath(wizard_->calibrationDir()));
+    if (fs::exists(toPath(wizard_->calibrationDir()) / "calibration.json")) now = md::calibration::CalibrationFile::open(toPath(wizard_->calibrationDir()));
   } catch (const std::exception& e) {
     error = toQ(std::string(e.what()));
   }
   try {
-    if (!wizard_->previousCalibration().isEmpty()) before = md::calib::CalibrationFile::open(toPath(wizard_->previousCalibration()));
+    if (!wizard_->previousCalibration().isEmpty()) before = md::calibration::CalibrationFile::open(toPath(wizard_->previousCalibration()));
   } catch (const std::exception& e) {
     error += (error.isEmpty() ? QString() : QStringLiteral("\n")) + tr("The previous calibration could not be read: %1").arg(toQ(std::string(e.what())));
   }
@@ -414,7 +414,7 @@ void CalibrationSummaryPage::refresh() {
 
   const md::Rig nominalNow = now ? now->nominalRig() : wizard_->rig();
   const md::Rig nominalBefore = before ? before->nominalRig() : nominalNow;
-  for (const std::string& name : md::calib::CalibrationFile::sectionNames()) {
+  for (const std::string& name : md::calibration::CalibrationFile::sectionNames()) {
     const bool hasNow = now && now->has(name), hasBefore = before && before->has(name);
     if (!hasNow && !hasBefore) continue;
     const QVector<CalibrationFigure> fn = hasNow ? sectionFigures(name, now->section(name), nominalNow) : QVector<CalibrationFigure>{};
@@ -497,7 +497,7 @@ CalibrationWizard::CalibrationWizard(const CalibrationWizardOptions& options, De
   connect(calib_watcher_, &QFutureWatcher<Outcome>::finished, this, &CalibrationWizard::onCalibrated);
   place_watcher_ = new QFutureWatcher<QString>(this);
 
-  for (const auto& info : md::calib::calibrationParts()) {
+  for (const auto& info : md::calibration::calibrationParts()) {
     auto* page = new CalibrationPartPage(this, info);
     pages_ << page;
     addPage(page);
@@ -711,7 +711,7 @@ void CalibrationWizard::runCalibration(CalibrationPartPage* page, const QStringL
   const std::string part = page->info().part;
   running_sessions_ = sessions;
   running_attempt_ = attempt;
-  md::calib::CalibrateRequest rq;
+  md::calibration::CalibrateRequest rq;
   for (const QString& s : sessions) rq.sessions.push_back(toPath(s));
   rq.calibration_dir = toPath(attempt);
   if (auto it = options_.part_options.find(part); it != options_.part_options.end()) rq.options = it->second;
@@ -730,7 +730,7 @@ void CalibrationWizard::runCalibration(CalibrationPartPage* page, const QStringL
           if (w->running_) w->running_->captureProgress(f, t);
         });
       };
-      o.report = md::calib::calibratePart(part, rq, progress, cancel.get());
+      o.report = md::calibration::calibratePart(part, rq, progress, cancel.get());
       o.image = rq.sessions.empty() ? cv::Mat() : allOnImage(rq.sessions.front());
       o.ok = true;
     } catch (const std::exception& e) {
@@ -784,10 +784,10 @@ bool CalibrationWizard::acceptPart(const std::string& part) {
     return false;
   }
   try {
-    const md::calib::CalibrationFile attempt = md::calib::CalibrationFile::open(toPath(page->attemptDir()));
+    const md::calibration::CalibrationFile attempt = md::calibration::CalibrationFile::open(toPath(page->attemptDir()));
     // A part may write more than its own section (none today); every section the attempt changed
     // beyond the calibration's comes along.
-    md::calib::CalibrationFile cal = md::calib::CalibrationFile::openOrCreate(toPath(options_.calibration_dir), attempt.nominalRig());
+    md::calibration::CalibrationFile cal = md::calibration::CalibrationFile::openOrCreate(toPath(options_.calibration_dir), attempt.nominalRig());
     const std::string section = attempt.has(part) ? part : std::string();
     if (section.empty()) throw md::InputError(attempt.jsonPath().string(), "/sections", "has no " + part + " section");
     const fs::path maps = toPath(page->attemptDir()) / "maps";
@@ -815,9 +815,9 @@ bool CalibrationWizard::applyToSession() {
   }
   const QString dir = document_->dir();
   try {
-    const md::calib::CalibrationFile cal = md::calib::CalibrationFile::open(toPath(options_.calibration_dir));
+    const md::calibration::CalibrationFile cal = md::calibration::CalibrationFile::open(toPath(options_.calibration_dir));
     Session s = Session::open(toPath(dir), Session::Mode::ReadWrite);
-    md::calib::applyCalibrationToSession(s, cal);
+    md::calibration::applyCalibrationToSession(s, cal);
   } catch (const std::exception& e) {
     message_ = toQ(std::string(e.what()));
     return false;
@@ -834,7 +834,7 @@ bool CalibrationWizard::referenceFromRigFile(const QString& rig_file) {
     Json doc = readJsonFile(fs::exists(toPath(rig_file)) ? toPath(rig_file) : src);
     (void)md::dev::RigFile::parse(doc, rig_file.toStdString());  // still a valid rig file
     const fs::path cal = fs::absolute(toPath(options_.calibration_dir));
-    (void)md::calib::CalibrationFile::open(cal);  // something to reference
+    (void)md::calibration::CalibrationFile::open(cal);  // something to reference
     doc["calibration"] = cal.string();
     writeJsonFile(toPath(rig_file), doc);
   } catch (const std::exception& e) {

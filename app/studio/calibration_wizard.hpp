@@ -1,15 +1,15 @@
 #pragma once
 // CalibrationWizard (Tools ▸ Calibrate Rig…): the rig's calibration one part at a time, as
 // docs/calibration.md describes it and `microdome calibrate <part>` computes it. Pages, in
-// md::calib::calibrationParts()'s order: Lights (chrome ball), Stage normal, Intensity and flat
+// md::calibration::calibrationParts()'s order: Lights (chrome ball), Stage normal, Intensity and flat
 // field (white target), Colour (ColorChecker), Resolution (slanted edge), Stray light (chrome
 // ball), then Summary.
 //
 // Each part's page shows what goes on the stage (instructions and a diagram), the live view of the
 // Devices panel's camera, and a Capture button. Capture runs the part's plan
-// (md::calib::calibrationPlan) through the capture engine on a CaptureRunner thread into
+// (md::calibration::calibrationPlan) through the capture engine on a CaptureRunner thread into
 // <captures>/<part>-<n> (the Devices panel's devices are released meanwhile and reopened after),
-// then md::calib::calibratePart on a worker thread into an attempt folder that starts as a copy of
+// then md::calibration::calibratePart on a worker thread into an attempt folder that starts as a copy of
 // the calibration so far. The page then shows the detection over the capture's all-on image (the
 // ball and the highlights, the chart's patches, the edge's region), the result's plot (VTK charts:
 // the LED map measured against nominal, each LED's intensity, ΔE00 per patch, the MTF curves, the
@@ -23,7 +23,7 @@
 // the sample that was there goes back when the wizard closes.
 //
 // Summary: each section's key figures against the previous calibration (the rig file's
-// "calibration", or one given), and Apply to the open session (md::calib::applyCalibrationToSession)
+// "calibration", or one given), and Apply to the open session (md::calibration::applyCalibrationToSession)
 // and Reference from the rig file (the rig file's top-level "calibration" names the folder).
 //
 // The GUI thread never waits: placing a target, the capture and the calibration run on other
@@ -78,11 +78,11 @@ struct CalibrationWizardOptions {
   int point_lights = 0;          // > 0: only this many point lights, spread over the dome (a quick
                                  // calibration; the full one takes every LED)
   bool place_targets = true;     // simulated rig: put each page's target on the stage
-  std::map<std::string, Json> part_options;  // md::calib::CalibrateRequest::options per part
+  std::map<std::string, Json> part_options;  // md::calibration::CalibrateRequest::options per part
   md::capture::EngineOptions engine;
 };
 
-// The plan a part captures: md::calib::calibrationPlan, its point lights thinned to `point_lights`
+// The plan a part captures: md::calibration::calibrationPlan, its point lights thinned to `point_lights`
 // spread evenly over the LEDs when > 0.
 md::CapturePlan wizardPlan(const md::Rig& rig, const std::string& part, int point_lights);
 
@@ -90,9 +90,9 @@ class CalibrationPartPage : public QWizardPage {
   Q_OBJECT
 public:
   enum class State { Idle, Placing, Capturing, Calibrating, Done, Failed };
-  CalibrationPartPage(CalibrationWizard* wizard, const md::calib::PartInfo& info);
+  CalibrationPartPage(CalibrationWizard* wizard, const md::calibration::PartInfo& info);
 
-  const md::calib::PartInfo& info() const { return info_; }
+  const md::calibration::PartInfo& info() const { return info_; }
   State state() const { return state_; }
   bool isAccepted() const { return accepted_; }
   bool isSkipped() const;
@@ -141,7 +141,7 @@ private:
   void setState(State s);
 
   CalibrationWizard* wizard_;
-  md::calib::PartInfo info_;
+  md::calibration::PartInfo info_;
   std::string reuse_part_;
   State state_ = State::Idle;
   bool accepted_ = false;

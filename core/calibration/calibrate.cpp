@@ -14,11 +14,8 @@
 
 namespace fs = std::filesystem;
 
-namespace md::calib {
+namespace md::calibration {
 namespace {
-using calibration::measureSlantedEdge;
-using calibration::SlantedEdgeOptions;
-using calibration::SlantedEdgeResult;
 
 const Session& requireOne(const std::vector<Session>& s, const std::string& part) {
   if (s.empty()) throw InputError("calibrate " + part, "sessions", "no session given");
@@ -167,4 +164,4 @@ Json calibratePart(const std::string& part, const CalibrateRequest& rq, const Pr
   return r;
 }
 
-}  // namespace md::calib
+}  // namespace md::calibration

@@ -12,7 +12,7 @@
 #include "core/util/json_util.hpp"
 #include "core/util/progress.hpp"
 
-namespace md::calib {
+namespace md::calibration {
 
 struct PartInfo {
   std::string part;          // "lights", "stage", "intensity", "color", "resolution", "stray"
@@ -40,4 +40,4 @@ struct CalibrateRequest {
 Json calibratePart(const std::string& part, const CalibrateRequest& request, const ProgressFn& progress = {},
                    const CancelToken* cancel = nullptr);
 
-}  // namespace md::calib
+}  // namespace md::calibration

@@ -13,7 +13,7 @@
 
 namespace fs = std::filesystem;
 
-namespace md::calib {
+namespace md::calibration {
 namespace {
 constexpr const char* kFormat = "microdome-calibration";
 constexpr int kVersion = 1;
@@ -212,4 +212,4 @@ void applyCalibrationToSession(Session& s, const CalibrationFile& cal) {
   s.addHistory("calibrate apply", {{"calibration", rec["file"]}, {"revision", cal.revision()}, {"sections", sections}});
 }
 
-}  // namespace md::calib
+}  // namespace md::calibration

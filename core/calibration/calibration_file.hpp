@@ -26,7 +26,7 @@ namespace md {
 class Session;
 }
 
-namespace md::calib {
+namespace md::calibration {
 
 class CalibrationFile {
 public:
@@ -81,4 +81,4 @@ Rig applyCalibration(const Rig& nominal, const CalibrationFile& cal);
 // Refuses a calibration from another rig.
 void applyCalibrationToSession(Session& session, const CalibrationFile& cal);
 
-}  // namespace md::calib
+}  // namespace md::calibration

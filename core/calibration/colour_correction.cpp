@@ -431,7 +431,7 @@ nlohmann::json calibrateColourSession(const Session& s, const std::filesystem::p
   const nlohmann::json truth = colourTruth(s, run);
   if (!truth.empty()) report["truth"] = truth;
   if (!calibration_dir.empty()) {
-    calib::CalibrationFile cal = calib::CalibrationFile::openOrCreate(calibration_dir, s.rig());
+    calibration::CalibrationFile cal = calibration::CalibrationFile::openOrCreate(calibration_dir, s.rig());
     cal.setSection("color", section);
     report["calibration"] = {{"dir", calibration_dir.string()}, {"file", cal.jsonPath().string()}, {"revision", cal.revision()}};
   }

@@ -150,9 +150,9 @@ LightCalibration calibrateLights(const std::vector<const Session*>& sessions, co
   if (sessions.empty()) throw InputError("calibrate lights", "sessions", "no session given");
   LightCalibration out;
   out.nominal = sessions.front()->rig();
-  const Json ident = calib::rigIdentity(out.nominal);
+  const Json ident = calibration::rigIdentity(out.nominal);
   for (const Session* s : sessions)
-    if (calib::rigIdentity(s->rig()) != ident)
+    if (calibration::rigIdentity(s->rig()) != ident)
       throw InputError((s->dir() / "session.json").string(), "/rig",
                        "this placement was captured with another rig than " + (sessions.front()->dir() / "session.json").string());
   std::vector<std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>> rays;
@@ -366,7 +366,7 @@ Json runLightCalibration(const std::vector<const Session*>& sessions, const fs::
   if (options.contains("dome_radius_mm")) opt.dome_radius_mm = options["dome_radius_mm"].get<double>();
   if (options.contains("ball_radius_um")) opt.ball_radius_um = options["ball_radius_um"].get<double>();
   const LightCalibration c = calibrateLights(sessions, opt, progress, cancel);
-  calib::CalibrationFile cal = calib::CalibrationFile::openOrCreate(dir, sessions.front()->rig());
+  calibration::CalibrationFile cal = calibration::CalibrationFile::openOrCreate(dir, sessions.front()->rig());
   const fs::path plot = options.contains("plot") ? fs::path(options["plot"].get<std::string>()) : cal.mapPath("lights.svg");
   writeLightsPlotSvg(c, plot);
   Json section = lightsSection(c);

@@ -160,7 +160,7 @@ Json runStrayCalibration(const Session& s, const fs::path& dir, const Json& opti
   StrayOptions opt;
   if (options.contains("ball_margin_px")) opt.ball_margin_px = options["ball_margin_px"].get<double>();
   const StrayCalibration c = calibrateStray(s, opt, progress, cancel);
-  calib::CalibrationFile cal = calib::CalibrationFile::openOrCreate(dir, s.rig());
+  calibration::CalibrationFile cal = calibration::CalibrationFile::openOrCreate(dir, s.rig());
   cal.setSection("stray", straySection(c));
   Json r = strayReport(c);
   r["calibration"] = cal.jsonPath().string();

@@ -138,7 +138,7 @@ WhiteTargetData readWhiteTarget(const Session& s, const reg::ImageSource& src, i
 }
 
 Rig stageFrameRig(const Rig& camera_rig, const Eigen::Vector3d& normal) {
-  const Eigen::Matrix3d R = calib::cameraToStage(normal);
+  const Eigen::Matrix3d R = calibration::cameraToStage(normal);
   Rig r = camera_rig;
   for (auto& l : r.lights) {
     l.position_mm = R * l.position_mm;
@@ -213,7 +213,7 @@ StageNormalResult solveStageNormal(const Rig& camera_rig, const WhiteTargetData&
   // mean residual is beyond 4 standard deviations are dropped for the next pass.
   for (int pass = 0; pass < 3; ++pass) {
     const Eigen::Vector3d n0 = normalFromT(t);
-    const Eigen::Matrix3d Rt = calib::cameraToStage(n0).transpose();  // stage -> camera
+    const Eigen::Matrix3d Rt = calibration::cameraToStage(n0).transpose();  // stage -> camera
     struct Geo { Eigen::Vector3d d; double log_fall; };
     std::vector<std::vector<Geo>> geo(L, std::vector<Geo>(NB));
     std::vector<double> inv_sigma(L, 0.0);
@@ -324,7 +324,7 @@ StageNormalResult solveStageNormal(const Rig& camera_rig, const WhiteTargetData&
   res.leds_rejected = int(L) - res.leds_used;
   res.tilt_deg = std::acos(std::clamp(res.normal.z(), -1.0, 1.0)) * kDeg;
   res.azimuth_deg = std::atan2(res.normal.y(), res.normal.x()) * kDeg;
-  res.view_stage = (calib::cameraToStage(res.normal) * camera_rig.camera.view).normalized();
+  res.view_stage = (calibration::cameraToStage(res.normal) * camera_rig.camera.view).normalized();
   return res;
 }
 
@@ -528,7 +528,7 @@ void FlatField::apply(cv::Mat& image, const cv::Rect& roi, int led_id) const {
 }
 
 FlatField loadFlatField(const fs::path& dir) {
-  const calib::CalibrationFile cal = calib::CalibrationFile::open(dir);
+  const calibration::CalibrationFile cal = calibration::CalibrationFile::open(dir);
   const std::string file = cal.jsonPath().string();
   const JsonRef sec = JsonRef(cal.doc(), file)["sections"]["intensity"];
   FlatField ff;
@@ -705,7 +705,7 @@ Json intensityErrors(const IntensityResult& r, const WhiteTargetTruth& t, cv::Si
 namespace {
 struct Setup {
   Session session;
-  calib::CalibrationFile cal;
+  calibration::CalibrationFile cal;
   Rig nominal, camera_rig;
   std::string positions;      // where the light positions came from
   WhiteTargetOptions opt;
@@ -720,7 +720,7 @@ Setup setUp(const fs::path& session_dir, const fs::path& cal_dir, const Json& op
   if (prev.is_object() && prev.contains("nominal_rig")) nominal = Rig::fromJson(JsonRef(prev["nominal_rig"], sj, "/calibration/nominal_rig"));
   if (nominal.light_model != LightModel::Point)
     throw InputError(sj, "rig/light_model", "the white-target calibration needs near-field point lights (this rig has directional lights)");
-  calib::CalibrationFile cal = calib::CalibrationFile::openOrCreate(cal_dir, nominal);
+  calibration::CalibrationFile cal = calibration::CalibrationFile::openOrCreate(cal_dir, nominal);
   Setup st{std::move(s), std::move(cal), nominal, nominal, "session rig (nominal)", {}, {}};
   const JsonRef o(options, "options");
   st.opt.block_px = int(o.has("block_px") ? o["block_px"].integer() : std::max(8, std::max(nominal.camera.width, nominal.camera.height) / 32));
@@ -764,7 +764,7 @@ Json vecJson(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()
 
 Json stageSection(const StageNormalResult& r, const Setup& st) {
   Json sec = r.toJson();
-  const Eigen::Matrix3d R = calib::cameraToStage(r.normal);
+  const Eigen::Matrix3d R = calibration::cameraToStage(r.normal);
   Json m = Json::array();
   for (int i = 0; i < 3; ++i) m.push_back(Json::array({R(i, 0), R(i, 1), R(i, 2)}));
   sec["camera_to_stage"] = m;

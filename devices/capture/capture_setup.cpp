@@ -205,11 +205,11 @@ PreparedCapture prepareCapture(const CaptureRequest& req) {
     if (pc.sim) sample["simulated"] = true;
     sample["name"] = req.name.empty() ? (pc.sim ? "simulated " + sample.value("preset", std::string("sample")) : std::string("sample")) : req.name;
     if (!req.description.empty()) sample["description"] = req.description;
-    std::optional<calib::CalibrationFile> cal;
+    std::optional<calibration::CalibrationFile> cal;
     if (!pc.rig_file.calibration.empty()) {
       const fs::path cdir = pc.rig_file.calibrationDir();
       try {
-        cal.emplace(calib::CalibrationFile::open(cdir));
+        cal.emplace(calibration::CalibrationFile::open(cdir));
         cal->checkRig(rig, "the rig file");
       } catch (const InputError& e) {
         throw InputError(pc.rig_file.file, "/calibration", std::string("the rig's calibration ") + cdir.string() + ": " + e.what());
@@ -226,7 +226,7 @@ PreparedCapture prepareCapture(const CaptureRequest& req) {
     pc.session->setDevices(devices);
     // The rig's calibration (referenced from the rig file, checked before the session was made): the
     // session's rig becomes the calibrated one, with the calibration's provenance in session.json.
-    if (cal) calib::applyCalibrationToSession(*pc.session, *cal);
+    if (cal) calibration::applyCalibrationToSession(*pc.session, *cal);
   } catch (...) {
     closeRig(pc.devices);
     std::error_code ec;

@@ -50,7 +50,7 @@ TEST(CalibrationCli, RigFileCalibrationReachesEveryCaptureAndApplyReprocesses) {
   nominal.lights = defaultDomeLayout();
   nominal.camera.width = nominal.camera.height = 32;
   {
-    calib::CalibrationFile c = calib::CalibrationFile::openOrCreate(d / "cal", nominal);
+    calibration::CalibrationFile c = calibration::CalibrationFile::openOrCreate(d / "cal", nominal);
     c.setSection("stage", {{"normal", vec(Eigen::Vector3d(0.01, -0.005, 1).normalized())}});
   }
   StandardPlanOptions po;
@@ -75,7 +75,7 @@ TEST(CalibrationCli, RigFileCalibrationReachesEveryCaptureAndApplyReprocesses) {
   }
   // Re-processing with another calibration: from the nominal rig.
   {
-    calib::CalibrationFile c2 = calib::CalibrationFile::openOrCreate(d / "cal2", nominal);
+    calibration::CalibrationFile c2 = calibration::CalibrationFile::openOrCreate(d / "cal2", nominal);
     c2.setSection("stage", {{"normal", {0.0, 0.0, 1.0}}});
   }
   ASSERT_EQ(run("calibrate apply " + (d / "s").string() + " " + (d / "cal2").string() + " --json", d / "apply.json"), 0)
@@ -88,7 +88,7 @@ TEST(CalibrationCli, RigFileCalibrationReachesEveryCaptureAndApplyReprocesses) {
   Rig big = nominal;
   big.camera.width = big.camera.height = 64;
   {
-    calib::CalibrationFile c3 = calib::CalibrationFile::openOrCreate(d / "cal3", big);
+    calibration::CalibrationFile c3 = calibration::CalibrationFile::openOrCreate(d / "cal3", big);
     c3.setSection("stray", {{"zenith", 0.1}, {"grazing", 0.03}});
   }
   EXPECT_EQ(run("calibrate apply " + (d / "s").string() + " " + (d / "cal3").string(), d / "bad.txt"), 3);

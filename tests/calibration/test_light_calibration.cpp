@@ -194,9 +194,9 @@ TEST(LightCalibration, SimulatedRigAgainstTruth) {
   const Json r = runLightCalibration({&s}, tmp.path / "cal", Json::object());
   EXPECT_TRUE(fs::exists(tmp.path / "cal" / "maps" / "lights.svg"));
   EXPECT_NEAR(r["mean_error_deg"].get<double>(), c.mean_error_deg, 1e-9);
-  const auto cal = calib::CalibrationFile::open(tmp.path / "cal");
+  const auto cal = calibration::CalibrationFile::open(tmp.path / "cal");
   ASSERT_TRUE(cal.has("lights"));
-  const Rig applied = calib::applyCalibration(s.rig(), cal);
+  const Rig applied = calibration::applyCalibration(s.rig(), cal);
   for (const auto& e : c.leds) EXPECT_LT((applied.lights[e.index].position_mm - e.position_mm).norm(), 1e-9);
 }
 

@@ -78,7 +78,7 @@ TEST(StrayCalibration, SectionAndCli) {
   EXPECT_EQ(run("calibrate stray"), 2);
   EXPECT_EQ(run("calibrate stray " + tmp.path.string() + " --out " + (tmp.path / "cal").string()), 4);  // no session.json
   EXPECT_EQ(run("calibrate stray " + (tmp.path / "s").string() + " --out " + (tmp.path / "cal").string() + " --json"), 0);
-  const auto cal = calib::CalibrationFile::open(tmp.path / "cal");
+  const auto cal = calibration::CalibrationFile::open(tmp.path / "cal");
   ASSERT_TRUE(cal.has("stray"));
   const Json& st = cal.section("stray");
   EXPECT_NEAR(st["zenith"].get<double>(), 0.10, 0.015);

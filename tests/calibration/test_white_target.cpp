@@ -93,7 +93,7 @@ TEST(StageNormal, PerturbedRigWithTrueLights) {
   EXPECT_LT(err, 4 * sigma);
   EXPECT_NEAR(r["tilt_deg"].get<double>(), 0.75, 0.25);
   // The section is in the calibration file and is what applyCalibration reads.
-  const calib::CalibrationFile f = calib::CalibrationFile::open(cal);
+  const calibration::CalibrationFile f = calibration::CalibrationFile::open(cal);
   ASSERT_TRUE(f.has("stage"));
   const auto n = JsonRef(f.section("stage"), "stage")["normal"].vec3();
   EXPECT_NEAR(std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]), 1.0, 1e-9);
@@ -163,11 +163,11 @@ TEST(Intensity, PerturbedRigWithinOnePercent) {
   EXPECT_LT(t["flat_field"]["rms"].get<double>(), 0.004);
   EXPECT_GT(r["flat_field_max"].get<double>() - r["flat_field_min"].get<double>(), 0.04);  // the 6 % vignetting is seen
   // applyCalibration puts the intensities into the rig.
-  const calib::CalibrationFile f = calib::CalibrationFile::open(cal);
+  const calibration::CalibrationFile f = calibration::CalibrationFile::open(cal);
   ASSERT_TRUE(f.has("intensity"));
   EXPECT_TRUE(fs::exists(f.mapPath("flat_field.exr")));
   const Session s = Session::open(c.white, Session::Mode::ReadOnly);
-  const Rig rig = calib::applyCalibration(s.rig(), f);
+  const Rig rig = calibration::applyCalibration(s.rig(), f);
   const JsonRef leds = JsonRef(f.section("intensity"), "intensity")["leds"];
   ASSERT_EQ(leds.size(), rig.lights.size());
   const auto i5 = leds[5]["intensity_rgb"].vec3();
@@ -193,7 +193,7 @@ TEST(Intensity, FlatFieldReachesTheSessionsImages) {
   calibrateIntensity(copy, cal, truthOpts());
   Session s = Session::open(copy);
   const Rig nominal = s.rig();
-  calib::applyCalibrationToSession(s, calib::CalibrationFile::open(cal));
+  calibration::applyCalibrationToSession(s, calibration::CalibrationFile::open(cal));
   const Session s2 = Session::open(copy, Session::Mode::ReadOnly);
   const auto plain = reg::openImageSource(s2);
   const auto flat = calibratedImageSource(s2);
@@ -290,7 +290,7 @@ TEST(WhiteTarget, BadInput) {
   }
   // A calibration folder made for another rig (32 px camera) refuses the 64 px session.
   try {
-    calib::CalibrationFile::openOrCreate(cal, Session::open(dark, Session::Mode::ReadOnly).rig())
+    calibration::CalibrationFile::openOrCreate(cal, Session::open(dark, Session::Mode::ReadOnly).rig())
         .setSection("stray", {{"zenith", 0.1}, {"grazing", 0.03}});
     calibrateStage(c.white, cal);
     FAIL() << "a calibration of another rig accepted";

@@ -157,7 +157,7 @@ TEST_F(CalibrationWizardTest, RunsEveryPartEndToEndOnTheSimulatedRig) {
     // Accept: the section is in the calibration folder
     QTest::mouseClick(page->acceptButton(), Qt::LeftButton);
     ASSERT_TRUE(page->isAccepted()) << wiz->lastMessage().toStdString();
-    const auto cal = md::calib::CalibrationFile::open(fs::path(o.calibration_dir.toStdString()));
+    const auto cal = md::calibration::CalibrationFile::open(fs::path(o.calibration_dir.toStdString()));
     EXPECT_TRUE(cal.has(part));
     done << QString::fromStdString(part);
     ASSERT_TRUE(page->isComplete());

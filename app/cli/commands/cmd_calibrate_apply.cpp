@@ -16,8 +16,8 @@ int runApply(const std::vector<std::string>& argv) {
   args.allowOnly({"json"});
   if (args.positional().size() != 2) throw UsageError("expected a session folder and a calibration folder");
   Session s = Session::open(args.positional()[0]);
-  const calib::CalibrationFile cal = calib::CalibrationFile::open(args.positional()[1]);
-  calib::applyCalibrationToSession(s, cal);
+  const calibration::CalibrationFile cal = calibration::CalibrationFile::open(args.positional()[1]);
+  calibration::applyCalibrationToSession(s, cal);
   const Json& rec = s.calibration();
   if (args.has("json")) {
     std::cout << rec.dump(2) << "\n";
@@ -34,13 +34,13 @@ int runShow(const std::vector<std::string>& argv) {
   const Args args(argv, {"json"});
   args.allowOnly({"json"});
   if (args.positional().size() != 1) throw UsageError("expected a calibration folder");
-  const calib::CalibrationFile cal = calib::CalibrationFile::open(args.positional()[0]);
+  const calibration::CalibrationFile cal = calibration::CalibrationFile::open(args.positional()[0]);
   if (args.has("json")) {
     std::cout << cal.doc().dump(2) << "\n";
     return kOk;
   }
   std::cout << cal.jsonPath().string() << ": revision " << cal.revision() << ", rig " << cal.doc()["rig"].dump() << "\n";
-  for (const auto& n : calib::CalibrationFile::sectionNames())
+  for (const auto& n : calibration::CalibrationFile::sectionNames())
     std::cout << "  " << std::left << std::setw(11) << n
               << (cal.has(n) ? "measured " + cal.section(n).value("created_utc", std::string()) : std::string("-")) << "\n";
   return kOk;

@@ -64,13 +64,13 @@ int runCalibrateColor(const std::vector<std::string>& argv) {
   } else {
     where = input.string();
     const cv::Mat image = calibration::readLinearColourImage(input);
-    std::optional<calib::CalibrationFile> f;
+    std::optional<calibration::CalibrationFile> f;
     if (args.has("out")) {
       const fs::path caldir = args.get("out");
       if (args.has("session"))
-        f.emplace(calib::CalibrationFile::openOrCreate(caldir, Session::open(args.get("session"), Session::Mode::ReadOnly).rig()));
+        f.emplace(calibration::CalibrationFile::openOrCreate(caldir, Session::open(args.get("session"), Session::Mode::ReadOnly).rig()));
       else if (fs::exists(caldir / "calibration.json"))
-        f.emplace(calib::CalibrationFile::open(caldir));
+        f.emplace(calibration::CalibrationFile::open(caldir));
       else
         throw UsageError("an image file has no rig: give --session S (a session of the rig) or --out an existing calibration folder");
     }

@@ -15,19 +15,19 @@
 namespace md::cli {
 namespace {
 
-// A session folder: its all-on HDR image through md::calib::calibratePart, which also writes the
+// A session folder: its all-on HDR image through md::calibration::calibratePart, which also writes the
 // resolution section of the calibration folder given with --out.
 int runOnSession(const Args& args, const std::string& dir) {
   if (!args.has("out")) throw UsageError("a session needs --out CALDIR (the calibration folder the resolution section goes to)");
   if (args.has("pitch-um")) throw UsageError("--pitch-um is the session rig's pixel pitch for a session; leave it out");
-  calib::CalibrateRequest rq;
+  calibration::CalibrateRequest rq;
   rq.sessions = {dir};
   rq.calibration_dir = args.get("out");
   if (args.has("roi")) {
     const cv::Rect r = args.rect("roi");
     rq.options["roi"] = {r.x, r.y, r.width, r.height};
   }
-  const Json rep = calib::calibratePart("resolution", rq);
+  const Json rep = calibration::calibratePart("resolution", rq);
   if (args.has("json")) {
     std::cout << rep.dump(2) << "\n";
     return kOk;
