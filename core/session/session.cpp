@@ -251,12 +251,22 @@ cv::Mat Session::readHdr(const std::string& condition, std::optional<cv::Rect> r
     throw InputError(dir_.string(), "capture_plan", "no condition \"" + condition + "\" in the plan");
   const fs::path p = hdrPath(condition);
   if (!fs::exists(p)) throw IoError(p.string(), {}, "HDR image missing");
+  auto checkSize = [&](const ExrHeaderInfo& h) {
+    if (h.width != rig_.camera.width || h.height != rig_.camera.height)
+      throw InputError(p.string(), {},
+                       "image is " + std::to_string(h.width) + "x" + std::to_string(h.height) + " but the camera is " +
+                           std::to_string(rig_.camera.width) + "x" + std::to_string(rig_.camera.height));
+  };
   ExrHeaderInfo h;
-  cv::Mat m = readExr(p, roi, &h);
-  if (h.width != rig_.camera.width || h.height != rig_.camera.height)
-    throw InputError(p.string(), {},
-                     "image is " + std::to_string(h.width) + "x" + std::to_string(h.height) + " but the camera is " +
-                         std::to_string(rig_.camera.width) + "x" + std::to_string(rig_.camera.height));
+  cv::Mat m;
+  try {
+    m = readExr(p, roi, &h);
+  } catch (const InputError&) {
+    // A region outside an image of the wrong size: the size is the error to name.
+    if (roi) checkSize(readExrHeader(p));
+    throw;
+  }
+  checkSize(h);
   return m;
 }
 

@@ -221,6 +221,18 @@ TEST(SessionBadInput, ForeignFolderAndEmptyFile) {
   expectError<md::InputError>([&] { md::Session::open(t.path / "photos"); }, {"expected an object"});
 }
 
+TEST(SessionBadInput, RegionReadOfAnHdrOfTheWrongSizeNamesTheSize) {
+  // a region read of a too-small HDR image said "requested region lies outside the image"
+  TempDir t;
+  md::Session s = mdtest::makeSession(t.path / "s");
+  s.writeHdr({"L000", {100}, 0, 0, 0}, hdr(16, 12, 1.0f));
+  md::ExrWriteOptions o;
+  md::writeExr(s.hdrPath("L000"), hdr(8, 6, 1.0f), o);
+  expectError<md::InputError>([&] { s.readHdr("L000", cv::Rect(4, 4, 8, 8)); },
+                              {"L000.exr", "image is 8x6 but the camera is 16x12"});
+  expectError<md::InputError>([&] { s.readHdr("L000"); }, {"image is 8x6 but the camera is 16x12"});
+}
+
 TEST(SessionBadInput, TruncatedExrIsReportedWithItsFile) {
   TempDir t;
   md::Session s = mdtest::makeSession(t.path / "s");
