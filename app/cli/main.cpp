@@ -1,6 +1,7 @@
 // microdome: the headless CLI. Everything the studio does can be done from here.
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -91,6 +92,10 @@ int main(int argc, char** argv) {
     return md::cli::kBadInput;
   } catch (const md::IoError& e) {
     std::cerr << "microdome " << cmd->name << ": error: " << e.what() << "\n";
+    return md::cli::kIo;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // the file system refused a path (too long, not permitted, ...): an I/O error naming the path
+    std::cerr << "microdome " << cmd->name << ": error: " << e.path1().string() << ": " << e.code().message() << "\n";
     return md::cli::kIo;
   } catch (const md::dev::DeviceFailure& e) {
     std::cerr << "microdome " << cmd->name << ": device error: " << e.what() << "\n";

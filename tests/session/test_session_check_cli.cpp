@@ -71,3 +71,14 @@ TEST(SessionCheckCli, StoppedCaptureIsReportedIncomplete) {
   EXPECT_EQ(r.code, 3) << r.output;
   EXPECT_NE(r.output.find("journal.jsonl: missing"), std::string::npos) << r.output;
 }
+
+TEST(SessionCheckCli, OverlongPathComponentIsAnIoError) {
+  // a 300-character path component exited 1 (an unexpected error) instead of 4 (I/O)
+  if (!fs::exists(cli())) GTEST_SKIP() << "the microdome CLI is not built";
+  mdtest::TempDir t;
+  const fs::path bad = t.path / std::string(300, 'a') / "S";
+  const Ran r = run(t.path, "session check " + bad.string());
+  EXPECT_EQ(r.code, 4) << r.output;
+  EXPECT_NE(r.output.find(std::string(300, 'a')), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("File name too long"), std::string::npos) << r.output;
+}
