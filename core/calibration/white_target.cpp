@@ -835,6 +835,26 @@ Json calibrateStage(const fs::path& session_dir, const fs::path& cal_dir, const 
                     {"tilt_deg", std::acos(std::clamp(st.truth.stage_normal.z(), -1.0, 1.0)) * kDeg},
                     {"file", st.truth.file}};
     rep["error_deg"] = normalErrorDeg(r.normal, st.truth.stage_normal);
+    // Processing uses the stage normal together with the light positions: a rotation common to
+    // both is invisible to it. The error in the frame of the light positions used (the truth
+    // rotated by the positions' common rotation against the truth, a small-angle least squares).
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (const auto& l : st.camera_rig.lights) {
+      const auto it = st.truth.position_mm.find(l.id);
+      if (it == st.truth.position_mm.end() || l.position_mm.norm() < 1e-9) continue;
+      const Eigen::Vector3d a = l.position_mm.normalized(), b = it->second.normalized();
+      A += Eigen::Matrix3d::Identity() - b * b.transpose();
+      rhs += b.cross(a);
+      ++n;
+    }
+    if (n >= 3) {
+      const Eigen::Vector3d w = A.ldlt().solve(rhs);
+      const Eigen::Vector3d nt = (st.truth.stage_normal + w.cross(st.truth.stage_normal)).normalized();
+      rep["lights_frame_rotation_deg"] = w.norm() * kDeg;
+      rep["error_in_lights_frame_deg"] = normalErrorDeg(r.normal, nt);
+    }
   }
   return rep;
 }

@@ -100,6 +100,36 @@ TEST(StageNormal, PerturbedRigWithTrueLights) {
   fs::remove_all(cal);
 }
 
+// Light positions that share a rotation against the truth (a ball-centre bias does that) rotate the
+// stage normal with them: against the truth it is off by the rotation, in the positions' own frame
+// (what processing uses, the two together) it is as good as with the true positions.
+TEST(StageNormal, ARotationCommonToTheLightsIsInvisibleInTheirFrame) {
+  const auto& c = captures();
+  const fs::path cal = tmp("cal-rot");
+  fs::remove_all(cal);
+  const Session s = Session::open(c.white, Session::Mode::ReadOnly);
+  const WhiteTargetTruth t = readWhiteTargetTruth(s);
+  ASSERT_TRUE(t.present);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.3 * 3.14159265358979323846 / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  Json leds = Json::array();
+  for (const auto& [id, p] : t.position_mm) {
+    const Eigen::Vector3d q = R * p;
+    leds.push_back({{"id", id}, {"position_mm", {q.x(), q.y(), q.z()}}});
+  }
+  {
+    calibration::CalibrationFile f = calibration::CalibrationFile::openOrCreate(cal, s.rig());
+    f.setSection("lights", {{"leds", leds}});
+  }
+  const Json r = calibrateStage(c.white, cal);
+  ASSERT_TRUE(r.contains("error_in_lights_frame_deg")) << r.dump();
+  std::printf("stage, lights rotated by 0.3 deg: error %.4f deg against the truth, %.4f in the lights' frame\n",
+              r["error_deg"].get<double>(), r["error_in_lights_frame_deg"].get<double>());
+  EXPECT_NEAR(r["lights_frame_rotation_deg"].get<double>(), 0.3, 0.005);
+  EXPECT_GT(r["error_deg"].get<double>(), 0.15);
+  EXPECT_LT(r["error_in_lights_frame_deg"].get<double>(), 0.09);
+  fs::remove_all(cal);
+}
+
 // The simulator's chrome ball cannot serve as the intensity reference: its renderer samples the
 // MERL chrome lobe at pixel centres, so a highlight's flux depends on where the specular point
 // falls in its pixel (neighbours at one zenith angle differ 30x at 64 px, +-30 % at 256 px) instead
