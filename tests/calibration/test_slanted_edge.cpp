@@ -279,3 +279,31 @@ TEST(SlantedEdge, SharedRealEdges) {
     EXPECT_LT(relErr(*mono.channel("lum").mtf50, *rgb.channel("lum").mtf50), 0.02);
   }
 }
+
+// The same edges against sfrmat3 itself: Burns' sfrmat3 (its non-GUI path, io = 1, 1 pixel
+// sampling, BT.709 luminance weights) run under GNU Octave 7.3 on these files gave these MTF50s
+// (cycles/pixel; R, G, B, luminance, and the grey file's). Target: within 2 %.
+TEST(SlantedEdge, SharedRealEdgesMatchSfrmat3) {
+  const fs::path dir = fs::path(MICRODOME_SHARED_DIR) / "data" / "slanted-edge";
+  if (!fs::exists(dir)) GTEST_SKIP() << "no " << dir;
+  struct Ref {
+    const char* file;
+    std::vector<double> mtf50;  // r, g, b, lum; or lum
+  };
+  const Ref refs[] = {{"sfrmat3_v_edge.tif", {0.19809, 0.19789, 0.19492, 0.19777}},
+                      {"sfrmat3_v_edge_mono.tif", {0.19769}},
+                      {"sfrmat5_Test_edge1.tif", {0.27526, 0.28102, 0.28578, 0.27993}},
+                      {"sfrmat5_Test_edge1_mono.tif", {0.28342}}};
+  for (const Ref& ref : refs) {
+    if (!fs::exists(dir / ref.file)) GTEST_SKIP() << "missing " << ref.file;
+    const SlantedEdgeResult r = measureSlantedEdgeFile(dir / ref.file);
+    const std::vector<std::string> names = ref.mtf50.size() == 4 ? std::vector<std::string>{"r", "g", "b", "lum"} : std::vector<std::string>{"lum"};
+    for (size_t k = 0; k < names.size(); ++k) {
+      const auto m = r.channel(names[k]).mtf50;
+      ASSERT_TRUE(m.has_value()) << ref.file << " " << names[k];
+      const double e = relErr(*m, ref.mtf50[k]);
+      std::printf("%s %s: MTF50 %.5f, sfrmat3 %.5f (%.3f %%)\n", ref.file, names[k].c_str(), *m, ref.mtf50[k], 100 * e);
+      EXPECT_LT(e, 0.02) << ref.file << " " << names[k];
+    }
+  }
+}
