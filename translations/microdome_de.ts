@@ -7,6 +7,26 @@
         <source>cancelled; the session is valid</source>
         <translation>abgebrochen; die Sitzung ist gültig</translation>
     </message>
+    <message>
+        <source>%1 s</source>
+        <translation type="unfinished">%1 s</translation>
+    </message>
+    <message>
+        <source>%1 min</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>%1 h</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>%1 conditions captured (%2 already done), %3 frames in %4 s</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>cancelled; the capture can be resumed</source>
+        <translation type="unfinished"></translation>
+    </message>
 </context>
 <context>
     <name>main</name>
@@ -45,6 +65,809 @@ Das Studio braucht eine grafische Sitzung. Ohne Bildschirm das Kommandozeilenwer
 `microdome` verwenden (`microdome --help`; z. B. `microdome session check ORDNER`).
 Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
 </translation>
+    </message>
+</context>
+<context>
+    <name>md::studio</name>
+    <message>
+        <source>ball</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>edge</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>edge %1°</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>LED positions, seen from above</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>x (mm)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>y (mm)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>nominal</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>measured</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>LED intensity (relative)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>LED</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>intensity</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>R</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>G</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>B</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>ΔE00 per patch</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>patch</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>ΔE00</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>target 2</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>MTF per channel</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>frequency (cycles/pixel)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>MTF</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>MTF50</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Stray light against the LED&apos;s zenith angle</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>zenith angle (deg)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>scattered / direct</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>model</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>LEDs located</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>mean shift from nominal</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>tilt from the camera axis</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>LEDs measured</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>intensity spread</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>matrix diagonal</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>space</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>PSF sigma %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
+    <name>md::studio::CalibrationOverlay</name>
+    <message>
+        <source>No capture yet</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
+    <name>md::studio::CalibrationPartPage</name>
+    <message>
+        <source>Target: %1. Calibration folder: %2</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>(%1)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>&amp;Capture</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>&amp;Redo</source>
+        <translation type="unfinished">&amp;Wiederholen</translation>
+    </message>
+    <message>
+        <source>&amp;Accept</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Use the %1 capture</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Skip this part</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Live view</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The live view is not part of this build.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Result</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Could not accept: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Accepted: the %1 section is in the calibration.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Capture again when the target is in place.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Capturing...</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Calibrating %1...</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>%1: %2</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>detection</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>all-on image</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>warning: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Done. Accept the result, or Redo the capture.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Failed: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>&amp;Calibrate</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
+    <name>md::studio::CalibrationSummaryPage</name>
+    <message>
+        <source>Summary</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Section</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Figure</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Previous</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>This calibration</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Apply to the open session</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Reference it from the rig file</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Applied to the open session.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The rig file %1 references this calibration.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The previous calibration could not be read: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Calibration: %1 (revision %2).</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Compared with %1 (revision %2).</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>There is no previous calibration to compare with.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Accepted: %1.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Not calibrated in this run: %1.</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
+    <name>md::studio::CalibrationWizard</name>
+    <message>
+        <source>Calibrate the rig</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Capturing %1 (%2 of %3)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The simulated rig places the %1 on the stage for you...</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The simulated rig has placed the %1 on the stage.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The simulated rig could not place the %1: %2</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Another part is running.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Unknown part %1.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The capture could not start.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The capture was cancelled.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The capture failed: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>There is no result to accept.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>No session is open.</source>
+        <translation type="unfinished">Es ist keine Sitzung geöffnet.</translation>
+    </message>
+    <message>
+        <source>The open session is read-only.</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
+    <name>md::studio::CapturePanel</name>
+    <message>
+        <source>New Capture Session Folder</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Rig File</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Rig files (*.json)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Capture Plan</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Capture plans (*.json)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The plan cannot be read: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message numerus="yes">
+        <source>%n condition(s), about %1 at real timing</source>
+        <translation type="unfinished">
+            <numerusform></numerusform>
+            <numerusform></numerusform>
+        </translation>
+    </message>
+    <message>
+        <source>A capture is already running.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Choose an output folder for the new session.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>%1 already exists; a capture writes a new folder.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Starting the capture...</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>starting</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The capture could not start.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Cancelling at the next frame...</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>pending</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>metering</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>capturing</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>merging</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>done</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>failed</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message numerus="yes">
+        <source>Capturing %n condition(s) into %1</source>
+        <translation type="unfinished">
+            <numerusform></numerusform>
+            <numerusform></numerusform>
+        </translation>
+    </message>
+    <message>
+        <source>%1 of %2 conditions</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>ETA %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>paused</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>%1, %2 µs</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Paused.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Paused: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Resumed.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Capture done: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>cancelled</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Capture cancelled; it can be resumed.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Capture failed: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Setup</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Capture options</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Rig:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Simulated rig (default)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Rig file…</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Plan:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Standard</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Plan file…</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Output folder:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>a new session folder</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Choose the new session folder</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Sample name:</source>
+        <translation type="unfinished">Name der Probe:</translation>
+    </message>
+    <message>
+        <source>Description:</source>
+        <translation type="unfinished">Beschreibung:</translation>
+    </message>
+    <message>
+        <source>Time scale:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Simulated rig only: every device wait times this factor (1 = real timing, 0 = none)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Start</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Pause</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Resume</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Cancel</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Resume capture</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Continue the open session&apos;s interrupted capture from its journal</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>#</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Condition</source>
+        <translation type="unfinished">Beleuchtung</translation>
+    </message>
+    <message>
+        <source>Status</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The last captured frame</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
+    <name>md::studio::DeviceHost</name>
+    <message>
+        <source>the dome is not connected</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>autofocus is running; cancel it first</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>the stage is not connected</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>the stage is still moving; stop it first</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>this stage has no speed setting</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>the camera is not connected</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>autofocus needs the camera connected</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>autofocus needs the stage connected</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>the stage is still moving</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
+    <name>md::studio::DevicePanel</name>
+    <message>
+        <source>in use by the capture</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Rig: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>simulated (default)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Reconnect</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>disconnected</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>idle</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>busy</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>error</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>All on</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>All off</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Click an LED in the Dome view to light it alone.</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
+    <name>md::studio::FocusStackDialog</name>
+    <message>
+        <source>Open Focus Stack</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>A fusion is running; cancel it first.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Cannot open the focus stack: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message numerus="yes">
+        <source>%1 (%n slice(s))</source>
+        <translation type="unfinished">
+            <numerusform></numerusform>
+            <numerusform></numerusform>
+        </translation>
+    </message>
+    <message>
+        <source>Fusing…</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Fusion cancelled.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Fusion failed: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Fused</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Depth</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Depth (stage Z where each pixel is sharpest): %1 (dark) to %2 (bright)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message numerus="yes">
+        <source>All in focus: %1 × %2 px from %n slice(s)</source>
+        <translation type="unfinished">
+            <numerusform></numerusform>
+            <numerusform></numerusform>
+        </translation>
+    </message>
+    <message>
+        <source>Fused in %1 s (read %2, align %3, fuse %4 s).</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Against the simulated truth: %1 dB PSNR</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>, depth RMSE %1.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Click a pixel for its focus curve.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>fused depth</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Z (µm)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>focus measure / its peak</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Pixel (%1, %2): sharpest at %3, confidence %4 (measures over %5 × %5 px)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Focus Stack</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Open Stack…</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>A folder with stack.json (microdome focus stack, or a tall-sample capture&apos;s focus/stack)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Fuse</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Cancel</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Align slices</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Fit a magnification and shift between neighbouring slices (off: the slices as they are)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>No stack open.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>All in focus</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Click a pixel of either image for its focus curve.</source>
+        <translation type="unfinished"></translation>
     </message>
 </context>
 <context>
@@ -171,10 +994,6 @@ Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
     <message>
         <source>Log</source>
         <translation>Protokoll</translation>
-    </message>
-    <message>
-        <source>Capture control: camera, dome and stage settings and the capture queue (comes with the capture engine).</source>
-        <translation>Aufnahmesteuerung: Einstellungen von Kamera, Kuppel und Tisch und die Aufnahmewarteschlange (kommt mit der Aufnahme-Engine).</translation>
     </message>
     <message>
         <source>(none)</source>
@@ -377,6 +1196,225 @@ Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
     <message>
         <source>%1 failed: %2</source>
         <translation>%1 fehlgeschlagen: %2</translation>
+    </message>
+    <message>
+        <source>&amp;Tools</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>&amp;Calibrate Rig...</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Light positions, stage normal, intensities, colour, resolution and stray light, part by part (the calibration wizard)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Open &amp;Focus Stack...</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Fuse a focus stack folder (stack.json): the all-in-focus image, the depth map and a pixel&apos;s focus curve</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Devices</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Stage</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Resume Capture</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The capture of this session is incomplete. Resume it now on its rig?</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Capture done: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Capture cancelled; it can be resumed.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Capture failed: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>A capture is running. Stop it and quit? It can be resumed later.</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
+    <name>md::studio::StagePanel</name>
+    <message>
+        <source>Focus: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The devices are in use by the capture.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Autofocus is already running.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Autofocus needs the rig&apos;s camera and stage connected (Devices panel).</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The stage is still moving.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Stopped at %1.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Error: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>no Device panel</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>in use by the capture</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>not connected</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>the rig has no stage</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>autofocus</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>moving</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>disconnected</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>idle</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>busy</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>error</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Z = %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Z = —</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Limits %1 … %2</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Focus: not measured yet (a frame is grabbed and measured in the devices thread).</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Focus (%1, whole frame): %2 at Z = %3</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Autofocus: frame %1 of at most %2, Z = %3</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Autofocus searches ±%1 around Z with at most %2 frames and leaves the stage at the focus.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Best focus at Z = %1 after %2 frames (%3 s; depth of field %4); the stage is there.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Autofocus cancelled after %1 frames, at Z = %2.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Autofocus failed: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Position</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Move</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Jog by %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Go to</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Go</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Home</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Stop</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Speed</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Page Up / Page Down: ±1 µm; with Shift ±10 µm, with Ctrl ±100 µm.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Focus</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Measure</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>after each move</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Autofocus</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Cancel</source>
+        <translation type="unfinished"></translation>
     </message>
 </context>
 <context>
@@ -817,6 +1855,165 @@ Fehler: Training %6 % (%7 Werte), zurückgehalten %8 % (%9 Werte); ausgelassen: 
     <message>
         <source>Auto</source>
         <translation>Automatisch</translation>
+    </message>
+</context>
+<context>
+    <name>md::widgets::LiveView</name>
+    <message>
+        <source>%1 mm</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>%1 µm</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Snapshot saved: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Snapshot failed: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>No open camera</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Streaming from %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Clipped: %1 %</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Focus: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Cannot show the frame: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>%1 fps, %2 frames shown</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Dropped: %1 by the camera, %2 by the display</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>No frame to save yet</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>OpenCV could not encode %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Unknown image type &quot;%1&quot;: use .exr, .tif, .tiff or .png</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>A snapshot is still being written</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Save Snapshot</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>OpenEXR, linear float (*.exr);;TIFF, 16-bit raw counts (*.tif *.tiff);;PNG, 16-bit raw counts (*.png)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Saving %1 ...</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Start</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Stop</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Fit</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>1:1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Snapshot...</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Start the camera&apos;s stream</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Stop the camera&apos;s stream</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Show the whole frame (double-click the picture)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>One frame pixel per screen pixel</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Save the last raw frame: .exr linear float, .tif/.png 16-bit raw counts</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Show clipped</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Paint pixels at the format&apos;s maximum code in magenta</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Tenengrad (Sobel gradient energy)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Variance of the Laplacian</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Focus measure of the dashed region (default: the central quarter)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Exposure:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source> µs</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Gain:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Last frame</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>No frame: open a camera and press Start</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Wheel: zoom around the cursor; drag: pan; double-click: fit</source>
+        <translation type="unfinished"></translation>
     </message>
 </context>
 <context>
