@@ -1,0 +1,3 @@
+microdome_area_library(microdome_core export
+  SOURCES export.cpp
+  DEPENDS microdome_core_util microdome_core_image microdome_core_session opencv_core opencv_imgproc opencv_imgcodecs)

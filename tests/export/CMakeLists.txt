@@ -1,0 +1,3 @@
+microdome_add_test(NAME test_export SOURCES test_export.cpp
+  LIBS microdome_core_export microdome_core_session microdome_core_image microdome_core_rig opencv_imgproc)
+add_dependencies(test_export microdome)
