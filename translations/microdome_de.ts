@@ -9,23 +9,23 @@
     </message>
     <message>
         <source>%1 s</source>
-        <translation type="unfinished">%1 s</translation>
+        <translation>%1 s</translation>
     </message>
     <message>
         <source>%1 min</source>
-        <translation type="unfinished"></translation>
+        <translation>%1 min</translation>
     </message>
     <message>
         <source>%1 h</source>
-        <translation type="unfinished"></translation>
+        <translation>%1 h</translation>
     </message>
     <message>
         <source>%1 conditions captured (%2 already done), %3 frames in %4 s</source>
-        <translation type="unfinished"></translation>
+        <translation>%1 Beleuchtungen aufgenommen (%2 bereits erledigt), %3 Bilder in %4 s</translation>
     </message>
     <message>
         <source>cancelled; the capture can be resumed</source>
-        <translation type="unfinished"></translation>
+        <translation>abgebrochen; die Aufnahme kann fortgesetzt werden</translation>
     </message>
 </context>
 <context>
@@ -71,803 +71,803 @@ Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
     <name>md::studio</name>
     <message>
         <source>ball</source>
-        <translation type="unfinished"></translation>
+        <translation>Kugel</translation>
     </message>
     <message>
         <source>edge</source>
-        <translation type="unfinished"></translation>
+        <translation>Kante</translation>
     </message>
     <message>
         <source>edge %1°</source>
-        <translation type="unfinished"></translation>
+        <translation>Kante %1°</translation>
     </message>
     <message>
         <source>LED positions, seen from above</source>
-        <translation type="unfinished"></translation>
+        <translation>LED-Positionen, von oben gesehen</translation>
     </message>
     <message>
         <source>x (mm)</source>
-        <translation type="unfinished"></translation>
+        <translation>x (mm)</translation>
     </message>
     <message>
         <source>y (mm)</source>
-        <translation type="unfinished"></translation>
+        <translation>y (mm)</translation>
     </message>
     <message>
         <source>nominal</source>
-        <translation type="unfinished"></translation>
+        <translation>nominell</translation>
     </message>
     <message>
         <source>measured</source>
-        <translation type="unfinished"></translation>
+        <translation>gemessen</translation>
     </message>
     <message>
         <source>LED intensity (relative)</source>
-        <translation type="unfinished"></translation>
+        <translation>LED-Intensität (relativ)</translation>
     </message>
     <message>
         <source>LED</source>
-        <translation type="unfinished"></translation>
+        <translation>LED</translation>
     </message>
     <message>
         <source>intensity</source>
-        <translation type="unfinished"></translation>
+        <translation>Intensität</translation>
     </message>
     <message>
         <source>R</source>
-        <translation type="unfinished"></translation>
+        <translation>R</translation>
     </message>
     <message>
         <source>G</source>
-        <translation type="unfinished"></translation>
+        <translation>G</translation>
     </message>
     <message>
         <source>B</source>
-        <translation type="unfinished"></translation>
+        <translation>B</translation>
     </message>
     <message>
         <source>ΔE00 per patch</source>
-        <translation type="unfinished"></translation>
+        <translation>ΔE00 je Farbfeld</translation>
     </message>
     <message>
         <source>patch</source>
-        <translation type="unfinished"></translation>
+        <translation>Farbfeld</translation>
     </message>
     <message>
         <source>ΔE00</source>
-        <translation type="unfinished"></translation>
+        <translation>ΔE00</translation>
     </message>
     <message>
         <source>target 2</source>
-        <translation type="unfinished"></translation>
+        <translation>Ziel 2</translation>
     </message>
     <message>
         <source>MTF per channel</source>
-        <translation type="unfinished"></translation>
+        <translation>MTF je Kanal</translation>
     </message>
     <message>
         <source>frequency (cycles/pixel)</source>
-        <translation type="unfinished"></translation>
+        <translation>Frequenz (Perioden/Pixel)</translation>
     </message>
     <message>
         <source>MTF</source>
-        <translation type="unfinished"></translation>
+        <translation>MTF</translation>
     </message>
     <message>
         <source>MTF50</source>
-        <translation type="unfinished"></translation>
+        <translation>MTF50</translation>
     </message>
     <message>
         <source>Stray light against the LED&apos;s zenith angle</source>
-        <translation type="unfinished"></translation>
+        <translation>Streulicht über dem Zenitwinkel der LED</translation>
     </message>
     <message>
         <source>zenith angle (deg)</source>
-        <translation type="unfinished"></translation>
+        <translation>Zenitwinkel (Grad)</translation>
     </message>
     <message>
         <source>scattered / direct</source>
-        <translation type="unfinished"></translation>
+        <translation>gestreut / direkt</translation>
     </message>
     <message>
         <source>model</source>
-        <translation type="unfinished"></translation>
+        <translation>Modell</translation>
     </message>
     <message>
         <source>LEDs located</source>
-        <translation type="unfinished"></translation>
+        <translation>Lokalisierte LEDs</translation>
     </message>
     <message>
         <source>mean shift from nominal</source>
-        <translation type="unfinished"></translation>
+        <translation>mittlere Abweichung vom Sollwert</translation>
     </message>
     <message>
         <source>tilt from the camera axis</source>
-        <translation type="unfinished"></translation>
+        <translation>Neigung gegen die Kameraachse</translation>
     </message>
     <message>
         <source>LEDs measured</source>
-        <translation type="unfinished"></translation>
+        <translation>Gemessene LEDs</translation>
     </message>
     <message>
         <source>intensity spread</source>
-        <translation type="unfinished"></translation>
+        <translation>Intensitätsstreuung</translation>
     </message>
     <message>
         <source>matrix diagonal</source>
-        <translation type="unfinished"></translation>
+        <translation>Matrixdiagonale</translation>
     </message>
     <message>
         <source>space</source>
-        <translation type="unfinished"></translation>
+        <translation>Farbraum</translation>
     </message>
     <message>
         <source>PSF sigma %1</source>
-        <translation type="unfinished"></translation>
+        <translation>PSF-Sigma %1</translation>
     </message>
 </context>
 <context>
     <name>md::studio::CalibrationOverlay</name>
     <message>
         <source>No capture yet</source>
-        <translation type="unfinished"></translation>
+        <translation>Noch keine Aufnahme</translation>
     </message>
 </context>
 <context>
     <name>md::studio::CalibrationPartPage</name>
     <message>
         <source>Target: %1. Calibration folder: %2</source>
-        <translation type="unfinished"></translation>
+        <translation>Kalibrierobjekt: %1. Kalibrierordner: %2</translation>
     </message>
     <message>
         <source>(%1)</source>
-        <translation type="unfinished"></translation>
+        <translation>(%1)</translation>
     </message>
     <message>
         <source>&amp;Capture</source>
-        <translation type="unfinished"></translation>
+        <translation>&amp;Aufnehmen</translation>
     </message>
     <message>
         <source>&amp;Redo</source>
-        <translation type="unfinished">&amp;Wiederholen</translation>
+        <translation>&amp;Wiederholen</translation>
     </message>
     <message>
         <source>&amp;Accept</source>
-        <translation type="unfinished"></translation>
+        <translation>Ü&amp;bernehmen</translation>
     </message>
     <message>
         <source>Use the %1 capture</source>
-        <translation type="unfinished"></translation>
+        <translation>Die Aufnahme aus „%1“ verwenden</translation>
     </message>
     <message>
         <source>Skip this part</source>
-        <translation type="unfinished"></translation>
+        <translation>Diesen Teil überspringen</translation>
     </message>
     <message>
         <source>Live view</source>
-        <translation type="unfinished"></translation>
+        <translation>Live-Ansicht</translation>
     </message>
     <message>
         <source>The live view is not part of this build.</source>
-        <translation type="unfinished"></translation>
+        <translation>Die Live-Ansicht ist in diesem Build nicht enthalten.</translation>
     </message>
     <message>
         <source>Result</source>
-        <translation type="unfinished"></translation>
+        <translation>Ergebnis</translation>
     </message>
     <message>
         <source>Could not accept: %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Konnte nicht übernommen werden: %1</translation>
     </message>
     <message>
         <source>Accepted: the %1 section is in the calibration.</source>
-        <translation type="unfinished"></translation>
+        <translation>Übernommen: Der Abschnitt %1 ist in der Kalibrierung.</translation>
     </message>
     <message>
         <source>Capture again when the target is in place.</source>
-        <translation type="unfinished"></translation>
+        <translation>Erneut aufnehmen, sobald das Kalibrierobjekt liegt.</translation>
     </message>
     <message>
         <source>Capturing...</source>
-        <translation type="unfinished"></translation>
+        <translation>Aufnahme läuft...</translation>
     </message>
     <message>
         <source>Calibrating %1...</source>
-        <translation type="unfinished"></translation>
+        <translation>%1 wird kalibriert...</translation>
     </message>
     <message>
         <source>%1: %2</source>
-        <translation type="unfinished"></translation>
+        <translation>%1: %2</translation>
     </message>
     <message>
         <source>detection</source>
-        <translation type="unfinished"></translation>
+        <translation>Erkennung</translation>
     </message>
     <message>
         <source>all-on image</source>
-        <translation type="unfinished"></translation>
+        <translation>Bild mit allen LEDs an</translation>
     </message>
     <message>
         <source>warning: %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Warnung: %1</translation>
     </message>
     <message>
         <source>Done. Accept the result, or Redo the capture.</source>
-        <translation type="unfinished"></translation>
+        <translation>Fertig. Das Ergebnis übernehmen oder die Aufnahme wiederholen.</translation>
     </message>
     <message>
         <source>Failed: %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Fehlgeschlagen: %1</translation>
     </message>
     <message>
         <source>&amp;Calibrate</source>
-        <translation type="unfinished"></translation>
+        <translation>&amp;Kalibrieren</translation>
     </message>
 </context>
 <context>
     <name>md::studio::CalibrationSummaryPage</name>
     <message>
         <source>Summary</source>
-        <translation type="unfinished"></translation>
+        <translation>Zusammenfassung</translation>
     </message>
     <message>
         <source>Section</source>
-        <translation type="unfinished"></translation>
+        <translation>Abschnitt</translation>
     </message>
     <message>
         <source>Figure</source>
-        <translation type="unfinished"></translation>
+        <translation>Kennwert</translation>
     </message>
     <message>
         <source>Previous</source>
-        <translation type="unfinished"></translation>
+        <translation>Vorherige</translation>
     </message>
     <message>
         <source>This calibration</source>
-        <translation type="unfinished"></translation>
+        <translation>Diese Kalibrierung</translation>
     </message>
     <message>
         <source>Apply to the open session</source>
-        <translation type="unfinished"></translation>
+        <translation>Auf die geöffnete Sitzung anwenden</translation>
     </message>
     <message>
         <source>Reference it from the rig file</source>
-        <translation type="unfinished"></translation>
+        <translation>In der Aufbaudatei darauf verweisen</translation>
     </message>
     <message>
         <source>Applied to the open session.</source>
-        <translation type="unfinished"></translation>
+        <translation>Auf die geöffnete Sitzung angewendet.</translation>
     </message>
     <message>
         <source>The rig file %1 references this calibration.</source>
-        <translation type="unfinished"></translation>
+        <translation>Die Aufbaudatei %1 verweist auf diese Kalibrierung.</translation>
     </message>
     <message>
         <source>The previous calibration could not be read: %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Die vorherige Kalibrierung konnte nicht gelesen werden: %1</translation>
     </message>
     <message>
         <source>Calibration: %1 (revision %2).</source>
-        <translation type="unfinished"></translation>
+        <translation>Kalibrierung: %1 (Revision %2).</translation>
     </message>
     <message>
         <source>Compared with %1 (revision %2).</source>
-        <translation type="unfinished"></translation>
+        <translation>Verglichen mit %1 (Revision %2).</translation>
     </message>
     <message>
         <source>There is no previous calibration to compare with.</source>
-        <translation type="unfinished"></translation>
+        <translation>Es gibt keine vorherige Kalibrierung zum Vergleich.</translation>
     </message>
     <message>
         <source>Accepted: %1.</source>
-        <translation type="unfinished"></translation>
+        <translation>Übernommen: %1.</translation>
     </message>
     <message>
         <source>Not calibrated in this run: %1.</source>
-        <translation type="unfinished"></translation>
+        <translation>In diesem Durchlauf nicht kalibriert: %1.</translation>
     </message>
 </context>
 <context>
     <name>md::studio::CalibrationWizard</name>
     <message>
         <source>Calibrate the rig</source>
-        <translation type="unfinished"></translation>
+        <translation>Aufbau kalibrieren</translation>
     </message>
     <message>
         <source>Capturing %1 (%2 of %3)</source>
-        <translation type="unfinished"></translation>
+        <translation>Aufnahme von %1 (%2 von %3)</translation>
     </message>
     <message>
         <source>The simulated rig places the %1 on the stage for you...</source>
-        <translation type="unfinished"></translation>
+        <translation>Der simulierte Aufbau legt %1 auf den Tisch...</translation>
     </message>
     <message>
         <source>The simulated rig has placed the %1 on the stage.</source>
-        <translation type="unfinished"></translation>
+        <translation>Der simulierte Aufbau hat %1 auf den Tisch gelegt.</translation>
     </message>
     <message>
         <source>The simulated rig could not place the %1: %2</source>
-        <translation type="unfinished"></translation>
+        <translation>Der simulierte Aufbau konnte %1 nicht auflegen: %2</translation>
     </message>
     <message>
         <source>Another part is running.</source>
-        <translation type="unfinished"></translation>
+        <translation>Ein anderer Teil läuft gerade.</translation>
     </message>
     <message>
         <source>Unknown part %1.</source>
-        <translation type="unfinished"></translation>
+        <translation>Unbekannter Teil %1.</translation>
     </message>
     <message>
         <source>The capture could not start.</source>
-        <translation type="unfinished"></translation>
+        <translation>Die Aufnahme konnte nicht starten.</translation>
     </message>
     <message>
         <source>The capture was cancelled.</source>
-        <translation type="unfinished"></translation>
+        <translation>Die Aufnahme wurde abgebrochen.</translation>
     </message>
     <message>
         <source>The capture failed: %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Die Aufnahme ist fehlgeschlagen: %1</translation>
     </message>
     <message>
         <source>There is no result to accept.</source>
-        <translation type="unfinished"></translation>
+        <translation>Es gibt kein Ergebnis zum Übernehmen.</translation>
     </message>
     <message>
         <source>No session is open.</source>
-        <translation type="unfinished">Es ist keine Sitzung geöffnet.</translation>
+        <translation>Es ist keine Sitzung geöffnet.</translation>
     </message>
     <message>
         <source>The open session is read-only.</source>
-        <translation type="unfinished"></translation>
+        <translation>Die geöffnete Sitzung ist schreibgeschützt.</translation>
     </message>
 </context>
 <context>
     <name>md::studio::CapturePanel</name>
     <message>
         <source>New Capture Session Folder</source>
-        <translation type="unfinished"></translation>
+        <translation>Neuer Sitzungsordner für die Aufnahme</translation>
     </message>
     <message>
         <source>Rig File</source>
-        <translation type="unfinished"></translation>
+        <translation>Aufbaudatei</translation>
     </message>
     <message>
         <source>Rig files (*.json)</source>
-        <translation type="unfinished"></translation>
+        <translation>Aufbaudateien (*.json)</translation>
     </message>
     <message>
         <source>Capture Plan</source>
-        <translation type="unfinished"></translation>
+        <translation>Aufnahmeplan</translation>
     </message>
     <message>
         <source>Capture plans (*.json)</source>
-        <translation type="unfinished"></translation>
+        <translation>Aufnahmepläne (*.json)</translation>
     </message>
     <message>
         <source>The plan cannot be read: %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Der Plan kann nicht gelesen werden: %1</translation>
     </message>
     <message numerus="yes">
         <source>%n condition(s), about %1 at real timing</source>
-        <translation type="unfinished">
-            <numerusform></numerusform>
-            <numerusform></numerusform>
+        <translation>
+            <numerusform>%n Beleuchtung, etwa %1 bei realen Zeiten</numerusform>
+            <numerusform>%n Beleuchtungen, etwa %1 bei realen Zeiten</numerusform>
         </translation>
     </message>
     <message>
         <source>A capture is already running.</source>
-        <translation type="unfinished"></translation>
+        <translation>Es läuft bereits eine Aufnahme.</translation>
     </message>
     <message>
         <source>Choose an output folder for the new session.</source>
-        <translation type="unfinished"></translation>
+        <translation>Einen Ausgabeordner für die neue Sitzung wählen.</translation>
     </message>
     <message>
         <source>%1 already exists; a capture writes a new folder.</source>
-        <translation type="unfinished"></translation>
+        <translation>%1 existiert bereits; eine Aufnahme schreibt einen neuen Ordner.</translation>
     </message>
     <message>
         <source>Starting the capture...</source>
-        <translation type="unfinished"></translation>
+        <translation>Die Aufnahme wird gestartet...</translation>
     </message>
     <message>
         <source>starting</source>
-        <translation type="unfinished"></translation>
+        <translation>beginnt</translation>
     </message>
     <message>
         <source>The capture could not start.</source>
-        <translation type="unfinished"></translation>
+        <translation>Die Aufnahme konnte nicht starten.</translation>
     </message>
     <message>
         <source>Cancelling at the next frame...</source>
-        <translation type="unfinished"></translation>
+        <translation>Abbruch beim nächsten Bild...</translation>
     </message>
     <message>
         <source>pending</source>
-        <translation type="unfinished"></translation>
+        <translation>ausstehend</translation>
     </message>
     <message>
         <source>metering</source>
-        <translation type="unfinished"></translation>
+        <translation>misst Belichtung</translation>
     </message>
     <message>
         <source>capturing</source>
-        <translation type="unfinished"></translation>
+        <translation>nimmt auf</translation>
     </message>
     <message>
         <source>merging</source>
-        <translation type="unfinished"></translation>
+        <translation>führt zusammen</translation>
     </message>
     <message>
         <source>done</source>
-        <translation type="unfinished"></translation>
+        <translation>fertig</translation>
     </message>
     <message>
         <source>failed</source>
-        <translation type="unfinished"></translation>
+        <translation>fehlgeschlagen</translation>
     </message>
     <message numerus="yes">
         <source>Capturing %n condition(s) into %1</source>
-        <translation type="unfinished">
-            <numerusform></numerusform>
-            <numerusform></numerusform>
+        <translation>
+            <numerusform>%n Beleuchtung wird in %1 aufgenommen</numerusform>
+            <numerusform>%n Beleuchtungen werden in %1 aufgenommen</numerusform>
         </translation>
     </message>
     <message>
         <source>%1 of %2 conditions</source>
-        <translation type="unfinished"></translation>
+        <translation>%1 von %2 Beleuchtungen</translation>
     </message>
     <message>
         <source>ETA %1</source>
-        <translation type="unfinished"></translation>
+        <translation>noch etwa %1</translation>
     </message>
     <message>
         <source>paused</source>
-        <translation type="unfinished"></translation>
+        <translation>pausiert</translation>
     </message>
     <message>
         <source>%1, %2 µs</source>
-        <translation type="unfinished"></translation>
+        <translation>%1, %2 µs</translation>
     </message>
     <message>
         <source>Paused.</source>
-        <translation type="unfinished"></translation>
+        <translation>Pausiert.</translation>
     </message>
     <message>
         <source>Paused: %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Pausiert: %1</translation>
     </message>
     <message>
         <source>Resumed.</source>
-        <translation type="unfinished"></translation>
+        <translation>Fortgesetzt.</translation>
     </message>
     <message>
         <source>Capture done: %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Aufnahme fertig: %1</translation>
     </message>
     <message>
         <source>cancelled</source>
-        <translation type="unfinished"></translation>
+        <translation>abgebrochen</translation>
     </message>
     <message>
         <source>Capture cancelled; it can be resumed.</source>
-        <translation type="unfinished"></translation>
+        <translation>Aufnahme abgebrochen; sie kann fortgesetzt werden.</translation>
     </message>
     <message>
         <source>Capture failed: %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Aufnahme fehlgeschlagen: %1</translation>
     </message>
     <message>
         <source>Setup</source>
-        <translation type="unfinished"></translation>
+        <translation>Einrichtung</translation>
     </message>
     <message>
         <source>Capture options</source>
-        <translation type="unfinished"></translation>
+        <translation>Aufnahmeoptionen</translation>
     </message>
     <message>
         <source>Rig:</source>
-        <translation type="unfinished"></translation>
+        <translation>Aufbau:</translation>
     </message>
     <message>
         <source>Simulated rig (default)</source>
-        <translation type="unfinished"></translation>
+        <translation>Simulierter Aufbau (Standard)</translation>
     </message>
     <message>
         <source>Rig file…</source>
-        <translation type="unfinished"></translation>
+        <translation>Aufbaudatei…</translation>
     </message>
     <message>
         <source>Plan:</source>
-        <translation type="unfinished"></translation>
+        <translation>Plan:</translation>
     </message>
     <message>
         <source>Standard</source>
-        <translation type="unfinished"></translation>
+        <translation>Standard</translation>
     </message>
     <message>
         <source>Plan file…</source>
-        <translation type="unfinished"></translation>
+        <translation>Plandatei…</translation>
     </message>
     <message>
         <source>Output folder:</source>
-        <translation type="unfinished"></translation>
+        <translation>Ausgabeordner:</translation>
     </message>
     <message>
         <source>a new session folder</source>
-        <translation type="unfinished"></translation>
+        <translation>ein neuer Sitzungsordner</translation>
     </message>
     <message>
         <source>Choose the new session folder</source>
-        <translation type="unfinished"></translation>
+        <translation>Den neuen Sitzungsordner wählen</translation>
     </message>
     <message>
         <source>Sample name:</source>
-        <translation type="unfinished">Name der Probe:</translation>
+        <translation>Name der Probe:</translation>
     </message>
     <message>
         <source>Description:</source>
-        <translation type="unfinished">Beschreibung:</translation>
+        <translation>Beschreibung:</translation>
     </message>
     <message>
         <source>Time scale:</source>
-        <translation type="unfinished"></translation>
+        <translation>Zeitfaktor:</translation>
     </message>
     <message>
         <source>Simulated rig only: every device wait times this factor (1 = real timing, 0 = none)</source>
-        <translation type="unfinished"></translation>
+        <translation>Nur simulierter Aufbau: jede Wartezeit der Geräte mal diesem Faktor (1 = reale Zeiten, 0 = keine)</translation>
     </message>
     <message>
         <source>Start</source>
-        <translation type="unfinished"></translation>
+        <translation>Starten</translation>
     </message>
     <message>
         <source>Pause</source>
-        <translation type="unfinished"></translation>
+        <translation>Pausieren</translation>
     </message>
     <message>
         <source>Resume</source>
-        <translation type="unfinished"></translation>
+        <translation>Fortsetzen</translation>
     </message>
     <message>
         <source>Cancel</source>
-        <translation type="unfinished"></translation>
+        <translation>Abbrechen</translation>
     </message>
     <message>
         <source>Resume capture</source>
-        <translation type="unfinished"></translation>
+        <translation>Aufnahme fortsetzen</translation>
     </message>
     <message>
         <source>Continue the open session&apos;s interrupted capture from its journal</source>
-        <translation type="unfinished"></translation>
+        <translation>Die unterbrochene Aufnahme der geöffneten Sitzung anhand ihres Journals fortsetzen</translation>
     </message>
     <message>
         <source>#</source>
-        <translation type="unfinished"></translation>
+        <translation>#</translation>
     </message>
     <message>
         <source>Condition</source>
-        <translation type="unfinished">Beleuchtung</translation>
+        <translation>Beleuchtung</translation>
     </message>
     <message>
         <source>Status</source>
-        <translation type="unfinished"></translation>
+        <translation>Status</translation>
     </message>
     <message>
         <source>The last captured frame</source>
-        <translation type="unfinished"></translation>
+        <translation>Das zuletzt aufgenommene Bild</translation>
     </message>
 </context>
 <context>
     <name>md::studio::DeviceHost</name>
     <message>
         <source>the dome is not connected</source>
-        <translation type="unfinished"></translation>
+        <translation>die Kuppel ist nicht verbunden</translation>
     </message>
     <message>
         <source>autofocus is running; cancel it first</source>
-        <translation type="unfinished"></translation>
+        <translation>der Autofokus läuft; zuerst abbrechen</translation>
     </message>
     <message>
         <source>the stage is not connected</source>
-        <translation type="unfinished"></translation>
+        <translation>der Tisch ist nicht verbunden</translation>
     </message>
     <message>
         <source>the stage is still moving; stop it first</source>
-        <translation type="unfinished"></translation>
+        <translation>der Tisch fährt noch; zuerst anhalten</translation>
     </message>
     <message>
         <source>this stage has no speed setting</source>
-        <translation type="unfinished"></translation>
+        <translation>dieser Tisch hat keine Geschwindigkeitseinstellung</translation>
     </message>
     <message>
         <source>the camera is not connected</source>
-        <translation type="unfinished"></translation>
+        <translation>die Kamera ist nicht verbunden</translation>
     </message>
     <message>
         <source>autofocus needs the camera connected</source>
-        <translation type="unfinished"></translation>
+        <translation>der Autofokus braucht eine verbundene Kamera</translation>
     </message>
     <message>
         <source>autofocus needs the stage connected</source>
-        <translation type="unfinished"></translation>
+        <translation>der Autofokus braucht einen verbundenen Tisch</translation>
     </message>
     <message>
         <source>the stage is still moving</source>
-        <translation type="unfinished"></translation>
+        <translation>der Tisch fährt noch</translation>
     </message>
 </context>
 <context>
     <name>md::studio::DevicePanel</name>
     <message>
         <source>in use by the capture</source>
-        <translation type="unfinished"></translation>
+        <translation>von der Aufnahme belegt</translation>
     </message>
     <message>
         <source>Rig: %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Aufbau: %1</translation>
     </message>
     <message>
         <source>simulated (default)</source>
-        <translation type="unfinished"></translation>
+        <translation>simuliert (Standard)</translation>
     </message>
     <message>
         <source>Reconnect</source>
-        <translation type="unfinished"></translation>
+        <translation>Neu verbinden</translation>
     </message>
     <message>
         <source>disconnected</source>
-        <translation type="unfinished"></translation>
+        <translation>getrennt</translation>
     </message>
     <message>
         <source>idle</source>
-        <translation type="unfinished"></translation>
+        <translation>bereit</translation>
     </message>
     <message>
         <source>busy</source>
-        <translation type="unfinished"></translation>
+        <translation>beschäftigt</translation>
     </message>
     <message>
         <source>error</source>
-        <translation type="unfinished"></translation>
+        <translation>Fehler</translation>
     </message>
     <message>
         <source>All on</source>
-        <translation type="unfinished"></translation>
+        <translation>Alle an</translation>
     </message>
     <message>
         <source>All off</source>
-        <translation type="unfinished"></translation>
+        <translation>Alle aus</translation>
     </message>
     <message>
         <source>Click an LED in the Dome view to light it alone.</source>
-        <translation type="unfinished"></translation>
+        <translation>Eine LED in der Kuppelansicht anklicken, um nur sie leuchten zu lassen.</translation>
     </message>
 </context>
 <context>
     <name>md::studio::FocusStackDialog</name>
     <message>
         <source>Open Focus Stack</source>
-        <translation type="unfinished"></translation>
+        <translation>Fokusstapel öffnen</translation>
     </message>
     <message>
         <source>A fusion is running; cancel it first.</source>
-        <translation type="unfinished"></translation>
+        <translation>Eine Fusion läuft; zuerst abbrechen.</translation>
     </message>
     <message>
         <source>Cannot open the focus stack: %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Der Fokusstapel kann nicht geöffnet werden: %1</translation>
     </message>
     <message numerus="yes">
         <source>%1 (%n slice(s))</source>
-        <translation type="unfinished">
-            <numerusform></numerusform>
-            <numerusform></numerusform>
+        <translation>
+            <numerusform>%1 (%n Ebene)</numerusform>
+            <numerusform>%1 (%n Ebenen)</numerusform>
         </translation>
     </message>
     <message>
         <source>Fusing…</source>
-        <translation type="unfinished"></translation>
+        <translation>Wird fusioniert…</translation>
     </message>
     <message>
         <source>Fusion cancelled.</source>
-        <translation type="unfinished"></translation>
+        <translation>Fusion abgebrochen.</translation>
     </message>
     <message>
         <source>Fusion failed: %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Fusion fehlgeschlagen: %1</translation>
     </message>
     <message>
         <source>Fused</source>
-        <translation type="unfinished"></translation>
+        <translation>Fusioniert</translation>
     </message>
     <message>
         <source>Depth</source>
-        <translation type="unfinished"></translation>
+        <translation>Tiefe</translation>
     </message>
     <message>
         <source>Depth (stage Z where each pixel is sharpest): %1 (dark) to %2 (bright)</source>
-        <translation type="unfinished"></translation>
+        <translation>Tiefe (Tisch-Z, bei dem jedes Pixel am schärfsten ist): %1 (dunkel) bis %2 (hell)</translation>
     </message>
     <message numerus="yes">
         <source>All in focus: %1 × %2 px from %n slice(s)</source>
-        <translation type="unfinished">
-            <numerusform></numerusform>
-            <numerusform></numerusform>
+        <translation>
+            <numerusform>Durchgehend scharf: %1 × %2 px aus %n Ebene</numerusform>
+            <numerusform>Durchgehend scharf: %1 × %2 px aus %n Ebenen</numerusform>
         </translation>
     </message>
     <message>
         <source>Fused in %1 s (read %2, align %3, fuse %4 s).</source>
-        <translation type="unfinished"></translation>
+        <translation>Fusioniert in %1 s (Lesen %2, Ausrichten %3, Fusion %4 s).</translation>
     </message>
     <message>
         <source>Against the simulated truth: %1 dB PSNR</source>
-        <translation type="unfinished"></translation>
+        <translation>Gegen die simulierte Referenz: %1 dB PSNR</translation>
     </message>
     <message>
         <source>, depth RMSE %1.</source>
-        <translation type="unfinished"></translation>
+        <translation>, Tiefen-RMSE %1.</translation>
     </message>
     <message>
         <source>Click a pixel for its focus curve.</source>
-        <translation type="unfinished"></translation>
+        <translation>Ein Pixel anklicken für seine Fokuskurve.</translation>
     </message>
     <message>
         <source>fused depth</source>
-        <translation type="unfinished"></translation>
+        <translation>fusionierte Tiefe</translation>
     </message>
     <message>
         <source>Z (µm)</source>
-        <translation type="unfinished"></translation>
+        <translation>Z (µm)</translation>
     </message>
     <message>
         <source>focus measure / its peak</source>
-        <translation type="unfinished"></translation>
+        <translation>Fokusmaß / sein Maximum</translation>
     </message>
     <message>
         <source>Pixel (%1, %2): sharpest at %3, confidence %4 (measures over %5 × %5 px)</source>
-        <translation type="unfinished"></translation>
+        <translation>Pixel (%1, %2): am schärfsten bei %3, Konfidenz %4 (Maße über %5 × %5 px)</translation>
     </message>
     <message>
         <source>Focus Stack</source>
-        <translation type="unfinished"></translation>
+        <translation>Fokusstapel</translation>
     </message>
     <message>
         <source>Open Stack…</source>
-        <translation type="unfinished"></translation>
+        <translation>Stapel öffnen…</translation>
     </message>
     <message>
         <source>A folder with stack.json (microdome focus stack, or a tall-sample capture&apos;s focus/stack)</source>
-        <translation type="unfinished"></translation>
+        <translation>Ein Ordner mit stack.json (microdome focus stack oder focus/stack aus der Aufnahme einer hohen Probe)</translation>
     </message>
     <message>
         <source>Fuse</source>
-        <translation type="unfinished"></translation>
+        <translation>Fusionieren</translation>
     </message>
     <message>
         <source>Cancel</source>
-        <translation type="unfinished"></translation>
+        <translation>Abbrechen</translation>
     </message>
     <message>
         <source>Align slices</source>
-        <translation type="unfinished"></translation>
+        <translation>Ebenen ausrichten</translation>
     </message>
     <message>
         <source>Fit a magnification and shift between neighbouring slices (off: the slices as they are)</source>
-        <translation type="unfinished"></translation>
+        <translation>Vergrößerung und Verschiebung zwischen benachbarten Ebenen fitten (aus: die Ebenen unverändert)</translation>
     </message>
     <message>
         <source>No stack open.</source>
-        <translation type="unfinished"></translation>
+        <translation>Kein Stapel geöffnet.</translation>
     </message>
     <message>
         <source>All in focus</source>
-        <translation type="unfinished"></translation>
+        <translation>Durchgehend scharf</translation>
     </message>
     <message>
         <source>Click a pixel of either image for its focus curve.</source>
-        <translation type="unfinished"></translation>
+        <translation>Ein Pixel in einem der beiden Bilder anklicken für seine Fokuskurve.</translation>
     </message>
 </context>
 <context>
@@ -1199,222 +1199,222 @@ Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
     </message>
     <message>
         <source>&amp;Tools</source>
-        <translation type="unfinished"></translation>
+        <translation>&amp;Werkzeuge</translation>
     </message>
     <message>
         <source>&amp;Calibrate Rig...</source>
-        <translation type="unfinished"></translation>
+        <translation>Aufbau &amp;kalibrieren...</translation>
     </message>
     <message>
         <source>Light positions, stage normal, intensities, colour, resolution and stray light, part by part (the calibration wizard)</source>
-        <translation type="unfinished"></translation>
+        <translation>Lichtpositionen, Tischnormale, Intensitäten, Farbe, Auflösung und Streulicht, Teil für Teil (der Kalibrierassistent)</translation>
     </message>
     <message>
         <source>Open &amp;Focus Stack...</source>
-        <translation type="unfinished"></translation>
+        <translation>&amp;Fokusstapel öffnen...</translation>
     </message>
     <message>
         <source>Fuse a focus stack folder (stack.json): the all-in-focus image, the depth map and a pixel&apos;s focus curve</source>
-        <translation type="unfinished"></translation>
+        <translation>Einen Fokusstapel-Ordner (stack.json) fusionieren: das durchgehend scharfe Bild, die Tiefenkarte und die Fokuskurve eines Pixels</translation>
     </message>
     <message>
         <source>Devices</source>
-        <translation type="unfinished"></translation>
+        <translation>Geräte</translation>
     </message>
     <message>
         <source>Stage</source>
-        <translation type="unfinished"></translation>
+        <translation>Tisch</translation>
     </message>
     <message>
         <source>Resume Capture</source>
-        <translation type="unfinished"></translation>
+        <translation>Aufnahme fortsetzen</translation>
     </message>
     <message>
         <source>The capture of this session is incomplete. Resume it now on its rig?</source>
-        <translation type="unfinished"></translation>
+        <translation>Die Aufnahme dieser Sitzung ist unvollständig. Jetzt auf ihrem Aufbau fortsetzen?</translation>
     </message>
     <message>
         <source>Capture done: %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Aufnahme fertig: %1</translation>
     </message>
     <message>
         <source>Capture cancelled; it can be resumed.</source>
-        <translation type="unfinished"></translation>
+        <translation>Aufnahme abgebrochen; sie kann fortgesetzt werden.</translation>
     </message>
     <message>
         <source>Capture failed: %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Aufnahme fehlgeschlagen: %1</translation>
     </message>
     <message>
         <source>A capture is running. Stop it and quit? It can be resumed later.</source>
-        <translation type="unfinished"></translation>
+        <translation>Eine Aufnahme läuft. Anhalten und beenden? Sie kann später fortgesetzt werden.</translation>
     </message>
 </context>
 <context>
     <name>md::studio::StagePanel</name>
     <message>
         <source>Focus: %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Fokus: %1</translation>
     </message>
     <message>
         <source>The devices are in use by the capture.</source>
-        <translation type="unfinished"></translation>
+        <translation>Die Geräte sind von der Aufnahme belegt.</translation>
     </message>
     <message>
         <source>Autofocus is already running.</source>
-        <translation type="unfinished"></translation>
+        <translation>Der Autofokus läuft bereits.</translation>
     </message>
     <message>
         <source>Autofocus needs the rig&apos;s camera and stage connected (Devices panel).</source>
-        <translation type="unfinished"></translation>
+        <translation>Der Autofokus braucht Kamera und Tisch des Aufbaus verbunden (Gerätefenster).</translation>
     </message>
     <message>
         <source>The stage is still moving.</source>
-        <translation type="unfinished"></translation>
+        <translation>Der Tisch fährt noch.</translation>
     </message>
     <message>
         <source>Stopped at %1.</source>
-        <translation type="unfinished"></translation>
+        <translation>Angehalten bei %1.</translation>
     </message>
     <message>
         <source>Error: %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Fehler: %1</translation>
     </message>
     <message>
         <source>no Device panel</source>
-        <translation type="unfinished"></translation>
+        <translation>kein Gerätefenster</translation>
     </message>
     <message>
         <source>in use by the capture</source>
-        <translation type="unfinished"></translation>
+        <translation>von der Aufnahme belegt</translation>
     </message>
     <message>
         <source>not connected</source>
-        <translation type="unfinished"></translation>
+        <translation>nicht verbunden</translation>
     </message>
     <message>
         <source>the rig has no stage</source>
-        <translation type="unfinished"></translation>
+        <translation>der Aufbau hat keinen Tisch</translation>
     </message>
     <message>
         <source>autofocus</source>
-        <translation type="unfinished"></translation>
+        <translation>Autofokus</translation>
     </message>
     <message>
         <source>moving</source>
-        <translation type="unfinished"></translation>
+        <translation>fährt</translation>
     </message>
     <message>
         <source>disconnected</source>
-        <translation type="unfinished"></translation>
+        <translation>getrennt</translation>
     </message>
     <message>
         <source>idle</source>
-        <translation type="unfinished"></translation>
+        <translation>bereit</translation>
     </message>
     <message>
         <source>busy</source>
-        <translation type="unfinished"></translation>
+        <translation>beschäftigt</translation>
     </message>
     <message>
         <source>error</source>
-        <translation type="unfinished"></translation>
+        <translation>Fehler</translation>
     </message>
     <message>
         <source>Z = %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Z = %1</translation>
     </message>
     <message>
         <source>Z = —</source>
-        <translation type="unfinished"></translation>
+        <translation>Z = —</translation>
     </message>
     <message>
         <source>Limits %1 … %2</source>
-        <translation type="unfinished"></translation>
+        <translation>Grenzen %1 … %2</translation>
     </message>
     <message>
         <source>Focus: not measured yet (a frame is grabbed and measured in the devices thread).</source>
-        <translation type="unfinished"></translation>
+        <translation>Fokus: noch nicht gemessen (ein Bild wird im Geräte-Thread aufgenommen und gemessen).</translation>
     </message>
     <message>
         <source>Focus (%1, whole frame): %2 at Z = %3</source>
-        <translation type="unfinished"></translation>
+        <translation>Fokus (%1, ganzes Bild): %2 bei Z = %3</translation>
     </message>
     <message>
         <source>Autofocus: frame %1 of at most %2, Z = %3</source>
-        <translation type="unfinished"></translation>
+        <translation>Autofokus: Bild %1 von höchstens %2, Z = %3</translation>
     </message>
     <message>
         <source>Autofocus searches ±%1 around Z with at most %2 frames and leaves the stage at the focus.</source>
-        <translation type="unfinished"></translation>
+        <translation>Der Autofokus sucht ±%1 um Z mit höchstens %2 Bildern und lässt den Tisch im Fokus stehen.</translation>
     </message>
     <message>
         <source>Best focus at Z = %1 after %2 frames (%3 s; depth of field %4); the stage is there.</source>
-        <translation type="unfinished"></translation>
+        <translation>Bester Fokus bei Z = %1 nach %2 Bildern (%3 s; Schärfentiefe %4); der Tisch steht dort.</translation>
     </message>
     <message>
         <source>Autofocus cancelled after %1 frames, at Z = %2.</source>
-        <translation type="unfinished"></translation>
+        <translation>Autofokus nach %1 Bildern abgebrochen, bei Z = %2.</translation>
     </message>
     <message>
         <source>Autofocus failed: %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Autofokus fehlgeschlagen: %1</translation>
     </message>
     <message>
         <source>Position</source>
-        <translation type="unfinished"></translation>
+        <translation>Position</translation>
     </message>
     <message>
         <source>Move</source>
-        <translation type="unfinished"></translation>
+        <translation>Verfahren</translation>
     </message>
     <message>
         <source>Jog by %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Um %1 verfahren</translation>
     </message>
     <message>
         <source>Go to</source>
-        <translation type="unfinished"></translation>
+        <translation>Anfahren</translation>
     </message>
     <message>
         <source>Go</source>
-        <translation type="unfinished"></translation>
+        <translation>Los</translation>
     </message>
     <message>
         <source>Home</source>
-        <translation type="unfinished"></translation>
+        <translation>Referenzfahrt</translation>
     </message>
     <message>
         <source>Stop</source>
-        <translation type="unfinished"></translation>
+        <translation>Stopp</translation>
     </message>
     <message>
         <source>Speed</source>
-        <translation type="unfinished"></translation>
+        <translation>Geschwindigkeit</translation>
     </message>
     <message>
         <source>Page Up / Page Down: ±1 µm; with Shift ±10 µm, with Ctrl ±100 µm.</source>
-        <translation type="unfinished"></translation>
+        <translation>Bild auf / Bild ab: ±1 µm; mit Umschalt ±10 µm, mit Strg ±100 µm.</translation>
     </message>
     <message>
         <source>Focus</source>
-        <translation type="unfinished"></translation>
+        <translation>Fokus</translation>
     </message>
     <message>
         <source>Measure</source>
-        <translation type="unfinished"></translation>
+        <translation>Messen</translation>
     </message>
     <message>
         <source>after each move</source>
-        <translation type="unfinished"></translation>
+        <translation>nach jeder Bewegung</translation>
     </message>
     <message>
         <source>Autofocus</source>
-        <translation type="unfinished"></translation>
+        <translation>Autofokus</translation>
     </message>
     <message>
         <source>Cancel</source>
-        <translation type="unfinished"></translation>
+        <translation>Abbrechen</translation>
     </message>
 </context>
 <context>
@@ -1861,159 +1861,159 @@ Fehler: Training %6 % (%7 Werte), zurückgehalten %8 % (%9 Werte); ausgelassen: 
     <name>md::widgets::LiveView</name>
     <message>
         <source>%1 mm</source>
-        <translation type="unfinished"></translation>
+        <translation>%1 mm</translation>
     </message>
     <message>
         <source>%1 µm</source>
-        <translation type="unfinished"></translation>
+        <translation>%1 µm</translation>
     </message>
     <message>
         <source>Snapshot saved: %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Schnappschuss gespeichert: %1</translation>
     </message>
     <message>
         <source>Snapshot failed: %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Schnappschuss fehlgeschlagen: %1</translation>
     </message>
     <message>
         <source>No open camera</source>
-        <translation type="unfinished"></translation>
+        <translation>Keine Kamera geöffnet</translation>
     </message>
     <message>
         <source>Streaming from %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Stream von %1</translation>
     </message>
     <message>
         <source>Clipped: %1 %</source>
-        <translation type="unfinished"></translation>
+        <translation>Übersteuert: %1 %</translation>
     </message>
     <message>
         <source>Focus: %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Fokus: %1</translation>
     </message>
     <message>
         <source>Cannot show the frame: %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Das Bild kann nicht gezeigt werden: %1</translation>
     </message>
     <message>
         <source>%1 fps, %2 frames shown</source>
-        <translation type="unfinished"></translation>
+        <translation>%1 fps, %2 Bilder gezeigt</translation>
     </message>
     <message>
         <source>Dropped: %1 by the camera, %2 by the display</source>
-        <translation type="unfinished"></translation>
+        <translation>Verworfen: %1 von der Kamera, %2 von der Anzeige</translation>
     </message>
     <message>
         <source>No frame to save yet</source>
-        <translation type="unfinished"></translation>
+        <translation>Noch kein Bild zum Speichern</translation>
     </message>
     <message>
         <source>OpenCV could not encode %1</source>
-        <translation type="unfinished"></translation>
+        <translation>OpenCV konnte %1 nicht kodieren</translation>
     </message>
     <message>
         <source>Unknown image type &quot;%1&quot;: use .exr, .tif, .tiff or .png</source>
-        <translation type="unfinished"></translation>
+        <translation>Unbekannter Bildtyp „%1“: .exr, .tif, .tiff oder .png verwenden</translation>
     </message>
     <message>
         <source>A snapshot is still being written</source>
-        <translation type="unfinished"></translation>
+        <translation>Ein Schnappschuss wird noch geschrieben</translation>
     </message>
     <message>
         <source>Save Snapshot</source>
-        <translation type="unfinished"></translation>
+        <translation>Schnappschuss speichern</translation>
     </message>
     <message>
         <source>OpenEXR, linear float (*.exr);;TIFF, 16-bit raw counts (*.tif *.tiff);;PNG, 16-bit raw counts (*.png)</source>
-        <translation type="unfinished"></translation>
+        <translation>OpenEXR, linear Float (*.exr);;TIFF, 16-Bit-Rohwerte (*.tif *.tiff);;PNG, 16-Bit-Rohwerte (*.png)</translation>
     </message>
     <message>
         <source>Saving %1 ...</source>
-        <translation type="unfinished"></translation>
+        <translation>%1 wird gespeichert ...</translation>
     </message>
     <message>
         <source>Start</source>
-        <translation type="unfinished"></translation>
+        <translation>Starten</translation>
     </message>
     <message>
         <source>Stop</source>
-        <translation type="unfinished"></translation>
+        <translation>Stopp</translation>
     </message>
     <message>
         <source>Fit</source>
-        <translation type="unfinished"></translation>
+        <translation>Einpassen</translation>
     </message>
     <message>
         <source>1:1</source>
-        <translation type="unfinished"></translation>
+        <translation>1:1</translation>
     </message>
     <message>
         <source>Snapshot...</source>
-        <translation type="unfinished"></translation>
+        <translation>Schnappschuss...</translation>
     </message>
     <message>
         <source>Start the camera&apos;s stream</source>
-        <translation type="unfinished"></translation>
+        <translation>Den Stream der Kamera starten</translation>
     </message>
     <message>
         <source>Stop the camera&apos;s stream</source>
-        <translation type="unfinished"></translation>
+        <translation>Den Stream der Kamera anhalten</translation>
     </message>
     <message>
         <source>Show the whole frame (double-click the picture)</source>
-        <translation type="unfinished"></translation>
+        <translation>Das ganze Bild zeigen (Doppelklick auf das Bild)</translation>
     </message>
     <message>
         <source>One frame pixel per screen pixel</source>
-        <translation type="unfinished"></translation>
+        <translation>Ein Bildpixel je Bildschirmpixel</translation>
     </message>
     <message>
         <source>Save the last raw frame: .exr linear float, .tif/.png 16-bit raw counts</source>
-        <translation type="unfinished"></translation>
+        <translation>Das letzte Rohbild speichern: .exr linear Float, .tif/.png 16-Bit-Rohwerte</translation>
     </message>
     <message>
         <source>Show clipped</source>
-        <translation type="unfinished"></translation>
+        <translation>Übersteuerung zeigen</translation>
     </message>
     <message>
         <source>Paint pixels at the format&apos;s maximum code in magenta</source>
-        <translation type="unfinished"></translation>
+        <translation>Pixel mit dem Höchstwert des Formats magenta einfärben</translation>
     </message>
     <message>
         <source>Tenengrad (Sobel gradient energy)</source>
-        <translation type="unfinished"></translation>
+        <translation>Tenengrad (Sobel-Gradientenenergie)</translation>
     </message>
     <message>
         <source>Variance of the Laplacian</source>
-        <translation type="unfinished"></translation>
+        <translation>Varianz des Laplace-Operators</translation>
     </message>
     <message>
         <source>Focus measure of the dashed region (default: the central quarter)</source>
-        <translation type="unfinished"></translation>
+        <translation>Fokusmaß des gestrichelten Bereichs (Vorgabe: das mittlere Viertel)</translation>
     </message>
     <message>
         <source>Exposure:</source>
-        <translation type="unfinished"></translation>
+        <translation>Belichtung:</translation>
     </message>
     <message>
         <source> µs</source>
-        <translation type="unfinished"></translation>
+        <translation> µs</translation>
     </message>
     <message>
         <source>Gain:</source>
-        <translation type="unfinished"></translation>
+        <translation>Verstärkung:</translation>
     </message>
     <message>
         <source>Last frame</source>
-        <translation type="unfinished"></translation>
+        <translation>Letztes Bild</translation>
     </message>
     <message>
         <source>No frame: open a camera and press Start</source>
-        <translation type="unfinished"></translation>
+        <translation>Kein Bild: eine Kamera öffnen und Starten drücken</translation>
     </message>
     <message>
         <source>Wheel: zoom around the cursor; drag: pan; double-click: fit</source>
-        <translation type="unfinished"></translation>
+        <translation>Mausrad: um den Cursor zoomen; Ziehen: verschieben; Doppelklick: einpassen</translation>
     </message>
 </context>
 <context>
