@@ -453,6 +453,13 @@ void saveSvbrdf(Session& s, const Svbrdf& v) {
     s.writeResultExr("svbrdf/weights_" + std::to_string(k), planes[k], {{"microdome.basis", std::to_string(k)}}, false);
   s.writeResultExr("svbrdf/normals", v.normals, {}, false);
   s.writeResultJson("svbrdf/bases", basesToJson(v.bases));  // last: its presence marks a complete set
+  // Weight maps of a larger K from an earlier fit are not part of this set: removed.
+  std::error_code ec;
+  for (int k = K;; ++k) {
+    const std::filesystem::path stale = s.resultsDir() / "svbrdf" / ("weights_" + std::to_string(k) + ".exr");
+    if (!std::filesystem::exists(stale, ec)) break;
+    std::filesystem::remove(stale, ec);
+  }
 }
 
 }  // namespace md::svbrdf

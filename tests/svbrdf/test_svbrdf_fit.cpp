@@ -827,6 +827,24 @@ TEST(SvbrdfSession, MissingHdrImagesAreAWarning) {
   fs::remove_all(dir);
 }
 
+TEST(SvbrdfSession, SmallerKFitLeavesNoStaleWeightMaps) {
+  // weights_2 and weights_3 of a larger-K fit stayed beside a smaller-K fit
+  Truth t;
+  const fs::path dir = tempDir("stalek");
+  Session s = makeSession(dir, t);
+  FitOptions opt = quickOptions();
+  opt.max_iterations = 1;
+  fitSession(s, opt);  // K = 2
+  const fs::path w1 = s.resultsDir() / "svbrdf" / "weights_1.exr";
+  ASSERT_TRUE(fs::exists(w1));
+  opt.K = 1;
+  fitSession(s, opt);
+  EXPECT_TRUE(fs::exists(s.resultsDir() / "svbrdf" / "weights_0.exr"));
+  EXPECT_FALSE(fs::exists(w1));
+  EXPECT_EQ(loadSvbrdf(s).K(), 1);
+  fs::remove_all(dir);
+}
+
 TEST(SvbrdfSession, UsesThePhotometricStereoNormalsBesideTheShNormals) {
   Truth t;
   const fs::path dir = tempDir("fuse");
