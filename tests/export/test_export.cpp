@@ -19,74 +19,14 @@
 #include "core/session/session.hpp"
 #include "core/util/error.hpp"
 #include "core/util/json_util.hpp"
+#include "export/export_fixture.hpp"
 
 using namespace md;
 using namespace md::exporting;
+using namespace md::test_export;
 namespace fs = std::filesystem;
 
 namespace {
-
-constexpr int W = 20, H = 14;
-constexpr double kPitch = 1.5;
-
-struct TempDir {
-  TempDir() {
-    path = fs::temp_directory_path() / ("md_export_" + std::to_string(::getpid()) + "_" + std::to_string(std::random_device{}()));
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  fs::path path;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-float heightAt(int r, int c) { return float(3.0 * std::sin(0.4 * c) * std::cos(0.3 * r) + 0.1 * r); }
-
-// A session with results written directly: heights (um), normals, PS albedo and, with `fit`, a
-// two-basis fit.
-Session makeSession(const fs::path& dir, bool heights, bool fit) {
-  Rig rig;
-  rig.lights = defaultDomeLayout();
-  rig.camera.width = W;
-  rig.camera.height = H;
-  rig.camera.pixel_pitch_um = kPitch;
-  CapturePlan plan;
-  LightCondition c;
-  c.id = "L000";
-  c.kind = ConditionKind::Point;
-  c.led = 0;
-  plan.conditions.push_back(c);
-  Session s = Session::create(dir, rig, plan);
-  cv::Mat h(H, W, CV_32F), n(H, W, CV_32FC3), a(H, W, CV_32FC3), w0(H, W, CV_32F), w1(H, W, CV_32F);
-  for (int r = 0; r < H; ++r)
-    for (int cc = 0; cc < W; ++cc) {
-      h.at<float>(r, cc) = heightAt(r, cc);
-      cv::Vec3f v(0.02f * float(cc - W / 2), -0.03f * float(r - H / 2), 1.0f);
-      n.at<cv::Vec3f>(r, cc) = v / std::sqrt(v.dot(v));
-      a.at<cv::Vec3f>(r, cc) = cv::Vec3f(100.f + float(cc), 50.f + float(r), 10.f);
-      w0.at<float>(r, cc) = float(cc) / float(W - 1);
-      w1.at<float>(r, cc) = 1.0f - float(cc) / float(W - 1);
-    }
-  if (heights) s.writeResultExr("height_um", h);
-  s.writeResultExr("normals", n);
-  s.writeResultExr("albedo_ps", a);
-  if (fit) {
-    fs::create_directories(s.resultsDir() / "svbrdf");
-    s.writeResultExr("svbrdf/weights_0", w0);
-    s.writeResultExr("svbrdf/weights_1", w1);
-    Json b;
-    b["bases"] = Json::array({Json{{"name", "basis 0"}, {"diffuse_rgb", {200.0, 100.0, 50.0}}},
-                              Json{{"name", "basis 1"}, {"diffuse_rgb", {20.0, 40.0, 80.0}}}});
-    s.writeResultJson("svbrdf/bases", b);
-  }
-  return s;
-}
 
 // ---- small readers ----
 struct Mesh {
