@@ -377,6 +377,8 @@ std::string stlBytes(const Session& s, const Grid& g) {
 void writeObj(const Session& s, const Grid& g, const cv::Mat& texture, const fs::path& out, ExportReport& rep) {
   const fs::path mtl = fs::path(out).replace_extension(".mtl");
   const fs::path png = fs::path(out).replace_extension(".png");
+  if (out == mtl || out == png)
+    throw InputError(out.string(), "", "an OBJ export needs a name that does not end in .mtl or .png (they name its material and texture)");
   checkWritable(mtl);
   checkWritable(png);
   writePng8(png, texture);
@@ -421,6 +423,11 @@ void writeObj(const Session& s, const Grid& g, const cv::Mat& texture, const fs:
 int basisCount(const Session& s) {
   int k = 0;
   while (s.hasResult(weightsFile(k).string())) ++k;
+  // bases.json says how many bases the fit has (weight maps beyond it are not the fit's)
+  if (k > 0 && s.hasResult("svbrdf/bases.json")) {
+    const Json doc = s.readResultJson("svbrdf/bases");
+    if (doc.contains("bases") && doc["bases"].is_array()) k = std::min(k, int(doc["bases"].size()));
+  }
   return k;
 }
 

@@ -163,7 +163,7 @@ float yOf(int r) { return float((H * 0.5 - r - 0.5) * kPitch); }
 
 TEST(ExportMaps, ExrHeightNormalsWeightsCarryValuesAndMetadata) {
   TempDir t;
-  const Session s = makeSession(t.path / "S", true, true);
+  Session s = makeSession(t.path / "S", true, true);
   ExportOptions o;
   o.format = Format::Exr;
   o.map = MapKind::Height;
@@ -185,6 +185,10 @@ TEST(ExportMaps, ExrHeightNormalsWeightsCarryValuesAndMetadata) {
   const auto rep = exportSession(s, t.path / "w.exr", o);
   ASSERT_EQ(rep.files.size(), 2u);
   EXPECT_EQ(cv::norm(readExr(t.path / "w_1.exr"), s.readResultExr("svbrdf/weights_1"), cv::NORM_INF), 0.0);
+  // a weight map beyond the fit's K (bases.json) is not exported
+  s.writeResultExr("svbrdf/weights_2", s.readResultExr("svbrdf/weights_0"));
+  EXPECT_EQ(basisCount(s), 2);
+  EXPECT_EQ(exportSession(s, t.path / "v.exr", o).files.size(), 2u);
   o.basis = 0;
   exportSession(s, t.path / "w0.exr", o);
   EXPECT_EQ(cv::norm(readExr(t.path / "w0.exr"), s.readResultExr("svbrdf/weights_0"), cv::NORM_INF), 0.0);
@@ -341,6 +345,7 @@ TEST(ExportMeshes, ObjWithMtlAndTexture) {
   const std::string mtl = slurp(t.path / "m.mtl");
   EXPECT_NE(mtl.find("newmtl " + ob.usemtl), std::string::npos);
   EXPECT_NE(mtl.find("map_Kd m.png"), std::string::npos);
+  EXPECT_THROW(exportSession(s, t.path / "m.png", o), InputError);
   const cv::Mat tex = readImageAnyDepth(t.path / "m.png");
   EXPECT_EQ(tex.size(), cv::Size(W, H));
   EXPECT_EQ(tex.channels(), 3);
