@@ -149,6 +149,7 @@ if(MICRODOME_BUILD_GUI)
 endif()
 if(NOT MICRODOME_ONLY)
   add_subdirectory(app)
+  include(cmake/Packaging.cmake)  # install rules for the desktop, the man page; CPack's .deb
 endif()
 if(MICRODOME_BUILD_TESTS)
   add_subdirectory(tests)
