@@ -54,6 +54,31 @@ struct SessionProblem {
   std::string reason;
 };
 
+// An advisory lock on a session for one writing step (docs/session-format.md, ".lock"): flock(2)
+// LOCK_EX on SESSION/.lock, which names the holder (pid, step, host, UTC time) while it is held.
+// Released when the object is destroyed, and by the kernel when the holding process dies, so the
+// lock file of a dead process never blocks. Move-only.
+class SessionLock {
+public:
+  SessionLock() = default;
+  SessionLock(SessionLock&& o) noexcept;
+  SessionLock& operator=(SessionLock&& o) noexcept;
+  SessionLock(const SessionLock&) = delete;
+  SessionLock& operator=(const SessionLock&) = delete;
+  ~SessionLock();
+
+  // Takes the lock on `dir` for `step` without waiting. A lock held elsewhere (another process,
+  // or another lock object in this one) is refused with an IoError naming its holder:
+  // "session is being written by `fit` (pid 1234 on host, since 2026-01-01T00:00:00Z)".
+  static SessionLock acquire(const std::filesystem::path& dir, const std::string& step);
+
+  bool held() const { return fd_ >= 0; }
+  void release();
+
+private:
+  int fd_ = -1;
+};
+
 class Session {
 public:
   enum class Mode { ReadWrite, ReadOnly };
@@ -124,6 +149,10 @@ public:
   void writeResultJson(const std::string& name, const Json& doc);
   Json readResultJson(const std::string& name) const;
   bool hasResult(const std::string& fileName) const;  // e.g. "normals.exr"
+
+  // Takes the session lock for a writing step (SessionLock::acquire); refused on a read-only session.
+  // Keep the returned object alive for the whole step.
+  SessionLock lockForWriting(const std::string& step) const;
 
   Journal& journal() { return journal_; }
   const Journal& journal() const { return journal_; }

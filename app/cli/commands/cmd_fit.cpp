@@ -68,6 +68,7 @@ int runFit(const std::vector<std::string>& argv) {
                   "normal-prior-deg", "normal-prior-spread", "k-sweep", "k-small", "cast-shadows", "shadow-ratio", "shadow-ratio-horizon", "resume", "quiet", "paper"});
   if (args.positional().size() != 1) throw UsageError("expected one session folder");
   Session s = Session::open(args.positional()[0]);
+  const SessionLock lock = s.lockForWriting("fit");  // a second writer is refused (exit 4)
   // A resume starts from the options the fit was started with (fit.json); a flag that changes the
   // result is refused there (fitSession names it).
   svbrdf::FitOptions o = args.has("resume") ? svbrdf::recordedFitOptions(s) : svbrdf::FitOptions{};

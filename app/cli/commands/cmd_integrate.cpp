@@ -19,6 +19,7 @@ int runIntegrate(const std::vector<std::string>& argv) {
   args.allowOnly({"method", "from", "no-mask", "quiet", "bni-k", "bni-iterations", "cg-iterations"});
   if (args.positional().size() != 1) throw UsageError("expected exactly one session folder");
   Session s = Session::open(args.positional()[0]);
+  const SessionLock lock = s.lockForWriting("integrate");  // a second writer is refused (exit 4)
   height::SessionIntegrateOptions o;
   o.method = height::parseMethod(args.get("method", "dct"));
   const std::string from = args.get("from", "results");

@@ -20,6 +20,7 @@ int runNormals(const std::vector<std::string>& argv) {
                   "dark-fraction", "bright-fraction", "near-field-passes", "ring-weight", "shadows"});
   if (args.positional().size() != 1) throw UsageError("expected exactly one session folder");
   Session s = Session::open(args.positional()[0]);
+  const SessionLock lock = s.lockForWriting("normals");  // a second writer is refused (exit 4)
   normals::SessionNormalsOptions o;
   if (args.has("method")) o.method = normals::parseMethod(args.get("method"));
   o.sh.hole_correction = !args.has("no-hole-correction");
