@@ -1,5 +1,5 @@
 #pragma once
-// Exports of a session's results for other tools (issue 25 section 5): maps (OpenEXR float, 16-bit
+// Exports of a session's results for other tools: maps (OpenEXR float, 16-bit
 // PNG or TIFF with a JSON sidecar) and meshes in µm at true scale (binary PLY, binary STL, OBJ with
 // MTL and texture). Reads only results/ through md::Session; writes atomically.
 #include <cstdint>

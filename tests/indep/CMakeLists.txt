@@ -1,4 +1,4 @@
-# The independent test renderer (issue 24): written apart from core/sim and sharing no code with any
+# The independent test renderer: written apart from core/sim and sharing no code with any
 # of MicroDome (standard library and OpenCV only). md-indep-render writes DiLiGenT / .lp captures;
 # md-indep-score scores a session made from one against the renderer's truth (it reads the
 # session's EXR maps with core/image). Tests: the renderer's physics, and a small

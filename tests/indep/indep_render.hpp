@@ -1,6 +1,6 @@
 #pragma once
 // A second, independent multi-light renderer for testing MicroDome on data that is not its own
-// simulator's (issue 24). Written apart from core/sim and sharing no code with it, nor with any
+// simulator's. Written apart from core/sim and sharing no code with it, nor with any
 // other part of MicroDome: it uses only the C++ standard library and OpenCV (images, text, PNG).
 //
 // Surfaces are height fields (micrometres over a pixel grid, orthographic camera looking down -z);

@@ -1,4 +1,4 @@
-// The small version of the independent test set (issue 24): samples rendered by tests/indep (not by
+// The small version of the independent test set: samples rendered by tests/indep (not by
 // core/sim), imported as DiLiGenT, processed by the standard commands (normals --method ps, fit,
 // evaluate) and scored by md-indep-score against the renderer's own truth. The bounds are the
 // figures measured at these sizes with a margin (docs/benchmarks.md has the full set's).

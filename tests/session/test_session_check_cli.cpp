@@ -1,6 +1,5 @@
-// `microdome session check` on a capture or simulation that stopped part way (issue 26): it was
-// called "consistent" at 67 of 447 images; it is now reported as incomplete, with the count and the
-// first missing image, and `--complete` makes that an error (exit 3).
+// `microdome session check` on a capture or simulation that stopped part way: reported as
+// incomplete, with the count and the first missing image; `--complete` makes that an error (exit 3).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 

@@ -1,4 +1,4 @@
-// The session lock (issue 26, "No lock on a session"): one writer at a time, the holder named in the
+// The session lock: one writer at a time, the holder named in the
 // refusal, and a lock file left by a killed process never blocks (flock dies with its process).
 #include <gtest/gtest.h>
 #include <signal.h>

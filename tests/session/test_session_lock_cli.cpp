@@ -1,4 +1,4 @@
-// `microdome integrate` on a session another writer holds (issue 26): refused, exit 4, the holder named.
+// `microdome integrate` on a session another writer holds: refused, exit 4, the holder named.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>

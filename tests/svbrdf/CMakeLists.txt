@@ -15,7 +15,7 @@ if(TARGET microdome_core_sim AND TARGET microdome_core_normals AND TARGET microd
     LIBS microdome_core_svbrdf microdome_core_relight microdome_core_sim microdome_core_normals microdome_core_session microdome_core_image
     TIMEOUT 600)
 endif()
-# fit, render and simulate refusing bad requests through the CLI (issue 26)
+# fit, render and simulate refusing bad requests through the CLI
 microdome_add_test(NAME test_fit_cli SOURCES test_fit_cli.cpp
   LIBS microdome_core_util opencv_imgcodecs LABELS cli TIMEOUT 300)
 add_dependencies(test_fit_cli microdome)
