@@ -138,6 +138,9 @@ RigTruth makeRigTruth(const Rig& nominal, const RigPerturbation& p) {
   if (p.numerical_aperture > 0)
     for (int k = 0; k < 3; ++k)
       t.psf_sigma_px[size_t(k)] = 0.21 * p.wavelength_nm[size_t(k)] * 1e-3 / p.numerical_aperture / nominal.camera.pixel_pitch_um;
+  if (p.numerical_aperture > 0)
+    for (int k = 0; k < 3; ++k)
+      t.psf_kernels[size_t(k)] = airyKernel(p.numerical_aperture, p.wavelength_nm[size_t(k)], nominal.camera.pixel_pitch_um);
   t.colour_matrix = p.colour_mixing ? defaultCameraColourMatrix() : Eigen::Matrix3d::Identity();
   t.vignetting = p.vignetting;
   return t;
@@ -299,9 +302,7 @@ cv::Mat applyPsf(const cv::Mat& image, const RigTruth& truth) {
   std::vector<cv::Mat> ch;
   cv::split(image, ch);
   for (int k = 0; k < 3; ++k) {
-    const cv::Mat ker = airyKernel(truth.perturbation.numerical_aperture, truth.perturbation.wavelength_nm[size_t(k)],
-                                   truth.nominal.camera.pixel_pitch_um);
-    cv::filter2D(ch[size_t(k)], ch[size_t(k)], CV_32F, ker, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
+    cv::filter2D(ch[size_t(k)], ch[size_t(k)], CV_32F, truth.psf_kernels[size_t(k)], cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
     cv::max(ch[size_t(k)], 0.0, ch[size_t(k)]);
   }
   cv::Mat out;
@@ -326,16 +327,19 @@ double vignettingFactor(const RigTruth& truth, double col, double row, int w, in
 void applyCameraResponse(cv::Mat& img, const RigTruth& truth) {
   if (!truth.perturbed()) return;
   CV_Assert(img.type() == CV_32FC3);
-  const Eigen::Matrix3f M = truth.colour_matrix.cast<float>();
+  cv::Matx33f M;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) M(r, c) = float(truth.colour_matrix(r, c));
+  cv::transform(img, img, M);
+  if (truth.vignetting <= 0) return;
+  cv::Mat v(img.size(), CV_32F);
   for (int r = 0; r < img.rows; ++r) {
-    auto* p = img.ptr<cv::Vec3f>(r);
-    for (int c = 0; c < img.cols; ++c) {
-      const float v = float(vignettingFactor(truth, c, r, img.cols, img.rows));
-      const Eigen::Vector3f x(p[c][0], p[c][1], p[c][2]);
-      const Eigen::Vector3f y = M * x * v;
-      p[c] = cv::Vec3f(y.x(), y.y(), y.z());
-    }
+    float* p = v.ptr<float>(r);
+    for (int c = 0; c < img.cols; ++c) p[c] = float(vignettingFactor(truth, c, r, img.cols, img.rows));
   }
+  cv::Mat v3;
+  cv::merge(std::vector<cv::Mat>{v, v, v}, v3);
+  cv::multiply(img, v3, img);
 }
 
 }  // namespace md::sim

@@ -53,6 +53,7 @@ struct RigTruth {
   std::array<double, 3> psf_sigma_px{0, 0, 0};  // per channel: the Gaussian nearest the Airy core (0.21 λ/NA), in pixels
   Eigen::Matrix3d colour_matrix = Eigen::Matrix3d::Identity();  // camera RGB = M · linear sRGB
   double vignetting = 0;
+  std::array<cv::Mat, 3> psf_kernels;  // airyKernel per channel (empty without a PSF), made once by makeRigTruth
 
   bool perturbed() const { return perturbation.enabled(); }
   Json toJson() const;  // ground_truth/rig_truth.json (lights in both frames, errors against nominal)
