@@ -1,5 +1,6 @@
-// Layering contract: core/ is the science and the data model. It must never include a Qt GUI
-// header (QtWidgets, QtGui, QtOpenGL...) nor VTK, and its CMake areas must not link them.
+// Layering contract (docs/architecture.md): core/ is the science and the data model and includes
+// no Qt and no VTK; devices/ uses QtCore and QtSerialPort but no Qt Widgets/Gui/OpenGL and no VTK;
+// widgets/ never reaches into app/. Their CMake areas must not link what their sources may not use.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -7,6 +8,7 @@
 #include <regex>
 #include <string>
 #include <unistd.h>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -26,6 +28,68 @@ std::vector<std::string> offendingIncludes(const fs::path& root) {
       ++n;
       if (std::regex_search(line, bad)) out.push_back(e.path().string() + ":" + std::to_string(n) + ": " + line);
     }
+  }
+  return out;
+}
+
+// Every #include line of the sources under `root` whose header `isBad` refuses.
+template <class Pred>
+std::vector<std::string> includesWhere(const fs::path& root, Pred isBad) {
+  const std::regex inc(R"(^\s*#\s*include\s*[<"]([^">]+)[">])");
+  std::vector<std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(root)) {
+    if (!e.is_regular_file()) continue;
+    const auto ext = e.path().extension().string();
+    if (ext != ".hpp" && ext != ".cpp" && ext != ".h" && ext != ".in") continue;
+    std::ifstream in(e.path());
+    std::string line;
+    int n = 0;
+    std::smatch m;
+    while (std::getline(in, line)) {
+      ++n;
+      if (std::regex_search(line, m, inc) && isBad(m[1].str()))
+        out.push_back(e.path().string() + ":" + std::to_string(n) + ": " + line);
+    }
+  }
+  return out;
+}
+
+// Qt modules a device driver must not use: their headers are GUI.
+const char* const kQtGuiModules[] = {"QtWidgets", "QtGui", "QtOpenGL", "QtOpenGLWidgets", "QtQuick", "QtQml"};
+
+// A header of Qt Widgets, Qt Gui or OpenGL ("QWidget", "QtWidgets/QLabel", "QImage"), or of VTK.
+bool isGuiOrVtkHeader(const std::string& h) {
+  if (h.rfind("vtk", 0) == 0 || h.rfind("QVTK", 0) == 0) return true;
+  for (const char* mod : kQtGuiModules) {
+    if (h.rfind(std::string(mod) + "/", 0) == 0 || h == mod) return true;
+    // A bare class header ("QWidget") lives in its module's folder under the Qt include root.
+    const std::string root = MICRODOME_QT_INCLUDE_ROOT;
+    if (!root.empty() && h.find('/') == std::string::npos && h.size() > 1 && h[0] == 'Q' &&
+        fs::exists(fs::path(root) / mod / h))
+      return true;
+  }
+  // Without the Qt headers at hand, the widget classes every GUI uses.
+  static const std::regex known(R"(^(QWidget|QApplication|QMainWindow|QDialog|QLabel|QPushButton|QImage|QPixmap|QPainter|QGuiApplication|QOpenGL\w*)(\.h)?$)");
+  return std::regex_match(h, known);
+}
+
+bool isAppHeader(const std::string& h) { return h.rfind("app/", 0) == 0 || h.find("/app/") != std::string::npos; }
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string all;
+  for (const auto& b : v) all += b + "\n";
+  return all;
+}
+
+// The CMakeLists.txt files under `root` whose text matches `bad`.
+std::vector<std::string> cmakeFilesMatching(const fs::path& root, const std::regex& bad) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(root)) {
+    if (e.path().filename() != "CMakeLists.txt") continue;
+    std::ifstream in(e.path());
+    std::string text((std::istreambuf_iterator<char>(in)), {});
+    std::smatch m;
+    if (std::regex_search(text, m, bad)) out.push_back(e.path().string() + ": " + m[0].str());
   }
   return out;
 }
@@ -61,4 +125,46 @@ TEST(Layering, CoreCMakeLinksNoQtOrVtk) {
     std::string text((std::istreambuf_iterator<char>(in)), {});
     EXPECT_FALSE(std::regex_search(text, bad)) << e.path() << " links Qt or VTK";
   }
+}
+
+TEST(Layering, DevicesIncludeNoQtWidgetsOrVtkHeader) {
+  const fs::path devices = fs::path(MICRODOME_SOURCE_DIR) / "devices";
+  ASSERT_TRUE(fs::is_directory(devices));
+  const auto bad = includesWhere(devices, isGuiOrVtkHeader);
+  EXPECT_TRUE(bad.empty()) << "devices/ must not include Qt Widgets/Gui or VTK headers:\n" << joined(bad);
+}
+
+TEST(Layering, DevicesCMakeLinksNoQtWidgetsOrVtk) {
+  const fs::path devices = fs::path(MICRODOME_SOURCE_DIR) / "devices";
+  const auto bad = cmakeFilesMatching(
+      devices, std::regex(R"((Qt6?::(Widgets|Gui|OpenGL|OpenGLWidgets)\b|VTK::|\$\{VTK_LIBRARIES\}|microdome_widgets))"));
+  EXPECT_TRUE(bad.empty()) << "devices/ must not link Qt Widgets/Gui or VTK:\n" << joined(bad);
+}
+
+TEST(Layering, WidgetsUseNothingFromApp) {
+  const fs::path widgets = fs::path(MICRODOME_SOURCE_DIR) / "widgets";
+  ASSERT_TRUE(fs::is_directory(widgets));
+  const auto bad = includesWhere(widgets, isAppHeader);
+  EXPECT_TRUE(bad.empty()) << "widgets/ must not include app/ headers:\n" << joined(bad);
+  const auto links = cmakeFilesMatching(widgets, std::regex(R"(\bmicrodome_studio\b|\bmicrodome-studio\b|app/)"));
+  EXPECT_TRUE(links.empty()) << "widgets/ must not link the app's targets:\n" << joined(links);
+}
+
+TEST(Layering, DeviceAndWidgetDetectorsCatchOffendingHeaders) {
+  // The checks above must be able to fail: a device source with Widgets, Gui and VTK headers, and a
+  // widget source with an app header.
+  const fs::path tmp = fs::temp_directory_path() / ("md_layering_dev_" + std::to_string(::getpid()));
+  fs::create_directories(tmp / "devices");
+  fs::create_directories(tmp / "widgets");
+  std::ofstream(tmp / "devices" / "d.cpp") << "#include <QWidget>\n#include <QtGui/QImage>\n#include <vtkActor.h>\n"
+                                              "#include <QTimer>\n#include <QSerialPort>\n#include <QString>\n";
+  std::ofstream(tmp / "devices" / "CMakeLists.txt") << "target_link_libraries(x Qt6::Core Qt6::Widgets)\n";
+  std::ofstream(tmp / "widgets" / "w.cpp") << "#include \"app/studio/main_window.hpp\"\n#include \"core/util/log.hpp\"\n";
+  const auto dev = includesWhere(tmp / "devices", isGuiOrVtkHeader);
+  const auto devLinks = cmakeFilesMatching(tmp / "devices", std::regex(R"(Qt6?::(Widgets|Gui)\b)"));
+  const auto wid = includesWhere(tmp / "widgets", isAppHeader);
+  fs::remove_all(tmp);
+  EXPECT_EQ(dev.size(), 3u) << joined(dev);
+  EXPECT_EQ(devLinks.size(), 1u);
+  EXPECT_EQ(wid.size(), 1u) << joined(wid);
 }
