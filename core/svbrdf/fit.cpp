@@ -2419,7 +2419,9 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
   features_.release();
 
   LutSet luts;
-  State kept = st;  // last kept state (what is on disk)
+  // The last kept state (what is on disk): its own copy of the maps, since each pass updates st's
+  // weights and normals in place and a discarded pass must leave the kept ones as they were.
+  State kept{st.bases, st.W.clone(), st.N.clone()};
   bool haveKept = false;
   double prevCv = 1e300;
   if (in_.resume_state && !in_.resumed_iterations.empty()) {

@@ -990,6 +990,60 @@ TEST(SvbrdfSession, ResumedFitEqualsTheUninterruptedFit) {
   fs::remove_all(b);
 }
 
+// A fit killed right after its last kept iteration (the next one's CV error rises) and resumed
+// ends with the uninterrupted fit's result: the resumed run's discarded iteration leaves the saved
+// state alone (it overwrote the weights and normals in place).
+TEST(SvbrdfSession, ResumeAfterTheLastKeptIterationKeepsItsResult) {
+  Truth t;
+  FitOptions opt = quickOptions();
+  opt.max_iterations = 8;
+  opt.normal_prior_deg = 0;
+  auto start = [&](const fs::path& dir) {
+    Session s = Session::create(dir, t.rig, pointPlan(t.rig.lights.size()), {{"name", "svbrdf test"}});
+    auto src = makeSyntheticSource(t.rig, t.bases, t.w, t.n, 0.05, 3);
+    for (int l = 0; l < src->lightCount(); ++l) {
+      HdrInfo info;
+      info.condition = src->condition(l);
+      info.exposures_us = {1000};
+      s.writeHdr(info, src->read(l, cv::Rect(0, 0, kSize, kSize)), false);
+    }
+    s.writeResultExr("normals_sh", perturbNormals(t.n, 2.0, 9));
+    return s;
+  };
+  const fs::path a = tempDir("resume_last_a"), b = tempDir("resume_last_b");
+  Session sa = start(a);
+  const FitResult whole = fitSession(sa, opt);
+  ASSERT_FALSE(whole.report.iterations.back().kept) << "the setup must stop on a rising CV error";
+  const size_t keptCount = whole.report.iterations.size() - 1;
+  {
+    Session sb = start(b);
+    CancelToken cancel;
+    auto progress = [&](double, const std::string&) {
+      if (fs::exists(b / "results/svbrdf/fit.json") &&
+          Session::open(b).readResultJson("svbrdf/fit")["iterations"].size() == keptCount)
+        cancel.cancel();
+    };
+    EXPECT_THROW(fitSession(sb, opt, progress, &cancel), Cancelled);
+  }
+  Session sb = Session::open(b);
+  ASSERT_EQ(sb.readResultJson("svbrdf/fit")["iterations"].size(), keptCount);
+  FitOptions ro = opt;
+  ro.resume = true;
+  const FitResult resumed = fitSession(sb, ro);
+  ASSERT_EQ(resumed.report.iterations.size(), whole.report.iterations.size());
+  EXPECT_FALSE(resumed.report.iterations.back().kept);
+  EXPECT_EQ(resumed.report.stopped_because, whole.report.stopped_because);
+  EXPECT_EQ(basesToJson(resumed.svbrdf.bases).dump(), basesToJson(whole.svbrdf.bases).dump());
+  EXPECT_EQ(cv::norm(resumed.svbrdf.weights, whole.svbrdf.weights, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(resumed.svbrdf.normals, whole.svbrdf.normals, cv::NORM_INF), 0.0);
+  // and what is on disk is the uninterrupted fit's
+  const Svbrdf onDisk = loadSvbrdf(sb), wholeOnDisk = loadSvbrdf(sa);
+  EXPECT_EQ(cv::norm(onDisk.weights, wholeOnDisk.weights, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(onDisk.normals, wholeOnDisk.normals, cv::NORM_INF), 0.0);
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
 // fit.json's record of the options gives back every option it records; a member of the wrong type
 // or value is named; a missing member (an older record) is the default.
 TEST(SvbrdfFitOptions, RecordRoundTripsAndNamesBadMembers) {
