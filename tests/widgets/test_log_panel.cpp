@@ -1,5 +1,7 @@
 // The log panel shows messages from every module, including ones logged on worker threads (they
 // are queued onto the GUI thread), and filters by level.
+#include <QHeaderView>
+#include <QTableView>
 #include <thread>
 
 #include "core/util/log.hpp"
@@ -85,6 +87,27 @@ TEST(LogModelTest, DropsOldestBeyondCapacity) {
   ASSERT_EQ(m.rowCount(), 3);
   EXPECT_EQ(m.entry(0).message, QStringLiteral("2"));
   EXPECT_EQ(m.entry(2).message, QStringLiteral("4"));
+}
+
+// The Level column shows its whole word beside the icon (it was elided to "E…"), in a panel as
+// narrow as a dock and with messages far longer than the panel.
+TEST_F(LogPanelTest, LevelColumnShowsTheWholeWord) {
+  LogPanel panel;
+  panel.resize(420, 200);
+  panel.show();
+  md::log::info("studio", "started");
+  md::log::warning("fit", std::string(400, 'w'));
+  md::log::error("studio", "Fit failed: " + std::string(300, 'e'));
+  ASSERT_TRUE(waitUntil([&] { return panel.model()->rowCount() == 3; }));
+  QCoreApplication::processEvents();
+  QTableView* t = panel.table();
+  const QFontMetrics fm(t->font());
+  int needed = 0;
+  for (int r = 0; r < 3; ++r)
+    needed = std::max(needed, fm.horizontalAdvance(panel.model()->index(r, LogModel::LevelColumn).data().toString()));
+  const int icon = t->style()->pixelMetric(QStyle::PM_SmallIconSize);
+  EXPECT_GE(t->columnWidth(LogModel::LevelColumn), needed + icon) << "text " << needed << " px, icon " << icon << " px";
+  EXPECT_GE(t->columnWidth(LogModel::LevelColumn), fm.horizontalAdvance(QStringLiteral("Warning")) + icon);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <QTableView>
 #include <QToolButton>
 #include <QVBoxLayout>
+#include <algorithm>
 
 namespace md::widgets {
 
@@ -135,7 +136,8 @@ LogPanel::LogPanel(QWidget* parent) : QWidget(parent) {
   table_->verticalHeader()->setDefaultSectionSize(table_->fontMetrics().height() + 4);
   table_->horizontalHeader()->setStretchLastSection(true);
   table_->horizontalHeader()->setSectionResizeMode(LogModel::TimeColumn, QHeaderView::ResizeToContents);
-  table_->horizontalHeader()->setSectionResizeMode(LogModel::LevelColumn, QHeaderView::ResizeToContents);
+  // the Level column is as wide as its longest word beside the icon (set in retranslate())
+  table_->horizontalHeader()->setSectionResizeMode(LogModel::LevelColumn, QHeaderView::Fixed);
   table_->horizontalHeader()->setSectionResizeMode(LogModel::ModuleColumn, QHeaderView::ResizeToContents);
   table_->setObjectName(QStringLiteral("logTable"));
 
@@ -214,6 +216,13 @@ void LogPanel::retranslate() {
   levelCombo_->setItemText(2, tr("Warnings and errors"));
   levelCombo_->setItemText(3, tr("Errors only"));
   search_->setPlaceholderText(tr("Filter by module or text"));
+  const QFontMetrics fm(table_->font());
+  int text = QFontMetrics(table_->horizontalHeader()->font()).horizontalAdvance(LogPanel::tr("Level"));
+  for (auto l : {md::log::Level::Debug, md::log::Level::Info, md::log::Level::Warning, md::log::Level::Error})
+    text = std::max(text, fm.horizontalAdvance(levelText(l)));
+  const int icon = table_->style()->pixelMetric(QStyle::PM_SmallIconSize, nullptr, table_);
+  const int margin = table_->style()->pixelMetric(QStyle::PM_FocusFrameHMargin, nullptr, table_) + 1;
+  table_->horizontalHeader()->resizeSection(LogModel::LevelColumn, text + icon + 4 * margin + 8);
   updateCounts();
 }
 

@@ -72,6 +72,7 @@ public:
   ~LogPanel() override;
 
   LogModel* model() const { return model_; }
+  QTableView* table() const { return table_; }
   LogFilterModel* filterModel() const { return filter_; }
   int warningCount() const { return warnings_; }
   int errorCount() const { return errors_; }
