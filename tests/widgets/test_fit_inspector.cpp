@@ -42,12 +42,16 @@ struct Sessions {
     fo.K = 2;
     fo.max_iterations = 1;
     md::svbrdf::fitSession(s, fo);
-    // K was set here, so fit.json has no K sweep: the record of one (as an automatic K writes it,
-    // K = 2 chosen) is added for the Convergence tab; the sweep itself is tested in tests/svbrdf.
+    // K was set here, so fit.json has no K sweep: the record of one (as an automatic K writes it)
+    // is added for the Convergence tab: the CV curve is lowest at K = 1, and the small-material
+    // check added the second basis (K = 2); the sweep itself is tested in tests/svbrdf.
     md::Json fj = s.readResultJson("svbrdf/fit");
-    fj["k_selection"] = md::Json::array({{{"K", 1}, {"cv_error", 3.0e4}, {"start", "k-means"}},
+    fj["k_selection"] = md::Json::array({{{"K", 1}, {"cv_error", 1.1e4}, {"start", "k-means"}},
                                          {{"K", 2}, {"cv_error", 1.2e4}, {"start", "k-means"}},
-                                         {{"K", 3}, {"cv_error", 1.1e4}, {"start", "split of K-1"}}});
+                                         {{"K", 3}, {"cv_error", 3.0e4}, {"start", "split of K-1"}}});
+    fj["k_small_materials"] = md::Json::array({{{"K", 2}, {"share", 0.04}, {"error_before", 0.35},
+                                                {"error_after", 0.12}, {"cv_before", 1.1e4}, {"cv_after", 1.2e4},
+                                                {"accepted", true}}});
     s.writeResultJson("svbrdf/fit", fj);
   }
 };
@@ -84,12 +88,22 @@ TEST_F(FitInspectorTest, ShowsTheBasesAndInspectsAPixel) {
   ASSERT_TRUE(waitUntil([&] { return w.ndfChart()->framesRendered() > 0; }));
   EXPECT_GT(md::test::distinctColors(w.ndfChart()->grabFrame()), 20) << "the NDF chart is blank";
 
-  // Convergence: the kept iteration's three errors, and the K sweep with the chosen K marked
+  // Convergence: the kept iteration's three errors, and the K sweep with cross-validation's K and
+  // the fit's K (from the small-material check) marked
   ASSERT_EQ(w.iterationChart()->seriesCount(), 3);
   for (int i = 0; i < 3; ++i) EXPECT_EQ(w.iterationChart()->seriesPoints(i), 1) << i;
-  ASSERT_EQ(w.kChart()->seriesCount(), 2);
+  ASSERT_EQ(w.kChart()->seriesCount(), 3);
   EXPECT_EQ(w.kChart()->seriesPoints(0), 3);
   EXPECT_EQ(w.kChart()->seriesPoints(1), 1);
+  EXPECT_EQ(w.kChart()->seriesPoints(2), 1);
+  // the caption says where the curve is lowest and that the small-material check gave K = 2
+  const QString conv = w.convergenceText();
+  EXPECT_TRUE(conv.contains(QStringLiteral("lowest at K = 1"))) << conv.toStdString();
+  EXPECT_TRUE(conv.contains(QStringLiteral("cross-validation chose K = 1"))) << conv.toStdString();
+  EXPECT_TRUE(conv.contains(QStringLiteral("small-material check added 1 basis"))) << conv.toStdString();
+  EXPECT_TRUE(conv.contains(QStringLiteral("K = 2 for a material on ") + w.locale().toString(4.0, 'f', 1) +
+                            QStringLiteral(" % of the pixels"))) << conv.toStdString();
+  EXPECT_FALSE(conv.contains(QStringLiteral("K = 2 chosen by cross-validation"))) << conv.toStdString();
   // room above the highest point for the legend, integer ticks with half a step to spare
   EXPECT_GT(w.kChart()->chart()->GetAxis(vtkAxis::LEFT)->GetMaximum(), 3.0e4 + 0.3 * (3.0e4 - 1.1e4));
   EXPECT_DOUBLE_EQ(w.kChart()->chart()->GetAxis(vtkAxis::BOTTOM)->GetMinimum(), 0.5);
@@ -185,7 +199,9 @@ TEST_F(FitInspectorTest, ASessionWithoutAFitIsExplained) {
   EXPECT_FALSE(w.hasFit());
   EXPECT_EQ(failed.count(), 0);
   EXPECT_TRUE(w.statusText().contains(QStringLiteral("no SVBRDF fit yet"))) << w.statusText().toStdString();
-  EXPECT_TRUE(w.statusText().contains(QStringLiteral("microdome fit")));
+  // the studio's way to fit, not the command line's
+  EXPECT_TRUE(w.statusText().contains(QStringLiteral("Process ▸ Fit SVBRDF"))) << w.statusText().toStdString();
+  EXPECT_FALSE(w.statusText().contains(QStringLiteral("microdome fit"))) << w.statusText().toStdString();
   w.inspectPixel(1, 1);  // nothing to inspect: ignored
   EXPECT_FALSE(w.isBusy());
   EXPECT_EQ(w.inspection(), nullptr);

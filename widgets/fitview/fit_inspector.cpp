@@ -1,6 +1,7 @@
 #include "widgets/fitview/fit_inspector.hpp"
 
 #include <QCheckBox>
+#include <QLocale>
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFormLayout>
@@ -245,6 +246,7 @@ int FitInspector::basisCount() const { return inspector_ ? inspector_->fit().K()
 
 QString FitInspector::statusText() const { return status_->text(); }
 QString FitInspector::pixelText() const { return pixelInfo_->text(); }
+QString FitInspector::convergenceText() const { return convergenceInfo_->text(); }
 
 cv::Mat FitInspector::weightMap(int k) const {
   if (!inspector_ || k < 0 || k >= inspector_->fit().K()) return {};
@@ -456,18 +458,59 @@ void FitInspector::fillConvergence() {
     notes << tr("%n kept iteration(s)", "", static_cast<int>(it.size()));
   }
   if (rep.is_object() && rep.contains("k_selection") && rep["k_selection"].is_array() && !rep["k_selection"].empty()) {
-    std::vector<double> k, err, kc, errc;
+    // fit.json's K choice: the sweep's CV errors, the smallest K within the tolerance of the lowest
+    // (k_auto_tolerance), then the small-material check's accepted candidates (k_small_materials)
+    std::vector<double> k, err;
     const double chosen = number(rep, "K");
     for (const Json& e : rep["k_selection"]) {
       k.push_back(number(e, "K"));
       err.push_back(number(e, "cv_error"));
-      if (k.back() == chosen) kc.push_back(k.back()), errc.push_back(err.back());
     }
+    double tol = 0.03;
+    if (rep.contains("options") && rep["options"].is_object()) {
+      const double t = number(rep["options"], "k_auto_tolerance");
+      if (std::isfinite(t)) tol = t;
+    }
+    size_t best = 0;
+    for (size_t i = 1; i < err.size(); ++i)
+      if (err[i] < err[best]) best = i;
+    size_t cvPick = best;
+    for (size_t i = 0; i < err.size(); ++i)
+      if (err[i] <= err[best] * (1 + tol)) {
+        cvPick = i;
+        break;
+      }
+    std::vector<const Json*> added;
+    if (rep.contains("k_small_materials") && rep["k_small_materials"].is_array())
+      for (const Json& m : rep["k_small_materials"])
+        if (m.is_object() && m.value("accepted", false)) added.push_back(&m);
     kChart_->addSeries(k, err, QColor(31, 119, 180), tr("CV error of the K sweep"));
-    kChart_->addSeries(kc, errc, QColor(214, 39, 40), tr("chosen K"), ChartView::Style::Points);
+    kChart_->addSeries({k[cvPick]}, {err[cvPick]}, QColor(214, 39, 40), tr("K chosen by cross-validation"), ChartView::Style::Points);
+    for (size_t i = 0; i < k.size(); ++i)
+      if (k[i] == chosen && i != cvPick)
+        kChart_->addSeries({k[i]}, {err[i]}, QColor(148, 103, 189), tr("K of the fit (small-material check)"), ChartView::Style::Points);
     kChart_->setAxisTitles(tr("number of bases K"), tr("CV error"));
     kChart_->setIntegerX(static_cast<int>(k.front()), static_cast<int>(k.back()));
-    notes << tr("K = %1 chosen by cross-validation among %2 to %3").arg(chosen).arg(k.front()).arg(k.back());
+    const QLocale loc = locale();
+    QString choice = tr("the K sweep's CV error is lowest at K = %1 (of %2 to %3); cross-validation chose K = %4, the smallest within %5 % of it")
+                         .arg(k[best])
+                         .arg(k.front())
+                         .arg(k.back())
+                         .arg(k[cvPick])
+                         .arg(loc.toString(100.0 * tol, 'g', 3));
+    if (!added.empty()) {
+      QStringList parts;
+      for (const Json* m : added)
+        parts << tr("K = %1 for a material on %2 % of the pixels (its error %3 % without, %4 % with its own basis)")
+                     .arg(number(*m, "K"))
+                     .arg(loc.toString(100.0 * number(*m, "share"), 'f', 1))
+                     .arg(loc.toString(100.0 * number(*m, "error_before"), 'f', 0))
+                     .arg(loc.toString(100.0 * number(*m, "error_after"), 'f', 0));
+      choice += QStringLiteral("; ") + tr("the small-material check added %n basis(es): %1", "", static_cast<int>(added.size()))
+                                           .arg(parts.join(QStringLiteral(", ")));
+    }
+    if (std::isfinite(chosen) && chosen != k[cvPick]) choice += QStringLiteral("; ") + tr("the fit has K = %1").arg(chosen);
+    notes << choice;
   } else {
     notes << tr("K was set, not chosen by cross-validation (no K sweep in fit.json)");
   }
@@ -539,9 +582,8 @@ void FitInspector::updateStatus() {
   } else if (!error_.isEmpty()) {
     status_->setText(tr("The fit could not be loaded:\n%1").arg(error_));
   } else if (noFit_) {
-    status_->setText(tr("This session has no SVBRDF fit yet. Run `microdome fit %1` (after `microdome normals`), "
-                        "then reopen the session.")
-                         .arg(dir_));
+    status_->setText(tr("This session has no SVBRDF fit yet. Fit one with Process ▸ Fit SVBRDF... (after Process ▸ "
+                        "Compute Normals); it is shown here when it is done."));
   } else if (ready) {
     const Json& rep = inspector_->fitReport();
     QString text = tr("%n basis BRDF(s), %1 x %2 px, %3 point lights (%4 held out).", "", inspector_->fit().K())
@@ -554,7 +596,7 @@ void FitInspector::updateStatus() {
     if (rep.is_object() && rep.contains("stopped_because") && rep["stopped_because"].is_string())
       text += QStringLiteral("; ") + tr("stopped: %1").arg(QString::fromStdString(rep["stopped_because"].get<std::string>()));
     if (rep.is_object() && rep.contains("seconds_total") && rep["seconds_total"].is_number())
-      text += QStringLiteral("; ") + tr("%1 s").arg(rep["seconds_total"].get<double>(), 0, 'f', 1);
+      text += QStringLiteral("; ") + tr("%1 s").arg(locale().toString(rep["seconds_total"].get<double>(), 'f', 1));
     status_->setText(text + QStringLiteral(". ") + tr("Click a pixel in the Image panel to inspect it; double-click a basis for its weight map."));
   }
 }

@@ -64,6 +64,9 @@ public:
   const eval::PixelInspection* inspection() const { return inspection_.get(); }
   QString statusText() const;
   QString pixelText() const;
+  // The Convergence tab's caption (kept iterations; how K was chosen: the CV sweep's lowest error,
+  // the K cross-validation chose, what the small-material check added).
+  QString convergenceText() const;
   ChartView* ndfChart() const { return ndfChart_; }
   ChartView* pixelChart() const { return pixelChart_; }
   ChartView* iterationChart() const { return iterChart_; }
