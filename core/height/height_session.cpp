@@ -4,6 +4,7 @@
 
 #include "core/image/exr_io.hpp"
 #include "core/image/image_io.hpp"
+#include "core/session/result_commit.hpp"
 #include "core/util/error.hpp"
 #include "core/util/log.hpp"
 
@@ -50,12 +51,14 @@ IntegrateReport integrateSession(Session& s, const SessionIntegrateOptions& opt,
   cv::Mat h = integrateNormals(normals, io, &rep, progress, cancel);
   if (rep.bad_normals > 0)
     log::warning("height", std::to_string(rep.bad_normals) + " normals in " + source + " were unusable (NaN or n_z <= 0) and integrated as flat");
-  s.writeResultExr("height_um", h, {{"microdome.source", source}, {"microdome.method", methodName(io.method)}});
+  // The height map, its preview and the history entry land together or not at all.
+  ResultCommit commit(s, "integrate");
+  commit.writeExr("height_um", h, {{"microdome.source", source}, {"microdome.method", methodName(io.method)}});
   double lo = 0, hi = 0;
   if (io.mask.empty()) cv::minMaxLoc(h, &lo, &hi);
   else cv::minMaxLoc(h, &lo, &hi, nullptr, nullptr, io.mask);
-  writePng16(s.resultsDir() / "height_preview.png", toPreview16(h, lo, hi > lo ? hi : lo + 1));
-  s.addHistory("integrate", {{"method", methodName(io.method)},
+  writePng16(commit.path("height_preview.png"), toPreview16(h, lo, hi > lo ? hi : lo + 1));
+  commit.commit({{"method", methodName(io.method)},
                              {"source", source},
                              {"masked", !io.mask.empty()},
                              {"pitch_um", io.pitch_um},

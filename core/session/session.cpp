@@ -8,6 +8,7 @@
 
 #include "core/image/exr_io.hpp"
 #include "core/image/image_io.hpp"
+#include "core/session/result_commit.hpp"
 #include "core/util/atomic_file.hpp"
 #include "core/util/error.hpp"
 #include "microdome/version.hpp"
@@ -57,6 +58,14 @@ void validateSessionDocument(const Json& doc, const std::string& file) {
     hist[i]["time_utc"].str();
     hist[i]["program_version"].str();
     hist[i]["parameters"].requireObject();
+    if (hist[i].has("results")) {  // a step committed with its results (result_commit.hpp)
+      const JsonRef r = hist[i]["results"];
+      r["commit"].str();
+      r["files"].requireArray();
+      for (size_t k = 0; k < r["files"].size(); ++k) r["files"][k].str();
+      if (r.has("removed"))
+        for (size_t k = 0; k < r["removed"].size(); ++k) r["removed"][k].str();
+    }
   }
 }
 
@@ -303,11 +312,7 @@ void Session::writeResultExr(const std::string& name, const cv::Mat& image,
   fs::create_directories(p.parent_path(), ec);
   ExrWriteOptions opt;
   opt.half = half;
-  opt.strings = attrs;
-  opt.strings["microdome.program_version"] = kVersion;
-  if (!opt.strings.count("microdome.colour_space")) opt.strings["microdome.colour_space"] = colourSpace();
-  if (const auto m = colourMatrix(); !m.empty() && !opt.strings.count("microdome.colour_matrix"))
-    opt.strings["microdome.colour_matrix"] = Json(m).dump();
+  opt.strings = resultExrAttributes(*this, attrs);
   writeExr(p, image, opt);
 }
 

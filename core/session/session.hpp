@@ -79,6 +79,8 @@ private:
   int fd_ = -1;
 };
 
+class ResultCommit;
+
 class Session {
 public:
   enum class Mode { ReadWrite, ReadOnly };
@@ -161,6 +163,7 @@ public:
   const Json& document() const { return doc_; }
 
 private:
+  friend class ResultCommit;  // core/session/result_commit.hpp: results and their history entry together
   Session(std::filesystem::path dir, Mode mode);
   void save();
   void requireWritable(const std::string& what) const;

@@ -9,6 +9,7 @@
 #include <string>
 #include <utility>
 
+#include "core/session/result_commit.hpp"
 #include "core/session/session.hpp"
 #include "core/util/error.hpp"
 
@@ -103,7 +104,10 @@ SessionLock SessionLock::acquire(const std::filesystem::path& dir, const std::st
 
 SessionLock Session::lockForWriting(const std::string& step) const {
   requireWritable("run `" + step + "`");
-  return SessionLock::acquire(dir_, step);
+  SessionLock lock = SessionLock::acquire(dir_, step);
+  // The previous writer may have stopped part way through committing its results.
+  recoverResultCommits(*this);
+  return lock;
 }
 
 }  // namespace md
