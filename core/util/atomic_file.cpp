@@ -25,6 +25,35 @@ std::string osReason(int err) { return std::strerror(err); }
   throw IoError(p.string(), {}, what + ": " + osReason(err));
 }
 
+// Why a file could not be made in its folder, naming the folder that refuses and the real reason:
+// a missing folder is traced up to the nearest one that exists (a step that could not make its
+// sub-folder in an immutable or read-only folder fails on the file inside it).
+std::string createFailure(const fs::path& path, int err) {
+  const fs::path parent = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+  auto refusal = [](int e) {
+    switch (e) {
+      case EPERM: return std::string("Operation not permitted (the folder is immutable, or the file system refuses it)");
+      case EACCES: return std::string("Permission denied");
+      case EROFS: return std::string("the file system is mounted read-only");
+      default: return osReason(e);
+    }
+  };
+  std::error_code ec;
+  if (err == ENOENT && !fs::exists(parent, ec)) {
+    fs::path missing = parent, existing = parent.parent_path();
+    while (!existing.empty() && !fs::exists(existing, ec)) {
+      missing = existing;
+      existing = existing.parent_path();
+    }
+    std::string why = "cannot create: the folder " + missing.string() + " does not exist";
+    if (!existing.empty() && ::access(existing.c_str(), W_OK) != 0)
+      why += ", and " + existing.string() + " refuses new entries: " + refusal(errno);
+    return why;
+  }
+  if (err == EPERM || err == EACCES || err == EROFS) return "cannot create a file in " + parent.string() + ": " + refusal(err);
+  return "cannot create: " + osReason(err);
+}
+
 fs::path tempPathFor(const fs::path& path) {
   static std::atomic<unsigned> counter{0};
   std::random_device rd;
@@ -83,7 +112,10 @@ void writeFileAtomic(const fs::path& path, std::string_view bytes) {
   checkSpace(path, bytes.size());
   const fs::path tmp = tempPathFor(path);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throwIo(path, "cannot create", errno);
+  if (fd < 0) {
+    const int err = errno;
+    throw IoError(path.string(), {}, createFailure(path, err));
+  }
   writeAll(fd, tmp, path, bytes);
   if (::fsync(fd) != 0) {
     const int err = errno;
@@ -105,7 +137,10 @@ void writeFileAtomicWith(const fs::path& path, const std::function<void(const fs
   try {
     // Probe that the folder is writable before running a possibly long writer.
     const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd < 0) throwIo(path, "cannot create", errno);
+    if (fd < 0) {
+      const int err = errno;
+      throw IoError(path.string(), {}, createFailure(path, err));
+    }
     ::close(fd);
     writer(tmp);
     std::error_code ec;

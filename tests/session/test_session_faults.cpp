@@ -4,6 +4,9 @@
 #include <sys/resource.h>
 #include <grp.h>
 #include <sys/wait.h>
+#include <sys/ioctl.h>
+#include <fcntl.h>
+#include <linux/fs.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -186,4 +189,71 @@ TEST(SessionFaults, ProcessKilledMidWriteLosesAtMostOneFrame) {
   for (const auto& p : s.check())
     EXPECT_TRUE(p.reason.find("temporary file") != std::string::npos || p.reason.find("incomplete") != std::string::npos)
         << p.file << ": " << p.reason;
+}
+
+namespace {
+// Sets or clears the immutable attribute (chattr +i) of a folder; false where the file system or
+// the process's capabilities do not allow it.
+bool setImmutable(const fs::path& p, bool on) {
+  const int fd = ::open(p.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd < 0) return false;
+  int flags = 0;
+  bool ok = ::ioctl(fd, FS_IOC_GETFLAGS, &flags) == 0;
+  if (ok) {
+    flags = on ? (flags | FS_IMMUTABLE_FL) : (flags & ~FS_IMMUTABLE_FL);
+    ok = ::ioctl(fd, FS_IOC_SETFLAGS, &flags) == 0;
+  }
+  ::close(fd);
+  return ok;
+}
+}  // namespace
+
+TEST(SessionFaults, ImmutableFolderIsNamedWithTheRealReason) {
+  TempDir t;
+  md::Session s = mdtest::makeSession(t.path / "s");
+  if (!setImmutable(s.resultsDir(), true)) GTEST_SKIP() << "cannot make a folder immutable here (needs CAP_LINUX_IMMUTABLE)";
+  struct Undo {
+    fs::path p;
+    ~Undo() { setImmutable(p, false); }
+  } undo{s.resultsDir()};
+  // A result in a sub-folder that cannot be made: the folder that refuses and why, not ENOENT.
+  try {
+    s.writeResultJson("svbrdf/bases", md::Json::object());
+    FAIL() << "wrote into an immutable folder";
+  } catch (const md::IoError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.find("No such file or directory"), std::string::npos) << m;
+    EXPECT_NE(m.find("results/svbrdf does not exist"), std::string::npos) << m;
+    EXPECT_NE(m.find("immutable"), std::string::npos) << m;
+  }
+  // A file right in it: the folder and the reason.
+  try {
+    s.writeResultExr("normals", cv::Mat(12, 16, CV_32FC3, cv::Scalar(0, 0, 1)));
+    FAIL() << "wrote into an immutable folder";
+  } catch (const md::IoError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("cannot create a file in " + s.resultsDir().string() + ": Operation not permitted"), std::string::npos) << m;
+  }
+}
+
+TEST(SessionFaults, UnwritableParentOfAMissingFolderIsNamed) {
+  TempDir t;
+  const fs::path dir = t.path / "s";
+  mdtest::makeSession(dir);
+  fs::permissions(dir / "results", fs::perms::owner_write | fs::perms::group_write | fs::perms::others_write,
+                  fs::perm_options::remove);
+  fs::permissions(t.path, fs::perms::others_read | fs::perms::others_exec, fs::perm_options::add);
+  const int rc = inChild([&] {
+    if (::geteuid() == 0 && (::setgroups(0, nullptr) != 0 || ::setgid(65534) != 0 || ::setuid(65534) != 0)) return 10;
+    try {
+      md::writeFileAtomic(dir / "results" / "renders" / "a.json", "{}");
+      return 1;
+    } catch (const md::IoError& e) {
+      const std::string m = e.what();
+      if (m.find("results/renders does not exist") == std::string::npos) return 2;
+      if (m.find((dir / "results").string() + " refuses new entries: Permission denied") == std::string::npos) return 3;
+    }
+    return 0;
+  });
+  EXPECT_EQ(rc, 0) << "child check " << rc << " failed";
 }
