@@ -15,6 +15,7 @@ option(MICRODOME_WERROR "Treat warnings in MicroDome's own code as errors" ON)
 option(MICRODOME_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MICRODOME_BUILD_GUI "Build the widgets and the studio (Qt6 Widgets + VTK)" ON)
 option(MICRODOME_BUILD_TESTS "Build the test suite" ON)
+option(MICRODOME_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; scripts/fuzz, its own build-fuzz folder)" OFF)
 # Developer aid: a list of area folders (e.g. "core/util;core/session;tests/session") to configure
 # alone, leaving out every other area and the executables. Empty (the default) builds everything.
 set(MICRODOME_ONLY "" CACHE STRING "Configure only these area folders (developer aid)")

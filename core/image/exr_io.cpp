@@ -12,7 +12,9 @@
 #include <half.h>
 
 #include <cmath>
+#include <cstdint>
 #include <exception>
+#include <fstream>
 #include <thread>
 #include <vector>
 
@@ -31,11 +33,58 @@ void ensureThreads() {
   (void)once;
 }
 
-ExrHeaderInfo headerInfo(const Imf::Header& h) {
+// The largest image the readers accept: 2^26 pixels (8192x8192), as for imported images, and at most
+// 65536 pixels a side (the rig's camera limit). A header declaring more is refused before any pixel
+// buffer is made.
+constexpr long long kMaxExrPixels = 1LL << 26;
+constexpr long long kMaxExrSide = 65536;
+
+// Walks the attributes of the file's (first) header as the OpenEXR layout defines them (name, type,
+// 32-bit size, value) and refuses one whose declared size is negative or runs past the end of the
+// file: the library would allocate what a damaged size says (a 2 GB string) before finding the file
+// too short.
+void checkHeaderSizes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path.string(), {}, "cannot open");
+  in.seekg(0, std::ios::end);
+  const long long fileSize = static_cast<long long>(in.tellg());
+  in.seekg(8);  // magic number and version
+  auto readName = [&](std::string& out) {
+    out.clear();
+    for (char c; in.get(c);) {
+      if (c == '\0') return true;
+      if (out.size() >= 255) return false;
+      out.push_back(c);
+    }
+    return false;
+  };
+  for (int n = 0; n < 100000; ++n) {
+    std::string name, type;
+    if (!readName(name)) return;  // truncated or odd: left to the library's own errors
+    if (name.empty()) return;     // the end of the header
+    if (!readName(type)) return;
+    unsigned char b[4];
+    if (!in.read(reinterpret_cast<char*>(b), 4)) return;
+    const int32_t size = static_cast<int32_t>(uint32_t(b[0]) | uint32_t(b[1]) << 8 | uint32_t(b[2]) << 16 | uint32_t(b[3]) << 24);
+    const long long at = static_cast<long long>(in.tellg());
+    if (size < 0 || size > fileSize - at)
+      throw InputError(path.string(), name,
+                       "the header's attribute declares " + std::to_string(size) + " bytes of " + type + ", but the file has " +
+                           std::to_string(fileSize - at) + " left: corrupt or truncated OpenEXR file");
+    in.seekg(size, std::ios::cur);
+  }
+}
+
+ExrHeaderInfo headerInfo(const Imf::Header& h, const fs::path& path) {
   ExrHeaderInfo info;
   const auto dw = h.dataWindow();
-  info.width = dw.max.x - dw.min.x + 1;
-  info.height = dw.max.y - dw.min.y + 1;
+  const long long w = static_cast<long long>(dw.max.x) - dw.min.x + 1, hh = static_cast<long long>(dw.max.y) - dw.min.y + 1;
+  if (w < 1 || hh < 1 || w > kMaxExrSide || hh > kMaxExrSide || w * hh > kMaxExrPixels)
+    throw InputError(path.string(), "dataWindow",
+                     "the header declares a " + std::to_string(w) + "x" + std::to_string(hh) +
+                         " image; images must be 1..65536 pixels a side and at most 2^26 pixels (8192x8192)");
+  info.width = static_cast<int>(w);
+  info.height = static_cast<int>(hh);
   const auto& ch = h.channels();
   const bool rgb = ch.findChannel("R") && ch.findChannel("G") && ch.findChannel("B");
   info.channels = rgb ? 3 : (ch.findChannel("Y") ? 1 : 0);
@@ -117,8 +166,11 @@ void writeExr(const fs::path& path, const cv::Mat& image, const ExrWriteOptions&
 ExrHeaderInfo readExrHeader(const fs::path& path) {
   if (!fs::exists(path)) throw IoError(path.string(), {}, "file not found");
   try {
+    checkHeaderSizes(path);
     Imf::InputFile file(path.c_str());
-    return headerInfo(file.header());
+    return headerInfo(file.header(), path);
+  } catch (const md::Error&) {
+    throw;
   } catch (const std::exception& e) {
     throw InputError(path.string(), {}, std::string("not a readable OpenEXR file: ") + e.what());
   }
@@ -128,8 +180,9 @@ cv::Mat readExr(const fs::path& path, std::optional<cv::Rect> roi, ExrHeaderInfo
   ensureThreads();
   if (!fs::exists(path)) throw IoError(path.string(), {}, "file not found");
   try {
+    checkHeaderSizes(path);
     Imf::InputFile file(path.c_str());
-    const ExrHeaderInfo info = headerInfo(file.header());
+    const ExrHeaderInfo info = headerInfo(file.header(), path);
     if (headerOut) *headerOut = info;
     if (info.channels == 0) throw InputError(path.string(), {}, "OpenEXR file has neither R,G,B nor Y channels");
     const auto dw = file.header().dataWindow();

@@ -77,6 +77,11 @@ svbrdf::Svbrdf tile(const svbrdf::Svbrdf& s, int nx, int ny, bool mirror) {
   validateSvbrdf(s, "tile");
   if (nx < 1 || ny < 1 || nx > 64 || ny > 64) throw InputError("tile", "nx/ny", "tile counts must be in 1..64");
   const int W = s.normals.cols, H = s.normals.rows;
+  // Tiles of tiles multiply: the result is bounded like an imported image (2^26 pixels).
+  const long long tw = static_cast<long long>(W) * nx, th = static_cast<long long>(H) * ny;
+  if (tw * th > (1LL << 26))
+    throw InputError("tile", "nx/ny", "the tiled maps would be " + std::to_string(tw) + "x" + std::to_string(th) +
+                                          " pixels, more than 2^26 (8192x8192)");
   svbrdf::Svbrdf out;
   out.bases = s.bases;
   out.weights.create(H * ny, W * nx, s.weights.type());

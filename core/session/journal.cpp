@@ -67,18 +67,42 @@ std::string Journal::frameKey(const std::string& condition, double exposure_us) 
   return s.str();
 }
 
+namespace {
+// A field of journal entry `index` that must have the type `ok` tests; InputError naming the file,
+// the entry and the field otherwise.
+template <class Ok>
+const Json& field(const std::filesystem::path& file, size_t index, const Json& e, const char* key, Ok ok, const char* what) {
+  const Json& v = e[key];
+  if (!ok(v))
+    throw InputError(file.string() + " (entry " + std::to_string(index + 1) + ")", key,
+                     std::string("expected ") + what + ", found " + v.type_name());
+  return v;
+}
+bool isString(const Json& v) { return v.is_string(); }
+bool isNumber(const Json& v) { return v.is_number(); }
+bool isEvent(const Json& e, const char* name) {
+  return e.is_object() && e.contains("event") && e["event"].is_string() && e["event"].get<std::string>() == name;
+}
+}  // namespace
+
 std::set<std::string> Journal::framesDone() const {
   std::set<std::string> done;
-  for (const auto& e : entries())
-    if (e.value("event", "") == "frame" && e.contains("condition") && e.contains("exposure_us"))
-      done.insert(frameKey(e["condition"].get<std::string>(), e["exposure_us"].get<double>()));
+  const auto all = entries();
+  for (size_t i = 0; i < all.size(); ++i) {
+    const Json& e = all[i];
+    if (isEvent(e, "frame") && e.contains("condition") && e.contains("exposure_us"))
+      done.insert(frameKey(field(file_, i, e, "condition", isString, "a string").get<std::string>(),
+                           field(file_, i, e, "exposure_us", isNumber, "a number").get<double>()));
+  }
   return done;
 }
 
 std::set<std::string> Journal::hdrDone() const {
   std::set<std::string> done;
-  for (const auto& e : entries())
-    if (e.value("event", "") == "hdr" && e.contains("condition")) done.insert(e["condition"].get<std::string>());
+  const auto all = entries();
+  for (size_t i = 0; i < all.size(); ++i)
+    if (isEvent(all[i], "hdr") && all[i].contains("condition"))
+      done.insert(field(file_, i, all[i], "condition", isString, "a string").get<std::string>());
   return done;
 }
 

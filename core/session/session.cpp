@@ -50,7 +50,17 @@ void validateSessionDocument(const Json& doc, const std::string& file) {
   const Rig rig = Rig::fromJson(root["rig"]);
   CapturePlan::fromJson(root["capture_plan"], rig.lights.size());
   if (root.has("devices")) root["devices"].requireObject();
-  if (root.has("calibration")) root["calibration"].requireObject();
+  if (root.has("calibration")) {
+    const JsonRef cal = root["calibration"];
+    cal.requireObject();
+    // The colour matrix every EXR of the session names (colourMatrix): 3 rows of 3 numbers.
+    if (cal.has("color") && cal["color"].has("matrix")) {
+      const JsonRef m = cal["color"]["matrix"];
+      m.requireArray();
+      if (m.size() != 3) m.fail("expected 3 rows, found " + std::to_string(m.size()));
+      for (size_t r = 0; r < 3; ++r) m[r].vec3();
+    }
+  }
   const JsonRef hist = root["history"];
   hist.requireArray();
   for (size_t i = 0; i < hist.size(); ++i) {

@@ -74,6 +74,11 @@ Json readJsonFile(const std::filesystem::path& path) {
     // keep only the reason.
     const auto pos = what.find(": syntax error");
     throw InputError(where, {}, "invalid JSON" + (pos != std::string::npos ? what.substr(pos) : ": " + what));
+  } catch (const Json::exception& e) {
+    // A number beyond a double's range ("1e5000") is refused by the parser as out_of_range.406.
+    std::string what = e.what();
+    const auto tag = what.find("] ");
+    throw InputError(path.string(), {}, "invalid JSON: " + (tag != std::string::npos ? what.substr(tag + 2) : what));
   }
 }
 

@@ -51,12 +51,13 @@ std::optional<Reply> parseReply(std::string_view line) {
     line = line.substr(0, colon);
   }
   const auto t = split(line.substr(1));
-  if (t.size() < 2 || !allDigits(t[0]) || t[0].size() > 2 || !allDigits(t[1])) return std::nullopt;
+  // Device 1..99, axis 0..9 (at most two digits each), message id 0..99: longer numbers are not replies.
+  if (t.size() < 2 || !allDigits(t[0]) || t[0].size() > 2 || !allDigits(t[1]) || t[1].size() > 2) return std::nullopt;
   r.device = std::stoi(std::string(t[0]));
   r.axis = std::stoi(std::string(t[1]));
   size_t k = 2;
   if (r.type == '#') {
-    if (k < t.size() && allDigits(t[k]) && t.size() > k + 1) r.id = std::stoi(std::string(t[k++]));
+    if (k < t.size() && allDigits(t[k]) && t[k].size() <= 2 && t.size() > k + 1) r.id = std::stoi(std::string(t[k++]));
     r.ok = true;
     std::string rest;
     for (; k < t.size(); ++k) rest += (rest.empty() ? "" : " ") + std::string(t[k]);
