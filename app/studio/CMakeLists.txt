@@ -7,6 +7,7 @@ add_library(microdome_studio STATIC
   capture_panel.cpp capture_panel.hpp
   capture_runner.cpp capture_runner.hpp
   device_panel.cpp device_panel.hpp
+  export_dialog.cpp export_dialog.hpp
   focus_stack_dialog.cpp focus_stack_dialog.hpp
   stage_panel.cpp stage_panel.hpp
   calibration_wizard.cpp calibration_wizard.hpp
@@ -24,7 +25,7 @@ target_link_libraries(microdome_studio PUBLIC
   microdome_widgets_imageview microdome_widgets_session microdome_widgets_fitview microdome_core_session
   microdome_core_normals microdome_core_svbrdf microdome_core_height microdome_core_capture
   microdome_devices_capture microdome_devices_focus microdome_devices_rig microdome_devices_sim
-  microdome_core_calibration Qt6::Concurrent
+  microdome_core_calibration microdome_core_export Qt6::Concurrent
   Qt6::Widgets Qt6::OpenGLWidgets VTK::CommonCore Ceres::ceres OpenEXR::OpenEXR opencv_core)
 target_compile_definitions(microdome_studio PRIVATE MICRODOME_ARAVIS_VERSION="${ARAVIS_VERSION}")
 microdome_target_warnings(microdome_studio)

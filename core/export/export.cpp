@@ -1,5 +1,12 @@
 #include "core/export/export.hpp"
 
+#include <fstream>
+
+#include "core/export/internal.hpp"
+#include "core/export/options.hpp"
+#include "core/export/pbr.hpp"
+#include "core/relight/render.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -15,52 +22,221 @@
 namespace md::exporting {
 namespace fs = std::filesystem;
 
+namespace {
+// Function-local tables: the CLI's help text reads them during static initialisation.
+const std::vector<std::pair<Format, std::string>>& formatTable() {
+  static const std::vector<std::pair<Format, std::string>> t = {
+    {Format::Exr, "exr"}, {Format::Png16, "png16"}, {Format::Tiff16, "tiff16"}, {Format::Ply, "ply"},
+    {Format::Stl, "stl"}, {Format::Obj, "obj"},     {Format::Glb, "glb"},       {Format::Ptm, "ptm"},
+    {Format::Dzi, "dzi"}, {Format::Report, "report"}};
+  return t;
+}
+const std::vector<std::pair<MapKind, std::string>>& mapTable() {
+  static const std::vector<std::pair<MapKind, std::string>> t = {
+    {MapKind::Normals, "normals"}, {MapKind::Albedo, "albedo"},     {MapKind::Height, "height"},
+    {MapKind::Weights, "weights"}, {MapKind::Specular, "specular"}, {MapKind::Roughness, "roughness"}};
+  return t;
+}
+std::string joined(const std::vector<std::string>& v) {
+  std::string o;
+  for (size_t i = 0; i < v.size(); ++i) o += (i == 0 ? "" : i + 1 == v.size() ? " or " : ", ") + v[i];
+  return o;
+}
+}  // namespace
+
+std::vector<std::string> formatNames() {
+  std::vector<std::string> v;
+  for (const auto& f : formatTable()) v.push_back(f.second);
+  return v;
+}
+std::vector<std::string> mapNames() {
+  std::vector<std::string> v;
+  for (const auto& m : mapTable()) v.push_back(m.second);
+  return v;
+}
 Format parseFormat(const std::string& s) {
-  if (s == "exr") return Format::Exr;
-  if (s == "png16") return Format::Png16;
-  if (s == "tiff16") return Format::Tiff16;
-  if (s == "ply") return Format::Ply;
-  if (s == "stl") return Format::Stl;
-  if (s == "obj") return Format::Obj;
-  throw InputError("", "--format", "expects exr, png16, tiff16, ply, stl or obj, not '" + s + "'");
+  for (const auto& f : formatTable())
+    if (f.second == s) return f.first;
+  throw InputError("", "--format", "expects " + joined(formatNames()) + ", not '" + s + "'");
 }
 MapKind parseMapKind(const std::string& s) {
-  if (s == "normals") return MapKind::Normals;
-  if (s == "albedo") return MapKind::Albedo;
-  if (s == "height") return MapKind::Height;
-  if (s == "weights") return MapKind::Weights;
-  throw InputError("", "--map", "expects normals, albedo, height or weights, not '" + s + "'");
+  for (const auto& m : mapTable())
+    if (m.second == s) return m.first;
+  throw InputError("", "--map", "expects " + joined(mapNames()) + ", not '" + s + "'");
 }
 std::string formatName(Format f) {
-  switch (f) {
-    case Format::Exr: return "exr";
-    case Format::Png16: return "png16";
-    case Format::Tiff16: return "tiff16";
-    case Format::Ply: return "ply";
-    case Format::Stl: return "stl";
-    case Format::Obj: return "obj";
-  }
+  for (const auto& x : formatTable())
+    if (x.first == f) return x.second;
   return "?";
 }
 std::string mapName(MapKind m) {
-  switch (m) {
-    case MapKind::Normals: return "normals";
-    case MapKind::Albedo: return "albedo";
-    case MapKind::Height: return "height";
-    case MapKind::Weights: return "weights";
-  }
+  for (const auto& x : mapTable())
+    if (x.first == m) return x.second;
   return "?";
 }
-bool isMeshFormat(Format f) { return f == Format::Ply || f == Format::Stl || f == Format::Obj; }
+bool isMapFormat(Format f) { return f == Format::Exr || f == Format::Png16 || f == Format::Tiff16; }
+bool isMeshFormat(Format f) { return f == Format::Ply || f == Format::Stl || f == Format::Obj || f == Format::Glb; }
 
 namespace {
 
 std::string sessionName(const Session& s) { return s.dir().filename().string(); }
+cv::Mat fitAlbedo(const Session& s);
 
+}  // namespace
+
+namespace detail {
 [[noreturn]] void missing(const Session& s, const std::string& file, const std::string& what, const std::string& step) {
   throw InputError((s.resultsDir() / file).string(), "",
                    "the session has no " + what + ": run `microdome " + step + " " + s.dir().string() + "` first");
 }
+
+void checkWritable(const fs::path& out) {
+  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(parent, ec))
+    throw IoError(out.string(), "", "cannot write: the folder " + parent.string() + " does not exist");
+  if (fs::is_directory(out, ec)) throw IoError(out.string(), "", "cannot write: it is a folder");
+}
+
+svbrdf::Svbrdf requireFit(const Session& s) {
+  if (!s.hasResult("svbrdf/bases.json") || basisCount(s) == 0)
+    missing(s, "svbrdf/bases.json", "fit (bases and weights)", "fit");
+  return svbrdf::loadSvbrdf(s);
+}
+
+cv::Vec3d lightDirection(double az_deg, double el_deg) {
+  const double az = az_deg * M_PI / 180, el = el_deg * M_PI / 180;
+  return {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
+}
+
+cv::Mat relitImage(const Session& s, const svbrdf::Svbrdf& fit, double az_deg, double el_deg) {
+  relight::RenderLight L;
+  L.kind = relight::RenderLight::Kind::Directional;
+  const cv::Vec3d d = lightDirection(az_deg, el_deg);
+  L.direction = Eigen::Vector3d(d[0], d[1], d[2]);
+  L.validate("--light-elevation");
+  return relight::render(fit, s.rig(), L);
+}
+
+std::string pngBytes(const cv::Mat& img8) {
+  cv::Mat bgr = img8;
+  if (img8.channels() == 3) cv::cvtColor(img8, bgr, cv::COLOR_RGB2BGR);
+  std::vector<uchar> buf;
+  if (!cv::imencode(".png", bgr, buf)) throw IoError("", "", "cannot encode a PNG");
+  return std::string(reinterpret_cast<const char*>(buf.data()), buf.size());
+}
+
+void makeFolder(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) throw IoError(dir.string(), "", "cannot create the folder: " + (ec ? ec.message() : std::string("it is not a folder")));
+  const fs::path probe = dir / ".microdome-write-test";
+  { std::ofstream t(probe); if (!t) throw IoError(dir.string(), "", "cannot write into the folder"); }
+  fs::remove(probe, ec);
+}
+// Linear albedo to 8-bit sRGB-encoded display colour: divided by its 99.5th percentile (of the
+// largest channel), clamped, sRGB transfer curve.
+cv::Mat linearTo8(const cv::Mat& albedo, float* ref_out) {
+  std::vector<float> mx;
+  mx.reserve(albedo.total());
+  for (int r = 0; r < albedo.rows; ++r)
+    for (int c = 0; c < albedo.cols; ++c) {
+      const auto v = albedo.at<cv::Vec3f>(r, c);
+      mx.push_back(std::max({v[0], v[1], v[2]}));
+    }
+  const size_t k = std::min(mx.size() - 1, size_t(0.995 * double(mx.size())));
+  std::nth_element(mx.begin(), mx.begin() + long(k), mx.end());
+  const float ref = mx[k] > 0 ? mx[k] : 1.0f;
+  if (ref_out) *ref_out = ref;
+  cv::Mat out(albedo.size(), CV_8UC3);
+  for (int r = 0; r < albedo.rows; ++r)
+    for (int c = 0; c < albedo.cols; ++c)
+      for (int ch = 0; ch < 3; ++ch) {
+        const double v = std::clamp(double(albedo.at<cv::Vec3f>(r, c)[ch]) / ref, 0.0, 1.0);
+        const double sv = v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055;
+        out.at<cv::Vec3b>(r, c)[ch] = static_cast<std::uint8_t>(std::lround(sv * 255.0));
+      }
+  return out;
+}
+
+cv::Mat albedo8(const Session& s, const cv::Size& size) {
+  cv::Mat alb;
+  if (s.hasResult("svbrdf/bases.json") && basisCount(s) > 0) alb = fitAlbedo(s);
+  else if (s.hasResult("albedo_ps.exr")) alb = s.readResultExr("albedo_ps");
+  if (alb.empty() || alb.size() != size) return {};
+  if (alb.channels() == 1) cv::cvtColor(alb, alb, cv::COLOR_GRAY2RGB);
+  if (alb.channels() != 3) return {};
+  return linearTo8(alb);
+}
+
+Grid buildGrid(const Session& s, int N, double exaggerate, bool colours, cv::Mat* texture) {
+  if (!s.hasResult("height_um.exr")) missing(s, "height_um.exr", "heights", "integrate");
+  const cv::Mat h = s.readResultExr("height_um");
+  Grid g;
+  g.W = h.cols;
+  g.H = h.rows;
+  g.N = N;
+  g.exaggerate = exaggerate;
+  g.pitch = s.rig().camera.pixel_pitch_um;
+  g.gw = gridCount(g.W, N);
+  g.gh = gridCount(g.H, N);
+  if (g.gw < 2 || g.gh < 2)
+    throw InputError("", "--decimate", "leaves fewer than 2x2 vertices of the " + std::to_string(g.W) + "x" +
+                                           std::to_string(g.H) + " height map");
+  cv::Mat n;
+  if (s.hasResult("normals.exr")) n = s.readResultExr("normals");
+  if (!n.empty() && (n.size() != h.size() || n.channels() != 3)) n.release();
+  cv::Mat col8;
+  if (colours || texture) {
+    col8 = albedo8(s, h.size());
+    if (texture) {
+      if (!col8.empty()) *texture = col8;
+      else {  // no albedo: the relief in grey
+        double lo = 0, hi = 0;
+        cv::minMaxLoc(h, &lo, &hi);
+        cv::Mat g8;
+        h.convertTo(g8, CV_8U, hi > lo ? 255.0 / (hi - lo) : 0.0, hi > lo ? -lo * 255.0 / (hi - lo) : 0.0);
+        cv::cvtColor(g8, *texture, cv::COLOR_GRAY2RGB);
+      }
+    }
+  }
+  const size_t nv = size_t(g.gw) * size_t(g.gh);
+  g.pos.resize(3 * nv);
+  g.nrm.resize(3 * nv);
+  g.uv.resize(2 * nv);
+  if (colours && !col8.empty()) g.rgb.resize(3 * nv);
+  for (int gr = 0; gr < g.gh; ++gr)
+    for (int gc = 0; gc < g.gw; ++gc) {
+      const int r = gr * N, c = gc * N;
+      const size_t v = g.idx(gr, gc);
+      g.pos[3 * v + 0] = float((c + 0.5 - g.W * 0.5) * g.pitch);
+      g.pos[3 * v + 1] = float((g.H * 0.5 - r - 0.5) * g.pitch);
+      g.pos[3 * v + 2] = float(exaggerate * h.at<float>(r, c));
+      cv::Vec3f nn;
+      if (!n.empty()) nn = n.at<cv::Vec3f>(r, c);
+      else {  // from the heights' central differences
+        const int c0 = std::max(c - 1, 0), c1 = std::min(c + 1, g.W - 1);
+        const int r0 = std::max(r - 1, 0), r1 = std::min(r + 1, g.H - 1);
+        const double hx = exaggerate * (h.at<float>(r, c1) - h.at<float>(r, c0)) / ((c1 - c0) * g.pitch);
+        const double hy = -exaggerate * (h.at<float>(r1, c) - h.at<float>(r0, c)) / ((r1 - r0) * g.pitch);
+        nn = cv::Vec3f(float(-hx), float(-hy), 1.0f);
+      }
+      const float len = std::sqrt(nn.dot(nn));
+      if (len > 0) nn /= len;
+      else nn = cv::Vec3f(0, 0, 1);
+      for (int k = 0; k < 3; ++k) g.nrm[3 * v + k] = nn[k];
+      g.uv[2 * v + 0] = float((c + 0.5) / g.W);
+      g.uv[2 * v + 1] = float(1.0 - (r + 0.5) / g.H);
+      if (!g.rgb.empty())
+        for (int k = 0; k < 3; ++k) g.rgb[3 * v + k] = col8.at<cv::Vec3b>(r, c)[k];
+    }
+  return g;
+}
+
+}  // namespace detail
+
+namespace {
+using namespace detail;
 
 fs::path weightsFile(int k) { return fs::path("svbrdf") / ("weights_" + std::to_string(k) + ".exr"); }
 
@@ -82,14 +258,6 @@ cv::Mat fitAlbedo(const Session& s) {
   return albedo;
 }
 
-void checkWritable(const fs::path& out) {
-  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
-  std::error_code ec;
-  if (!fs::is_directory(parent, ec))
-    throw IoError(out.string(), "", "cannot write: the folder " + parent.string() + " does not exist");
-  if (fs::is_directory(out, ec)) throw IoError(out.string(), "", "cannot write: it is a folder");
-}
-
 // 16-bit encoding of a float map: value = offset + scale * stored / 65535 (per channel).
 struct Encoding {
   std::vector<double> offset, scale;
@@ -107,7 +275,12 @@ Encoding encodingFor(MapKind kind, const cv::Mat& m) {
     double lo = 0, hi = 0;
     cv::minMaxLoc(m.reshape(1), &lo, &hi);
     if (hi > 1.0) e.scale.assign(ch, hi);
-  } else if (kind == MapKind::Albedo) {
+  } else if (kind == MapKind::Roughness) {
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(m.reshape(1), &lo, &hi);
+    e.offset.assign(ch, 0.0);
+    e.scale.assign(ch, std::max(1.0, hi));
+  } else if (kind == MapKind::Albedo || kind == MapKind::Specular) {
     double lo = 0, hi = 0;
     cv::minMaxLoc(m.reshape(1), &lo, &hi);
     e.offset.assign(ch, std::min(0.0, lo));
@@ -154,9 +327,9 @@ Json sidecar(const Session& s, const SessionMap& sm, MapKind kind, const fs::pat
          {"frame", "stage frame: x along columns to the right, y up in the image, z toward the camera"},
          {"encoding",
           {{"formula", "value = offset + scale * stored / 65535"}, {"offset", e.offset}, {"scale", e.scale}}}};
-  if (kind == MapKind::Albedo || kind == MapKind::Normals) {
+  if (kind == MapKind::Albedo || kind == MapKind::Specular) {
     const auto cm = s.colourMatrix();
-    if (kind == MapKind::Albedo && !cm.empty()) j["colour_matrix"] = cm;
+    if (!cm.empty()) j["colour_matrix"] = cm;
   }
   return j;
 }
@@ -193,130 +366,6 @@ void writeMap(const Session& s, const SessionMap& sm, MapKind kind, Format f, co
   const fs::path side = out.string() + ".json";
   writeFileAtomic(side, sidecar(s, sm, kind, out, e, f).dump(2) + "\n");
   rep.files.push_back(side);
-}
-
-// ---- meshes ----
-struct Grid {
-  int W = 0, H = 0, N = 1, gw = 0, gh = 0;
-  double pitch = 1;
-  std::vector<float> pos, nrm;     // 3 per vertex
-  std::vector<std::uint8_t> rgb;   // 3 per vertex when colours are present
-  std::vector<float> uv;           // 2 per vertex
-  std::uint64_t triangles() const { return 2ull * std::uint64_t(gw - 1) * std::uint64_t(gh - 1); }
-  std::uint32_t idx(int r, int c) const { return std::uint32_t(r) * std::uint32_t(gw) + std::uint32_t(c); }
-};
-
-// Linear albedo to 8-bit sRGB-encoded display colour: divided by its 99.5th percentile (of the
-// largest channel), clamped, sRGB transfer curve.
-cv::Mat albedoTo8(const cv::Mat& albedo) {
-  std::vector<float> mx;
-  mx.reserve(albedo.total());
-  for (int r = 0; r < albedo.rows; ++r)
-    for (int c = 0; c < albedo.cols; ++c) {
-      const auto v = albedo.at<cv::Vec3f>(r, c);
-      mx.push_back(std::max({v[0], v[1], v[2]}));
-    }
-  const size_t k = std::min(mx.size() - 1, size_t(0.995 * double(mx.size())));
-  std::nth_element(mx.begin(), mx.begin() + long(k), mx.end());
-  const float ref = mx[k] > 0 ? mx[k] : 1.0f;
-  cv::Mat out(albedo.size(), CV_8UC3);
-  for (int r = 0; r < albedo.rows; ++r)
-    for (int c = 0; c < albedo.cols; ++c)
-      for (int ch = 0; ch < 3; ++ch) {
-        const double v = std::clamp(double(albedo.at<cv::Vec3f>(r, c)[ch]) / ref, 0.0, 1.0);
-        const double sv = v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055;
-        out.at<cv::Vec3b>(r, c)[ch] = static_cast<std::uint8_t>(std::lround(sv * 255.0));
-      }
-  return out;
-}
-
-Grid buildGrid(const Session& s, int N, bool colours, cv::Mat* texture) {
-  if (!s.hasResult("height_um.exr")) missing(s, "height_um.exr", "heights", "integrate");
-  const cv::Mat h = s.readResultExr("height_um");
-  Grid g;
-  g.W = h.cols;
-  g.H = h.rows;
-  g.N = N;
-  g.pitch = s.rig().camera.pixel_pitch_um;
-  g.gw = gridCount(g.W, N);
-  g.gh = gridCount(g.H, N);
-  if (g.gw < 2 || g.gh < 2)
-    throw InputError("", "--decimate", "leaves fewer than 2x2 vertices of the " + std::to_string(g.W) + "x" +
-                                           std::to_string(g.H) + " height map");
-  cv::Mat n;
-  if (s.hasResult("normals.exr")) n = s.readResultExr("normals");
-  if (!n.empty() && (n.size() != h.size() || n.channels() != 3)) n.release();
-  cv::Mat col8;
-  if (colours || texture) {
-    cv::Mat alb;
-    if (s.hasResult("svbrdf/bases.json")) alb = fitAlbedo(s);
-    else if (s.hasResult("albedo_ps.exr")) alb = s.readResultExr("albedo_ps");
-    if (!alb.empty() && alb.size() == h.size() && alb.channels() == 3) col8 = albedoTo8(alb);
-    else if (!alb.empty() && alb.size() == h.size() && alb.channels() == 1) {
-      cv::Mat a3;
-      cv::cvtColor(alb, a3, cv::COLOR_GRAY2RGB);
-      col8 = albedoTo8(a3);
-    }
-    if (texture) {
-      if (!col8.empty()) *texture = col8;
-      else {  // no albedo: the relief in grey
-        double lo = 0, hi = 0;
-        cv::minMaxLoc(h, &lo, &hi);
-        cv::Mat g8;
-        h.convertTo(g8, CV_8U, hi > lo ? 255.0 / (hi - lo) : 0.0, hi > lo ? -lo * 255.0 / (hi - lo) : 0.0);
-        cv::cvtColor(g8, *texture, cv::COLOR_GRAY2RGB);
-      }
-    }
-  }
-  const size_t nv = size_t(g.gw) * size_t(g.gh);
-  g.pos.resize(3 * nv);
-  g.nrm.resize(3 * nv);
-  g.uv.resize(2 * nv);
-  if (colours && !col8.empty()) g.rgb.resize(3 * nv);
-  for (int gr = 0; gr < g.gh; ++gr)
-    for (int gc = 0; gc < g.gw; ++gc) {
-      const int r = gr * N, c = gc * N;
-      const size_t v = g.idx(gr, gc);
-      g.pos[3 * v + 0] = float((c + 0.5 - g.W * 0.5) * g.pitch);
-      g.pos[3 * v + 1] = float((g.H * 0.5 - r - 0.5) * g.pitch);
-      g.pos[3 * v + 2] = h.at<float>(r, c);
-      cv::Vec3f nn;
-      if (!n.empty()) nn = n.at<cv::Vec3f>(r, c);
-      else {  // from the heights' central differences
-        const int c0 = std::max(c - 1, 0), c1 = std::min(c + 1, g.W - 1);
-        const int r0 = std::max(r - 1, 0), r1 = std::min(r + 1, g.H - 1);
-        const double hx = (h.at<float>(r, c1) - h.at<float>(r, c0)) / ((c1 - c0) * g.pitch);
-        const double hy = -(h.at<float>(r1, c) - h.at<float>(r0, c)) / ((r1 - r0) * g.pitch);
-        nn = cv::Vec3f(float(-hx), float(-hy), 1.0f);
-      }
-      const float len = std::sqrt(nn.dot(nn));
-      if (len > 0) nn /= len;
-      else nn = cv::Vec3f(0, 0, 1);
-      for (int k = 0; k < 3; ++k) g.nrm[3 * v + k] = nn[k];
-      g.uv[2 * v + 0] = float((c + 0.5) / g.W);
-      g.uv[2 * v + 1] = float(1.0 - (r + 0.5) / g.H);
-      if (!g.rgb.empty())
-        for (int k = 0; k < 3; ++k) g.rgb[3 * v + k] = col8.at<cv::Vec3b>(r, c)[k];
-    }
-  return g;
-}
-
-// The two triangles of each grid cell, counter-clockwise seen from the camera (+z).
-template <class F>
-void forEachTriangle(const Grid& g, F&& f) {
-  for (int r = 0; r + 1 < g.gh; ++r)
-    for (int c = 0; c + 1 < g.gw; ++c) {
-      const auto a = g.idx(r, c), b = g.idx(r + 1, c), cc = g.idx(r, c + 1), d = g.idx(r + 1, c + 1);
-      f(a, b, cc);
-      f(cc, b, d);
-    }
-}
-
-template <class T>
-void put(std::string& out, T v) {
-  char b[sizeof(T)];
-  std::memcpy(b, &v, sizeof(T));  // little-endian hosts (x86-64, arm64)
-  out.append(b, sizeof(T));
 }
 
 std::string plyBytes(const Session& s, const Grid& g) {
@@ -475,13 +524,42 @@ SessionMap loadMap(const Session& s, MapKind kind, int basis) {
       m.units = "linear diffuse albedo, DN per second of exposure at the reference irradiance";
       m.colour_space = s.colourSpace();
       break;
+    case MapKind::Specular:
+      m.image = specularMap(requireFit(s));
+      m.source = "results/svbrdf (sum of weights x specular x fresnel_rgb)";
+      m.units = "linear specular albedo scale rho_s F, in the units of the albedo";
+      m.colour_space = s.colourSpace();
+      break;
+    case MapKind::Roughness:
+      m.image = roughnessMap(requireFit(s));
+      m.source = "results/svbrdf (GGX alpha fitted to each basis' NDF, mixed by specular-weighted weights)";
+      m.units = "GGX alpha (dimensionless; glTF roughness = sqrt(alpha))";
+      m.colour_space = data;
+      break;
   }
   return m;
 }
 
-ExportReport exportSession(const Session& s, const fs::path& out, const ExportOptions& o) {
+ExportReport exportSession(const Session& s, const fs::path& out, const ExportOptions& o, const ProgressFn& progress,
+                           const CancelToken* cancel) {
   ExportReport rep;
-  if (o.decimate < 1) throw InputError("", "--decimate", "expects an integer >= 1");
+  validateOptions(o);
+  if (o.format == Format::Ptm) {
+    exportPtm(s, out, o, rep, progress, cancel);
+    return rep;
+  }
+  if (o.format == Format::Dzi) {
+    exportDzi(s, out, o, rep);
+    return rep;
+  }
+  if (o.format == Format::Report) {
+    exportReport(s, out, o, rep, progress);
+    return rep;
+  }
+  if (o.format == Format::Glb) {
+    exportGlb(s, out, o, rep);
+    return rep;
+  }
   if (!isMeshFormat(o.format)) {
     if (o.map == MapKind::Weights && o.basis < 0) {
       const int n = basisCount(s);
@@ -513,7 +591,7 @@ ExportReport exportSession(const Session& s, const fs::path& out, const ExportOp
                              std::to_string(tris(N)) + " triangles)");
   }
   cv::Mat texture;
-  const Grid g = buildGrid(s, N, o.format == Format::Ply, o.format == Format::Obj ? &texture : nullptr);
+  const Grid g = buildGrid(s, N, o.exaggerate, o.format == Format::Ply, o.format == Format::Obj ? &texture : nullptr);
   rep.decimate = N;
   rep.vertices = std::uint64_t(g.gw) * std::uint64_t(g.gh);
   rep.triangles = g.triangles();

@@ -18,3 +18,8 @@ if(MICRODOME_BUILD_GUI)
            VTK::CommonCore VTK::CommonDataModel VTK::IOPLY VTK::IOGeometry)
   endif()
 endif()
+
+microdome_add_test(NAME test_export_formats SOURCES test_export_formats.cpp
+  LIBS microdome_core_export microdome_core_session microdome_core_image microdome_core_rig microdome_core_relight
+       microdome_core_svbrdf opencv_imgproc opencv_imgcodecs)
+add_dependencies(test_export_formats microdome)

@@ -9,7 +9,9 @@
 #include <unistd.h>
 
 #include "core/rig/dome_layout.hpp"
+#include "core/export/pbr.hpp"
 #include "core/session/session.hpp"
+#include "core/svbrdf/model.hpp"
 
 namespace md::test_export {
 namespace fs = std::filesystem;
@@ -73,6 +75,41 @@ inline Session makeSession(const fs::path& dir, bool heights, bool fit) {
                               Json{{"name", "basis 1"}, {"diffuse_rgb", {20.0, 40.0, 80.0}}}});
     s.writeResultJson("svbrdf/bases", b);
   }
+  return s;
+}
+
+// The GGX alphas and specular weights of the two bases of makeFitSession.
+constexpr double kAlpha0 = 0.15, kAlpha1 = 0.4, kSpec0 = 0.5, kSpec1 = 0.1;
+
+// A basis whose tabulated NDF is GGX of `alpha` (normalised, shadowing derived from it).
+inline svbrdf::Basis ggxBasis(const Eigen::Vector3d& diffuse, double specular, double alpha) {
+  svbrdf::Basis b;
+  b.diffuse_rgb = diffuse;
+  b.specular = specular;
+  for (int k = 0; k < svbrdf::kNdfBins; ++k) b.ndf[size_t(k)] = exporting::ggxNdf(svbrdf::ndfBinCentre_rad(k), alpha);
+  const double s = b.specular;
+  svbrdf::normaliseNdf(b);
+  b.specular = s;  // the table was normalised analytically; keep the chosen weight
+  svbrdf::refreshShadowing(b);
+  return b;
+}
+
+// makeSession with heights and a complete two-basis fit written by saveSvbrdf: basis 0 (GGX
+// kAlpha0, specular kSpec0, reddish) has weight c / (W - 1), basis 1 (GGX kAlpha1, kSpec1, bluish)
+// the rest; the fit's normals are the session's.
+inline Session makeFitSession(const fs::path& dir) {
+  Session s = makeSession(dir, true, false);
+  svbrdf::Svbrdf f;
+  f.bases = {ggxBasis({0.6, 0.3, 0.1}, kSpec0, kAlpha0), ggxBasis({0.1, 0.2, 0.5}, kSpec1, kAlpha1)};
+  f.bases[1].fresnel_rgb = Eigen::Vector3d(0.8, 0.9, 1.0);
+  f.weights.create(H, W, CV_32FC2);
+  for (int r = 0; r < H; ++r)
+    for (int c = 0; c < W; ++c) {
+      const float w0 = float(c) / float(W - 1);
+      f.weights.at<cv::Vec2f>(r, c) = cv::Vec2f(w0, 1.0f - w0);
+    }
+  f.normals = s.readResultExr("normals");
+  svbrdf::saveSvbrdf(s, f);
   return s;
 }
 

@@ -27,6 +27,11 @@ microdome_add_gui_test(NAME test_focus_stack SOURCES test_focus_stack.cpp
 microdome_add_gui_test(NAME test_calibration_wizard SOURCES test_calibration_wizard.cpp
   LIBS microdome_studio microdome_devices_sim microdome_core_calibration microdome_core_session TIMEOUT 180)
 
+# The Export dialog: fields from the export option table, a PTM and a glTF exported on a worker
+# with progress, a missing step named (Qt's offscreen platform: no GL).
+microdome_add_gui_test(NAME test_export_dialog SOURCES test_export_dialog.cpp OFFSCREEN
+  LIBS microdome_studio microdome_core_export microdome_core_svbrdf microdome_core_session TIMEOUT 120)
+
 # The executable end to end: a screenshot under a display, and the message without one.
 add_test(NAME studio_screenshot
   COMMAND sh -c "rm -f \"$1\" \"$2\" && \"$0\" --settings \"$2\" --screenshot \"$1\" && test -s \"$1\""
