@@ -27,6 +27,10 @@
         <source>cancelled; the capture can be resumed</source>
         <translation>abgebrochen; die Aufnahme kann fortgesetzt werden</translation>
     </message>
+    <message>
+        <source>Basis %1</source>
+        <translation type="unfinished"></translation>
+    </message>
 </context>
 <context>
     <name>main</name>
@@ -65,6 +69,105 @@ Das Studio braucht eine grafische Sitzung. Ohne Bildschirm das Kommandozeilenwer
 `microdome` verwenden (`microdome --help`; z. B. `microdome session check ORDNER`).
 Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
 </translation>
+    </message>
+</context>
+<context>
+    <name>md::CoreText</name>
+    <message>
+        <source>cross-validation error rose at iteration %1</source>
+        <translation>der Kreuzvalidierungsfehler stieg in Iteration %1</translation>
+    </message>
+    <message>
+        <source>reached the iteration limit</source>
+        <translation>die Höchstzahl der Iterationen ist erreicht</translation>
+    </message>
+    <message>
+        <source>reading and initialising: tile %1 of %2</source>
+        <translation>Lesen und Initialisieren: Kachel %1 von %2</translation>
+    </message>
+    <message>
+        <source>choosing K: trying K = %1</source>
+        <translation>Wahl von K: K = %1 wird versucht</translation>
+    </message>
+    <message>
+        <source>choosing K: looking for small materials</source>
+        <translation>Wahl von K: Suche nach kleinen Materialien</translation>
+    </message>
+    <message>
+        <source>deciding whether to model stray light</source>
+        <translation>Entscheidung, ob Streulicht modelliert wird</translation>
+    </message>
+    <message>
+        <source>iteration %1: tile %2 of %3</source>
+        <translation>Iteration %1: Kachel %2 von %3</translation>
+    </message>
+    <message>
+        <source>fit done</source>
+        <translation>Fit fertig</translation>
+    </message>
+    <message>
+        <source>SH normals: rows %1 of %2</source>
+        <translation>SH-Normalen: Zeilen %1 von %2</translation>
+    </message>
+    <message>
+        <source>SH normals: done</source>
+        <translation>SH-Normalen: fertig</translation>
+    </message>
+    <message>
+        <source>photometric stereo: rows %1 of %2</source>
+        <translation>Photometrisches Stereo: Zeilen %1 von %2</translation>
+    </message>
+    <message>
+        <source>Poisson solve (DCT)</source>
+        <translation>Poisson-Lösung (DCT)</translation>
+    </message>
+    <message>
+        <source>bilateral re-weighting</source>
+        <translation>bilaterale Neugewichtung</translation>
+    </message>
+    <message>
+        <source>masked solve</source>
+        <translation>Lösung mit Maske</translation>
+    </message>
+    <message>
+        <source>done</source>
+        <translation>fertig</translation>
+    </message>
+    <message>
+        <source>cancelled; the session is valid</source>
+        <translation>abgebrochen; die Sitzung ist gültig</translation>
+    </message>
+    <message>
+        <source>operation cancelled</source>
+        <translation>Vorgang abgebrochen</translation>
+    </message>
+    <message>
+        <source>last entry incomplete (interrupted write); ignored</source>
+        <translation>letzter Eintrag unvollständig (unterbrochenes Schreiben); übergangen</translation>
+    </message>
+    <message>
+        <source>missing: the record of the frames and HDR images written is lost, so none can be checked</source>
+        <translation>fehlt: die Aufzeichnung der geschriebenen Aufnahmen und HDR-Bilder ist verloren, daher kann keines geprüft werden</translation>
+    </message>
+    <message>
+        <source>the journal records this frame but the file is missing</source>
+        <translation>das Journal verzeichnet diese Aufnahme, aber die Datei fehlt</translation>
+    </message>
+    <message>
+        <source>the journal records this HDR image but the file is missing</source>
+        <translation>das Journal verzeichnet dieses HDR-Bild, aber die Datei fehlt</translation>
+    </message>
+    <message>
+        <source>temporary file left by an interrupted write (safe to delete)</source>
+        <translation>temporäre Datei eines unterbrochenen Schreibvorgangs (kann gelöscht werden)</translation>
+    </message>
+    <message>
+        <source>file not found</source>
+        <translation>Datei nicht gefunden</translation>
+    </message>
+    <message>
+        <source>image is %1 x %2 but the camera is %3 x %4</source>
+        <translation>das Bild ist %1 x %2, die Kamera aber %3 x %4</translation>
     </message>
 </context>
 <context>
@@ -746,6 +849,56 @@ Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
     </message>
 </context>
 <context>
+    <name>md::studio::ExportDialog</name>
+    <message>
+        <source>Export</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Browse…</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Save to</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Cancel export</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Report folder</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Export to</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Choose where to save the export.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Exporting…</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>An export is running: cancel it first.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message numerus="yes">
+        <source>Wrote %n file(s): %1</source>
+        <translation type="unfinished">
+            <numerusform></numerusform>
+            <numerusform></numerusform>
+        </translation>
+    </message>
+    <message>
+        <source>Export cancelled.</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
     <name>md::studio::FocusStackDialog</name>
     <message>
         <source>Open Focus Stack</source>
@@ -924,10 +1077,6 @@ Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
         <translation>&amp;Bild öffnen...</translation>
     </message>
     <message>
-        <source>Show an OpenEXR image in the image panel</source>
-        <translation>Ein OpenEXR-Bild in der Bildansicht zeigen</translation>
-    </message>
-    <message>
         <source>&amp;Quit</source>
         <translation>&amp;Beenden</translation>
     </message>
@@ -1084,10 +1233,6 @@ Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
     <message>
         <source>Open Image</source>
         <translation>Bild öffnen</translation>
-    </message>
-    <message>
-        <source>OpenEXR images (*.exr)</source>
-        <translation>OpenEXR-Bilder (*.exr)</translation>
     </message>
     <message>
         <source>Rename Sample</source>
@@ -1248,6 +1393,67 @@ Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
     <message>
         <source>A capture is running. Stop it and quit? It can be resumed later.</source>
         <translation>Eine Aufnahme läuft. Anhalten und beenden? Sie kann später fortgesetzt werden.</translation>
+    </message>
+    <message>
+        <source>Pixel (%1, %2) is inspected in the Fit Inspector tab.</source>
+        <translation>Pixel (%1, %2) wird im Reiter „Fit-Inspektor“ untersucht.</translation>
+    </message>
+    <message>
+        <source>Could not open the image:
+%1</source>
+        <translation>Das Bild konnte nicht geöffnet werden:
+%1</translation>
+    </message>
+    <message>
+        <source>Show an image (OpenEXR, PNG, TIFF, JPEG) in the Image panel</source>
+        <translation>Ein Bild (OpenEXR, PNG, TIFF, JPEG) in der Bildansicht zeigen</translation>
+    </message>
+    <message>
+        <source>%1 is running on %2.
+Cancel it before opening %3, or keep it running? A cancelled step leaves its session valid (a fit can be resumed).</source>
+        <translation>%1 läuft auf %2.
+Vor dem Öffnen von %3 abbrechen oder weiterlaufen lassen? Ein abgebrochener Schritt hinterlässt eine gültige Sitzung (ein Fit kann fortgesetzt werden).</translation>
+    </message>
+    <message>
+        <source>Cancel %1 and Open</source>
+        <translation>%1 abbrechen und öffnen</translation>
+    </message>
+    <message>
+        <source>Keep It Running and Open</source>
+        <translation>Weiterlaufen lassen und öffnen</translation>
+    </message>
+    <message>
+        <source>This session has no interrupted fit to resume; Process ▸ Fit SVBRDF... fits it again.</source>
+        <translation>Diese Sitzung hat keinen unterbrochenen Fit zum Fortsetzen; Verarbeiten ▸ SVBRDF fitten... fittet sie neu.</translation>
+    </message>
+    <message>
+        <source>%1 normals in %2 s</source>
+        <translation>%1-Normalen in %2 s</translation>
+    </message>
+    <message numerus="yes">
+        <source>K = %1, %n iteration(s); %2</source>
+        <translation>
+            <numerusform>K = %1, %n Iteration; %2</numerusform>
+            <numerusform>K = %1, %n Iterationen; %2</numerusform>
+        </translation>
+    </message>
+    <message>
+        <source>results/height_um.exr written</source>
+        <translation>results/height_um.exr geschrieben</translation>
+    </message>
+    <message>
+        <source>Session in Use</source>
+        <translation>Sitzung in Gebrauch</translation>
+    </message>
+    <message>
+        <source>%1 did not start: %2
+Wait until that step has finished (or stop it), then try again.</source>
+        <translation>%1 wurde nicht gestartet: %2
+Warten Sie, bis dieser Schritt fertig ist (oder halten Sie ihn an), und versuchen Sie es dann erneut.</translation>
+    </message>
+    <message>
+        <source>Images (*.exr *.png *.tif *.tiff *.jpg *.jpeg);;OpenEXR images (*.exr);;All files (*)</source>
+        <translation>Bilder (*.exr *.png *.tif *.tiff *.jpg *.jpeg);;OpenEXR-Bilder (*.exr);;Alle Dateien (*)</translation>
     </message>
 </context>
 <context>
@@ -1441,6 +1647,47 @@ Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
     </message>
 </context>
 <context>
+    <name>md::widgets::BrdfColumn</name>
+    <message>
+        <source>135° slice (light at 45°, green)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>view angle (°)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>BRDF (1/sr)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Diffuse albedo %1, %2, %3
+Specular %4
+Fresnel %5, %6, %7
+θh–㮍 image: 㱭 = 90°, log colour over 3 decades</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
+    <name>md::widgets::BrdfPanel</name>
+    <message>
+        <source>The light&apos;s angle from the normal</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The light&apos;s azimuth from +x</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Light θ</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>φ</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
     <name>md::widgets::DomeView</name>
     <message>
         <source>%1 of %2 LEDs lit</source>
@@ -1500,10 +1747,6 @@ Fehler: Training %6 % (%7 Werte), zurückgehalten %8 % (%9 Werte); ausgelassen: 
 %1</source>
         <translation>Der Fit konnte nicht geladen werden:
 %1</translation>
-    </message>
-    <message>
-        <source>This session has no SVBRDF fit yet. Run `microdome fit %1` (after `microdome normals`), then reopen the session.</source>
-        <translation>Diese Sitzung hat noch keinen SVBRDF-Fit. `microdome fit %1` ausführen (nach `microdome normals`) und die Sitzung neu öffnen.</translation>
     </message>
     <message numerus="yes">
         <source>%n basis BRDF(s), %1 x %2 px, %3 point lights (%4 held out).</source>
@@ -1663,10 +1906,6 @@ Fehler: Training %6 % (%7 Werte), zurückgehalten %8 % (%9 Werte); ausgelassen: 
         <translation>Kreuzvalidierungsfehler über K</translation>
     </message>
     <message>
-        <source>chosen K</source>
-        <translation>gewähltes K</translation>
-    </message>
-    <message>
         <source>number of bases K</source>
         <translation>Anzahl der Basen K</translation>
     </message>
@@ -1675,16 +1914,43 @@ Fehler: Training %6 % (%7 Werte), zurückgehalten %8 % (%9 Werte); ausgelassen: 
         <translation>Kreuzvalidierungsfehler</translation>
     </message>
     <message>
-        <source>K = %1 chosen by cross-validation among %2 to %3</source>
-        <translation>K = %1 durch Kreuzvalidierung gewählt (zwischen %2 und %3)</translation>
-    </message>
-    <message>
         <source>K was set, not chosen by cross-validation (no K sweep in fit.json)</source>
         <translation>K wurde vorgegeben, nicht durch Kreuzvalidierung gewählt (kein K-Durchlauf in fit.json)</translation>
     </message>
     <message>
         <source>Convergence</source>
         <translation>Konvergenz</translation>
+    </message>
+    <message>
+        <source>K chosen by cross-validation</source>
+        <translation>K nach Kreuzvalidierung</translation>
+    </message>
+    <message>
+        <source>K of the fit (small-material check)</source>
+        <translation>K des Fits (Prüfung auf kleine Materialien)</translation>
+    </message>
+    <message>
+        <source>the K sweep&apos;s CV error is lowest at K = %1 (of %2 to %3); cross-validation chose K = %4, the smallest within %5 % of it</source>
+        <translation>der CV-Fehler der K-Reihe ist bei K = %1 am kleinsten (von %2 bis %3); die Kreuzvalidierung wählte K = %4, das kleinste innerhalb von %5 % davon</translation>
+    </message>
+    <message>
+        <source>K = %1 for a material on %2 % of the pixels (its error %3 % without, %4 % with its own basis)</source>
+        <translation>K = %1 für ein Material auf %2 % der Pixel (sein Fehler %3 % ohne, %4 % mit eigener Basis)</translation>
+    </message>
+    <message numerus="yes">
+        <source>the small-material check added %n basis(es): %1</source>
+        <translation>
+            <numerusform>die Prüfung auf kleine Materialien fügte %n Basis hinzu: %1</numerusform>
+            <numerusform>die Prüfung auf kleine Materialien fügte %n Basen hinzu: %1</numerusform>
+        </translation>
+    </message>
+    <message>
+        <source>the fit has K = %1</source>
+        <translation>der Fit hat K = %1</translation>
+    </message>
+    <message>
+        <source>This session has no SVBRDF fit yet. Fit one with Process ▸ Fit SVBRDF... (after Process ▸ Compute Normals); it is shown here when it is done.</source>
+        <translation>Diese Sitzung hat noch keinen SVBRDF-Fit. Erstellen Sie einen mit Verarbeiten ▸ SVBRDF fitten... (nach Verarbeiten ▸ Normalen berechnen); er erscheint hier, sobald er fertig ist.</translation>
     </message>
 </context>
 <context>
@@ -1827,6 +2093,133 @@ Fehler: Training %6 % (%7 Werte), zurückgehalten %8 % (%9 Werte); ausgelassen: 
     </message>
 </context>
 <context>
+    <name>md::widgets::HeightPanel</name>
+    <message>
+        <source>distance (µm)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>height (µm)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Profile</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Height</source>
+        <translation type="unfinished">Höhe</translation>
+    </message>
+    <message>
+        <source>Albedo</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Relit image</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Normal map</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Vertical exaggeration (1 = true scale)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Light azimuth (degrees from +x)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Light elevation (degrees above the sample plane)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Rotate</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Drag to turn the surface, right-drag or wheel to zoom</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Pick</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Click a point: x, y and its height in µm</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Drag a line on the surface: its heights against distance</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Top view</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Remove tilt</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Fit a plane to the whole map and subtract it</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Tilt through 3 picks</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Subtract the plane through the last three picked points</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Restore</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Show the heights as loaded</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Colour</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Vertical</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Light azimuth</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>elevation</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>3D view</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Heights as loaded</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>x %1 µm, y %2 µm, height %3 µm (%4 of 3 points for a tilt)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Removed a plane tilted %1° (rms now %2 µm)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>height</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
     <name>md::widgets::ImageView</name>
     <message>
         <source>No image</source>
@@ -1849,12 +2242,28 @@ Fehler: Training %6 % (%7 Werte), zurückgehalten %8 % (%9 Werte); ausgelassen: 
         <translation>Normalen (Falschfarben)</translation>
     </message>
     <message>
-        <source>Exposure (EV):</source>
-        <translation>Belichtung (EV):</translation>
-    </message>
-    <message>
         <source>Auto</source>
         <translation>Automatisch</translation>
+    </message>
+    <message>
+        <source>height</source>
+        <translation>Höhe</translation>
+    </message>
+    <message>
+        <source>%1  %2 x %3; height %4 to %5</source>
+        <translation>%1  %2 x %3; Höhe %4 bis %5</translation>
+    </message>
+    <message>
+        <source>Height (colour scale)</source>
+        <translation>Höhe (Farbskala)</translation>
+    </message>
+    <message>
+        <source>EV:</source>
+        <translation>LW:</translation>
+    </message>
+    <message>
+        <source>Exposure in stops (EV) for radiance images</source>
+        <translation>Belichtung in Blendenstufen (LW) für Strahldichtebilder</translation>
     </message>
 </context>
 <context>
@@ -2254,6 +2663,17 @@ Fehler: Training %6 % (%7 Werte), zurückgehalten %8 % (%9 Werte); ausgelassen: 
     <message>
         <source>%1 directional lights</source>
         <translation>%1 gerichtete Lichtquellen</translation>
+    </message>
+</context>
+<context>
+    <name>md::widgets::ThetaHThetaDImage</name>
+    <message>
+        <source>θh 0᎐° →</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>← 㮍 0᎐°</source>
+        <translation type="unfinished"></translation>
     </message>
 </context>
 </TS>

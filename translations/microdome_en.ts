@@ -27,6 +27,10 @@
         <source>cancelled; the capture can be resumed</source>
         <translation type="unfinished"></translation>
     </message>
+    <message>
+        <source>Basis %1</source>
+        <translation type="unfinished"></translation>
+    </message>
 </context>
 <context>
     <name>main</name>
@@ -60,6 +64,105 @@ The studio needs a graphical session. For headless work use the command-line too
 `microdome` (run `microdome --help`; e.g. `microdome session check DIR`).
 To run the studio without a screen: `xvfb-run -a microdome-studio`.
 </source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
+    <name>md::CoreText</name>
+    <message>
+        <source>cross-validation error rose at iteration %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>reached the iteration limit</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>reading and initialising: tile %1 of %2</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>choosing K: trying K = %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>choosing K: looking for small materials</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>deciding whether to model stray light</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>iteration %1: tile %2 of %3</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>fit done</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>SH normals: rows %1 of %2</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>SH normals: done</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>photometric stereo: rows %1 of %2</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Poisson solve (DCT)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>bilateral re-weighting</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>masked solve</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>done</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>cancelled; the session is valid</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>operation cancelled</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>last entry incomplete (interrupted write); ignored</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>missing: the record of the frames and HDR images written is lost, so none can be checked</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>the journal records this frame but the file is missing</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>the journal records this HDR image but the file is missing</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>temporary file left by an interrupted write (safe to delete)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>file not found</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>image is %1 x %2 but the camera is %3 x %4</source>
         <translation type="unfinished"></translation>
     </message>
 </context>
@@ -742,6 +845,56 @@ To run the studio without a screen: `xvfb-run -a microdome-studio`.
     </message>
 </context>
 <context>
+    <name>md::studio::ExportDialog</name>
+    <message>
+        <source>Export</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Browse…</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Save to</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Cancel export</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Report folder</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Export to</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Choose where to save the export.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Exporting…</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>An export is running: cancel it first.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message numerus="yes">
+        <source>Wrote %n file(s): %1</source>
+        <translation type="unfinished">
+            <numerusform></numerusform>
+            <numerusform></numerusform>
+        </translation>
+    </message>
+    <message>
+        <source>Export cancelled.</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
     <name>md::studio::FocusStackDialog</name>
     <message>
         <source>Open Focus Stack</source>
@@ -920,10 +1073,6 @@ To run the studio without a screen: `xvfb-run -a microdome-studio`.
         <translation type="unfinished"></translation>
     </message>
     <message>
-        <source>Show an OpenEXR image in the image panel</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
         <source>&amp;Quit</source>
         <translation type="unfinished"></translation>
     </message>
@@ -1077,10 +1226,6 @@ To run the studio without a screen: `xvfb-run -a microdome-studio`.
     </message>
     <message>
         <source>Open Image</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>OpenEXR images (*.exr)</source>
         <translation type="unfinished"></translation>
     </message>
     <message>
@@ -1241,6 +1386,64 @@ To run the studio without a screen: `xvfb-run -a microdome-studio`.
     </message>
     <message>
         <source>A capture is running. Stop it and quit? It can be resumed later.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Pixel (%1, %2) is inspected in the Fit Inspector tab.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Could not open the image:
+%1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Show an image (OpenEXR, PNG, TIFF, JPEG) in the Image panel</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>%1 is running on %2.
+Cancel it before opening %3, or keep it running? A cancelled step leaves its session valid (a fit can be resumed).</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Cancel %1 and Open</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Keep It Running and Open</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>This session has no interrupted fit to resume; Process ▸ Fit SVBRDF... fits it again.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>%1 normals in %2 s</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message numerus="yes">
+        <source>K = %1, %n iteration(s); %2</source>
+        <translation type="unfinished">
+            <numerusform></numerusform>
+            <numerusform></numerusform>
+        </translation>
+    </message>
+    <message>
+        <source>results/height_um.exr written</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Session in Use</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>%1 did not start: %2
+Wait until that step has finished (or stop it), then try again.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Images (*.exr *.png *.tif *.tiff *.jpg *.jpeg);;OpenEXR images (*.exr);;All files (*)</source>
         <translation type="unfinished"></translation>
     </message>
 </context>
@@ -1435,6 +1638,47 @@ To run the studio without a screen: `xvfb-run -a microdome-studio`.
     </message>
 </context>
 <context>
+    <name>md::widgets::BrdfColumn</name>
+    <message>
+        <source>135° slice (light at 45°, green)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>view angle (°)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>BRDF (1/sr)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Diffuse albedo %1, %2, %3
+Specular %4
+Fresnel %5, %6, %7
+θh–㮍 image: 㱭 = 90°, log colour over 3 decades</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
+    <name>md::widgets::BrdfPanel</name>
+    <message>
+        <source>The light&apos;s angle from the normal</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The light&apos;s azimuth from +x</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Light θ</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>φ</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
     <name>md::widgets::DomeView</name>
     <message>
         <source>%1 of %2 LEDs lit</source>
@@ -1491,10 +1735,6 @@ Error: training %6 % (%7 values), held out %8 % (%9 values); left out: %10 satur
     <message>
         <source>The fit could not be loaded:
 %1</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>This session has no SVBRDF fit yet. Run `microdome fit %1` (after `microdome normals`), then reopen the session.</source>
         <translation type="unfinished"></translation>
     </message>
     <message numerus="yes">
@@ -1655,10 +1895,6 @@ Error: training %6 % (%7 values), held out %8 % (%9 values); left out: %10 satur
         <translation type="unfinished"></translation>
     </message>
     <message>
-        <source>chosen K</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
         <source>number of bases K</source>
         <translation type="unfinished"></translation>
     </message>
@@ -1667,15 +1903,42 @@ Error: training %6 % (%7 values), held out %8 % (%9 values); left out: %10 satur
         <translation type="unfinished"></translation>
     </message>
     <message>
-        <source>K = %1 chosen by cross-validation among %2 to %3</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
         <source>K was set, not chosen by cross-validation (no K sweep in fit.json)</source>
         <translation type="unfinished"></translation>
     </message>
     <message>
         <source>Convergence</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>K chosen by cross-validation</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>K of the fit (small-material check)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>the K sweep&apos;s CV error is lowest at K = %1 (of %2 to %3); cross-validation chose K = %4, the smallest within %5 % of it</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>K = %1 for a material on %2 % of the pixels (its error %3 % without, %4 % with its own basis)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message numerus="yes">
+        <source>the small-material check added %n basis(es): %1</source>
+        <translation type="unfinished">
+            <numerusform></numerusform>
+            <numerusform></numerusform>
+        </translation>
+    </message>
+    <message>
+        <source>the fit has K = %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>This session has no SVBRDF fit yet. Fit one with Process ▸ Fit SVBRDF... (after Process ▸ Compute Normals); it is shown here when it is done.</source>
         <translation type="unfinished"></translation>
     </message>
 </context>
@@ -1819,6 +2082,133 @@ Error: training %6 % (%7 values), held out %8 % (%9 values); left out: %10 satur
     </message>
 </context>
 <context>
+    <name>md::widgets::HeightPanel</name>
+    <message>
+        <source>distance (µm)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>height (µm)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Profile</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Height</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Albedo</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Relit image</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Normal map</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Vertical exaggeration (1 = true scale)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Light azimuth (degrees from +x)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Light elevation (degrees above the sample plane)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Rotate</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Drag to turn the surface, right-drag or wheel to zoom</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Pick</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Click a point: x, y and its height in µm</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Drag a line on the surface: its heights against distance</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Top view</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Remove tilt</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Fit a plane to the whole map and subtract it</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Tilt through 3 picks</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Subtract the plane through the last three picked points</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Restore</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Show the heights as loaded</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Colour</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Vertical</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Light azimuth</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>elevation</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>3D view</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Heights as loaded</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>x %1 µm, y %2 µm, height %3 µm (%4 of 3 points for a tilt)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Removed a plane tilted %1° (rms now %2 µm)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>height</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
     <name>md::widgets::ImageView</name>
     <message>
         <source>No image</source>
@@ -1841,11 +2231,27 @@ Error: training %6 % (%7 values), held out %8 % (%9 values); left out: %10 satur
         <translation type="unfinished"></translation>
     </message>
     <message>
-        <source>Exposure (EV):</source>
+        <source>Auto</source>
         <translation type="unfinished"></translation>
     </message>
     <message>
-        <source>Auto</source>
+        <source>height</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>%1  %2 x %3; height %4 to %5</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Height (colour scale)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>EV:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Exposure in stops (EV) for radiance images</source>
         <translation type="unfinished"></translation>
     </message>
 </context>
@@ -2245,6 +2651,17 @@ Error: training %6 % (%7 values), held out %8 % (%9 values); left out: %10 satur
     </message>
     <message>
         <source>%1 directional lights</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
+    <name>md::widgets::ThetaHThetaDImage</name>
+    <message>
+        <source>θh 0᎐° →</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>← 㮍 0᎐°</source>
         <translation type="unfinished"></translation>
     </message>
 </context>

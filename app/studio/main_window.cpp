@@ -10,9 +10,12 @@
 #include <QFileInfo>
 #include <QInputDialog>
 #include <QLabel>
+#include <QLocale>
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QProgressBar>
+#include <QPushButton>
+#include <QTimer>
 #include <QToolButton>
 #include <QScrollArea>
 #include <QSettings>
@@ -20,6 +23,7 @@
 #include <QVBoxLayout>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "app/studio/calibration_wizard.hpp"
 #include "app/studio/capture_panel.hpp"
@@ -39,14 +43,20 @@
 #include "widgets/fitview/fit_inspector.hpp"
 #include "widgets/fitview/fit_options_dialog.hpp"
 #include "widgets/imageview/image_view.hpp"
+#include "widgets/log/core_text.hpp"
 #include "widgets/log/log_panel.hpp"
 #include "widgets/session/session_panel.hpp"
+
+// The studio's resources (studio.qrc) are compiled into this static library, whose registering
+// object the linker leaves out when nothing refers to it: they are registered here.
+static void initStudioResources() { Q_INIT_RESOURCE(studio); }
 
 namespace md::studio {
 
 MainWindow::MainWindow(const StudioOptions& options, QWidget* parent)
     : QMainWindow(parent), options_(options), doc_(new StudioDocument(this)) {
   setObjectName(QStringLiteral("microdomeStudio"));
+  initStudioResources();
   setWindowIcon(QIcon(QStringLiteral(":/studio/icons/microdome.svg")));
   setDockNestingEnabled(true);
   // Every panel is a dock; the central widget is an empty, hidden placeholder (QMainWindow needs
@@ -96,9 +106,9 @@ MainWindow::MainWindow(const StudioOptions& options, QWidget* parent)
   });
   connect(runner_, &ProcessRunner::progress, this, [this](double f, const QString& text, double eta) {
     progressBar_->setValue(static_cast<int>(std::lround(std::clamp(f, 0.0, 1.0) * 1000)));
-    QString label = tr("%1: %2 %").arg(runner_->currentName()).arg(100.0 * f, 0, 'f', 0);
-    if (!text.isEmpty()) label += QStringLiteral(" · ") + text;
-    if (eta >= 0) label += QStringLiteral(" · ") + (eta < 90 ? tr("%1 s left").arg(eta, 0, 'f', 0) : tr("%1 min left").arg(eta / 60, 0, 'f', 0));
+    QString label = tr("%1: %2 %").arg(runner_->currentName()).arg(QLocale().toString(100.0 * f, 'f', 0));
+    if (!text.isEmpty()) label += QStringLiteral(" · ") + widgets::coreText(text);
+    if (eta >= 0) label += QStringLiteral(" · ") + (eta < 90 ? tr("%1 s left").arg(QLocale().toString(eta, 'f', 0)) : tr("%1 min left").arg(QLocale().toString(eta / 60, 'f', 0)));
     progressLabel_->setText(label);
   });
   connect(runner_, &ProcessRunner::finished, this, &MainWindow::onStepFinished);
@@ -107,12 +117,27 @@ MainWindow::MainWindow(const StudioOptions& options, QWidget* parent)
   connect(sessionPanel_, &widgets::SessionPanel::conditionActivated, this,
           [this](const QString& id) { selectCondition(id, true); });
   // A pixel clicked in the Image panel is inspected in the Fit Inspector (when the session has a
-  // fit); a basis double-clicked there shows its weight map in the Image panel.
+  // fit), which is raised unless it shares a tab with the Image panel (raising it would hide the
+  // image clicked on); a basis double-clicked there shows its weight map in the Image panel.
   connect(image_, &widgets::ImageView::pixelClicked, this, [this](int x, int y) {
     if (!fit_->hasFit()) return;
     fit_->inspectPixel(x, y);
-    dock(QStringLiteral("fitDock"))->show();
-    dock(QStringLiteral("fitDock"))->raise();
+    QDockWidget* fitDock = dock(QStringLiteral("fitDock"));
+    QDockWidget* imageDock = dock(QStringLiteral("imageDock"));
+    fitDock->show();
+    if (tabifiedDockWidgets(imageDock).contains(fitDock))
+      statusBar()->showMessage(tr("Pixel (%1, %2) is inspected in the Fit Inspector tab.").arg(x).arg(y), 8000);
+    else
+      fitDock->raise();
+  });
+  connect(image_, &widgets::ImageView::loadFailed, this, [this](const QString& path, const QString& message) {
+    statusBar()->showMessage(tr("Could not open %1").arg(QFileInfo(path).fileName()), 10000);
+    if (path != userImage_) return;
+    userImage_.clear();
+    showMessage(QStringLiteral("openImageError"), tr("Open Image"), tr("Could not open the image:\n%1").arg(message));
+  });
+  connect(image_, &widgets::ImageView::imageLoaded, this, [this](const QString& path) {
+    if (path == userImage_) userImage_.clear();
   });
   connect(fit_, &widgets::FitInspector::mapRequested, this, [this](const cv::Mat& map, const QString& title) {
     image_->setImage(map, title);
@@ -189,8 +214,8 @@ void MainWindow::createDocks() {
   tabifyDockWidget(devices, stage);
   session->raise();
   splitDockWidget(dome, image, Qt::Horizontal);
-  tabifyDockWidget(image, fit);
-  image->raise();
+  tabifyDockWidget(dome, fit);  // not with the Image panel: an inspected pixel stays in view
+  dome->raise();
   (void)log;
 }
 
@@ -262,10 +287,7 @@ void MainWindow::createActions() {
   connect(calibrateAction_, &QAction::triggered, this, [this] { openCalibrationWizard(); });
 
   resetLayoutAction_ = new QAction(this);
-  connect(resetLayoutAction_, &QAction::triggered, this, [this] {
-    restoreState(defaultState_);
-    for (QDockWidget* d : docks_) d->show();
-  });
+  connect(resetLayoutAction_, &QAction::triggered, this, &MainWindow::resetLayout);
   aboutAction_ = new QAction(this);
   aboutAction_->setMenuRole(QAction::AboutRole);
   connect(aboutAction_, &QAction::triggered, this, &MainWindow::showAbout);
@@ -347,7 +369,7 @@ void MainWindow::retranslate() {
   openAction_->setStatusTip(tr("Open a session folder"));
   closeAction_->setText(tr("&Close Session"));
   openImageAction_->setText(tr("Open &Image..."));
-  openImageAction_->setStatusTip(tr("Show an OpenEXR image in the image panel"));
+  openImageAction_->setStatusTip(tr("Show an image (OpenEXR, PNG, TIFF, JPEG) in the Image panel"));
   openFocusStackAction_->setText(tr("Open &Focus Stack..."));
   openFocusStackAction_->setStatusTip(tr("Fuse a focus stack folder (stack.json): the all-in-focus image, the depth map and a pixel's focus curve"));
   quitAction_->setText(tr("&Quit"));
@@ -473,6 +495,27 @@ bool MainWindow::openSession(const QString& dir, bool quiet) {
 }
 
 bool MainWindow::openSessionAsking(const QString& dir, bool quiet, bool askResume) {
+  // a step running on the open session: ask what becomes of it
+  if (!quiet && runner_->isRunning() && QFileInfo(dir) != QFileInfo(runner_->currentDir())) {
+    QMessageBox box(QMessageBox::Question, tr("Open Session"),
+                    tr("%1 is running on %2.\nCancel it before opening %3, or keep it running? A cancelled step "
+                       "leaves its session valid (a fit can be resumed).")
+                        .arg(runner_->currentName(), QDir::toNativeSeparators(runner_->currentDir()), QDir::toNativeSeparators(dir)),
+                    QMessageBox::NoButton, this);
+    box.setObjectName(QStringLiteral("stepRunningBox"));
+    QPushButton* cancelStep = box.addButton(tr("Cancel %1 and Open").arg(runner_->currentName()), QMessageBox::DestructiveRole);
+    cancelStep->setObjectName(QStringLiteral("cancelStepAndOpen"));
+    QPushButton* keep = box.addButton(tr("Keep It Running and Open"), QMessageBox::AcceptRole);
+    keep->setObjectName(QStringLiteral("keepStepAndOpen"));
+    QPushButton* dont = box.addButton(QMessageBox::Cancel);
+    dont->setObjectName(QStringLiteral("dontOpen"));
+    box.setDefaultButton(keep);
+    box.exec();
+    if (box.clickedButton() == cancelStep)
+      runner_->cancel();
+    else if (box.clickedButton() != keep)
+      return false;
+  }
   QString error;
   if (!doc_->open(dir, &error)) {
     if (!quiet) QMessageBox::warning(this, tr("Open Session"), tr("Could not open the session:\n%1").arg(error));
@@ -530,6 +573,18 @@ bool MainWindow::setSampleDescription(const QString& description) {
 
 void MainWindow::onSessionChanged() {
   auto s = doc_->session();
+  // the same folder read again (a processing step wrote it): the panels keep what they show
+  const bool reloaded = s && !shownDir_.isEmpty() && QFileInfo(doc_->dir()) == QFileInfo(shownDir_);
+  shownDir_ = s ? doc_->dir() : QString();
+  resumableFit_ = false;
+  if (s && s->hasResult("svbrdf/fit.json")) {
+    try {
+      const md::Json fj = s->readResultJson("svbrdf/fit");
+      resumableFit_ = fj.is_object() && fj.value("status", std::string()) != "complete";
+    } catch (const std::exception& e) {
+      md::log::warning("studio", e.what());
+    }
+  }
   fit_->setSession(s ? doc_->dir() : QString());
   // an incomplete capture made by a capture (its rig is recorded) is offered for resuming
   QString resumable;
@@ -546,16 +601,24 @@ void MainWindow::onSessionChanged() {
     dome_->setRig(s->rig());
     devicePanel_->setRig(s->rig());
     sessionPanel_->setSession(s);
-    // Show the first lit condition (its LEDs, and its HDR image when there is one) so the window
-    // says at once what the capture looks like.
-    for (const md::LightCondition& c : s->plan().conditions)
-      if (c.kind != md::ConditionKind::Dark) {
-        selectCondition(QString::fromStdString(c.id), s->hasHdr(c.id));
-        break;
-      }
+    if (reloaded) {
+      // the condition stays lit; the image shown is read again (a step may have rewritten it) with
+      // its exposure, zoom and pan
+      if (!shownCondition_.isEmpty()) selectCondition(shownCondition_, false);
+      if (!image_->path().isEmpty() && QFileInfo::exists(image_->path())) image_->openFile(image_->path(), /*keepView=*/true);
+    } else {
+      // Show the first lit condition (its LEDs, and its HDR image when there is one) so the window
+      // says at once what the capture looks like.
+      for (const md::LightCondition& c : s->plan().conditions)
+        if (c.kind != md::ConditionKind::Dark) {
+          selectCondition(QString::fromStdString(c.id), s->hasHdr(c.id));
+          break;
+        }
+    }
   } else {
     sessionPanel_->clear();
     dome_->clearLevels();
+    shownCondition_.clear();
   }
   closeAction_->setEnabled(s != nullptr);
   updateProcessActions();
@@ -568,6 +631,7 @@ void MainWindow::selectCondition(const QString& id, bool loadImage) {
   if (!s) return;
   const md::LightCondition* c = s->plan().find(id.toStdString());
   if (!c) return;
+  shownCondition_ = id;
   try {
     dome_->setLevels(widgets::conditionLevels(*c, s->rig().lights.size()));
   } catch (const md::Error& e) {
@@ -652,19 +716,26 @@ bool MainWindow::fitWithDialog() {
 
 bool MainWindow::runStep(Step step, const md::svbrdf::FitOptions& fit) {
   if (!doc_->isWritable() || runner_->isRunning()) return false;
+  if (step == Step::ResumeFit && !resumableFit_) {
+    statusBar()->showMessage(tr("This session has no interrupted fit to resume; Process ▸ Fit SVBRDF... fits it again."), 10000);
+    return false;
+  }
   QString name;
+  std::string lockStep;
   ProcessRunner::Job job;
   switch (step) {
     case Step::Normals:
       name = tr("Normals");
+      lockStep = "normals";
       job = [](md::Session& s, const md::ProgressFn& p, const md::CancelToken& c) {
         const auto r = md::normals::computeSessionNormals(s, {}, p, &c);
-        return QStringLiteral("%1 normals in %2 s").arg(QLatin1String(md::normals::methodName(r.method))).arg(r.seconds, 0, 'f', 1);
+        return tr("%1 normals in %2 s").arg(QLatin1String(md::normals::methodName(r.method))).arg(QLocale().toString(r.seconds, 'f', 1));
       };
       break;
     case Step::Fit:
     case Step::ResumeFit: {
       name = step == Step::Fit ? tr("Fit") : tr("Resumed fit");
+      lockStep = "fit";
       const bool resume = step == Step::ResumeFit;
       job = [fit, resume](md::Session& s, const md::ProgressFn& p, const md::CancelToken& c) {
         md::svbrdf::FitOptions o = fit;
@@ -673,24 +744,36 @@ bool MainWindow::runStep(Step step, const md::svbrdf::FitOptions& fit) {
           o.threads = fit.threads;
           o.resume = true;
         }
-        const auto r = md::svbrdf::fitSession(s, o, p, &c);
-        return QStringLiteral("K = %1, %2 iterations; %3")
+        md::svbrdf::FitResult r;
+        try {
+          r = md::svbrdf::fitSession(s, o, p, &c);
+        } catch (const md::InputError& e) {
+          // the core speaks of the command line's flag; the studio's way is its Fit dialog
+          std::string m = e.what();
+          for (const char* cli : {"fit again without --resume", "fit again without resuming"}) {
+            const size_t at = m.find(cli);
+            if (at != std::string::npos) m.replace(at, std::strlen(cli), "fit again with Process > Fit SVBRDF...");
+          }
+          if (m != e.what()) throw md::InputError(m);
+          throw;
+        }
+        return tr("K = %1, %n iteration(s); %2", "", static_cast<int>(r.report.iterations.size()))
             .arg(r.report.K)
-            .arg(r.report.iterations.size())
-            .arg(QString::fromStdString(r.report.stopped_because));
+            .arg(widgets::coreText(r.report.stopped_because));
       };
       break;
     }
     case Step::Height:
       name = tr("Height");
+      lockStep = "integrate";
       job = [](md::Session& s, const md::ProgressFn& p, const md::CancelToken& c) {
         md::height::integrateSession(s, {}, p, &c);
-        return QStringLiteral("results/height_um.exr written");
+        return tr("results/height_um.exr written");
       };
       break;
   }
   // The worker opens the folder itself; the document is reloaded from disk when the step ends.
-  return runner_->start(name, doc_->dir(), std::move(job));
+  return runner_->start(name, doc_->dir(), std::move(job), lockStep);
 }
 
 void MainWindow::onStepFinished(const QString& name, const QString& dir, bool ok, bool cancelled, const QString& message) {
@@ -698,12 +781,16 @@ void MainWindow::onStepFinished(const QString& name, const QString& dir, bool ok
   progressBar_->hide();
   cancelButton_->hide();
   const QString text = ok ? tr("%1 done: %2").arg(name, message)
-                          : cancelled ? tr("%1 cancelled; the session is valid.").arg(name) : tr("%1 failed: %2").arg(name, message);
+                          : cancelled ? tr("%1 cancelled; the session is valid.").arg(name)
+                                      : tr("%1 failed: %2").arg(name, widgets::coreText(message));
   statusBar()->showMessage(text, 15000);
   if (!ok && !cancelled) {
     dock(QStringLiteral("logDock"))->show();
     dock(QStringLiteral("logDock"))->raise();
   }
+  if (runner_->lastRefused())  // another writer holds the session: say who
+    showMessage(QStringLiteral("sessionLockedBox"), tr("Session in Use"),
+                tr("%1 did not start: %2\nWait until that step has finished (or stop it), then try again.").arg(name, message));
   // the step wrote into the session folder: read it again (the undo history stays)
   if (doc_->isOpen() && QFileInfo(doc_->dir()) == QFileInfo(dir)) {
     QString error;
@@ -715,7 +802,8 @@ void MainWindow::onStepFinished(const QString& name, const QString& dir, bool ok
 void MainWindow::updateProcessActions() {
   const bool idle = !runner_->isRunning();
   const bool writable = doc_->isWritable();
-  for (QAction* a : {normalsAction_, fitAction_, resumeFitAction_, heightAction_}) a->setEnabled(idle && writable);
+  for (QAction* a : {normalsAction_, fitAction_, heightAction_}) a->setEnabled(idle && writable);
+  resumeFitAction_->setEnabled(idle && writable && resumableFit_);
   cancelStepAction_->setEnabled(!idle);
   // session.json takes the step's history entry: no sample edits meanwhile
   renameAction_->setEnabled(writable && idle);
@@ -728,11 +816,39 @@ void MainWindow::showEvent(QShowEvent* e) {
   shownOnce_ = true;
   if (restoredState_) return;
   // First start: give the panels useful sizes (dock sizes only apply once the window is laid out).
+  applyDefaultDockSizes();
+}
+
+void MainWindow::applyDefaultDockSizes() {
   const int w = width(), h = height();
   resizeDocks({dock(QStringLiteral("sessionDock")), dock(QStringLiteral("domeDock")), dock(QStringLiteral("imageDock"))},
               {w * 28 / 100, w * 40 / 100, w * 32 / 100}, Qt::Horizontal);
   resizeDocks({dock(QStringLiteral("domeDock")), dock(QStringLiteral("logDock"))}, {h * 72 / 100, h * 28 / 100}, Qt::Vertical);
-  defaultState_ = saveState();
+}
+
+// The arrangement createDocks() made (saved before any settings were restored), then the default
+// sizes for the window's present size: a restored layout's sizes are not carried over.
+void MainWindow::resetLayout() {
+  restoreState(defaultState_);
+  for (QDockWidget* d : docks_) {
+    d->setFloating(false);
+    d->show();
+  }
+  dock(QStringLiteral("sessionDock"))->raise();
+  dock(QStringLiteral("domeDock"))->raise();
+  applyDefaultDockSizes();
+  // once the restored arrangement is laid out the sizes apply in both directions
+  QTimer::singleShot(0, this, [this] {
+    applyDefaultDockSizes();
+    saveSettings();
+  });
+}
+
+void MainWindow::showMessage(const QString& objectName, const QString& title, const QString& text) {
+  auto* box = new QMessageBox(QMessageBox::Warning, title, text, QMessageBox::Ok, this);
+  box->setObjectName(objectName);
+  box->setAttribute(Qt::WA_DeleteOnClose);
+  box->open();
 }
 
 void MainWindow::changeEvent(QEvent* e) {
@@ -761,9 +877,16 @@ void MainWindow::openSessionDialog() {
 
 void MainWindow::openImageDialog() {
   const QString start = doc_->isOpen() ? doc_->dir() : QDir::homePath();
-  const QString file = QFileDialog::getOpenFileName(this, tr("Open Image"), start, tr("OpenEXR images (*.exr)"));
-  if (file.isEmpty()) return;
+  const QString file = QFileDialog::getOpenFileName(
+      this, tr("Open Image"), start,
+      tr("Images (*.exr *.png *.tif *.tiff *.jpg *.jpeg);;OpenEXR images (*.exr);;All files (*)"));
+  if (!file.isEmpty()) openImage(file);
+}
+
+void MainWindow::openImage(const QString& file) {
+  userImage_ = file;
   image_->openFile(file);
+  dock(QStringLiteral("imageDock"))->show();
   dock(QStringLiteral("imageDock"))->raise();
 }
 

@@ -12,8 +12,11 @@
 // the focus curve of a clicked pixel).
 // Tools ▸ Calibrate Rig… opens the CalibrationWizard (calibration_wizard.hpp) on the Capture
 // panel's rig, with the Devices panel's camera in its live views.
-// Menus File / Edit (undo stack) / View (dock toggles) / Help (About with versions). Window
-// geometry, dock layout and recent sessions are kept with QSettings.
+// Menus File / Edit (undo stack) / View (dock toggles, Reset Layout) / Help (About with versions).
+// Window geometry, dock layout and recent sessions are kept with QSettings.
+// The default layout: Session, Capture, Devices and Stage tabbed at the left; the Dome with the Fit
+// Inspector behind it, and the Image panel beside them; the Log below. A pixel clicked in the Image
+// panel is inspected in the Fit Inspector, which is raised unless that would hide the image.
 #include <QMainWindow>
 #include <QPointer>
 #include <QStringList>
@@ -62,7 +65,14 @@ public:
 
   // Opens a session folder (adds it to the recent list). Errors go to a message box unless
   // `quiet`, and always to the log; returns false on failure.
+  // While a processing step runs, a non-quiet open asks first: cancel the step and open, keep it
+  // running and open, or do not open.
   bool openSession(const QString& dir, bool quiet = false);
+  // File ▸ Open Image: shows an OpenEXR, PNG, TIFF or JPEG file in the Image panel; a file that
+  // cannot be read is explained in a message box (and the log) and the shown image stays.
+  void openImage(const QString& file);
+  // View ▸ Reset Layout: every panel back in its default place and size (and shown).
+  void resetLayout();
   bool newSession(const QString& dir, const QString& sampleName, bool quiet = false);
   // Undoable edits of the open session's sample.
   bool renameSample(const QString& name);
@@ -95,6 +105,9 @@ public:
   // no writable session is open or a step is already running.
   enum class Step { Normals, Fit, ResumeFit, Height };
   bool runStep(Step step, const md::svbrdf::FitOptions& fit = {});
+  // The open session has an interrupted fit (fit.json with status "running" or "stopped") that
+  // Resume Fit can continue.
+  bool hasResumableFit() const { return resumableFit_; }
   // The Fit action: asks for the fit's options (the last ones chosen, from the settings), then runs
   // the fit. False when the dialog was cancelled or the step could not start.
   bool fitWithDialog();
@@ -105,6 +118,8 @@ public:
   QMenu* viewMenu() const { return viewMenu_; }
   QMenu* helpMenu() const { return helpMenu_; }
   QAction* undoAction() const { return undoAction_; }
+  QAction* resumeFitAction() const { return resumeFitAction_; }
+  QAction* resetLayoutAction() const { return resetLayoutAction_; }
   QAction* redoAction() const { return redoAction_; }
   QStringList recentSessions() const { return recent_; }
 
@@ -135,6 +150,9 @@ private:
   void onCaptureFinished(bool ok, bool cancelled, const QString& message, const QString& dir);
   void onStepFinished(const QString& name, const QString& dir, bool ok, bool cancelled, const QString& message);
   void updateProcessActions();
+  void applyDefaultDockSizes();
+  // An unblocking message box (deleted when closed) named `objectName`.
+  void showMessage(const QString& objectName, const QString& title, const QString& text);
   void updateTitle();
   void updateStatus();
   std::unique_ptr<QSettings> settings() const;
@@ -194,7 +212,11 @@ private:
   QAction* clearRecentAction_ = nullptr;
   QLabel* sessionStatus_ = nullptr;
   QLabel* logStatus_ = nullptr;
-  QByteArray defaultState_;
+  QByteArray defaultState_;  // the docks as createDocks() placed them (View ▸ Reset Layout)
+  QString shownDir_;          // the session the panels show (a reload of it keeps the Image panel)
+  QString shownCondition_;
+  QString userImage_;         // the file File ▸ Open Image asked for (its failure gets a message box)
+  bool resumableFit_ = false;
   bool restoredState_ = false;
   bool shownOnce_ = false;
 };

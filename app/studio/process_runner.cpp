@@ -24,7 +24,7 @@ ProcessRunner::~ProcessRunner() {
   }
 }
 
-bool ProcessRunner::start(const QString& name, const QString& dir, Job job) {
+bool ProcessRunner::start(const QString& name, const QString& dir, Job job, const std::string& lockStep) {
   if (running_) return false;
   running_ = true;
   name_ = name;
@@ -40,7 +40,7 @@ bool ProcessRunner::start(const QString& name, const QString& dir, Job job) {
   const std::shared_ptr<Link> link = link_;
   const std::string path = dir.toStdString();
   emit started(name);
-  watcher_->setFuture(QtConcurrent::run([link, token, path, job = std::move(job)]() -> Outcome {
+  watcher_->setFuture(QtConcurrent::run([link, token, path, lockStep, job = std::move(job)]() -> Outcome {
     Outcome out;
     // progress may come from several threads: a tracker for the ETA, and at most one queued
     // signal every 100 ms (and the last), posted while the runner is alive
@@ -57,6 +57,14 @@ bool ProcessRunner::start(const QString& name, const QString& dir, Job job) {
     };
     try {
       md::Session s = md::Session::open(path, md::Session::Mode::ReadWrite);
+      md::SessionLock lock;
+      try {
+        lock = s.lockForWriting(lockStep);
+      } catch (const md::IoError& e) {
+        out.refused = true;
+        out.message = QString::fromStdString(e.what());
+        return out;
+      }
       out.message = job(s, progress, *token);
       out.ok = true;
     } catch (const md::Cancelled&) {
@@ -77,6 +85,7 @@ void ProcessRunner::cancel() {
 void ProcessRunner::onFinished() {
   const Outcome o = watcher_->result();
   running_ = false;
+  lastRefused_ = o.refused;
   const QString name = name_, dir = dir_;
   if (o.ok)
     md::log::info("studio", name.toStdString() + ": " + o.message.toStdString());

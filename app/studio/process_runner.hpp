@@ -5,6 +5,9 @@
 // the studio reloads the document when the step ends. Progress (fraction, text, ETA) arrives as
 // queued signals at most every 100 ms; cancel() sets the step's CancelToken, and a cancelled step
 // leaves the session valid (the fit keeps its last kept iteration and can be resumed).
+// The worker holds the session lock (Session::lockForWriting) for the step's whole run, as the CLI's
+// writing commands do: a session another process (or another step) is writing is refused, and the
+// refusal names the holder.
 #include <QElapsedTimer>
 #include <QFutureWatcher>
 #include <QObject>
@@ -28,13 +31,17 @@ public:
   explicit ProcessRunner(QObject* parent = nullptr);
   ~ProcessRunner() override;
 
-  // Starts `job` named `name` ("Fit SVBRDF") on the session folder `dir`; false when a step is
-  // already running.
-  bool start(const QString& name, const QString& dir, Job job);
+  // Starts `job` named `name` ("Fit SVBRDF") on the session folder `dir`, under the session lock
+  // taken for `lockStep` (the holder other writers are told about: "normals", "fit", "integrate");
+  // false when a step is already running.
+  bool start(const QString& name, const QString& dir, Job job, const std::string& lockStep = "studio");
   void cancel();
   bool isRunning() const { return running_; }
   QString currentName() const { return name_; }
   QString currentDir() const { return dir_; }
+  // The last step that finished was refused because another writer held the session lock (its
+  // message names the holder).
+  bool lastRefused() const { return lastRefused_; }
 
 signals:
   void started(const QString& name);
@@ -45,7 +52,7 @@ signals:
 
 private:
   struct Outcome {
-    bool ok = false, cancelled = false;
+    bool ok = false, cancelled = false, refused = false;
     QString message;
   };
   void onFinished();
@@ -60,6 +67,7 @@ private:
   std::shared_ptr<Link> link_;
   std::shared_ptr<md::CancelToken> cancel_;
   bool running_ = false;
+  bool lastRefused_ = false;
   QString name_, dir_;
 };
 

@@ -34,6 +34,7 @@ void removeTranslations() {
       delete t;
     }
   installed().clear();
+  QLocale::setDefault(QLocale::system());
 }
 
 bool installTranslations(const QString& lang) {
@@ -52,9 +53,11 @@ bool installTranslations(const QString& lang) {
   if (ours->load(QStringLiteral(":/i18n/microdome_%1.qm").arg(lang))) {
     QCoreApplication::installTranslator(ours);
     installed().push_back(ours);
+    QLocale::setDefault(QLocale(lang));  // numbers in the interface's language (1,5 in German)
     return true;
   }
   delete ours;
+  if (lang == QLatin1String("en")) QLocale::setDefault(QLocale(QLocale::English, QLocale::UnitedStates));
   return lang == QLatin1String("en");
 }
 

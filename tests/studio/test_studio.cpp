@@ -3,6 +3,11 @@
 // a selected light condition lighting the dome and loading its HDR image, and the Fit Inspector
 // inspecting the pixel clicked in the Image panel, and the Process menu running normals, fit and
 // height on a worker thread (with progress, cancellation and the document reloaded afterwards).
+// The studio's defects found under Xvfb stay fixed: the built-in window icon, View ▸ Reset Layout
+// after a restart, an inspected pixel keeping the image in view, Resume Fit only for an
+// interrupted fit, the question when another session opens during a step, File ▸ Open Image's
+// failures in a message box and PNG files, the Image panel kept across a step, and a step refused
+// (the holder named) while another writer holds the session lock.
 #include <QDockWidget>
 #include <QMenu>
 #include <QSignalSpy>
@@ -13,12 +18,20 @@
 #include <QSpinBox>
 #include <QApplication>
 #include <QTemporaryDir>
+#include <QMessageBox>
+#include <QPushButton>
+#include <QStatusBar>
+#include <QFile>
+#include <thread>
+#include <fstream>
 #include <unistd.h>
 #include <functional>
 
 #include "app/studio/main_window.hpp"
 #include "app/studio/process_runner.hpp"
 #include "app/studio/translations.hpp"
+#include "core/image/exr_io.hpp"
+#include "core/image/image_io.hpp"
 #include "core/sim/simulate.hpp"
 #include "core/svbrdf/fit.hpp"
 #include "widgets/fitview/fit_inspector.hpp"
@@ -26,6 +39,7 @@
 #include "widgets/domeview/dome_view.hpp"
 #include "widgets/gui_test_util.hpp"
 #include "widgets/imageview/image_view.hpp"
+#include "widgets/log/core_text.hpp"
 #include "widgets/log/log_panel.hpp"
 #include "widgets/session/session_panel.hpp"
 #include "widgets/test_session_util.hpp"
@@ -278,6 +292,15 @@ TEST_F(StudioTest, FitInspectorInspectsTheClickedPixel) {
   EXPECT_NEAR(fi->inspection()->y, 16, 1);
   EXPECT_EQ(fi->inspection()->lights.size(), 60u);
   EXPECT_TRUE(w.dock(QStringLiteral("fitDock"))->isVisible());
+  EXPECT_TRUE(w.imageView()->isVisible()) << "inspecting a pixel hid the image clicked on";
+  // with the Fit Inspector in a tab beside the Image panel, a click leaves the image in front
+  w.tabifyDockWidget(w.dock(QStringLiteral("imageDock")), w.dock(QStringLiteral("fitDock")));
+  w.dock(QStringLiteral("imageDock"))->raise();
+  ASSERT_TRUE(waitUntil([&] { return w.imageView()->isVisible(); }));
+  QTest::mouseClick(canvas, Qt::LeftButton, {}, canvas->rect().center() + QPoint(3, 0));
+  ASSERT_TRUE(waitUntil([&] { return inspected.count() == 2 && !fi->isBusy(); }, 20000));
+  EXPECT_TRUE(w.imageView()->isVisible()) << "the Fit Inspector's tab was raised over the image";
+  EXPECT_TRUE(w.statusBar()->currentMessage().contains(QStringLiteral("Fit Inspector"))) << w.statusBar()->currentMessage().toStdString();
   // a basis' weight map goes to the Image panel
   emit fi->basisTable()->cellDoubleClicked(0, 0);
   EXPECT_EQ(w.imageView()->image().channels(), 1);
@@ -382,6 +405,233 @@ TEST_F(StudioTest, FitDialogRunsTheChosenOptionsAndOffersThemAgain) {
   EXPECT_FALSE(w.fitWithDialog()) << "a cancelled dialog started a fit";
   EXPECT_EQ(shownK, 2) << "the dialog did not offer the last fit's options";
   EXPECT_FALSE(w.processRunner()->isRunning());
+}
+
+// Clicks the button named `button` of the modal message box named `box` once it is up (polled).
+void answerBox(const QString& box, const QString& button, int tries = 500) {
+  QTimer::singleShot(10, [box, button, tries] {
+    auto* b = qobject_cast<QMessageBox*>(QApplication::activeModalWidget());
+    if (!b || b->objectName() != box) {
+      if (tries > 0) answerBox(box, button, tries - 1);
+      return;
+    }
+    if (auto* pb = b->findChild<QPushButton*>(button)) pb->click();
+  });
+}
+
+// A step that runs until it is cancelled (at most 60 s).
+md::studio::ProcessRunner::Job untilCancelled() {
+  return [](md::Session&, const md::ProgressFn&, const md::CancelToken& c) {
+    for (int i = 0; i < 6000 && !c.cancelled(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    c.check();
+    return QStringLiteral("ran");
+  };
+}
+
+TEST_F(StudioTest, WindowIconIsBuiltIn) {
+  MainWindow w(options);
+  EXPECT_TRUE(QFile::exists(QStringLiteral(":/studio/icons/microdome.svg")));
+  EXPECT_FALSE(w.windowIcon().isNull());
+  EXPECT_FALSE(w.windowIcon().pixmap(48, 48).isNull()) << "the SVG icon does not render";
+}
+
+// View ▸ Reset Layout after a restart with saved settings gives the default sizes (the Dome kept
+// about 70 px), and the reset layout is what the next start restores.
+TEST_F(StudioTest, ResetLayoutAfterARestartGivesTheDefaultSizes) {
+  {
+    MainWindow w(options);
+    w.show();
+    ASSERT_TRUE(waitUntil([&] { return w.isVisible() && w.dock(QStringLiteral("domeDock"))->width() > 100; }));
+    w.close();  // saves the layout
+  }
+  MainWindow w(options);
+  w.show();
+  ASSERT_TRUE(waitUntil([&] { return w.isVisible(); }));
+  waitUntil([] { return false; }, 200);
+  w.dock(QStringLiteral("imageDock"))->setFloating(true);
+  w.resetLayoutAction()->trigger();
+  QDockWidget* dome = w.dock(QStringLiteral("domeDock"));
+  EXPECT_TRUE(waitUntil([&] { return dome->width() > w.width() * 30 / 100; }, 3000))
+      << "dome " << dome->width() << " px of " << w.width();
+  EXPECT_FALSE(w.dock(QStringLiteral("imageDock"))->isFloating());
+  EXPECT_GT(w.dock(QStringLiteral("imageDock"))->width(), w.width() * 20 / 100);
+  EXPECT_TRUE(waitUntil([&] { return dome->height() > w.height() * 50 / 100; }, 3000)) << "dome " << dome->height() << " px high";
+  w.close();
+  MainWindow again(options);
+  again.show();
+  ASSERT_TRUE(waitUntil([&] { return again.isVisible(); }));
+  EXPECT_TRUE(waitUntil([&] { return again.dock(QStringLiteral("domeDock"))->width() > again.width() * 30 / 100; }, 3000))
+      << "saved after the reset: dome " << again.dock(QStringLiteral("domeDock"))->width() << " px";
+}
+
+// Resume Fit is offered only for an interrupted fit (fit.json's status is not "complete").
+TEST_F(StudioTest, ResumeFitOnlyForAnInterruptedFit) {
+  const QString dir = path("resume");
+  simulateCoin(dir);
+  MainWindow w(options);
+  ASSERT_TRUE(w.openSession(dir, true));
+  EXPECT_FALSE(w.resumeFitAction()->isEnabled()) << "no fit at all";
+  {
+    md::Session s = md::Session::open(dir.toStdString());
+    md::svbrdf::FitOptions fo;
+    fo.K = 2;
+    fo.max_iterations = 1;
+    md::svbrdf::fitSession(s, fo);
+  }
+  ASSERT_TRUE(w.openSession(dir, true));
+  EXPECT_FALSE(w.hasResumableFit());
+  EXPECT_FALSE(w.resumeFitAction()->isEnabled()) << "the fit is complete";
+  EXPECT_FALSE(w.runStep(MainWindow::Step::ResumeFit));
+  const QString said = w.statusBar()->currentMessage();
+  EXPECT_TRUE(said.contains(QStringLiteral("Fit SVBRDF"))) << said.toStdString();
+  EXPECT_FALSE(said.contains(QStringLiteral("--resume"))) << said.toStdString();
+  {
+    // as a fit killed after an iteration leaves it
+    md::Session s = md::Session::open(dir.toStdString());
+    md::Json fj = s.readResultJson("svbrdf/fit");
+    fj["status"] = "running";
+    s.writeResultJson("svbrdf/fit", fj);
+  }
+  ASSERT_TRUE(w.openSession(dir, true));
+  EXPECT_TRUE(w.hasResumableFit());
+  EXPECT_TRUE(w.resumeFitAction()->isEnabled());
+}
+
+// Opening another session while a step runs asks: keep it running, cancel it, or stay.
+TEST_F(StudioTest, OpeningAnotherSessionDuringAStepAsks) {
+  for (const char* n : {"A", "B", "C"}) md::test::makeSmallSession(path(n).toStdString());
+  options.ask_resume_capture = false;
+  MainWindow w(options);
+  w.show();
+  ASSERT_TRUE(w.openSession(path("A"), true));
+  md::studio::ProcessRunner* runner = w.processRunner();
+  QSignalSpy finished(runner, &md::studio::ProcessRunner::finished);
+  ASSERT_TRUE(runner->start(QStringLiteral("Fit"), path("A"), untilCancelled(), "fit"));
+  answerBox(QStringLiteral("stepRunningBox"), QStringLiteral("dontOpen"));
+  EXPECT_FALSE(w.openSession(path("B")));
+  EXPECT_EQ(QFileInfo(w.document()->dir()), QFileInfo(path("A")));
+  EXPECT_TRUE(runner->isRunning());
+  answerBox(QStringLiteral("stepRunningBox"), QStringLiteral("keepStepAndOpen"));
+  EXPECT_TRUE(w.openSession(path("B")));
+  EXPECT_EQ(QFileInfo(w.document()->dir()), QFileInfo(path("B")));
+  waitUntil([] { return false; }, 100);
+  EXPECT_TRUE(runner->isRunning()) << "kept running";
+  answerBox(QStringLiteral("stepRunningBox"), QStringLiteral("cancelStepAndOpen"));
+  EXPECT_TRUE(w.openSession(path("C")));
+  EXPECT_EQ(QFileInfo(w.document()->dir()), QFileInfo(path("C")));
+  ASSERT_TRUE(waitUntil([&] { return finished.count() == 1; }, 10000));
+  EXPECT_TRUE(finished.last().at(3).toBool()) << "the step was cancelled";
+  // the cancelled step's session is not reloaded into the open one
+  EXPECT_EQ(QFileInfo(w.document()->dir()), QFileInfo(path("C")));
+}
+
+// File ▸ Open Image: a file that is no image gets a message box naming it (not "a corrupt
+// OpenEXR"), and the height preview PNG opens.
+TEST_F(StudioTest, OpenImageFailureIsShownAndPngOpens) {
+  MainWindow w(options);
+  w.show();
+  const QString text = path("notes.png");
+  {
+    std::ofstream f(text.toStdString());
+    f << "not an image";
+  }
+  w.openImage(text);
+  QMessageBox* box = nullptr;
+  ASSERT_TRUE(waitUntil([&] { return (box = w.findChild<QMessageBox*>(QStringLiteral("openImageError"))) && box->isVisible(); }));
+  EXPECT_TRUE(box->text().contains(QStringLiteral("notes.png"))) << box->text().toStdString();
+  EXPECT_FALSE(box->text().contains(QStringLiteral("OpenEXR file"), Qt::CaseInsensitive)) << box->text().toStdString();
+  box->close();
+  cv::Mat p16(12, 16, CV_16UC1, cv::Scalar(30000));
+  md::writePng16(path("height_preview.png").toStdString(), p16);
+  QSignalSpy loaded(w.imageView(), &md::widgets::ImageView::imageLoaded);
+  w.openImage(path("height_preview.png"));
+  ASSERT_TRUE(waitUntil([&] { return loaded.count() == 1; }));
+  EXPECT_EQ(w.imageView()->image().size(), cv::Size(16, 12));
+  EXPECT_EQ(w.findChild<QMessageBox*>(QStringLiteral("openImageError")), nullptr);
+}
+
+// A processing step reloads the session but leaves the Image panel as it was: the same image,
+// exposure, zoom and pan.
+TEST_F(StudioTest, AStepKeepsTheImagePanel) {
+  const QString dir = path("keep");
+  simulateCoin(dir);
+  MainWindow w(options);
+  w.show();
+  ASSERT_TRUE(w.openSession(dir, true));
+  ASSERT_TRUE(waitUntil([&] { return !w.imageView()->isLoading() && !w.imageView()->image().empty(); }));
+  const QString title = w.imageView()->title();
+  w.imageView()->setExposure(-2.0);
+  w.imageView()->setZoom(2.5);
+  w.imageView()->setPan(QPointF(12, 7));
+  QSignalSpy finished(w.processRunner(), &md::studio::ProcessRunner::finished);
+  QSignalSpy loaded(w.imageView(), &md::widgets::ImageView::imageLoaded);
+  ASSERT_TRUE(w.runStep(MainWindow::Step::Normals));
+  ASSERT_TRUE(waitUntil([&] { return finished.count() == 1; }, 60000));
+  ASSERT_TRUE(finished.last().at(2).toBool()) << finished.last().at(4).toString().toStdString();
+  waitUntil([&] { return loaded.count() > 0 && !w.imageView()->isLoading(); }, 5000);
+  EXPECT_EQ(w.imageView()->title(), title);
+  EXPECT_DOUBLE_EQ(w.imageView()->exposure(), -2.0);
+  EXPECT_DOUBLE_EQ(w.imageView()->zoom(), 2.5);
+  EXPECT_EQ(w.imageView()->pan(), QPointF(12, 7));
+}
+
+// A step on a session another writer holds is refused on its worker, and the refusal names the
+// holder in a message box; once the lock is free the step runs.
+TEST_F(StudioTest, AStepIsRefusedWhileAnotherWriterHoldsTheSession) {
+  const QString dir = path("locked");
+  simulateCoin(dir);
+  MainWindow w(options);
+  w.show();
+  ASSERT_TRUE(w.openSession(dir, true));
+  QSignalSpy finished(w.processRunner(), &md::studio::ProcessRunner::finished);
+  {
+    md::Session other = md::Session::open(dir.toStdString());
+    const md::SessionLock held = other.lockForWriting("fit");
+    ASSERT_TRUE(w.runStep(MainWindow::Step::Normals));
+    ASSERT_TRUE(waitUntil([&] { return finished.count() == 1; }, 30000));
+    EXPECT_FALSE(finished.last().at(2).toBool());
+    EXPECT_TRUE(w.processRunner()->lastRefused());
+    QMessageBox* box = nullptr;
+    ASSERT_TRUE(waitUntil([&] { return (box = w.findChild<QMessageBox*>(QStringLiteral("sessionLockedBox"))) && box->isVisible(); }));
+    EXPECT_TRUE(box->text().contains(QStringLiteral("`fit`"))) << box->text().toStdString();
+    EXPECT_TRUE(box->text().contains(QStringLiteral("pid %1").arg(::getpid()))) << box->text().toStdString();
+    EXPECT_FALSE(w.document()->session()->hasResult("normals.exr"));
+    box->close();
+  }
+  ASSERT_TRUE(w.runStep(MainWindow::Step::Normals));
+  ASSERT_TRUE(waitUntil([&] { return finished.count() == 2; }, 60000));
+  EXPECT_TRUE(finished.last().at(2).toBool()) << finished.last().at(4).toString().toStdString();
+  EXPECT_FALSE(w.processRunner()->lastRefused());
+  // the lock was the worker's for the step only: another writer can take it now
+  md::Session after = md::Session::open(dir.toStdString());
+  EXPECT_NO_THROW(after.lockForWriting("fit"));
+}
+
+// In German the core's progress texts, stop reasons and check problems are German too, and numbers
+// have decimal commas (the height map's range in the Image panel); in English they are as written.
+TEST_F(StudioTest, GermanInterfaceTranslatesCoreTextsAndNumbers) {
+  using md::widgets::coreText;
+  ASSERT_TRUE(md::studio::installTranslations(QStringLiteral("de")));
+  EXPECT_EQ(QLocale().toString(1.5, 'f', 1), QStringLiteral("1,5"));
+  EXPECT_EQ(coreText(std::string("cross-validation error rose at iteration 3")),
+            QStringLiteral("der Kreuzvalidierungsfehler stieg in Iteration 3"));
+  EXPECT_EQ(coreText(std::string("iteration 2: tile 3 of 16")), QStringLiteral("Iteration 2: Kachel 3 von 16"));
+  EXPECT_EQ(coreText(std::string("the journal records this HDR image but the file is missing")),
+            QStringLiteral("das Journal verzeichnet dieses HDR-Bild, aber die Datei fehlt"));
+  EXPECT_EQ(coreText(std::string("a text the studio does not know")), QStringLiteral("a text the studio does not know"));
+  const std::string h = path("height_um.exr").toStdString();
+  cv::Mat m(4, 8, CV_32FC1);
+  for (int x = 0; x < 8; ++x) m.col(x).setTo(-1.25f + 2.5f * float(x) / 7.0f);
+  md::writeExr(h, m, {});
+  {
+    md::widgets::ImageView v;
+    QSignalSpy loaded(&v, &md::widgets::ImageView::imageLoaded);
+    v.openFile(QString::fromStdString(h));
+    ASSERT_TRUE(waitUntil([&] { return loaded.count() == 1; }));
+    EXPECT_TRUE(v.infoText().contains(QStringLiteral("Höhe -1,25 µm bis 1,25 µm"))) << v.infoText().toStdString();
+  }
+  md::studio::removeTranslations();
+  EXPECT_EQ(coreText(std::string("iteration 2: tile 3 of 16")), QStringLiteral("iteration 2: tile 3 of 16"));
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
 #include "widgets/fitview/fit_inspector.hpp"
+#include "widgets/log/core_text.hpp"
 
 #include <QCheckBox>
 #include <QLocale>
@@ -100,7 +101,7 @@ std::vector<double> dominantShares(const svbrdf::Svbrdf& fit) {
 }
 
 QString threeValues(const Eigen::Vector3d& v) {
-  return QStringLiteral("%1, %2, %3").arg(v.x(), 0, 'g', 3).arg(v.y(), 0, 'g', 3).arg(v.z(), 0, 'g', 3);
+  return QStringLiteral("%1; %2; %3").arg(QLocale().toString(v.x(), 'g', 3)).arg(QLocale().toString(v.y(), 'g', 3)).arg(QLocale().toString(v.z(), 'g', 3));
 }
 
 }  // namespace
@@ -362,7 +363,7 @@ void FitInspector::relight(double azimuth_deg, double elevation_deg) {
   light.direction = Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
   const std::shared_ptr<const eval::PixelInspector> insp = inspector_;
   const int gen = generation_;
-  const QString title = tr("relit: azimuth %1°, elevation %2°").arg(azimuth_deg, 0, 'f', 1).arg(elevation_deg, 0, 'f', 1);
+  const QString title = tr("relit: azimuth %1°, elevation %2°").arg(QLocale().toString(azimuth_deg, 'f', 1)).arg(QLocale().toString(elevation_deg, 'f', 1));
   rendering_ = true;
   renderButton_->setEnabled(false);
   renderInfo_->setText(tr("Rendering..."));
@@ -413,10 +414,10 @@ void FitInspector::fillBases(const std::vector<double>& dominantShare) {
     const double hw = halfWidthDeg(b.ndf);
     table_->setItem(k, 0, name);
     table_->setItem(k, 1, diffuse);
-    table_->setItem(k, 2, new QTableWidgetItem(QString::number(b.specular, 'g', 4)));
+    table_->setItem(k, 2, new QTableWidgetItem(QLocale().toString(b.specular, 'g', 4)));
     table_->setItem(k, 3, new QTableWidgetItem(threeValues(b.fresnel_rgb)));
-    table_->setItem(k, 4, new QTableWidgetItem(hw < 0 ? QStringLiteral("> 90°") : QStringLiteral("%1°").arg(hw, 0, 'f', 1)));
-    table_->setItem(k, 5, new QTableWidgetItem(QStringLiteral("%1 %").arg(100.0 * dominantShare[size_t(k)], 0, 'f', 1)));
+    table_->setItem(k, 4, new QTableWidgetItem(hw < 0 ? QStringLiteral("> 90°") : QStringLiteral("%1°").arg(QLocale().toString(hw, 'f', 1))));
+    table_->setItem(k, 5, new QTableWidgetItem(QStringLiteral("%1 %").arg(QLocale().toString(100.0 * dominantShare[size_t(k)], 'f', 1))));
     std::vector<double> d(b.ndf.begin(), b.ndf.end());
     ndfChart_->addSeries(theta, d, basisColour(k), name->text());
   }
@@ -491,7 +492,7 @@ void FitInspector::fillConvergence() {
         kChart_->addSeries({k[i]}, {err[i]}, QColor(148, 103, 189), tr("K of the fit (small-material check)"), ChartView::Style::Points);
     kChart_->setAxisTitles(tr("number of bases K"), tr("CV error"));
     kChart_->setIntegerX(static_cast<int>(k.front()), static_cast<int>(k.back()));
-    const QLocale loc = locale();
+    const QLocale loc;
     QString choice = tr("the K sweep's CV error is lowest at K = %1 (of %2 to %3); cross-validation chose K = %4, the smallest within %5 % of it")
                          .arg(k[best])
                          .arg(k.front())
@@ -546,7 +547,7 @@ void FitInspector::plotPixel() {
   pixelChart_->addSeries(xo, yo, QColor(170, 170, 170), tr("left out (saturated, shadowed)"), ChartView::Style::Points);
   pixelChart_->setAxisTitles(axisCombo_->currentText(), tr("luminance (DN/s)"));
   QStringList w;
-  for (size_t k = 0; k < p.weights.size(); ++k) w << QString::number(p.weights[k], 'g', 3);
+  for (size_t k = 0; k < p.weights.size(); ++k) w << QLocale().toString(p.weights[k], 'g', 3);
   const double tilt = std::acos(std::clamp(p.normal.z(), -1.0, 1.0)) * 180.0 / 3.14159265358979323846;
   pixelInfo_->setText(tr("Pixel (%1, %2): normal (%3), tilt %4°; weights %5.\n"
                          "Error: training %6 % (%7 values), held out %8 % (%9 values); "
@@ -554,11 +555,11 @@ void FitInspector::plotPixel() {
                           .arg(p.x)
                           .arg(p.y)
                           .arg(threeValues(p.normal))
-                          .arg(tilt, 0, 'f', 2)
+                          .arg(QLocale().toString(tilt, 'f', 2))
                           .arg(w.join(QStringLiteral(" / ")))
-                          .arg(100.0 * p.train.rel, 0, 'f', 1)
+                          .arg(QLocale().toString(100.0 * p.train.rel, 'f', 1))
                           .arg(p.train.values)
-                          .arg(100.0 * p.heldout.rel, 0, 'f', 1)
+                          .arg(QLocale().toString(100.0 * p.heldout.rel, 'f', 1))
                           .arg(p.heldout.values)
                           .arg(p.saturated)
                           .arg(p.cast_shadows));
@@ -566,7 +567,7 @@ void FitInspector::plotPixel() {
     pixelInfo_->setText(pixelInfo_->text() + QStringLiteral("\n") +
                         tr("Ground truth: %1; the fitted normal is %2° from the true one.")
                             .arg(QString::fromStdString(p.truth->material))
-                            .arg(p.truth->normal_error_deg, 0, 'f', 2));
+                            .arg(QLocale().toString(p.truth->normal_error_deg, 'f', 2)));
 }
 
 void FitInspector::updateStatus() {
@@ -594,9 +595,9 @@ void FitInspector::updateStatus() {
     if (rep.is_object() && rep.contains("iterations") && rep["iterations"].is_array())
       text += QStringLiteral(" ") + tr("%n iteration(s)", "", static_cast<int>(rep["iterations"].size()));
     if (rep.is_object() && rep.contains("stopped_because") && rep["stopped_because"].is_string())
-      text += QStringLiteral("; ") + tr("stopped: %1").arg(QString::fromStdString(rep["stopped_because"].get<std::string>()));
+      text += QStringLiteral("; ") + tr("stopped: %1").arg(coreText(rep["stopped_because"].get<std::string>()));
     if (rep.is_object() && rep.contains("seconds_total") && rep["seconds_total"].is_number())
-      text += QStringLiteral("; ") + tr("%1 s").arg(locale().toString(rep["seconds_total"].get<double>(), 'f', 1));
+      text += QStringLiteral("; ") + tr("%1 s").arg(QLocale().toString(rep["seconds_total"].get<double>(), 'f', 1));
     status_->setText(text + QStringLiteral(". ") + tr("Click a pixel in the Image panel to inspect it; double-click a basis for its weight map."));
   }
 }

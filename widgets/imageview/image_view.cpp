@@ -341,7 +341,10 @@ ImageView::ImageView(QWidget* parent) : QWidget(parent) {
   exposureSlider_ = new QSlider(Qt::Horizontal, this);
   exposureSlider_->setObjectName(QStringLiteral("exposureSlider"));
   exposureSlider_->setRange(-400, 400);  // tenths of a stop
-  exposureSlider_->setMinimumWidth(90);
+  exposureSlider_->setMinimumWidth(50);
+  // a narrow tool bar, so the panel fits beside the others in a 1000 px window
+  modeCombo_->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
+  modeCombo_->setMinimumContentsLength(9);
   exposureSpin_ = new QDoubleSpinBox(this);
   exposureSpin_->setRange(-40.0, 40.0);
   exposureSpin_->setSingleStep(0.1);
@@ -523,13 +526,13 @@ void ImageView::refresh() {
 }
 
 QString ImageView::heightValue(double v) const {
-  const QString n = locale().toString(v, 'f', std::abs(options_.height_hi - options_.height_lo) < 10 ? 2 : 1);
+  const QString n = QLocale().toString(v, 'f', std::abs(options_.height_hi - options_.height_lo) < 10 ? 2 : 1);
   return heightUnits_.isEmpty() ? n : n + QStringLiteral(" ") + heightUnits_;
 }
 
 void ImageView::showPixel(int x, int y) {
   if (image_.empty() || x < 0 || y < 0 || x >= image_.cols || y >= image_.rows) return;
-  const QLocale loc = locale();
+  const QLocale loc;
   QString v;
   if (image_.channels() == 3) {
     const cv::Vec3f p = image_.at<cv::Vec3f>(y, x);
@@ -547,7 +550,9 @@ void ImageView::retranslate() {
   modeCombo_->setItemText(0, tr("Radiance (sRGB)"));
   modeCombo_->setItemText(1, tr("Normals (false colour)"));
   modeCombo_->setItemText(2, tr("Height (colour scale)"));
-  exposureLabel_->setText(tr("Exposure (EV):"));
+  exposureLabel_->setText(tr("EV:"));
+  exposureSlider_->setToolTip(tr("Exposure in stops (EV) for radiance images"));
+  exposureSpin_->setToolTip(exposureSlider_->toolTip());
   if (auto* b = findChild<QPushButton*>(QStringLiteral("autoExposure"))) b->setText(tr("Auto"));
   refresh();
 }

@@ -1,4 +1,5 @@
 #include "widgets/session/session_panel.hpp"
+#include "widgets/log/core_text.hpp"
 
 #include <QDir>
 #include <QEvent>
@@ -31,7 +32,7 @@ QString kindText(md::ConditionKind k) {
 
 QString exposuresText(const std::vector<double>& e) {
   QStringList parts;
-  for (double v : e) parts << QString::number(v, 'g', 6);
+  for (double v : e) parts << QLocale().toString(v, 'g', 6);
   return parts.join(QStringLiteral(", "));
 }
 
@@ -101,7 +102,7 @@ SessionPanel::SessionPanel(QWidget* parent) : QWidget(parent) {
     if (!session_) return;
     const std::vector<md::SessionProblem> found = checker_->result();
     for (const auto& p : found) {
-      auto* it = new QTreeWidgetItem(problems_, {q(p.file), q(p.field), q(p.reason)});
+      auto* it = new QTreeWidgetItem(problems_, {q(p.file), q(p.field), coreText(p.reason)});
       it->setToolTip(2, q(p.reason));
     }
     for (int c = 0; c < 2; ++c) problems_->resizeColumnToContents(c);
@@ -213,8 +214,8 @@ void SessionPanel::fill() {
   row(tr("Camera"), tr("%1 x %2 px, %3 µm per pixel on the sample, %4x magnification, %5 bit")
                         .arg(cam.width)
                         .arg(cam.height)
-                        .arg(cam.pixel_pitch_um, 0, 'g', 4)
-                        .arg(cam.magnification, 0, 'g', 4)
+                        .arg(QLocale().toString(cam.pixel_pitch_um, 'g', 4))
+                        .arg(QLocale().toString(cam.magnification, 'g', 4))
                         .arg(cam.bit_depth));
   row(tr("Conditions"), QString::number(s.plan().conditions.size()));
   row(tr("Ground truth"), s.hasGroundTruth() ? tr("yes (simulated session)") : tr("no"));
@@ -226,7 +227,7 @@ void SessionPanel::fill() {
     if (c.kind == md::ConditionKind::Point) light = tr("LED %1").arg(c.led);
     if (c.kind == md::ConditionKind::Pattern) light = q(c.pattern);
     const bool hdr = s.hasHdr(c.id);
-    auto* it = new QTreeWidgetItem(conditions_, {q(c.id), kindText(c.kind), light, QString::number(c.time_s, 'f', 1),
+    auto* it = new QTreeWidgetItem(conditions_, {q(c.id), kindText(c.kind), light, QLocale().toString(c.time_s, 'f', 1),
                                                  exposuresText(s.plan().exposuresFor(c)), hdr ? tr("yes") : tr("no")});
     it->setData(0, Qt::UserRole, static_cast<int>(c.kind));
   }
