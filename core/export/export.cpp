@@ -213,7 +213,11 @@ Grid buildGrid(const Session& s, int N, double exaggerate, bool colours, cv::Mat
       g.pos[3 * v + 1] = float((g.H * 0.5 - r - 0.5) * g.pitch);
       g.pos[3 * v + 2] = float(exaggerate * h.at<float>(r, c));
       cv::Vec3f nn;
-      if (!n.empty()) nn = n.at<cv::Vec3f>(r, c);
+      if (!n.empty()) {  // measured; exaggerated heights scale the slopes
+        nn = n.at<cv::Vec3f>(r, c);
+        nn[0] *= float(exaggerate);
+        nn[1] *= float(exaggerate);
+      }
       else {  // from the heights' central differences
         const int c0 = std::max(c - 1, 0), c1 = std::min(c + 1, g.W - 1);
         const int r0 = std::max(r - 1, 0), r1 = std::min(r + 1, g.H - 1);
@@ -373,8 +377,9 @@ std::string plyBytes(const Session& s, const Grid& g) {
   hd << "ply\nformat binary_little_endian 1.0\n"
      << "comment MicroDome export of session " << sessionName(s) << "\n"
      << "comment units: um (micrometres), true scale; stage frame x right, y up, z toward the camera\n"
-     << "comment pixel_pitch_um " << s.rig().camera.pixel_pitch_um << " decimate " << g.N << "\n"
-     << "element vertex " << size_t(g.gw) * size_t(g.gh) << "\n"
+     << "comment pixel_pitch_um " << s.rig().camera.pixel_pitch_um << " decimate " << g.N << "\n";
+  if (g.exaggerate != 1.0) hd << "comment vertical_exaggeration " << g.exaggerate << " (z = height x this factor)\n";
+  hd << "element vertex " << size_t(g.gw) * size_t(g.gh) << "\n"
      << "property float x\nproperty float y\nproperty float z\n"
      << "property float nx\nproperty float ny\nproperty float nz\n";
   if (!g.rgb.empty()) hd << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
@@ -401,6 +406,11 @@ std::string stlBytes(const Session& s, const Grid& g) {
   std::string out;
   std::string head = "MicroDome " + sessionName(s) + " units um pitch_um " + std::to_string(g.pitch) + " decimate " +
                      std::to_string(g.N);
+  if (g.exaggerate != 1.0) {
+    char e[32];
+    std::snprintf(e, sizeof e, " z x%g", g.exaggerate);
+    head += e;
+  }
   if (head.rfind("solid", 0) == 0) head = " " + head;  // a binary STL must not start with "solid"
   head.resize(80, ' ');
   out.reserve(84 + g.triangles() * 50);
@@ -439,8 +449,13 @@ void writeObj(const Session& s, const Grid& g, const cv::Mat& texture, const fs:
   std::string o;
   const size_t nv = size_t(g.gw) * size_t(g.gh);
   o.reserve(nv * 100 + g.triangles() * 40);
+  char buf0[96];
   o += "# MicroDome export of session " + sessionName(s) + "\n# units: um (micrometres), true scale; pixel_pitch_um " +
        std::to_string(g.pitch) + "; decimate " + std::to_string(g.N) + "\n# stage frame: x right, y up, z toward the camera\n";
+  if (g.exaggerate != 1.0) {
+    std::snprintf(buf0, sizeof buf0, "# vertical_exaggeration %g (z = height x this factor)\n", g.exaggerate);
+    o += buf0;
+  }
   o += "mtllib " + mtl.filename().string() + "\n";
   char buf[128];
   for (size_t v = 0; v < nv; ++v) {

@@ -463,3 +463,116 @@ TEST(ExportOptions, OneTableForLimitsHelpAndTheCli) {
   EXPECT_EQ(run("export " + S + " --help", log), 0);
   EXPECT_NE(slurp(log).find("--ptm-lights"), std::string::npos);
 }
+
+TEST(ExportMesh, ExaggerationScalesHeightsAndIsRecorded) {
+  TempDir t;
+  const Session s = makeFitSession(t.path / "S");
+  ExportOptions o;
+  o.format = Format::Ply;
+  o.exaggerate = 3;
+  exportSession(s, t.path / "m.ply", o);
+  const std::string b = slurp(t.path / "m.ply");
+  EXPECT_NE(b.find("comment vertical_exaggeration 3"), std::string::npos);
+  const size_t at = b.find("end_header\n") + 11;
+  // vertex (6, 8): x, y unchanged, z three times the height; 9 floats/bytes per vertex: xyz, n, rgb
+  const size_t v = size_t(6 * W + 8), stride = 6 * 4 + 3;
+  EXPECT_FLOAT_EQ(rd<float>(b, at + v * stride), float((8 + 0.5 - W / 2.0) * kPitch));
+  EXPECT_FLOAT_EQ(rd<float>(b, at + v * stride + 8), 3.0f * heightAt(6, 8));
+  // the measured normal with its slopes tripled
+  const cv::Vec3f n = s.readResultExr("normals").at<cv::Vec3f>(6, 8);
+  cv::Vec3f e(3 * n[0], 3 * n[1], n[2]);
+  e /= std::sqrt(e.dot(e));
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(rd<float>(b, at + v * stride + 12 + 4 * size_t(k)), e[k], 1e-6);
+}
+
+namespace {
+// glTF 2.0's metallic-roughness BRDF (the specification's Appendix B) for a dielectric (metallic 0):
+// Schlick Fresnel with F0 = 0.04, Lambert diffuse scaled by 1 - F, GGX D with alpha = roughness^2
+// and the height-correlated Smith visibility. RGB radiance for unit irradiance from `l`.
+cv::Vec3d gltfShade(const cv::Vec3d& base, double roughness, const cv::Vec3d& n, const cv::Vec3d& v, const cv::Vec3d& l) {
+  const double nl = n.dot(l), nv = n.dot(v);
+  if (nl <= 0 || nv <= 0) return {0, 0, 0};
+  cv::Vec3d h = v + l;
+  h /= cv::norm(h);
+  const double nh = std::max(0.0, n.dot(h)), vh = std::abs(v.dot(h));
+  const double a = roughness * roughness, a2 = a * a;
+  const double F = 0.04 + 0.96 * std::pow(1 - vh, 5);
+  const double D = a2 / (M_PI * std::pow(nh * nh * (a2 - 1) + 1, 2));
+  const double Vis = 0.5 / (nl * std::sqrt(nv * nv * (1 - a2) + a2) + nv * std::sqrt(nl * nl * (1 - a2) + a2));
+  return (base * ((1 - F) / M_PI) + cv::Vec3d(1, 1, 1) * (F * D * Vis)) * nl;
+}
+double srgbToLinear(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
+
+// PSNR (peak: the reference's largest value) of the .glb's material, shaded with glTF's BRDF on the
+// session's measured normals, against our own render of the fit, at a directional light.
+double gltfAgainstRender(const Session& s, const svbrdf::Svbrdf& fit, const fs::path& glb, const cv::Vec3d& light) {
+  const std::string b = slurp(glb);
+  const std::uint32_t jlen = rd<std::uint32_t>(b, 12);
+  const Json j = Json::parse(b.substr(20, jlen));
+  const std::string bin = b.substr(20 + jlen + 8);
+  auto image = [&](int tex) {
+    const auto& v = j["bufferViews"][j["images"][j["textures"][tex]["source"].get<int>()]["bufferView"].get<int>()];
+    const std::string bytes = bin.substr(v["byteOffset"].get<size_t>(), v["byteLength"].get<size_t>());
+    cv::Mat m = cv::imdecode(std::vector<uchar>(bytes.begin(), bytes.end()), cv::IMREAD_COLOR);
+    cv::cvtColor(m, m, cv::COLOR_BGR2RGB);
+    return m;
+  };
+  const auto& pbr = j["materials"][0]["pbrMetallicRoughness"];
+  const cv::Mat base = image(pbr["baseColorTexture"]["index"].get<int>());
+  const cv::Mat mr = image(pbr["metallicRoughnessTexture"]["index"].get<int>());
+  // the base colour is the albedo divided by its 99.5th percentile (of the largest channel)
+  std::vector<float> mx;
+  for (int r = 0; r < H; ++r)
+    for (int c = 0; c < W; ++c) {
+      const float* w = fit.weights.ptr<float>(r) + 2 * c;
+      cv::Vec3d a(0, 0, 0);
+      for (int k = 0; k < 2; ++k)
+        for (int ch = 0; ch < 3; ++ch) a[ch] += w[k] * fit.bases[size_t(k)].diffuse_rgb[ch];
+      mx.push_back(float(std::max({a[0], a[1], a[2]})));
+    }
+  const size_t k = std::min(mx.size() - 1, size_t(0.995 * double(mx.size())));
+  std::nth_element(mx.begin(), mx.begin() + long(k), mx.end());
+  const double ref = mx[k];
+  relight::RenderLight rl;
+  rl.kind = relight::RenderLight::Kind::Directional;
+  rl.direction = Eigen::Vector3d(light[0], light[1], light[2]).normalized();
+  const cv::Mat ours = relight::render(fit, s.rig(), rl);
+  cv::Mat theirs(H, W, CV_32FC3);
+  const cv::Vec3d l = light / cv::norm(light), v(0, 0, 1);
+  for (int r = 0; r < H; ++r)
+    for (int c = 0; c < W; ++c) {
+      const auto px = base.at<cv::Vec3b>(r, c);
+      const cv::Vec3d bc(srgbToLinear(px[0] / 255.0) * ref, srgbToLinear(px[1] / 255.0) * ref, srgbToLinear(px[2] / 255.0) * ref);
+      const cv::Vec3f n = fit.normals.at<cv::Vec3f>(r, c);
+      const cv::Vec3d sh = gltfShade(bc, mr.at<cv::Vec3b>(r, c)[1] / 255.0, cv::Vec3d(n[0], n[1], n[2]), v, l);
+      theirs.at<cv::Vec3f>(r, c) = cv::Vec3f(float(sh[0]), float(sh[1]), float(sh[2]));
+    }
+  double peak = 0;
+  cv::minMaxLoc(ours.reshape(1), nullptr, &peak);
+  const double mse = cv::norm(ours, theirs, cv::NORM_L2SQR) / double(W * H * 3);
+  return 10 * std::log10(peak * peak / mse);
+}
+}  // namespace
+
+// The glTF material's error: the .glb shaded with glTF's own BRDF against our render of the fit.
+TEST(ExportGlb, MaterialRelitWithGltfsBrdfAgainstTheFitsRender) {
+  TempDir t;
+  Session s = makeFitSession(t.path / "S");
+  ExportOptions o;
+  o.format = Format::Glb;
+  exportSession(s, t.path / "glossy.glb", o);
+  const auto fit = svbrdf::loadSvbrdf(s);
+  // matte bases: only glTF's 4 % dielectric reflection separates the two
+  svbrdf::Svbrdf matte = fit;
+  for (auto& b : matte.bases) b.specular = 0;
+  svbrdf::saveSvbrdf(s, matte);
+  exportSession(s, t.path / "matte.glb", o);
+  for (const cv::Vec3d& l : {cv::Vec3d(0.3, 0.2, 1.0), cv::Vec3d(-0.8, 0.4, 0.6)}) {
+    const double pm = gltfAgainstRender(s, matte, t.path / "matte.glb", l);
+    const double pg = gltfAgainstRender(s, fit, t.path / "glossy.glb", l);
+    std::cout << "glTF material vs render, light (" << l[0] << ", " << l[1] << ", " << l[2] << "): matte " << pm
+              << " dB, glossy " << pg << " dB\n";
+    EXPECT_GT(pm, 25.0);
+    EXPECT_GT(pg, 8.0);
+  }
+}
