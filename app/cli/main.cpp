@@ -98,7 +98,9 @@ int main(int argc, char** argv) {
     std::cerr << "microdome " << cmd->name << ": error: " << e.path1().string() << ": " << e.code().message() << "\n";
     return md::cli::kIo;
   } catch (const md::dev::DeviceFailure& e) {
-    std::cerr << "microdome " << cmd->name << ": device error: " << e.what() << "\n";
+    // every command's device failure: exit 5, the device, operation and reason with its kind
+    std::cerr << "microdome " << cmd->name << ": device error: " << e.what() << " ["
+              << md::dev::deviceErrorKindName(e.error().kind) << "]\n";
     return md::cli::kDevice;
   } catch (const std::exception& e) {
     std::cerr << "microdome " << cmd->name << ": error: " << e.what() << "\n";

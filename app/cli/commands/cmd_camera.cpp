@@ -60,24 +60,19 @@ int runGrab(const std::vector<std::string>& argv) {
     if (!rig.camera) throw md::InputError(path.string(), "/devices", "the rig has no camera");
     camera = std::move(rig.camera);
   }
-  try {
-    dev::openSync(*camera, 20000);
-    if (args.has("pixel-format")) dev::setPropertySync(*camera, dev::Camera::kPixelFormat, QString::fromStdString(args.get("pixel-format")));
-    if (exposure_us > 0) dev::setPropertySync(*camera, dev::Camera::kExposure, exposure_us);
-    if (args.has("gain")) dev::setPropertySync(*camera, dev::Camera::kGain, args.number("gain", 0));
-    const dev::Frame f = dev::grabSync(*camera, timeout_ms);
-    cv::Mat img = f.data;
-    if (dev::pixelFormatIsBayer(f.format) && !args.has("raw")) img = dev::demosaicBayer(f.data, f.format);
-    cv::Mat img16;
-    img.convertTo(img16, img.channels() == 3 ? CV_16UC3 : CV_16UC1);
-    writeTiff16(out, img16);
-    std::cout << "wrote " << out.string() << ": " << f.width() << "x" << f.height() << " " << dev::pixelFormatName(f.format)
-              << ", frame " << f.frame_id << ", exposure " << f.exposure_us << " us, gain " << f.gain << "\n";
-    dev::closeSync(*camera, 3000);
-  } catch (const dev::DeviceFailure& e) {
-    std::cerr << "microdome camera grab: device error: " << e.what() << "\n";
-    return kDevice;
-  }
+  dev::openSync(*camera, 20000);
+  if (args.has("pixel-format")) dev::setPropertySync(*camera, dev::Camera::kPixelFormat, QString::fromStdString(args.get("pixel-format")));
+  if (exposure_us > 0) dev::setPropertySync(*camera, dev::Camera::kExposure, exposure_us);
+  if (args.has("gain")) dev::setPropertySync(*camera, dev::Camera::kGain, args.number("gain", 0));
+  const dev::Frame f = dev::grabSync(*camera, timeout_ms);
+  cv::Mat img = f.data;
+  if (dev::pixelFormatIsBayer(f.format) && !args.has("raw")) img = dev::demosaicBayer(f.data, f.format);
+  cv::Mat img16;
+  img.convertTo(img16, img.channels() == 3 ? CV_16UC3 : CV_16UC1);
+  writeTiff16(out, img16);
+  std::cout << "wrote " << out.string() << ": " << f.width() << "x" << f.height() << " " << dev::pixelFormatName(f.format)
+            << ", frame " << f.frame_id << ", exposure " << f.exposure_us << " us, gain " << f.gain << "\n";
+  dev::closeSync(*camera, 3000);
   return kOk;
 }
 

@@ -58,12 +58,6 @@ void hold(dev::LightDome& dome, double seconds) {
                                                                 dev::DeviceError::Kind::Disconnected, 0});
 }
 
-int deviceFailure(const std::string& cmd, const dev::DeviceFailure& f) {
-  std::cerr << "microdome " << cmd << ": device error: " << f.error().message().toStdString() << " ["
-            << dev::deviceErrorKindName(f.error().kind) << "]\n";
-  return kDevice;
-}
-
 int runDomeSet(const std::vector<std::string>& argv) {
   const Args args(argv, {"all-off", "all-on"});
   args.allowOnly({"port", "baud", "rig", "led", "level", "all-off", "all-on", "single", "hold"});
@@ -84,32 +78,28 @@ int runDomeSet(const std::vector<std::string>& argv) {
 
   ensureApp();
   auto dome = makeDome(args);
-  try {
-    dev::openSync(*dome, 5000);
-    const auto q = [](long long v) { return static_cast<quint16>(v); };
-    std::string what;
-    if (args.has("led")) {
-      dev::setLedSync(*dome, static_cast<int>(led), q(level));
-      what = "LED " + std::to_string(led) + " = " + std::to_string(level);
-    } else if (args.has("single")) {
-      dev::LedLevels l(dome->ledCount(), 0);
-      l[static_cast<int>(led)] = q(level);
-      dev::setLevelsSync(*dome, l);
-      what = "only LED " + std::to_string(led) + " = " + std::to_string(level);
-    } else if (args.has("all-on")) {
-      dev::LedLevels l(dome->ledCount(), q(level));
-      dev::setLevelsSync(*dome, l);
-      what = "all LEDs = " + std::to_string(level);
-    } else {
-      dev::allOffSync(*dome);
-      what = "all LEDs off";
-    }
-    std::cout << dome->description().toStdString() << ": " << what << " (latched)\n";
-    hold(*dome, hold_s);
-    dev::closeSync(*dome, 2000);
-  } catch (const dev::DeviceFailure& f) {
-    return deviceFailure("dome set", f);
+  dev::openSync(*dome, 5000);
+  const auto q = [](long long v) { return static_cast<quint16>(v); };
+  std::string what;
+  if (args.has("led")) {
+    dev::setLedSync(*dome, static_cast<int>(led), q(level));
+    what = "LED " + std::to_string(led) + " = " + std::to_string(level);
+  } else if (args.has("single")) {
+    dev::LedLevels l(dome->ledCount(), 0);
+    l[static_cast<int>(led)] = q(level);
+    dev::setLevelsSync(*dome, l);
+    what = "only LED " + std::to_string(led) + " = " + std::to_string(level);
+  } else if (args.has("all-on")) {
+    dev::LedLevels l(dome->ledCount(), q(level));
+    dev::setLevelsSync(*dome, l);
+    what = "all LEDs = " + std::to_string(level);
+  } else {
+    dev::allOffSync(*dome);
+    what = "all LEDs off";
   }
+  std::cout << dome->description().toStdString() << ": " << what << " (latched)\n";
+  hold(*dome, hold_s);
+  dev::closeSync(*dome, 2000);
   return kOk;
 }
 
@@ -119,44 +109,40 @@ int runDomeStatus(const std::vector<std::string>& argv) {
   ensureApp();
   auto dome = makeDome(args);
   auto* serial = dynamic_cast<dev::SerialDome*>(dome.get());
-  try {
-    dev::openSync(*dome, 5000);
-    Json out = Json::object();
-    out["device"] = dome->description().toStdString();
-    for (const auto& p : dome->properties()) {
-      if (p.value.typeId() == QMetaType::QString) out[p.name.toStdString()] = p.value.toString().toStdString();
-      else out[p.name.toStdString()] = p.value.toLongLong();
-    }
-    if (serial) {
-      std::optional<dev::dome::StatusInfo> st;
-      QObject ctx;
-      QObject::connect(serial, &dev::SerialDome::statusReceived, &ctx,
-                       [&](quint64, const dev::dome::StatusInfo& s) { st = s; });
-      std::optional<dev::DeviceError> err;
-      QObject::connect(serial, &dev::Device::error, &ctx, [&](const dev::DeviceError& e) { err = e; });
-      serial->requestStatus();
-      dev::waitUntil([&] { return st.has_value() || err.has_value(); }, 3000);
-      if (err) throw dev::DeviceFailure(*err);
-      if (!st) throw dev::DeviceFailure(dev::DeviceError{dome->name(), "status", "no STATUS answer within 3000 ms",
-                                                         dev::DeviceError::Kind::Timeout, 0});
-      out["any_lit"] = st->any_lit;
-      out["watchdog_tripped_since_last_status"] = st->watchdog_tripped;
-      out["uptime_ms"] = st->uptime_ms;
-      out["bad_crc_count"] = st->bad_crc;
-      out["bad_length_count"] = st->bad_length;
-      out["dropped_frames"] = st->frame_timeouts;
-      out["watchdog_trips"] = st->watchdog_trips;
-      out["rx_overruns"] = st->rx_overruns;
-    }
-    dev::closeSync(*dome, 2000);
-    if (args.has("json")) {
-      std::cout << out.dump(2) << "\n";
-    } else {
-      for (auto it = out.begin(); it != out.end(); ++it)
-        std::cout << it.key() << ": " << (it->is_string() ? it->get<std::string>() : it->dump()) << "\n";
-    }
-  } catch (const dev::DeviceFailure& f) {
-    return deviceFailure("dome status", f);
+  dev::openSync(*dome, 5000);
+  Json out = Json::object();
+  out["device"] = dome->description().toStdString();
+  for (const auto& p : dome->properties()) {
+    if (p.value.typeId() == QMetaType::QString) out[p.name.toStdString()] = p.value.toString().toStdString();
+    else out[p.name.toStdString()] = p.value.toLongLong();
+  }
+  if (serial) {
+    std::optional<dev::dome::StatusInfo> st;
+    QObject ctx;
+    QObject::connect(serial, &dev::SerialDome::statusReceived, &ctx,
+                     [&](quint64, const dev::dome::StatusInfo& s) { st = s; });
+    std::optional<dev::DeviceError> err;
+    QObject::connect(serial, &dev::Device::error, &ctx, [&](const dev::DeviceError& e) { err = e; });
+    serial->requestStatus();
+    dev::waitUntil([&] { return st.has_value() || err.has_value(); }, 3000);
+    if (err) throw dev::DeviceFailure(*err);
+    if (!st) throw dev::DeviceFailure(dev::DeviceError{dome->name(), "status", "no STATUS answer within 3000 ms",
+                                                       dev::DeviceError::Kind::Timeout, 0});
+    out["any_lit"] = st->any_lit;
+    out["watchdog_tripped_since_last_status"] = st->watchdog_tripped;
+    out["uptime_ms"] = st->uptime_ms;
+    out["bad_crc_count"] = st->bad_crc;
+    out["bad_length_count"] = st->bad_length;
+    out["dropped_frames"] = st->frame_timeouts;
+    out["watchdog_trips"] = st->watchdog_trips;
+    out["rx_overruns"] = st->rx_overruns;
+  }
+  dev::closeSync(*dome, 2000);
+  if (args.has("json")) {
+    std::cout << out.dump(2) << "\n";
+  } else {
+    for (auto it = out.begin(); it != out.end(); ++it)
+      std::cout << it.key() << ": " << (it->is_string() ? it->get<std::string>() : it->dump()) << "\n";
   }
   return kOk;
 }

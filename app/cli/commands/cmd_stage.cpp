@@ -37,22 +37,17 @@ int runMove(const std::vector<std::string>& argv) {
     }
     stage.answerOperator(r.request, static_cast<bool>(std::cin), reading);
   });
-  try {
-    dev::openSync(stage, 10000);
-    double pos = stage.position_um(dev::Axis::Z);
-    if (args.has("home")) {
-      dev::homeSync(stage, timeout_ms);
-      pos = stage.position_um(dev::Axis::Z);
-    }
-    if (args.has("z-um"))
-      pos = args.has("relative") ? dev::moveRelativeSync(stage, dev::Axis::Z, z, timeout_ms)
-                                 : dev::moveAbsoluteSync(stage, dev::Axis::Z, z, timeout_ms);
-    std::cout << "stage " << stage.name().toStdString() << " (" << stage.driver().toStdString() << "): z = " << pos << " um\n";
-    dev::closeSync(stage, 3000);
-  } catch (const dev::DeviceFailure& e) {
-    std::cerr << "microdome stage move: device error: " << e.what() << "\n";
-    return kDevice;
+  dev::openSync(stage, 10000);
+  double pos = stage.position_um(dev::Axis::Z);
+  if (args.has("home")) {
+    dev::homeSync(stage, timeout_ms);
+    pos = stage.position_um(dev::Axis::Z);
   }
+  if (args.has("z-um"))
+    pos = args.has("relative") ? dev::moveRelativeSync(stage, dev::Axis::Z, z, timeout_ms)
+                               : dev::moveAbsoluteSync(stage, dev::Axis::Z, z, timeout_ms);
+  std::cout << "stage " << stage.name().toStdString() << " (" << stage.driver().toStdString() << "): z = " << pos << " um\n";
+  dev::closeSync(stage, 3000);
   return kOk;
 }
 
