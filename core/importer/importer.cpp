@@ -1,11 +1,14 @@
 #include "core/importer/importer.hpp"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iomanip>
 #include <map>
@@ -591,8 +594,15 @@ ImportReport importCapture(const fs::path& dirIn, const fs::path& out, const Imp
                           {"dropped", rep.dropped},
                           {"warnings", rep.warnings}});
   sess.reset();
-  fs::rename(tmp, absOut, ec);
-  if (ec) throw IoError(absOut.string(), {}, "cannot move the imported session into place: " + ec.message());
+  // Never over anything that appeared at the target meanwhile (rename(2) would replace an empty
+  // folder, such as one another import or writer is about to fill): RENAME_NOREPLACE refuses it.
+  if (::renameat2(AT_FDCWD, tmp.c_str(), AT_FDCWD, absOut.c_str(), RENAME_NOREPLACE) != 0) {
+    const int err = errno;
+    if (err == EEXIST)
+      throw IoError(absOut.string(), {}, "the output folder appeared while importing (another import or writer made it); "
+                                         "the import was not moved into place");
+    throw IoError(absOut.string(), {}, std::string("cannot move the imported session into place: ") + std::strerror(err));
+  }
   cleanup.armed = false;
   for (const auto& w : rep.warnings) log::warning("import", w);
   if (progress) progress(1.0, "import done");

@@ -100,7 +100,11 @@ ResultCommit::ResultCommit(Session& s, std::string step) : s_(s), step_(std::mov
   staging_ = s_.resultsDir() / (std::string(kCommitStagingPrefix) + id_);
   std::error_code ec;
   fs::create_directories(staging_, ec);
-  if (ec) throw IoError(staging_.string(), {}, "cannot make the staging folder for `" + step_ + "`'s results: " + ec.message());
+  if (ec)
+    throw IoError(staging_.string(), {},
+                  "cannot make the staging folder for `" + step_ + "`'s results in " + s_.resultsDir().string() + ": " +
+                      ec.message() +
+                      (ec == std::errc::operation_not_permitted ? " (the folder is immutable, or the file system refuses it)" : ""));
 }
 
 ResultCommit::~ResultCommit() {

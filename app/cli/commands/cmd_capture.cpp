@@ -119,6 +119,8 @@ int runCapture(const std::vector<std::string>& argv) {
     pc = capture::prepareCapture(req);
   }
   const std::string dir = pc.session->dir().string();
+  // A resumed capture writes into an existing session; a new one holds its session too.
+  const SessionLock lock = pc.session->lockForWriting("capture");
   std::cerr << "capture: " << pc.session->plan().conditions.size() << " conditions into " << dir
             << (pc.resumed ? " (resumed: " + std::to_string(capture::CaptureEngine::completedConditions(*pc.session)) + " done)" : "")
             << "\n";

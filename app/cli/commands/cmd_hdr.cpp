@@ -31,6 +31,7 @@ int runHdr(const std::vector<std::string>& argv) {
     deconv.sigma_px = calibration::readPsfSigmaFile(psfFile);
   }
   Session s = Session::open(args.positional()[0]);
+  const SessionLock lock = s.lockForWriting("hdr");  // a second writer is refused (exit 4)
   hdr::MergeOptions opt;
   opt.sensor = hdr::sensorFromSession(s);
   opt.sensor.bit_depth = int(args.integer("bit-depth", opt.sensor.bit_depth));

@@ -65,12 +65,13 @@ const EvaluatorRegistrar evalReg({"height", 31, [](const Session& s, const Args&
   const auto e = height::heightError(h, gt, mask);
   Json j{{"rms_um", e.rms_um},        {"relief_um", e.relief_um}, {"rms_percent", e.rms_percent},
          {"offset_um", e.offset_um},  {"pixels", e.pixels},       {"target_percent", 1.0}};
-  // Which normals were integrated (the last "integrate" history entry).
-  const auto hist = s.history();
-  for (auto it = hist.rbegin(); it != hist.rend(); ++it)
-    if (it->step == "integrate") {
-      j["source"] = it->parameters.value("source", "");
-      j["method"] = it->parameters.value("method", "");
+  // Which normals were integrated (the last "integrate" history entry); a field of the wrong type
+  // is named by its file and JSON pointer.
+  const JsonRef hist = JsonRef(s.document(), (s.dir() / "session.json").string())["history"];
+  for (size_t i = hist.size(); i-- > 0;)
+    if (hist[i]["step"].str() == "integrate") {
+      j["source"] = hist[i]["parameters"].strOr("source", "");
+      j["method"] = hist[i]["parameters"].strOr("method", "");
       break;
     }
   return j;

@@ -16,6 +16,7 @@ int runRegister(const std::vector<std::string>& argv) {
   args.allowOnly({"no-rotation", "interpolation", "intensity", "max-rotation-deg", "max-size", "quiet"});
   if (args.positional().size() != 1) throw UsageError("expected exactly one session folder");
   Session s = Session::open(args.positional()[0]);
+  const SessionLock lock = s.lockForWriting("register");  // a second writer is refused (exit 4)
   reg::RegistrationOptions opt;
   opt.estimate_rotation = !args.has("no-rotation");
   opt.max_rotation_deg = args.number("max-rotation-deg", opt.max_rotation_deg);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
@@ -34,6 +35,13 @@ const char* kUsageText =
     "  --downsample F     average F x F pixel blocks after rendering (supersampled object-scale view)\n"
     "  --out IMAGE.exr    the linear render (float RGB OpenEXR)\n"
     "  --png FILE.png     also a tone-mapped 8-bit preview (99.5th percentile to white, sRGB gamma)\n";
+
+// True when `file` lies in the folder `dir` (or below it), after resolving links and "..".
+bool isInside(const std::filesystem::path& file, const std::filesystem::path& dir) {
+  const auto f = std::filesystem::weakly_canonical(std::filesystem::absolute(file));
+  const auto d = std::filesystem::weakly_canonical(std::filesystem::absolute(dir));
+  return std::mismatch(d.begin(), d.end(), f.begin(), f.end()).first == d.end();
+}
 
 Eigen::Vector3d parseVec3(const std::string& opt, const std::string& s) {
   std::stringstream ss(s);
@@ -106,6 +114,10 @@ int runRender(const std::vector<std::string>& argv) {
   }
   if (args.has("light") == args.has("led")) throw UsageError("give exactly one of --light X,Y,Z and --led N");
   const Session s = Session::open(args.positional()[0], Session::Mode::ReadOnly);
+  // An output inside the session (results/renders/...) is a write into it: held like any writer's.
+  SessionLock lock;
+  for (const std::string& file : {out, args.get("png", "")})
+    if (!file.empty() && !lock.held() && isInside(std::filesystem::path(file), s.dir())) lock = SessionLock::acquire(s.dir(), "render");
   if (!std::filesystem::exists(s.resultsDir() / "svbrdf" / "bases.json"))
     throw InputError(s.dir().string(), "results/svbrdf/bases.json", "the session has no fitted SVBRDF (run `microdome fit` first)");
   svbrdf::Svbrdf sv = svbrdf::loadSvbrdf(s);
