@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -267,6 +268,100 @@ Ptm fitLrgbPtm(const svbrdf::Svbrdf& fit, const Rig& grid, const std::vector<cv:
     }
   p.coeffs = {a};
   return p;
+}
+
+}  // namespace md::rti
+
+namespace md::rti {
+
+std::vector<double> hshBasis(int terms, const cv::Vec3d& light) {
+  const double n = cv::norm(light);
+  const cv::Vec3d l = n > 0 ? light / n : cv::Vec3d(0, 0, 1);
+  double phi = std::atan2(l[1], l[0]);
+  if (phi < 0) phi += 2 * M_PI;
+  const double c = std::clamp(l[2], 0.0, 1.0);  // cos theta
+  const double s = std::sqrt(std::max(0.0, c - c * c));  // sqrt(cos theta - cos^2 theta)
+  const double q = c * c - c;                              // -(cos theta - cos^2 theta)
+  const double t = 2 * c - 1;
+  std::vector<double> h(16);
+  h[0] = 1 / std::sqrt(2 * M_PI);
+  h[1] = std::sqrt(6 / M_PI) * std::cos(phi) * s;
+  h[2] = std::sqrt(3 / (2 * M_PI)) * t;
+  h[3] = std::sqrt(6 / M_PI) * std::sin(phi) * s;
+  h[4] = std::sqrt(30 / M_PI) * std::cos(2 * phi) * q;
+  h[5] = std::sqrt(30 / M_PI) * std::cos(phi) * t * s;
+  h[6] = std::sqrt(5 / (2 * M_PI)) * (1 - 6 * c + 6 * c * c);
+  h[7] = std::sqrt(30 / M_PI) * std::sin(phi) * t * s;
+  h[8] = std::sqrt(30 / M_PI) * std::sin(2 * phi) * q;
+  const double s3 = s * s * s, p2 = 1 - 5 * c + 5 * c * c;
+  h[9] = 2 * std::sqrt(35 / M_PI) * std::cos(3 * phi) * s3;
+  h[10] = std::sqrt(210 / M_PI) * std::cos(2 * phi) * t * q;
+  h[11] = 2 * std::sqrt(21 / M_PI) * std::cos(phi) * s * p2;
+  h[12] = std::sqrt(7 / (2 * M_PI)) * (-1 + 12 * c - 30 * c * c + 20 * c * c * c);
+  h[13] = 2 * std::sqrt(21 / M_PI) * std::sin(phi) * s * p2;
+  h[14] = std::sqrt(210 / M_PI) * std::sin(2 * phi) * t * q;
+  h[15] = 2 * std::sqrt(35 / M_PI) * std::sin(3 * phi) * s3;
+  h.resize(size_t(std::clamp(terms, 0, 16)));
+  return h;
+}
+
+Hsh readHsh(const fs::path& path) {
+  const std::string b = readAll(path);
+  Cursor cur{b, 0, path};
+  std::string l = cur.line("type");
+  while (!l.empty() && l[0] == '#') l = cur.line("type");
+  if (numbers(l) != std::vector<double>{3})
+    throw InputError(path.string(), "type", "'" + l + "' is not an HSH RTI (type 3)");
+  const auto dims = numbers(cur.line("size"));
+  if (dims.size() != 3 || dims[0] < 1 || dims[1] < 1 || dims[0] > 1e6 || dims[1] > 1e6 || dims[2] < 1 || dims[2] > 3)
+    throw InputError(path.string(), "size", "expected 'width height bands' (1 to 3 bands)");
+  const auto basis = numbers(cur.line("basis"));
+  if (basis.size() != 3) throw InputError(path.string(), "basis", "expected 'terms basis_type element_size'");
+  const int terms = int(basis[0]);
+  if (terms != 1 && terms != 4 && terms != 9 && terms != 16)
+    throw InputError(path.string(), "terms", "expected 1, 4, 9 or 16 HSH terms, not " + std::to_string(terms));
+  if (basis[2] != 1) throw InputError(path.string(), "element_size", "only 1-byte coefficients are supported");
+  Hsh h;
+  h.width = int(dims[0]);
+  h.height = int(dims[1]);
+  h.bands = int(dims[2]);
+  h.terms = terms;
+  const size_t W = size_t(h.width), H = size_t(h.height), T = size_t(terms), Bn = size_t(h.bands);
+  const size_t need = 8 * T + W * H * Bn * T;
+  if (b.size() - cur.at < need)
+    throw InputError(path.string(), "payload",
+                     "is truncated: " + std::to_string(b.size() - cur.at) + " bytes for " + std::to_string(need));
+  std::vector<float> scale(T), bias(T);
+  std::memcpy(scale.data(), b.data() + cur.at, 4 * T);
+  std::memcpy(bias.data(), b.data() + cur.at + 4 * T, 4 * T);
+  const auto* u = reinterpret_cast<const unsigned char*>(b.data() + cur.at + 8 * T);
+  for (size_t band = 0; band < Bn; ++band) h.coeffs.emplace_back(h.height, h.width, CV_32FC(terms));
+  for (size_t r = 0; r < H; ++r)
+    for (size_t x = 0; x < W; ++x)
+      for (size_t band = 0; band < Bn; ++band) {
+        float* dst = h.coeffs[band].ptr<float>(int(r)) + T * x;
+        const unsigned char* src = u + ((r * W + x) * Bn + band) * T;
+        for (size_t k = 0; k < T; ++k) dst[k] = float(src[k]) / 255.0f * scale[k] + bias[k];
+      }
+  return h;
+}
+
+cv::Mat evaluateHsh(const Hsh& h, const cv::Vec3d& light) {
+  const auto w = hshBasis(h.terms, light);
+  cv::Mat out(h.height, h.width, CV_32FC3);
+  for (int r = 0; r < h.height; ++r)
+    for (int x = 0; x < h.width; ++x) {
+      float v[3] = {0, 0, 0};
+      for (int band = 0; band < h.bands; ++band) {
+        const float* c = h.coeffs[size_t(band)].ptr<float>(r) + size_t(h.terms) * size_t(x);
+        double s = 0;
+        for (int k = 0; k < h.terms; ++k) s += c[k] * w[size_t(k)];
+        v[band] = float(s);
+      }
+      if (h.bands == 1) v[1] = v[2] = v[0];
+      out.at<cv::Vec3f>(r, x) = cv::Vec3f(v[0], v[1], v[2]);
+    }
+  return out;
 }
 
 }  // namespace md::rti

@@ -52,3 +52,26 @@ Ptm fitLrgbPtm(const svbrdf::Svbrdf& fit, const Rig& grid, const std::vector<cv:
 std::vector<cv::Vec3d> hemisphereLights(int n, double min_elevation_deg = 10.0);
 
 }  // namespace md::rti
+
+namespace md::rti {
+
+// RTI files with hemispherical harmonics (RTIBuilder's HSH `.rti`, type 3, as RTIViewer opens
+// them): comment lines starting with '#', then the lines "3", "W H bands", "terms basis_type
+// element_size" (terms 1, 4, 9 or 16: orders 1 to 4; element size 1), `terms` little-endian float32
+// scales and `terms` biases, then per pixel (top row first) per band `terms` bytes; a coefficient
+// is byte / 255 * scale + bias, and a band's value at light (theta, phi) (polar angle from the
+// image's normal, azimuth from its x axis toward y) is sum_k c_k H_k(theta, phi) in 0..1, with the
+// hemispherical harmonics H_k of Gautron et al. 2004 (orthonormal over the upper hemisphere).
+struct Hsh {
+  int width = 0, height = 0, bands = 0, terms = 0;
+  std::vector<cv::Mat> coeffs;  // one CV_32FC(terms) image per band, rows top-down
+};
+// Reads an HSH .rti; InputError naming the file and what is wrong, IoError when it cannot be read.
+Hsh readHsh(const std::filesystem::path& path);
+// H_0 .. H_{terms-1} at a light (unit vector toward it, z along the image normal; z <= 0 gives
+// the horizon).
+std::vector<double> hshBasis(int terms, const cv::Vec3d& light);
+// The image at a light: CV_32FC3 for three bands (grey bands repeated), values not clamped.
+cv::Mat evaluateHsh(const Hsh& h, const cv::Vec3d& light);
+
+}  // namespace md::rti

@@ -576,3 +576,67 @@ TEST(ExportGlb, MaterialRelitWithGltfsBrdfAgainstTheFitsRender) {
     EXPECT_GT(pg, 8.0);
   }
 }
+
+TEST(RtiHsh, BasisIsOrthonormalOverTheHemisphere) {
+  constexpr int nt = 300, np = 600;
+  std::vector<std::vector<double>> gram(16, std::vector<double>(16, 0.0));
+  for (int i = 0; i < nt; ++i)
+    for (int j = 0; j < np; ++j) {
+      const double th = (i + 0.5) * (M_PI / 2) / nt, ph = (j + 0.5) * 2 * M_PI / np;
+      const double dA = std::sin(th) * (M_PI / 2 / nt) * (2 * M_PI / np);
+      const auto h = rti::hshBasis(16, {std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)});
+      for (int a = 0; a < 16; ++a)
+        for (int b = 0; b < 16; ++b) gram[size_t(a)][size_t(b)] += h[size_t(a)] * h[size_t(b)] * dA;
+    }
+  for (int a = 0; a < 16; ++a)
+    for (int b = 0; b < 16; ++b) EXPECT_NEAR(gram[size_t(a)][size_t(b)], a == b ? 1.0 : 0.0, 2e-3) << a << "," << b;
+}
+
+TEST(RtiHsh, ReadsAnRtiFileAndEvaluatesIt) {
+  TempDir t;
+  // 3 x 2 pixels, 3 bands, 9 terms; every coefficient byte 0 except terms 0 and 2
+  const int w = 3, h = 2, T = 9;
+  std::string f = "#HSH1.2\n#made by the test\n3\n3 2 3\n9 2 1\n";
+  auto putf = [&](float v) {
+    char c[4];
+    std::memcpy(c, &v, 4);
+    f.append(c, 4);
+  };
+  for (int k = 0; k < T; ++k) putf(k == 0 ? 2.0f : 1.0f);  // scales
+  for (int k = 0; k < T; ++k) putf(k == 2 ? -0.5f : 0.0f); // biases
+  for (int r = 0; r < h; ++r)
+    for (int x = 0; x < w; ++x)
+      for (int band = 0; band < 3; ++band)
+        for (int k = 0; k < T; ++k) {
+          int v = 0;
+          if (k == 0) v = 50 * r + 10 * x + band;  // c0 = v / 255 * 2
+          if (k == 2) v = 255;                     // c2 = 1 - 0.5
+          if (k == 2 && r == 1 && x == 2) v = 0;   // c2 = -0.5
+          f.push_back(char(static_cast<unsigned char>(v)));
+        }
+  const fs::path p = t.path / "a.rti";
+  std::ofstream(p, std::ios::binary) << f;
+  const rti::Hsh hs = rti::readHsh(p);
+  ASSERT_EQ(hs.width, 3);
+  ASSERT_EQ(hs.height, 2);
+  ASSERT_EQ(hs.terms, 9);
+  const cv::Vec3d L(0.3, -0.4, std::sqrt(1 - 0.25));
+  const cv::Mat img = rti::evaluateHsh(hs, L);
+  const double c = L[2];
+  for (int r = 0; r < h; ++r)
+    for (int x = 0; x < w; ++x)
+      for (int band = 0; band < 3; ++band) {
+        const double c0 = (50 * r + 10 * x + band) / 255.0 * 2, c2 = (r == 1 && x == 2) ? -0.5 : 0.5;
+        const double want = c0 / std::sqrt(2 * M_PI) + c2 * std::sqrt(3 / (2 * M_PI)) * (2 * c - 1);
+        EXPECT_NEAR(img.at<cv::Vec3f>(r, x)[band], want, 1e-5) << r << "," << x << "," << band;
+      }
+  std::ofstream(t.path / "b.rti", std::ios::binary) << "#x\n1\n3 2 3\n9 2 1\n";
+  EXPECT_THROW(rti::readHsh(t.path / "b.rti"), InputError);
+  std::ofstream(t.path / "c.rti", std::ios::binary) << f.substr(0, f.size() - 3);
+  try {
+    rti::readHsh(t.path / "c.rti");
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+  }
+}
