@@ -474,3 +474,25 @@ TEST(ImportBadInput, NanInNormalTextNamesItsLine) {
   writeText(t.path / "obj" / "Normal_gt.txt", extra.str());
   EXPECT_NE(inputErrorOf([&] { importCapture(t.path / "obj", t.path / "S"); }).find("found more"), std::string::npos);
 }
+
+TEST(ImportBadInput, TargetThatAppearsMeanwhileIsNotReplaced) {
+  // Another import or writer makes the (empty) output folder while this import runs: rename(2) would
+  // silently replace it; the import refuses and leaves it alone.
+  TempDir t;
+  makeLp(t.path / "rti", 3, false);
+  const fs::path out = t.path / "S";
+  bool made = false;
+  const auto progress = [&](double, const std::string&) {
+    if (!made) made = fs::create_directories(out);
+  };
+  try {
+    importCapture(t.path / "rti", out, {}, progress);
+    FAIL() << "the import replaced a folder that appeared at its target";
+  } catch (const md::IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("appeared while importing"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(made);
+  EXPECT_TRUE(fs::is_directory(out));
+  EXPECT_TRUE(fs::is_empty(out)) << "the other writer's folder was changed";
+  EXPECT_TRUE(noLeftovers(t.path));
+}
