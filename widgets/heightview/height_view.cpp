@@ -10,6 +10,7 @@
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
 #include <vtkFloatArray.h>
+#include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkIdTypeArray.h>
 #include <vtkImageData.h>
 #include <vtkLight.h>
@@ -250,6 +251,9 @@ void HeightView::setInteractiveSize(int n) {
 void HeightView::setInteracting(bool on) {
   if (interacting_ == on) return;
   interacting_ = on;
+  // Multisampling costs llvmpipe about half of each frame: moving frames go without it.
+  if (on) stillMultiSamples_ = renderWindow()->GetMultiSamples();
+  renderWindow()->SetMultiSamples(on ? 0 : stillMultiSamples_);
   updateDrawn();
   requestRender();
 }

@@ -11,7 +11,8 @@
 //    the surface; its heights against distance, both in µm, are emitted);
 //  - tilt removal: a least-squares plane, or the plane through the last three picks;
 //  - level of detail: while the camera moves (mouse held down, or setInteracting(true)) a grid of
-//    at most interactiveSize() points a side is drawn; when still, the full map.
+//    at most interactiveSize() points a side is drawn without multisampling; when still, the full
+//    map, multisampled.
 #include <Eigen/Core>
 #include <QImage>
 #include <array>
@@ -145,6 +146,7 @@ private:
   Tool tool_ = Tool::Rotate;
   int interactiveSize_ = 384;
   bool interacting_ = false;
+  int stillMultiSamples_ = 4;
   bool mouseDown_ = false;
   std::array<double, 2> range_{0, 1};
 
