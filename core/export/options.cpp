@@ -24,9 +24,9 @@ const std::vector<OptionDecl>& optionDecls() {
   const std::vector<Format> kMeshes{Format::Ply, Format::Stl, Format::Obj, Format::Glb};
   static const std::vector<OptionDecl> d = {
       {"format", T::Choice, "exr", 0, 0, formatNames(), {}, "Format",
-       "exr|png16|tiff16 (a map), ply|stl|obj|glb (a mesh), ptm (RTI), dzi (DeepZoom tiles), report (HTML folder)"},
+       "exr|png16|tiff16 (a map), ply|stl|obj|glb (a mesh), ptm (RTI), dzi (DeepZoom tiles), report (HTML folder)", true},
       {"map", T::Choice, "height", 0, 0, mapNames(), kMaps, "Map",
-       "the map to export: normals, albedo, height, weights, specular or roughness"},
+       "exr, png16, tiff16: the map, normals, albedo, height, weights, specular or roughness", true},
       {"basis", T::Integer, "-1", -1, 255, {}, {Format::Exr, Format::Png16, Format::Tiff16}, "Basis",
        "--map weights: only basis K (-1: every basis as PATH_<k>.ext)"},
       {"decimate", T::Integer, "1", 1, 4096, {}, kMeshes, "Decimation", "meshes: every Nth pixel in x and y"},
@@ -138,9 +138,10 @@ std::string optionsHelp() {
     } else {
       flag += d.type == T::Integer ? "N" : "X";
     }
-    s << flag << "\n      " << d.help << " (default " << d.default_value;
-    if (d.type != T::Choice) s << "; " << num(d.min) << " to " << num(d.max);
-    s << ")\n";
+    s << flag << "\n      " << d.help;
+    if (d.required) s << " (required)\n";
+    else if (d.type == T::Choice) s << " (default " << d.default_value << ")\n";
+    else s << " (default " << d.default_value << "; " << num(d.min) << " to " << num(d.max) << ")\n";
   }
   return s.str();
 }

@@ -19,6 +19,7 @@ struct OptionDecl {
   std::vector<Format> formats;       // the formats that use it (empty: every format)
   std::string label;                 // a short label for a dialog field
   std::string help;                  // one line for --help and tooltips
+  bool required = false;             // must be given (for the formats that use it)
 };
 
 // Every option but the output path, "format" first.
