@@ -70,6 +70,10 @@ Das Studio braucht eine grafische Sitzung. Ohne Bildschirm das Kommandozeilenwer
 Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
 </translation>
     </message>
+    <message>
+        <source>Show FILE (OpenEXR, PNG, TIFF, JPEG) in the Image panel.</source>
+        <translation>DATEI (OpenEXR, PNG, TIFF, JPEG) in der Bildansicht zeigen.</translation>
+    </message>
 </context>
 <context>
     <name>md::CoreText</name>
@@ -886,15 +890,12 @@ Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
         <source>An export is running: cancel it first.</source>
         <translation type="unfinished"></translation>
     </message>
-    <message numerus="yes">
-        <source>Wrote %n file(s): %1</source>
-        <translation type="unfinished">
-            <numerusform></numerusform>
-            <numerusform></numerusform>
-        </translation>
-    </message>
     <message>
         <source>Export cancelled.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Wrote %1</source>
         <translation type="unfinished"></translation>
     </message>
 </context>
@@ -2216,7 +2217,7 @@ Fehler: Training %6 % (%7 Werte), zurückgehalten %8 % (%9 Werte); ausgelassen: 
     </message>
     <message>
         <source>height</source>
-        <translation type="unfinished"></translation>
+        <translation type="unfinished">Höhe</translation>
     </message>
 </context>
 <context>

@@ -66,6 +66,10 @@ To run the studio without a screen: `xvfb-run -a microdome-studio`.
 </source>
         <translation type="unfinished"></translation>
     </message>
+    <message>
+        <source>Show FILE (OpenEXR, PNG, TIFF, JPEG) in the Image panel.</source>
+        <translation type="unfinished"></translation>
+    </message>
 </context>
 <context>
     <name>md::CoreText</name>
@@ -882,15 +886,12 @@ To run the studio without a screen: `xvfb-run -a microdome-studio`.
         <source>An export is running: cancel it first.</source>
         <translation type="unfinished"></translation>
     </message>
-    <message numerus="yes">
-        <source>Wrote %n file(s): %1</source>
-        <translation type="unfinished">
-            <numerusform></numerusform>
-            <numerusform></numerusform>
-        </translation>
-    </message>
     <message>
         <source>Export cancelled.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Wrote %1</source>
         <translation type="unfinished"></translation>
     </message>
 </context>

@@ -1,5 +1,5 @@
 // microdome-studio: the desktop studio.
-//   microdome-studio [--open SESSION] [--lang de] [--screenshot FILE] [--settings FILE.ini]
+//   microdome-studio [--open SESSION] [--image FILE] [--lang de] [--screenshot FILE] [--settings FILE.ini]
 // Exit codes: 0 ok, 1 screenshot failed, 2 no display (use the headless `microdome` CLI),
 //             3 bad command line.
 #include <QApplication>
@@ -38,6 +38,7 @@ QStringList rawArgs(int argc, char** argv) {
 
 struct Options {
   QCommandLineOption open{QStringLiteral("open"), QString(), QStringLiteral("SESSION")};
+  QCommandLineOption image{QStringLiteral("image"), QString(), QStringLiteral("FILE")};
   QCommandLineOption lang{QStringLiteral("lang"), QString(), QStringLiteral("LANG")};
   QCommandLineOption screenshot{QStringLiteral("screenshot"), QString(), QStringLiteral("FILE")};
   QCommandLineOption settings{QStringLiteral("settings"), QString(), QStringLiteral("FILE")};
@@ -50,11 +51,13 @@ void setUpParser(QCommandLineParser& p, Options& o) {
   p.addHelpOption();
   p.addVersionOption();
   o.open.setDescription(QCoreApplication::translate("main", "Open the session folder SESSION."));
+  o.image.setDescription(QCoreApplication::translate("main", "Show FILE (OpenEXR, PNG, TIFF, JPEG) in the Image panel."));
   o.lang.setDescription(QCoreApplication::translate("main", "User interface language (en, de); default: the system's."));
   o.screenshot.setDescription(QCoreApplication::translate(
       "main", "Render the window once the 3D view has painted, save it to FILE (PNG) and exit."));
   o.settings.setDescription(QCoreApplication::translate("main", "Read and write the settings in FILE (INI) instead of the user's."));
   p.addOption(o.open);
+  p.addOption(o.image);
   p.addOption(o.lang);
   p.addOption(o.screenshot);
   p.addOption(o.settings);
@@ -141,6 +144,7 @@ int main(int argc, char** argv) {
   md::studio::MainWindow w(options);
   md::log::info("studio", std::string("MicroDome Studio ") + md::kVersion + " started (language " + lang.toStdString() + ")");
   if (!session.isEmpty()) w.openSession(session, /*quiet=*/parser.isSet(o.screenshot));
+  if (parser.isSet(o.image)) w.openImage(parser.value(o.image));
   w.show();
 
   if (parser.isSet(o.screenshot)) {

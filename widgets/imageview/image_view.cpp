@@ -344,7 +344,7 @@ ImageView::ImageView(QWidget* parent) : QWidget(parent) {
   exposureSlider_->setMinimumWidth(50);
   // a narrow tool bar, so the panel fits beside the others in a 1000 px window
   modeCombo_->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
-  modeCombo_->setMinimumContentsLength(9);
+  modeCombo_->setMinimumContentsLength(12);
   exposureSpin_ = new QDoubleSpinBox(this);
   exposureSpin_->setRange(-40.0, 40.0);
   exposureSpin_->setSingleStep(0.1);
