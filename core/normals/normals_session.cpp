@@ -90,7 +90,11 @@ SessionNormalsReport computeSessionNormals(Session& s, const SessionNormalsOptio
       if (shadows == ShShadows::FromPs) {
         // The photometric-stereo normals are kept as well: the SVBRDF fit uses them beside the SH
         // normals (a second candidate for its prior, docs/svbrdf-fit.md).
-        PsResult pr = photometricStereo(rig, leds, ids, read, size, opt.ps, cv::Mat(), sub(0, share), cancel);
+        // They stay Lambertian (no lobe centres on glossy pixels): the SH normals follow the
+        // highlights, and the fit weighs the PS map by its residual (docs/normals-and-heights.md).
+        PsOptions pso = opt.ps;
+        pso.glossy_residual = 0;
+        PsResult pr = photometricStereo(rig, leds, ids, read, size, pso, cv::Mat(), sub(0, share), cancel);
         first = pr.normals;
         s.writeResultExr("normals_ps", pr.normals, {{"microdome.method", "ps"}});
         s.writeResultExr("albedo_ps", pr.albedo, {{"microdome.method", "ps"}});
@@ -132,6 +136,8 @@ SessionNormalsReport computeSessionNormals(Session& s, const SessionNormalsOptio
     summary["near_field_passes"] = opt.ps.near_field_passes;
     summary["dark_fraction"] = opt.ps.dark_fraction;
     summary["bright_fraction"] = opt.ps.bright_fraction;
+    summary["glossy_residual"] = opt.ps.glossy_residual;
+    summary["glossy_pixels"] = r.glossy;
   }
   if (opt.write_current) s.writeResultExr("normals", normals, {{"microdome.method", methodName(rep.method)}});
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -21,6 +21,67 @@ void PsOptions::validate() const {
   if (min_lights < 3) bad("min_lights", "at least 3 lights are needed");
   if (near_field_passes < 1 || near_field_passes > 5) bad("near_field_passes", "must be in 1..5");
   if (tile_rows < 1) bad("tile_rows", "must be positive");
+  if (!(glossy_residual >= 0)) bad("glossy_residual", "must be >= 0 (0: off)");
+}
+
+bool specularNormal(const Eigen::VectorXf& values, const Eigen::Matrix3Xf& s, Eigen::Vector3f& n) {
+  const Eigen::Vector3f view(0, 0, 1);
+  const Eigen::Index K = values.size();
+  float peak = 0;
+  std::vector<float> rel(static_cast<size_t>(K), 0.f);
+  for (Eigen::Index k = 0; k < K; ++k) {
+    const float p = s.col(k).norm();
+    if (std::isfinite(values[k]) && p > 0) rel[static_cast<size_t>(k)] = values[k] / p;
+    peak = std::max(peak, rel[static_cast<size_t>(k)]);
+  }
+  if (!(peak > 0)) return false;
+  // the bright lights: above half the peak, and at least the three brightest (a sharp lobe between
+  // sparse lights)
+  std::vector<float> sorted(rel);
+  std::sort(sorted.begin(), sorted.end(), std::greater<float>());
+  const float level = sorted.size() >= 3 ? std::min(0.5f * peak, 0.5f * sorted[2]) : 0.5f * peak;
+  Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+  int bright = 0;
+  std::vector<Eigen::Vector3f> h(static_cast<size_t>(K));
+  for (Eigen::Index k = 0; k < K; ++k) {
+    h[static_cast<size_t>(k)] = (s.col(k).normalized() + view).normalized();
+    if (rel[static_cast<size_t>(k)] <= level) continue;
+    sum += (rel[static_cast<size_t>(k)] - level) * h[static_cast<size_t>(k)];
+    ++bright;
+  }
+  if (bright < 3 || !(sum.norm() > 0)) return false;
+  n = sum.normalized();
+  // Refinement: log brightness ~ quadratic in the half-vectors' slopes (x, y) = (h_x, h_y) / h_z
+  // around the mean, over the lights above a tenth of the peak.
+  const Eigen::Vector2f c0(n.x() / n.z(), n.y() / n.z());
+  Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> y = Eigen::Matrix<double, 6, 1>::Zero();
+  float spread = 0;  // the bright lights' largest slope distance from the mean
+  int used = 0;
+  for (Eigen::Index k = 0; k < K; ++k) {
+    const float r = rel[static_cast<size_t>(k)];
+    if (r <= 0.1f * peak) continue;
+    const Eigen::Vector3f& hk = h[static_cast<size_t>(k)];
+    const double x = hk.x() / hk.z() - c0.x(), yy = hk.y() / hk.z() - c0.y();
+    if (r > level) spread = std::max(spread, float(std::hypot(x, yy)));
+    Eigen::Matrix<double, 6, 1> f;
+    f << 1, x, yy, x * x, x * yy, yy * yy;
+    const double w = r / peak;  // the brighter, the closer to the lobe's centre and the less noisy
+    A += w * f * f.transpose();
+    y += w * f * std::log(double(r) / peak);
+    ++used;
+  }
+  if (used < 8) return true;
+  const Eigen::Matrix<double, 6, 1> q = A.ldlt().solve(y);
+  if (!q.allFinite()) return true;
+  Eigen::Matrix2d H;
+  H << 2 * q[3], q[4], q[4], 2 * q[5];
+  if (!(H.determinant() > 0 && H(0, 0) < 0)) return true;  // not concave: no peak
+  const Eigen::Vector2d d = H.ldlt().solve(-Eigen::Vector2d(q[1], q[2]));
+  if (!d.allFinite() || d.norm() > spread) return true;
+  const Eigen::Vector3f hp(float(c0.x() + d.x()), float(c0.y() + d.y()), 1.f);
+  n = hp.normalized();
+  return true;
 }
 
 namespace {
@@ -161,7 +222,7 @@ PsResult photometricStereo(const Rig& rig, const std::vector<int>& leds, const s
     out.albedo.create(size, CV_32FC3);
     out.lights_used.create(size, CV_16U);
     out.residual.create(size, CV_32F);
-    std::atomic<long long> failed{0};
+    std::atomic<long long> failed{0}, glossy{0};
     const auto tiles = rowTiles(size.height, tileRows);
     for (size_t t = 0; t < tiles.size(); ++t) {
       if (cancel) cancel->check();
@@ -219,6 +280,11 @@ PsResult photometricStereo(const Rig& rig, const std::vector<int>& leds, const s
               if (stray && strayAmp > 0 && grey > 0)
                 for (int ch = 0; ch < 3; ++ch) num[ch] -= strayAmp * (bright[ch] / grey) * tsn;
               if (den > 0) aOut = cv::Vec3f(float(num[0] / den), float(num[1] / den), float(num[2] / den));
+              Eigen::Vector3f ns;
+              if (opt.glossy_residual > 0 && relRes > opt.glossy_residual && specularNormal(v, s, ns)) {
+                nOut = cv::Vec3f(ns.x(), ns.y(), ns.z());
+                glossy.fetch_add(1);
+              }
             } else {
               failed.fetch_add(1);
             }
@@ -234,6 +300,7 @@ PsResult photometricStereo(const Rig& rig, const std::vector<int>& leds, const s
                  "photometric stereo: rows " + std::to_string(rows.end) + " of " + std::to_string(size.height));
     }
     out.failed = failed.load();
+    out.glossy = glossy.load();
     if (pass + 1 < passes) {
       // Near field: the pixels' true positions are off the stage plane by their heights.
       height::IntegrateOptions io;

@@ -29,6 +29,11 @@ struct PsOptions {
   // slopes toward the zenith (docs/normals-and-heights.md).
   bool stray_light = false;
   double stray_zenith = 0.10, stray_grazing = 0.027;
+  // Glossy pixels: where the Lambertian fit's relative residual (PsResult::residual) exceeds this,
+  // the pixel does not behave like a Lambertian surface (a conductor's lobe, a highlight over a dark
+  // base) and its normal is the specular lobe's centre instead (specularNormal); 0 = Lambertian
+  // normals everywhere.
+  double glossy_residual = 0.2;
   void validate() const;          // InputError naming the field
 };
 
@@ -40,6 +45,7 @@ struct PsResult {
   // (how well the pixel behaves like a Lambertian surface on those lights; 1 where it failed)
   cv::Mat residual;
   long long failed = 0;  // pixels without enough usable lights
+  long long glossy = 0;  // pixels whose normal is the specular lobe's centre (PsOptions::glossy_residual)
 };
 
 // One pixel (exposed for tests): values[k] of light k with unit-power direction vectors s_k
@@ -48,6 +54,16 @@ struct PsResult {
 bool solvePixelLambertian(const Eigen::VectorXf& values, const Eigen::Matrix3Xf& s, const PsOptions& opt,
                           Eigen::Vector3f& b, std::vector<uint8_t>& used, const Eigen::VectorXf* t = nullptr,
                           float* a = nullptr);
+
+// The normal of a glossy pixel as the centre of its specular lobe, seen by an orthographic camera
+// looking down (0, 0, 1): the half-vectors h_k of the lights brighter than half the brightest
+// (brightness relative to each light's power, values[k] / |s_k|; at least the three brightest, below
+// which the level drops to half the third's), averaged with the brightness above
+// that level as the weight, then refined by a least-squares paraboloid fitted to the logarithm of the
+// brightness over the half-vectors' slopes (the peak of a lobe sampled unevenly by the dome), kept
+// only where the paraboloid is concave and its peak lies within the bright lights' half-vectors.
+// False when fewer than 3 lights are bright.
+bool specularNormal(const Eigen::VectorXf& values, const Eigen::Matrix3Xf& s, Eigen::Vector3f& n);
 
 // `leds[i]` is the rig light of condition `conditions[i]`. `height_um` (optional, CV_32F) gives the
 // pixels' heights for the near-field geometry. Throws InputError for mismatched inputs.

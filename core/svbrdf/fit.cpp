@@ -1246,6 +1246,8 @@ void FitOptions::validate() const {
   if (!(cast_shadow_tol_um >= 0) || !std::isfinite(cast_shadow_tol_um)) bad("cast_shadow_tol_um", "must be a finite value >= 0");
   if (!(shadow_ratio_horizon_deg >= 0 && shadow_ratio_horizon_deg <= 45)) bad("shadow_ratio_horizon_deg", "must be in [0, 45]");
   if (!(normal_prior_spread >= 0) || !std::isfinite(normal_prior_spread)) bad("normal_prior_spread", "must be a finite value >= 0");
+  if (!(normal_prior_residual_deg >= 0) || !std::isfinite(normal_prior_residual_deg))
+    bad("normal_prior_residual_deg", "must be a finite value >= 0");
   if (!(stray_zenith >= 0 && stray_zenith < 1) || !(stray_grazing >= 0 && stray_grazing < 1))
     bad("stray", "stray-light fractions must be in [0, 1)");
   if (!(normal_prior_deg >= 0 && normal_prior_deg <= 90)) bad("normal_prior_deg", "must be in [0, 90] degrees");
@@ -2284,6 +2286,18 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
     pb_.prior_deg = &prior_deg_;
     log::info(kLog, "normal prior: width from the SH and PS maps' disagreement (mean " +
                         std::to_string(cv::mean(prior_deg_)[0]) + " deg)");
+  }
+  // The PS normals alone: the width from the PS fit's residual (FitOptions::normal_prior_residual_deg).
+  if (pb_.prior_normals && in_.alternative_normals.empty() && !in_.initial_residual.empty() &&
+      opt_.normal_prior_residual_deg > 0 && opt_.normal_prior_deg > 0) {
+    if (in_.initial_residual.size() != size_ || in_.initial_residual.type() != CV_32F)
+      throw InputError("fit", "initial_residual", "must be a float map of the image size");
+    cv::Mat r;
+    cv::patchNaNs(r = in_.initial_residual.clone(), 0);
+    prior_deg_ = cv::max(r * opt_.normal_prior_residual_deg, opt_.normal_prior_deg);
+    pb_.prior_deg = &prior_deg_;
+    log::info(kLog, "normal prior: width from the PS fit's residual (mean " + std::to_string(cv::mean(prior_deg_)[0]) +
+                        " deg)");
   }
 
   State st;

@@ -101,8 +101,12 @@ struct FitOptions {
   // With two measured maps (the SH and the PS normals): a pixel's prior width is the larger of
   // normal_prior_deg and this factor times the angle between the two maps there (where two
   // independent estimates disagree, the start is that uncertain); 0 = normal_prior_deg everywhere.
-  // 3 by default since the twelfth round (docs/benchmarks.md).
   double normal_prior_spread = 3.0;
+  // With the photometric-stereo normals as the only start (FitInput::initial_residual): a pixel's
+  // prior width is the larger of normal_prior_deg and this many degrees times the PS fit's relative
+  // residual there (a pixel PS cannot explain as Lambertian, e.g. a glossy one whose PS normal is
+  // its specular lobe's centre, is that much less certain); 0 = normal_prior_deg everywhere.
+  double normal_prior_residual_deg = 90.0;
   // fitSession: when the session has both results/normals_sh.exr and normals_ps.exr (`microdome
   // normals` writes both), start from their per-pixel mean (FitInput::alternative_normals).
   bool fuse_ps_normals = true;
@@ -186,6 +190,7 @@ inline void applyPaperSettings(FitOptions& o) {
   o.cast_shadows = false;
   o.shadow_ratio_horizon_deg = 0;
   o.normal_prior_spread = 0;
+  o.normal_prior_residual_deg = 0;
   o.ndf_per_channel = false;
   o.fresnel_theta_d = false;
 }
@@ -261,6 +266,9 @@ struct FitInput {
   // (PsResult::residual). Where it is high the pixel is not Lambertian on the lights PS used
   // (glossy or dark materials) and the mean leans to the first map (FitOptions::ps_residual_*).
   cv::Mat alternative_residual;
+  // optional CV_32F with initial_normals from photometric stereo alone (no alternative_normals): that
+  // fit's relative residual (PsResult::residual), which widens the prior (normal_prior_residual_deg).
+  cv::Mat initial_residual;
   std::optional<Svbrdf> resume_state;          // start from here (its bases, weights, normals)
   // Resume (with resume_state, the interrupted run's last kept state): that run's kept iterations.
   // The fit then goes on as if it had never stopped: the next iteration is numbered after the last,

@@ -312,6 +312,12 @@ void loadSessionStartNormals(const Session& s, const FitOptions& opt, FitInput& 
       break;
     }
   }
+  // The PS normals alone: their residual widens the prior (FitOptions::normal_prior_residual_deg).
+  if (in.initial_normals_name == "results/normals_ps.exr" && s.hasResult("residual_ps.exr")) {
+    cv::Mat r = s.readResultExr("residual_ps");
+    if (r.type() == CV_32FC3) cv::extractChannel(r, r, 0);
+    if (r.type() == CV_32F && r.size() == in.initial_normals.size()) in.initial_residual = r;
+  }
   // Lambertian photometric stereo beside the SH normals: the second map, weighted by its residual.
   if (opt.fuse_ps_normals && in.initial_normals_name == "results/normals_sh.exr") {
     cv::Mat n = readNormalsIfUsable(s, "normals_ps");
@@ -421,6 +427,7 @@ Json fitOptionsToJson(const FitOptions& opt) {
             {"normal_iterations", opt.normal_iterations},
             {"normal_prior_deg", opt.normal_prior_deg},
             {"normal_prior_spread", opt.normal_prior_spread},
+            {"normal_prior_residual_deg", opt.normal_prior_residual_deg},
             {"fuse_ps_normals", opt.fuse_ps_normals},
             {"sh_choice_margin", opt.sh_choice_margin},
             {"ps_residual", {opt.ps_residual_full, opt.ps_residual_none}},
@@ -500,6 +507,7 @@ FitOptions fitOptionsFromJson(const Json& j, const std::string& where) {
   o.normal_iterations = int(integer("normal_iterations", o.normal_iterations));
   o.normal_prior_deg = num("normal_prior_deg", o.normal_prior_deg);
   o.normal_prior_spread = num("normal_prior_spread", o.normal_prior_spread);
+  o.normal_prior_residual_deg = num("normal_prior_residual_deg", o.normal_prior_residual_deg);
   o.fuse_ps_normals = flag("fuse_ps_normals", o.fuse_ps_normals);
   o.sh_choice_margin = num("sh_choice_margin", o.sh_choice_margin);
   if (j.contains("ps_residual")) {

@@ -80,13 +80,12 @@ TEST(IndepPipeline, CoinGlossyMetals) {
   if (!fs::exists(cli())) GTEST_SKIP() << "the microdome CLI is not built";
   const PipelineRun r = pipeline("coin", 64, 64, "--k 3 --max-iterations 3");
   ASSERT_TRUE(r.score.is_object());
-  // measured: 12.6 deg overall, glossy metals 13.3 (PS 13.4), the patina 1.0; held-out 23.7 dB
-  EXPECT_LT(at(r.score, "normals", "mean_deg"), 15.0);
-  for (const auto& reg : r.score["normals"]["regions"]) {
-    if (!reg["glossy"].get<bool>()) {
-      EXPECT_LT(reg["mean_deg"].get<double>(), 1.5) << reg["name"];
-    }
-  }
-  EXPECT_GT(r.score["heldout_psnr"].get<double>(), 20.0);
+  // measured: 0.24 deg overall (PS 0.32: the glossy pixels' lobe centres), glossy metals 0.21 (PS
+  // 0.28), the patina 0.78 (PS 1.02), no region above 0.31; held-out 37.2 dB
+  EXPECT_LT(at(r.score, "normals", "mean_deg"), 0.6);
+  EXPECT_LT(at(r.score, "normals", "mean_deg"), at(r.score, "normals_ps", "mean_deg"));
+  EXPECT_LT(r.score["normals"]["glossy"]["mean_deg"].get<double>(), 0.6);
+  for (const auto& reg : r.score["normals"]["regions"]) EXPECT_LT(reg["mean_deg"].get<double>(), 1.5) << reg["name"];
+  EXPECT_GT(r.score["heldout_psnr"].get<double>(), 34.0);
   cleanUp(r);
 }

@@ -68,6 +68,7 @@ TEST(PhotometricStereo, RobustToSpecularHighlightsAndNoise) {
   plain.dark_fraction = 0;
   plain.bright_fraction = 0;
   plain.refits = 0;
+  plain.glossy_residual = 0;
   const PsResult ls = photometricStereo(rig, leds, ids, st.reader(), {48, 48}, plain);
   const AngularStats er = angularError(robust.normals, truth), el = angularError(ls.normals, truth);
   EXPECT_LT(er.mean_deg, 1.5) << "plain least squares: " << el.mean_deg;
@@ -197,4 +198,34 @@ TEST(PhotometricStereo, ResidualIsHighWhereTheSurfaceIsGlossy) {
   EXPECT_LT(m, 0.02);
   EXPECT_GT(g, 0.06);
   EXPECT_GT(g, 4 * m);
+}
+
+// A conductor (a GGX lobe and no diffuse part): Lambertian PS fits a cosine to the lobe and tilts
+// the normal away from it; the glossy pixels' lobe centre (PsOptions::glossy_residual) finds it.
+TEST(PhotometricStereo, GlossyPixelsTakeTheSpecularLobesCentre) {
+  const Rig rig = mdtest::domeRig(32);
+  const cv::Mat truth = mdtest::bumpNormals(32, 20);
+  std::vector<int> leds;
+  std::vector<std::string> ids;
+  pointLights(rig, leds, ids);
+  const ImageStore st = render(rig, leds, truth, Material{0.0, 1.0, 0.15}, 0.5);
+  PsOptions lo;
+  lo.glossy_residual = 0;
+  const PsResult lambert = photometricStereo(rig, leds, ids, st.reader(), {32, 32}, lo);
+  const PsOptions o;  // glossy_residual 0.2
+  const PsResult spec = photometricStereo(rig, leds, ids, st.reader(), {32, 32}, o);
+  const AngularStats el = angularError(lambert.normals, truth), es = angularError(spec.normals, truth);
+  EXPECT_EQ(lambert.glossy, 0);
+  EXPECT_EQ(spec.glossy, 32 * 32);  // every pixel is glossy
+  EXPECT_GT(el.mean_deg, 3.0);
+  EXPECT_LT(es.mean_deg, 0.6) << "Lambertian: " << el.mean_deg;  // 0.45 against 11.0
+  // a Lambertian surface keeps its Lambertian normals
+  const ImageStore matte = render(rig, leds, truth, Material{0.6, 0, 0}, 0.5);
+  const PsResult m = photometricStereo(rig, leds, ids, matte.reader(), {32, 32}, o);
+  EXPECT_EQ(m.glossy, 0);
+  // the pixel function: a lobe around a known normal, and too few bright lights
+  Eigen::Matrix3Xf s(3, 0);
+  Eigen::VectorXf v(0);
+  Eigen::Vector3f n;
+  EXPECT_FALSE(specularNormal(v, s, n));
 }

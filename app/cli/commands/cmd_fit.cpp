@@ -19,8 +19,8 @@ const char* kUsageText =
     "  --k K | --k auto        number of bases (default auto: 10-fold cross-validation, K = 1..--k-max)\n"
     "  --k-max N               largest K tried by --k auto (default 6)\n"
     "  --paper                 the paper's model and protocol alone: --stray-light off --cast-shadows off\n"
-    "                          --shadow-ratio-horizon 0 --normal-prior-spread 0 (the defaults add them;\n"
-    "                          docs/benchmarks.md; any of them can be given beside it)\n"
+    "                          --shadow-ratio-horizon 0 --normal-prior-spread 0 --normal-prior-residual 0\n"
+    "                          (the defaults add them; docs/benchmarks.md; any of them can be given beside it)\n"
     "  --k-sweep paper|same    --k auto chooses K with the paper's model (default: the options below\n"
     "                          that extend it are off for the choice) or with the fit's own options\n"
     "  --k-small F             --k auto also looks for materials too small to move the global CV\n"
@@ -50,6 +50,8 @@ const char* kUsageText =
     "                          whole starting misfit (default 1; 0 = no prior)\n"
     "  --normal-prior-spread F with the SH and PS maps: a pixel's prior width is at least F times the\n"
     "                          angle between the two maps there (default 3; 0: the same width everywhere)\n"
+    "  --normal-prior-residual D  with the PS map alone: a pixel's prior width is at least D degrees\n"
+    "                          times the PS fit's relative residual there (default 90; 0: the same width)\n"
     "  --no-ps-normals         start from the SH normals alone (default: the per-pixel weighted mean\n"
     "                          of results/normals_sh.exr and normals_ps.exr when both exist)\n"
     "  --ps-share F            with both maps: the PS normal's largest share of that mean, where its\n"
@@ -65,7 +67,7 @@ int runFit(const std::vector<std::string>& argv) {
   const Args args(argv, {"no-normals", "no-ps-normals", "resume", "quiet", "paper"});
   args.allowOnly({"k", "k-max", "max-iterations", "tile", "threads", "heldout-fraction", "seed", "sample-pixels",
                   "no-normals", "no-ps-normals", "ps-share", "sh-choice-margin", "saturation", "stray-light", "ndf", "fresnel",
-                  "normal-prior-deg", "normal-prior-spread", "k-sweep", "k-small", "cast-shadows", "shadow-ratio", "shadow-ratio-horizon", "resume", "quiet", "paper"});
+                  "normal-prior-deg", "normal-prior-spread", "normal-prior-residual", "k-sweep", "k-small", "cast-shadows", "shadow-ratio", "shadow-ratio-horizon", "resume", "quiet", "paper"});
   if (args.positional().size() != 1) throw UsageError("expected one session folder");
   Session s = Session::open(args.positional()[0]);
   const SessionLock lock = s.lockForWriting("fit");  // a second writer is refused (exit 4)
@@ -106,6 +108,7 @@ int runFit(const std::vector<std::string>& argv) {
   o.fresnel_theta_d = args.oneOf("fresnel", {"constant", "theta-d"}, o.fresnel_theta_d ? "theta-d" : "constant") == "theta-d";
   o.normal_prior_deg = args.number("normal-prior-deg", o.normal_prior_deg);
   o.normal_prior_spread = args.number("normal-prior-spread", o.normal_prior_spread);
+  o.normal_prior_residual_deg = args.number("normal-prior-residual", o.normal_prior_residual_deg);
   o.k_small_share = args.number("k-small", o.k_small_share);
   o.k_sweep_paper_model = args.oneOf("k-sweep", {"paper", "same"}, o.k_sweep_paper_model ? "paper" : "same") == "paper";
   o.fuse_ps_normals = o.fuse_ps_normals && !args.has("no-ps-normals");

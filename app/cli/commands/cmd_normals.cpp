@@ -17,7 +17,8 @@ namespace {
 int runNormals(const std::vector<std::string>& argv) {
   const Args args(argv, {"no-hole-correction", "no-outliers", "quiet", "keep-current", "ps-stray"});
   args.allowOnly({"method", "no-hole-correction", "no-outliers", "quiet", "keep-current", "ps-stray", "lm-iterations",
-                  "dark-fraction", "bright-fraction", "near-field-passes", "ring-weight", "shadows"});
+                  "dark-fraction", "bright-fraction", "near-field-passes", "ring-weight", "shadows",
+                  "glossy-residual"});
   if (args.positional().size() != 1) throw UsageError("expected exactly one session folder");
   Session s = Session::open(args.positional()[0]);
   const SessionLock lock = s.lockForWriting("normals");  // a second writer is refused (exit 4)
@@ -31,6 +32,7 @@ int runNormals(const std::vector<std::string>& argv) {
   o.ps.dark_fraction = args.number("dark-fraction", o.ps.dark_fraction);
   o.ps.bright_fraction = args.number("bright-fraction", o.ps.bright_fraction);
   o.ps.near_field_passes = int(args.integer("near-field-passes", o.ps.near_field_passes));
+  o.ps.glossy_residual = args.number("glossy-residual", o.ps.glossy_residual);
   o.ps.stray_light = args.has("ps-stray");
   o.write_current = !args.has("keep-current");
   const auto rep = normals::computeSessionNormals(s, o, args.has("quiet") ? ProgressFn{} : stderrProgress("normals"),
@@ -62,6 +64,8 @@ const Registrar reg({"normals", "initial normals from the SH patterns (or Lamber
                      "  --dark-fraction F      ps: darkest fraction left out first (0.25)\n"
                      "  --bright-fraction F    ps: brightest fraction left out first (0.10)\n"
                      "  --near-field-passes N  ps: 2 = re-solve at the integrated heights (1)\n"
+                     "  --glossy-residual R    ps: a pixel whose Lambertian fit's relative residual exceeds R\n"
+                     "                         takes its specular lobe's centre as its normal (0.2; 0 = off)\n"
                      "  --ps-stray             ps: the dome's stray light as a fourth unknown (helps metals,\n"
                      "                         hurts fabrics and paints: docs/normals-and-heights.md)\n"
                      "  --quiet                no progress on stderr",
