@@ -495,6 +495,22 @@ TEST_F(StudioTest, ResumeFitOnlyForAnInterruptedFit) {
   ASSERT_TRUE(w.openSession(dir, true));
   EXPECT_TRUE(w.hasResumableFit());
   EXPECT_TRUE(w.resumeFitAction()->isEnabled());
+  {
+    // a run whose only iteration was discarded: nothing to resume, said the studio's way
+    md::Session s = md::Session::open(dir.toStdString());
+    md::Json fj = s.readResultJson("svbrdf/fit");
+    fj["iterations"][0]["kept"] = false;
+    s.writeResultJson("svbrdf/fit", fj);
+  }
+  ASSERT_TRUE(w.openSession(dir, true));
+  QSignalSpy finished(w.processRunner(), &md::studio::ProcessRunner::finished);
+  ASSERT_TRUE(w.runStep(MainWindow::Step::ResumeFit));
+  ASSERT_TRUE(waitUntil([&] { return finished.count() == 1; }, 60000));
+  EXPECT_FALSE(finished.last().at(2).toBool());
+  const QString error = finished.last().at(4).toString();
+  EXPECT_TRUE(error.contains(QStringLiteral("nothing to resume"))) << error.toStdString();
+  EXPECT_TRUE(error.contains(QStringLiteral("Process > Fit SVBRDF"))) << error.toStdString();
+  EXPECT_FALSE(error.contains(QStringLiteral("--resume"))) << error.toStdString();
 }
 
 // Opening another session while a step runs asks: keep it running, cancel it, or stay.
