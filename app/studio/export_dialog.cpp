@@ -70,6 +70,7 @@ ExportDialog::ExportDialog(const QString& sessionDir, QWidget* parent) : QDialog
       format_ = static_cast<QComboBox*>(w);
       path_ = new QLineEdit(this);
       path_->setObjectName("exportPath");
+      path_->setMinimumWidth(360);
       auto* browse = new QPushButton(tr("Browse…"), this);
       connect(browse, &QPushButton::clicked, this, &ExportDialog::browse);
       auto* row = new QHBoxLayout;

@@ -2,11 +2,15 @@
 // fields come from the export option table and follow the format, an export runs on a worker while
 // the dialog answers, its progress bar reaches the end and the file it names is the glTF or PTM
 // asked for, and a missing step is reported in the dialog with the command to run.
+// `MICRODOME_EXPORT_DIALOG_SHOT=FILE` writes a picture of the dialog after the glTF export
+// (docs/images/export-dialog.png).
 #include <QComboBox>
 #include <QProgressBar>
 #include <QPushButton>
 #include <QSignalSpy>
+#include <QPixmap>
 #include <QSpinBox>
+#include <cstdlib>
 #include <gtest/gtest.h>
 
 #include "app/studio/export_dialog.hpp"
@@ -74,6 +78,9 @@ TEST(ExportDialog, ExportsOnAWorkerWithProgressAndReportsMissingSteps) {
   ASSERT_GE(b.size(), 12u);
   EXPECT_EQ(b.substr(0, 4), "glTF");
   EXPECT_TRUE(d.statusText().contains("s.glb")) << d.statusText().toStdString();
+  if (const char* shot = std::getenv("MICRODOME_EXPORT_DIALOG_SHOT")) {
+    EXPECT_TRUE(d.grab().save(QString::fromLocal8Bit(shot)));
+  }
   // a session without heights: the dialog says which step to run; the default path is in the
   // session's export/ folder
   const md::Session bare = makeSession(t.path / "B", false, false);
