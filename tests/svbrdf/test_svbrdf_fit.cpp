@@ -491,6 +491,44 @@ TEST(SvbrdfFit, PriorWidthFollowsTheDisagreementOfTheTwoMaps) {
   EXPECT_THROW(fitSvbrdf(in, opt), InputError);
 }
 
+// The prior's width from the PS fit's residual with a PS-only start
+// (FitOptions::normal_prior_residual_deg): the start is 4 degrees off in the left half, whose
+// residual is high (0.5: a pixel PS could not explain), and right in the right half (residual
+// 0.01), under lobes the paper's model cannot fit. With the residual width the left half moves
+// toward the truth; the right half keeps its 1-degree prior and its result.
+TEST(SvbrdfFit, PriorWidthFollowsThePsResidualWithAPsOnlyStart) {
+  Truth t;
+  t.bases[0] = perChannelBeckmann({0.3, 0.15, 0.08}, 0.5, {0.07, 0.2, 0.4}, {1.0, 0.9, 0.8});
+  t.bases[1] = perChannelBeckmann({0.08, 0.2, 0.35}, 0.7, {0.35, 0.15, 0.1}, {0.8, 1.0, 0.9});
+  auto src = makeSyntheticSource(t.rig, t.bases, t.w, t.n);
+  FitInput in;
+  in.source = src.get();
+  in.rig = &t.rig;
+  const cv::Rect left(0, 0, kSize / 2, kSize), right(kSize / 2, 0, kSize / 2, kSize);
+  in.initial_normals = t.n.clone();
+  perturbNormals(t.n, 4.0, 7)(left).copyTo(in.initial_normals(left));
+  in.initial_residual = cv::Mat(kSize, kSize, CV_32F, cv::Scalar(0.01));
+  in.initial_residual(left).setTo(0.5);
+  FitOptions opt = quickOptions();
+  opt.max_iterations = 3;
+  opt.normal_prior_residual_deg = 0;  // one width everywhere
+  const FitResult fixedWidth = fitSvbrdf(in, opt);
+  opt.normal_prior_residual_deg = 90;
+  const FitResult wide = fitSvbrdf(in, opt);
+  const double l0 = normalError(fixedWidth.svbrdf.normals(left), t.n(left)).mean_deg;
+  const double l1 = normalError(wide.svbrdf.normals(left), t.n(left)).mean_deg;
+  const double r0 = normalError(fixedWidth.svbrdf.normals(right), t.n(right)).mean_deg;
+  const double r1 = normalError(wide.svbrdf.normals(right), t.n(right)).mean_deg;
+  RecordProperty("left_fixed_deg", std::to_string(l0));
+  RecordProperty("left_residual_deg", std::to_string(l1));
+  EXPECT_LT(l1, 0.7 * l0) << "left half: " << l1 << " with the residual width, " << l0 << " without";
+  EXPECT_NEAR(r1, r0, 0.1 + 0.2 * r0) << "right half";
+  in.initial_residual = cv::Mat(3, 3, CV_32F, cv::Scalar(0));
+  EXPECT_THROW(fitSvbrdf(in, opt), InputError);  // a residual map of the wrong size
+  opt.normal_prior_residual_deg = -1;
+  EXPECT_THROW(fitSvbrdf(in, opt), InputError);
+}
+
 // Where the SH map explains the data clearly better than the mean of the two maps, it becomes the
 // prior's centre (FitOptions::sh_choice_margin); where the mean is right, the mean stays.
 TEST(SvbrdfFit, ShMapReplacesTheMeanWhereItExplainsTheDataClearlyBetter) {
