@@ -406,6 +406,15 @@ std::vector<SessionProblem> Session::check() const {
       if (isAtomicWriteTemporary(f.path()))
         out.push_back({rel(f.path()), {}, "temporary file left by an interrupted write (safe to delete)"});
   }
+  // A step stopped while committing its results (result_commit.hpp): the next writer finishes it.
+  {
+    std::error_code ec;
+    for (const auto& f : fs::directory_iterator(resultsDir(), ec))
+      if (f.is_directory() && f.path().filename().string().rfind(kCommitStagingPrefix, 0) == 0)
+        out.push_back({rel(f.path()), {},
+                       "results of a step that stopped while committing them; the next writing step moves them into "
+                       "place if the history records them, else removes them"});
+  }
   return out;
 }
 

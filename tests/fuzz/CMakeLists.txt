@@ -5,8 +5,11 @@
 # with -fsanitize=fuzzer-no-link,address.
 set(_fuzz_targets session_json rig_json capture_plan journal bases_json edit_list lp_file diligent_lists
     exr image_frame dome_replies zaber_reply)
+# Replayed in the ordinary build only: fit.json's reader lives in core/svbrdf/session_fit.cpp, which
+# needs most of core (registration, calibration, normals) and is left out of the fuzz build.
+set(_fuzz_replay_only_targets fit_json)
 set(_fuzz_target_sources)
-foreach(_t IN LISTS _fuzz_targets)
+foreach(_t IN LISTS _fuzz_targets _fuzz_replay_only_targets)
   list(APPEND _fuzz_target_sources ${CMAKE_CURRENT_SOURCE_DIR}/targets/fuzz_${_t}.cpp)
 endforeach()
 
@@ -40,6 +43,6 @@ else()
   microdome_add_test(NAME test_fuzz_replay SOURCES test_fuzz_replay.cpp fuzz_support.cpp ${_fuzz_target_sources}
     LIBS microdome_core_session microdome_core_importer microdome_core_svbrdf microdome_core_relight
          microdome_devices_dome microdome_devices_stage)
-  string(REPLACE ";" "," _fuzz_names "${_fuzz_targets}")
+  string(REPLACE ";" "," _fuzz_names "${_fuzz_targets};${_fuzz_replay_only_targets}")
   target_compile_definitions(test_fuzz_replay PRIVATE MICRODOME_FUZZ_TARGETS="${_fuzz_names}")
 endif()

@@ -128,6 +128,10 @@ TEST(ResultCommit, StagingOfAKilledStepIsRemovedByTheNextWriter) {
   int status = 0;
   ::waitpid(pid, &status, 0);
   ASSERT_EQ(stagingFolders(s).size(), 1u);
+  bool reported = false;
+  for (const auto& p : md::Session::open(s.dir(), md::Session::Mode::ReadOnly).check())
+    reported |= p.file.find(md::kCommitStagingPrefix) != std::string::npos;
+  EXPECT_TRUE(reported) << "session check does not report the stopped step's staging folder";
   const md::SessionLock lock = s.lockForWriting("next");
   EXPECT_TRUE(stagingFolders(s).empty());
   EXPECT_EQ(md::readJsonFile(s.resultsDir() / "y.json")["old"], true);
