@@ -2,6 +2,7 @@
 // texture, under a moved light), picks and profiles of known planes and steps in µm, tilt removal,
 // the level of detail, bad input, and the panel on a coin-like relief (screenshots for the user guide
 // with MICRODOME_TEST_DUMP=DIR).
+#include <QPushButton>
 #include <QTest>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
@@ -297,6 +298,30 @@ TEST_F(HeightViewTest, PanelShowsACoinLikeRelief) {
     QTest::qWait(200);
     panel.grab().save(dump + QStringLiteral("/height-view-albedo.png"));
   }
+}
+
+TEST_F(HeightViewTest, PanelButtonsRemoveTheTiltAndReportIt) {
+  md::widgets::HeightPanel panel;
+  md::widgets::HeightData d;
+  d.height_um = planeMap(120, 0.62, 0.04, -0.02, 1.0);
+  d.pitch_um = 0.62;
+  panel.setData(d);
+  panel.resize(700, 600);
+  panel.show();
+  ASSERT_TRUE(waitUntil([&] { return panel.view()->framesRendered() > 0; }));
+  QPushButton *tilt = nullptr, *tilt3 = nullptr;
+  for (auto* b : panel.findChildren<QPushButton*>()) {
+    if (b->text() == QStringLiteral("Remove tilt")) tilt = b;
+    if (b->text() == QStringLiteral("Tilt through 3 picks")) tilt3 = b;
+  }
+  ASSERT_TRUE(tilt && tilt3);
+  EXPECT_FALSE(tilt3->isEnabled()) << "no picks yet";
+  QTest::mouseClick(tilt, Qt::LeftButton);
+  EXPECT_LT(hf::rmsAboutMean(panel.view()->heights()), 1e-3);
+  EXPECT_TRUE(panel.readout().contains(QStringLiteral("rms now"))) << panel.readout().toStdString();
+  for (int k = 0; k < 3; ++k) panel.view()->addPick({double(k * 10), double(k * k), 0.5 * k});
+  EXPECT_TRUE(tilt3->isEnabled());
+  EXPECT_TRUE(panel.readout().contains(QStringLiteral("height"))) << panel.readout().toStdString();
 }
 
 }  // namespace
