@@ -72,7 +72,7 @@ BasisLobeView::BasisLobeView(QWidget* parent) : VtkView(parent) {
   lut_->Build();
   bar_ = vtkSmartPointer<vtkScalarBarActor>::New();
   bar_->SetLookupTable(lut_);
-  bar_->SetTitle("BRDF (1/sr)");
+  bar_->SetTitle(tr("BRDF (1/sr)").toUtf8().constData());
   bar_->SetNumberOfLabels(4);
   bar_->SetLabelFormat("%.2g");
   bar_->SetMaximumWidthInPixels(80);
@@ -152,10 +152,12 @@ void BasisLobeView::rebuild() {
   normalAxis_ = lineActor(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 1.15), 0.7, 0.7, 0.75);
   ren->AddActor(lightRay_);
   ren->AddActor(normalAxis_);
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "light %.0f\xc2\xb0 from the normal, azimuth %.0f\xc2\xb0; peak %.3g /sr", thetaI_, phiI_,
-                lobe_.maxValue);
-  caption_->SetInput(buf);
+  caption_->SetInput(tr("light %1\u00b0 from the normal, azimuth %2\u00b0; peak %3 /sr")
+                         .arg(thetaI_, 0, 'f', 0)
+                         .arg(phiI_, 0, 'f', 0)
+                         .arg(lobe_.maxValue, 0, 'g', 3)
+                         .toUtf8()
+                         .constData());
   ren->ResetCameraClippingRange();
   requestRender();
 }

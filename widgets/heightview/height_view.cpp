@@ -134,7 +134,7 @@ HeightView::HeightView(QWidget* parent) : VtkView(parent) {
 
   scalarBar_ = vtkSmartPointer<vtkScalarBarActor>::New();
   scalarBar_->SetLookupTable(lut_);
-  scalarBar_->SetTitle("height (\xc2\xb5m)");
+  scalarBar_->SetTitle(tr("height (\u00b5m)").toUtf8().constData());
   scalarBar_->SetNumberOfLabels(5);
   scalarBar_->SetLabelFormat("%.3g");
   scalarBar_->SetMaximumWidthInPixels(90);
@@ -148,7 +148,7 @@ HeightView::HeightView(QWidget* parent) : VtkView(parent) {
   caption_->GetTextProperty()->SetFontSize(13);
   caption_->GetTextProperty()->SetColor(0.85, 0.87, 0.9);
   caption_->SetPosition(8, 6);
-  caption_->SetInput("no height map");
+  caption_->SetInput(tr("no height map").toUtf8().constData());
   ren->AddViewProp(caption_);
 }
 
@@ -404,7 +404,7 @@ void HeightView::updateOverlays() {
   profileActor_ = nullptr;
   picksActor_ = nullptr;
   if (heights_.empty()) {
-    caption_->SetInput("no height map");
+    caption_->SetInput(tr("no height map").toUtf8().constData());
     return;
   }
   const double lift = 0.004 * (range_[1] - range_[0]) + 1e-3;
@@ -448,10 +448,14 @@ void HeightView::updateOverlays() {
     picksActor_->SetScale(1, 1, exaggeration_);
     ren->AddActor(picksActor_);
   }
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "%d x %d px at %.4g \xc2\xb5m/px, relief %.4g \xc2\xb5m, vertical x%.3g", heights_.cols,
-                heights_.rows, pitch_, range_[1] - range_[0], exaggeration_);
-  caption_->SetInput(buf);
+  caption_->SetInput(tr("%1 x %2 px at %3 \u00b5m/px, relief %4 \u00b5m, vertical \u00d7%5")
+                         .arg(heights_.cols)
+                         .arg(heights_.rows)
+                         .arg(pitch_, 0, 'g', 4)
+                         .arg(range_[1] - range_[0], 0, 'g', 4)
+                         .arg(exaggeration_, 0, 'g', 3)
+                         .toUtf8()
+                         .constData());
   requestRender();
 }
 
