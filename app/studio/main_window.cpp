@@ -47,8 +47,9 @@
 #include "widgets/log/log_panel.hpp"
 #include "widgets/session/session_panel.hpp"
 
-// The studio's resources (studio.qrc) are compiled into this static library, whose registering
-// object the linker leaves out when nothing refers to it: they are registered here.
+// The studio's resources (studio.qrc: the window icon, the calibration diagrams) are compiled into
+// this static library; registering them here keeps them from depending on the linker keeping the
+// library's unreferenced resource object.
 static void initStudioResources() { Q_INIT_RESOURCE(studio); }
 
 namespace md::studio {
