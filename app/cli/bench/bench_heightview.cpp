@@ -1,11 +1,11 @@
 // The height view (widgets/heightview): frames per second while the camera rotates, for maps of
 // 1024^2 and 2424^2 (the full sensor), with the level of detail (the reduced grid drawn while the
 // camera moves, without multisampling, as during a drag) and without it (the full map every frame,
-// multisampled, as when still), in an 800 x 600 view, and
-// the time to build the surface from a map. Needs a display: run under Xvfb,
-//   xvfb-run -a -s "-screen 0 1280x1024x24" microdome bench HeightView
-// on its own (it creates the GUI application; a run of every benchmark creates a console one
-// first, and then these are skipped). Target: >= 30 fps at 1024^2 while rotating.
+// multisampled, as when still), in an 800 x 600 view, and the time to build the surface from a map.
+// Built as its own executable, microdome-bench-gui (the CLI stays free of GUI libraries). Needs a
+// display: run under Xvfb,
+//   xvfb-run -a -s "-screen 0 1280x1024x24" build/app/cli/microdome-bench-gui
+// Target: >= 30 fps at 1024^2 while rotating.
 #include <benchmark/benchmark.h>
 
 #include <QApplication>
@@ -41,7 +41,7 @@ cv::Mat relief(int n) {
 QApplication* guiApp(std::string& why) {
   if (auto* existing = QCoreApplication::instance()) {
     if (auto* a = qobject_cast<QApplication*>(existing)) return a;
-    why = "a console application exists already: run `microdome bench HeightView` on its own";
+    why = "a console application exists already";
     return nullptr;
   }
   if (qEnvironmentVariableIsEmpty("DISPLAY") && qEnvironmentVariableIsEmpty("WAYLAND_DISPLAY")) {
