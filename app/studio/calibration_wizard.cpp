@@ -715,6 +715,11 @@ void CalibrationWizard::runCalibration(CalibrationPartPage* page, const QStringL
   for (const QString& s : sessions) rq.sessions.push_back(toPath(s));
   rq.calibration_dir = toPath(attempt);
   if (auto it = options_.part_options.find(part); it != options_.part_options.end()) rq.options = it->second;
+  // The stage normal takes the accepted chrome-ball capture as its intensity reference (its
+  // highlights' fluxes break the normal/intensity trade of one flat target; docs/calibration.md).
+  if (part == "stage" && !rq.options.contains("ball"))
+    if (CalibrationPartPage* lights = partPage("lights"); lights && lights->isAccepted() && !lights->sessions().isEmpty())
+      rq.options["ball"] = lights->sessions().front().toStdString();
   cancel_ = std::make_shared<md::CancelToken>();
   const auto cancel = cancel_;
   const auto link = link_;

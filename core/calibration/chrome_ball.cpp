@@ -91,6 +91,41 @@ std::vector<Eigen::Vector2d> fitCircle(std::vector<Eigen::Vector2d> pts, double 
   return pts;
 }
 
+// The outline's inner envelope: a geometric circle fit with a quantile loss (IRLS), where a point
+// outside the circle weighs `tau` and one inside 1 - tau. Edge points that lie too far out come from
+// the stage under the ball's overhang: on a tilted stage the camera sees, on one side, the shadowed
+// stage beneath the ball's equator, and that crescent's outer edge is darker-to-lit like the
+// outline. Points are never too far in, so the inner envelope is the silhouette.
+void fitInnerEnvelope(const std::vector<Eigen::Vector2d>& pts, double c[3], double tau) {
+  for (int it = 0; it < 30; ++it) {
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    for (const auto& p : pts) {
+      const double dx = p.x() - c[0], dy = p.y() - c[1], d = std::max(1e-9, std::hypot(dx, dy));
+      const double r = d - c[2];
+      const double w = (r > 0 ? tau : 1.0 - tau) / std::max(std::abs(r), 0.05);
+      const Eigen::Vector3d J(-dx / d, -dy / d, -1.0);
+      A += w * J * J.transpose();
+      b -= w * r * J;
+    }
+    const Eigen::Vector3d step = A.ldlt().solve(b);
+    if (!step.allFinite()) return;
+    c[0] += step[0];
+    c[1] += step[1];
+    c[2] += step[2];
+    if (step.norm() < 1e-5) break;
+  }
+}
+
+double outlineRms(const std::vector<Eigen::Vector2d>& pts, const double c[3]) {
+  double ss = 0;
+  for (const auto& p : pts) {
+    const double r = std::hypot(p.x() - c[0], p.y() - c[1]) - c[2];
+    ss += r * r;
+  }
+  return pts.empty() ? 0 : std::sqrt(ss / double(pts.size()));
+}
+
 // Edge points of the ball along `rays` rays from (cx, cy): the peak of the signed radial derivative
 // (sign `sign`) of `img` within [r_lo, r_hi], to sub-pixel accuracy by a parabola.
 std::vector<Eigen::Vector2d> radialEdges(const cv::Mat& img, double cx, double cy, double r_lo, double r_hi, int sign, int rays) {
@@ -265,6 +300,10 @@ BallFit detectChromeBall(const cv::Mat& image, const std::string& where) {
     const auto kept = fitCircle(pts, c, rms);
     fit.edge_points = int(kept.size());
     fit.rms_px = rms;
+    if (pass == 1) {
+      fitInnerEnvelope(pts, c, 0.1);
+      fit.rms_px = outlineRms(kept, c);
+    }
   }
   fit.cx_px = c[0];
   fit.cy_px = c[1];

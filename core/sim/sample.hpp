@@ -25,6 +25,21 @@ struct Sample {
   cv::Mat height_um;     // CV_32F, (size + 2 margin)^2
   cv::Mat material_id;   // CV_8U, index into materials
   std::vector<Material> materials;
+  // Optional sub-pixel geometry, where a pixel holds detail finer than itself (the chrome ball,
+  // whose highlights are narrower than a pixel): subsample x subsample normals and materials per
+  // pixel, and the renderer averages each such pixel over them (the camera's pixel aperture).
+  // subsample 1 (the default): one normal per pixel, from the heights.
+  int subsample = 1;
+  cv::Mat sub_normals;   // CV_32FC3, (rows * subsample) x (cols * subsample), the convention of normals()
+  cv::Mat sub_material;  // CV_8U, the same size
+  // Optional, CV_8U, the same size: 1 where a sub-sample takes no cast shadow (a convex body's own
+  // surface, whose self-shadowing is attached only); empty: cast shadows of the pixel apply to all.
+  cv::Mat sub_unshadowed;
+  // An optional sphere resting on the stage (the chrome ball, centre on the padded grid, radius in
+  // µm): when set, the stage's cast shadows are the sphere's, traced per pixel and light, instead of
+  // the horizon sweep over the heights (which stand for the top hemisphere only, as if it stood on
+  // a wall, and leave the stage under its overhang lit). radius_um 0: none.
+  struct Sphere { double cx_px = 0, cy_px = 0, radius_um = 0; } sphere;
   // The field (without margin) inside the padded arrays.
   cv::Rect field() const { return {spec.margin_px, spec.margin_px, spec.size, spec.size}; }
   // Unit normals (CV_32FC3: x right, y up in the image, z toward the camera) from central

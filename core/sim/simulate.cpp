@@ -20,6 +20,7 @@
 #include "core/image/image_io.hpp"
 #include "core/rig/dome_layout.hpp"
 #include "core/session/session.hpp"
+#include "core/sim/targets.hpp"
 #include "core/util/error.hpp"
 #include "core/util/log.hpp"
 #include "microdome/version.hpp"
@@ -270,8 +271,11 @@ SimReport simulateSession(const fs::path& out_dir, const std::string& preset, in
     return rep;
   }
 
+  // The chrome ball is seen exactly along the camera's axis (ray-cast sub-samples); any other sample
+  // through the view shear of its heights (empty unless the stage is tilted).
+  const bool ballInView = castChromeBallForView(sample, truth.stage_frame.camera.view);
   const Renderer renderer(sample, truth.stage_frame, opt.render);
-  const cv::Mat shear = viewShearMap(sample.height_um, truth.stage_frame);  // empty unless the stage is tilted
+  const cv::Mat shear = ballInView ? cv::Mat() : viewShearMap(sample.height_um, truth.stage_frame);
   const size_t K = rig.lights.size();
   const cv::Size field(size, size);
   std::map<std::string, int> planIndex;

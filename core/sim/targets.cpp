@@ -51,15 +51,69 @@ void makeChromeBall(Sample& s, const TargetGrid& g, std::mt19937_64&) {
   const BallTruth b = chromeBallTruth(s.spec);
   s.height_um = cv::Mat(g.n, g.n, CV_32F, cv::Scalar(0));
   s.material_id = cv::Mat(g.n, g.n, CV_8U, cv::Scalar(0));
+  const double R2 = b.radius_um * b.radius_um;
   for (int r = 0; r < g.n; ++r)
     for (int c = 0; c < g.n; ++c) {
       const double dx = (c - b.cx_px) * g.pitch_um, dy = (r - b.cy_px) * g.pitch_um;
-      const double d2 = dx * dx + dy * dy, R2 = b.radius_um * b.radius_um;
+      const double d2 = dx * dx + dy * dy;
       if (d2 < R2) {
         s.height_um.at<float>(r, c) = float(b.radius_um + std::sqrt(R2 - d2));
         s.material_id.at<uint8_t>(r, c) = 1;
       }
     }
+  // The ball's normal turns by 1/R rad across a pixel (0.6 deg at R = 97 px), wider than chrome's
+  // lobe: sample each pixel so that neighbouring sub-samples differ by at most about 0.08 deg, so a
+  // highlight's flux and centroid do not depend on where the specular point falls in its pixel.
+  s.sphere = {b.cx_px, b.cy_px, b.radius_um};
+  const double per_px_deg = 180.0 / (kPi * b.radius_px);
+  s.subsample = std::clamp(int(std::ceil(per_px_deg / 0.08)), 2, 16);
+  const int S = s.subsample;
+  s.sub_normals = cv::Mat(g.n * S, g.n * S, CV_32FC3, cv::Scalar(0, 0, 1));
+  s.sub_material = cv::Mat(g.n * S, g.n * S, CV_8U, cv::Scalar(0));
+  s.sub_unshadowed = cv::Mat(g.n * S, g.n * S, CV_8U, cv::Scalar(0));  // the ball's own surface: attached shadows only
+  for (int r = 0; r < g.n * S; ++r)
+    for (int c = 0; c < g.n * S; ++c) {
+      // Sub-sample centres: pixel (c, r) spans [c - 0.5, c + 0.5) about its centre.
+      const double x = (c + 0.5) / S - 0.5, y = (r + 0.5) / S - 0.5;
+      const double dx = (x - b.cx_px) * g.pitch_um, dy = (y - b.cy_px) * g.pitch_um;
+      const double d2 = dx * dx + dy * dy;
+      if (d2 >= R2) continue;
+      const double dz = std::sqrt(R2 - d2);
+      // x right, y up in the image (rows grow toward -y), z toward the camera.
+      s.sub_normals.at<cv::Vec3f>(r, c) = cv::Vec3f(float(dx / b.radius_um), float(-dy / b.radius_um), float(dz / b.radius_um));
+      s.sub_material.at<uint8_t>(r, c) = 1;
+      s.sub_unshadowed.at<uint8_t>(r, c) = 1;
+    }
+}
+
+bool castChromeBallForView(Sample& s, const Eigen::Vector3d& view_stage) {
+  const Eigen::Vector3d v = view_stage.normalized();
+  if (s.spec.preset != "chrome-ball" || s.subsample < 2 || (std::abs(v.x()) < 1e-12 && std::abs(v.y()) < 1e-12))
+    return false;
+  BallTruth b = chromeBallTruth(s.spec);
+  const double pitch = s.spec.pixel_pitch_um, R = b.radius_um;
+  // A ray through pixel position (x, y) of the grid (at z = 0) rises along the view: at height z
+  // (µm) it is at (x + z ax / pitch, y + z ay / pitch), columns along +x and rows along -y.
+  const double ax = v.x() / v.z(), ay = -v.y() / v.z();
+  const int S = s.subsample, n = s.sub_normals.rows;
+  s.sub_normals.setTo(cv::Scalar(0, 0, 1));
+  s.sub_material.setTo(cv::Scalar(0));
+  s.sub_unshadowed.setTo(cv::Scalar(0));
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) {
+      const double x = (c + 0.5) / S - 0.5, y = (r + 0.5) / S - 0.5;
+      const double a = (x - b.cx_px) * pitch, bb = (y - b.cy_px) * pitch;
+      // |(a + z ax, bb + z ay, z - R)|^2 = R^2: the highest root is where the camera's ray meets the ball.
+      const double qa = ax * ax + ay * ay + 1.0, qb = 2.0 * (a * ax + bb * ay - R), qc = a * a + bb * bb;
+      const double disc = qb * qb - 4.0 * qa * qc;
+      if (disc < 0) continue;
+      const double z = (-qb + std::sqrt(disc)) / (2.0 * qa);
+      const double dx = a + z * ax, dy = bb + z * ay, dz = z - R;
+      s.sub_normals.at<cv::Vec3f>(r, c) = cv::Vec3f(float(dx / R), float(-dy / R), float(dz / R));
+      s.sub_material.at<uint8_t>(r, c) = 1;
+      s.sub_unshadowed.at<uint8_t>(r, c) = 1;
+    }
+  return true;
 }
 
 void makeWhiteTarget(Sample& s, const TargetGrid& g, std::mt19937_64& rng) {

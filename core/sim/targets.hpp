@@ -25,6 +25,13 @@ void makeChromeBall(Sample& s, const TargetGrid& g, std::mt19937_64& rng);
 struct BallTruth { double cx_px = 0, cy_px = 0, radius_px = 0, radius_um = 0; };
 BallTruth chromeBallTruth(const SampleSpec& spec);
 
+// Re-samples the chrome ball's sub-pixel normals as a camera looking along `view_stage` (the
+// camera's axis in the stage frame, from a tilted stage) sees it: each sub-sample's ray meets the
+// whole sphere, so its outline is the sphere's silhouette and every highlight sits where that camera
+// sees it. The images then need no view shear (at the stage's height, z = 0, the camera's pixel is
+// the stage's). False (nothing changed) for a sample that is not the chrome ball or a view along z.
+bool castChromeBallForView(Sample& s, const Eigen::Vector3d& view_stage);
+
 // A flat diffuse white target (spectrally flat albedo 0.8, a faint texture of ±0.5 %).
 void makeWhiteTarget(Sample& s, const TargetGrid& g, std::mt19937_64& rng);
 // The ColorChecker Classic: 6 × 4 flat Lambertian patches (the reference L*a*b* in linear sRGB,

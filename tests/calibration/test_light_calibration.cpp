@@ -17,6 +17,7 @@
 #include "core/session/session.hpp"
 #include "core/sim/simulate.hpp"
 #include "core/util/error.hpp"
+#include "core/util/json_util.hpp"
 
 namespace fs = std::filesystem;
 using namespace md;
@@ -36,7 +37,10 @@ struct TempDir {
 
 // An all-on image of a ball: stage `stage`, the ball's outer ring `ring`, an inner disk of
 // highlights (0.7 R) `inner` (<= 0: none), area-sampled 8x8 and blurred by sigma 1.2 px.
-cv::Mat ballImage(int n, double cx, double cy, double R, double stage, double ring, double inner, double cx2 = -1, double cy2 = -1) {
+// A shadow crescent: outside the ball but within R of (cx + shx, cy + shy), the stage is `shadow` (the
+// stage under a ball on a tilted stage, seen beside its silhouette).
+cv::Mat ballImage(int n, double cx, double cy, double R, double stage, double ring, double inner, double cx2 = -1, double cy2 = -1,
+                  double shx = 0, double shy = 0, double shadow = -1) {
   cv::Mat m(n, n, CV_32F);
   for (int r = 0; r < n; ++r)
     for (int c = 0; c < n; ++c) {
@@ -50,6 +54,7 @@ cv::Mat ballImage(int n, double cx, double cy, double R, double stage, double ri
           };
           double v = level(cx, cy);
           if (v < 0 && cx2 >= 0) v = level(cx2, cy2);
+          if (v < 0 && shadow >= 0 && std::hypot(x - cx - shx, y - cy - shy) < R) v = shadow;
           acc += v < 0 ? stage : v;
         }
       m.at<float>(r, c) = float(acc / 64);
@@ -92,7 +97,8 @@ fs::path simulateBall(const fs::path& dir, unsigned long long seed, double tilt_
   sim::SimOptions o;
   o.plan.sh_patterns = false;
   o.plan.all_on_every = 0;
-  if (shortExposure) o.plan.exposures_us = {20, 250, 2000, 16000};
+  // Without the short exposure, one long one: the highlights clip and there is no HDR to recover them.
+  o.plan.exposures_us = shortExposure ? std::vector<double>{20, 250, 2000, 16000} : std::vector<double>{16000};
   o.point_lights = lights;
   o.rig_perturbation.seed = 7;
   o.rig_perturbation.stage_tilt_deg = tilt_deg;
@@ -101,21 +107,24 @@ fs::path simulateBall(const fs::path& dir, unsigned long long seed, double tilt_
 }
 }  // namespace
 
+// The outline is the edge points' inner envelope (a 10 % quantile fit), so on clean edges its
+// radius reads up to a quarter pixel small; the light calibration takes the radius from the
+// highlights (radius_source "highlights").
 TEST(ChromeBall, CircleFitOnAnalyticBalls) {
   // The sim's look: a dark ring around a bright disk of highlights, on a brighter stage.
   {
     const BallFit f = detectChromeBall(ballImage(160, 81.3, 77.6, 50.2, 1.0, 0.6, 4.0), "synthetic");
-    EXPECT_NEAR(f.cx_px, 81.3, 0.05);
-    EXPECT_NEAR(f.cy_px, 77.6, 0.05);
-    EXPECT_NEAR(f.radius_px, 50.2, 0.1);
-    EXPECT_LT(f.rms_px, 0.2);
+    EXPECT_NEAR(f.cx_px, 81.3, 0.08);
+    EXPECT_NEAR(f.cy_px, 77.6, 0.08);
+    EXPECT_NEAR(f.radius_px, 50.2, 0.25);
+    EXPECT_LT(f.rms_px, 0.25);
   }
   // A ball brighter than the stage everywhere (no separate highlight disk).
   {
     const BallFit f = detectChromeBall(ballImage(160, 76.8, 83.1, 45.5, 0.2, 2.0, 0), "synthetic");
-    EXPECT_NEAR(f.cx_px, 76.8, 0.05);
-    EXPECT_NEAR(f.cy_px, 83.1, 0.05);
-    EXPECT_NEAR(f.radius_px, 45.5, 0.1);
+    EXPECT_NEAR(f.cx_px, 76.8, 0.08);
+    EXPECT_NEAR(f.cy_px, 83.1, 0.08);
+    EXPECT_NEAR(f.radius_px, 45.5, 0.25);
   }
 }
 
@@ -212,9 +221,23 @@ TEST(LightCalibration, TwoPlacementsAndTiltedStage) {
     EXPECT_LT(e.residual_deg, 1.5) << "LED " << e.id;
   }
   EXPECT_GT(c.mean_residual_deg, 0.0);
-  // The tilted stage: better than nominal, though the simulator's image of the ball follows the stage
-  // frame (docs/calibration.md).
+  // The tilted stage (the camera sees the ball along its own axis): better than nominal.
   EXPECT_LT(c.mean_error_deg, c.nominal_mean_error_deg);
+  // The camera images the ball's centre (radius R above the tilted stage) shifted from the stage's
+  // contact point by R tan(tilt) along the view; beside the silhouette it also sees the shadowed
+  // stage under the ball. The outline still gives the centre within a tenth of a pixel.
+  for (const Session* s : {&a, &b}) {
+    const JsonRef t(s->sample(), "sample");
+    const std::vector<double> cpx = t["target"]["center_px"].numbers();
+    const double R = t["target"]["radius_um"].num(), pitch = s->rig().camera.pixel_pitch_um;
+    const Json truth = readJsonFile(s->groundTruthDir() / "rig_truth.json");
+    const auto v = JsonRef(truth, "rig_truth")["view_stage_frame"].vec3();
+    const double ex = cpx[0] - R * (v[0] / v[2]) / pitch, ey = cpx[1] + R * (v[1] / v[2]) / pitch;
+    const BallPlacement& p = c.placements[s == &a ? 0 : 1];
+    std::printf("ball centre (%.3f, %.3f), expected (%.3f, %.3f)\n", p.ball.cx_px, p.ball.cy_px, ex, ey);
+    EXPECT_NEAR(p.ball.cx_px, ex, 0.1);
+    EXPECT_NEAR(p.ball.cy_px, ey, 0.1);
+  }
 }
 
 TEST(LightCalibration, SaturatedHighlightNamesTheFile) {

@@ -38,11 +38,11 @@ fs::path tmp(const std::string& name) { return fs::temp_directory_path() / ("md-
 // The simulated captures (64 px, all 374 LEDs), made once and shared by the test processes (ctest
 // runs each test alone): kept under the temp folder keyed by this test binary's time stamp (it is
 // relinked whenever the simulator changes), made under a lock. Tests only read them.
-fs::path cachedCapture(const std::string& preset, unsigned long long rig) {
+fs::path cachedCapture(const std::string& preset, unsigned long long rig, const std::vector<double>& exposures_us = {}) {
   const auto stamp = fs::last_write_time("/proc/self/exe").time_since_epoch().count();
   const fs::path root = fs::temp_directory_path() / ("md-wt-sessions-" + std::to_string(stamp));
   fs::create_directories(root);
-  const fs::path dir = root / (preset + "-rig" + std::to_string(rig));
+  const fs::path dir = root / (preset + "-rig" + std::to_string(rig) + (exposures_us.empty() ? "" : "-" + std::to_string(exposures_us.size()) + "x"));
   const int fd = ::open((root / "lock").c_str(), O_CREAT | O_RDWR, 0644);
   if (fd >= 0) ::flock(fd, LOCK_EX);
   if (!fs::exists(dir / "complete")) {
@@ -55,6 +55,7 @@ fs::path cachedCapture(const std::string& preset, unsigned long long rig) {
     o.plan.sh_patterns = false;
     o.plan.all_on_every = 0;
     o.rig_perturbation.seed = rig;
+    if (!exposures_us.empty()) o.plan.exposures_us = exposures_us;
     sim::simulateSession(dir, preset, 64, 1, o);
     std::FILE* f = std::fopen((dir / "complete").c_str(), "w");
     if (f) std::fclose(f);
@@ -130,22 +131,41 @@ TEST(StageNormal, ARotationCommonToTheLightsIsInvisibleInTheirFrame) {
   fs::remove_all(cal);
 }
 
-// The simulator's chrome ball cannot serve as the intensity reference: its renderer samples the
-// MERL chrome lobe at pixel centres, so a highlight's flux depends on where the specular point
-// falls in its pixel (neighbours at one zenith angle differ 30x at 64 px, +-30 % at 256 px) instead
-// of on the LED. The reference is refused rather than fitted (the method itself: AnalyticTarget).
-TEST(StageNormal, ScatteringBallReferenceIsRefused) {
+// The chrome ball as the intensity reference: the simulator integrates each highlight over its
+// pixel (sub-sampled normals), so its flux measures the LED; with it the normal/intensity trade is
+// broken and the stage normal is found far within the 0.05 deg target.
+TEST(StageNormal, ChromeBallReferenceMeetsTheTarget) {
+  const auto& c = captures();
+  const fs::path cal = tmp("cal-ballref");
+  fs::remove_all(cal);
+  Json o = truthOpts();
+  o["ball"] = c.ball.string();
+  const Json r = calibrateStage(c.white, cal, o);
+  const Json alone = calibrateStage(c.white, tmp("cal-ballref0"), truthOpts());
+  std::printf("stage, true lights, chrome-ball reference: error %.4f deg (standard error %.4f); without it %.4f\n",
+              r["error_deg"].get<double>(), r["sigma_deg"].get<double>(), alone["error_deg"].get<double>());
+  EXPECT_LT(r["error_deg"].get<double>(), 0.05);
+  EXPECT_LT(r["sigma_deg"].get<double>(), 0.5 * alone["sigma_deg"].get<double>());
+  EXPECT_EQ(r["intensity_reference"]["highlights"].get<int>() + r["intensity_reference"]["skipped"].get<int>(), 374);
+  fs::remove_all(cal);
+  fs::remove_all(tmp("cal-ballref0"));
+}
+
+// A chrome ball taken with one long exposure: its highlights clip, their fluxes no longer follow
+// the LEDs, and the reference is refused rather than fitted.
+TEST(StageNormal, ClippedBallReferenceIsRefused) {
   const auto& c = captures();
   const fs::path cal = tmp("cal-ball");
   fs::remove_all(cal);
   Json o = truthOpts();
-  o["ball"] = c.ball.string();
+  const fs::path clipped = cachedCapture("chrome-ball", 7, {16000});
+  o["ball"] = clipped.string();
   try {
     calibrateStage(c.white, cal, o);
     FAIL() << "a scattering chrome-ball reference accepted";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("do not measure the LEDs' flux"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find(c.ball.string()), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(clipped.string()), std::string::npos) << e.what();
   }
   fs::remove_all(cal);
 }
