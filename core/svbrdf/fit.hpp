@@ -301,10 +301,6 @@ using IterationCallback = std::function<void(const Svbrdf&, const FitReport&)>;
 FitResult fitSvbrdf(const FitInput& in, const FitOptions& opt, const ProgressFn& progress = {},
                     const CancelToken* cancel = nullptr, const IterationCallback& onIteration = {});
 
-// The fit of a session: reads point-light HDR images tile by tile, initial normals from
-// results/normals_sh.exr (else normals_ps.exr, normals.exr, else photometric stereo); writes
-// results/svbrdf/{bases.json, weights_<k>.exr, normals.exr, fit.json, heldout.json} and
-// results/normals.exr at each kept iteration's end (atomic), and a "fit" history entry at the end.
 // The measured starting normals of a session, as fitSession takes them: results/normals_sh.exr,
 // else normals_ps.exr, else normals.exr; with the SH normals (and FitOptions::fuse_ps_normals)
 // normals_ps.exr and residual_ps.exr as the second map. Fills in.initial_normals and, when present,
@@ -314,6 +310,10 @@ void loadSessionStartNormals(const Session& s, const FitOptions& opt, FitInput& 
 // The options of the fit recorded in s's results/svbrdf/fit.json (a resume continues with them).
 // Throws InputError naming the file when there is no record or it is unreadable.
 FitOptions recordedFitOptions(const Session& s);
+// The fit of a session: reads point-light HDR images tile by tile, initial normals from
+// results/normals_sh.exr (else normals_ps.exr, normals.exr, else photometric stereo); writes
+// results/svbrdf/{bases.json, weights_<k>.exr, normals.exr, fit.json, heldout.json} and
+// results/normals.exr at each kept iteration's end (atomic), and a "fit" history entry at the end.
 FitResult fitSession(Session& s, const FitOptions& opt, const ProgressFn& progress = {},
                      const CancelToken* cancel = nullptr);
 

@@ -1,8 +1,7 @@
-// Diagnostics of the fit on the simulator's sessions (not part of the suite: DISABLED_, run by hand
-// with --gtest_also_run_disabled_tests). Environment: MD_DIAG_PRESET (coin), MD_DIAG_SIZE (48),
+// md-fit-diag: diagnostics of the fit on the simulator's sessions, run by hand (not a test:
+// it prints figures and asserts nothing). Environment: MD_DIAG_PRESET (coin), MD_DIAG_SIZE (48),
 // MD_DIAG_STRAY/SHADOWS/NOISE (1), MD_DIAG_K (0 = auto), MD_DIAG_GTN (1: start from GT normals),
 // MD_DIAG_ITERS (3), MD_DIAG_DIR (keep the session there).
-#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -33,7 +32,7 @@ std::string env(const char* k, const std::string& d) {
 int envi(const char* k, int d) { return std::stoi(env(k, std::to_string(d))); }
 }  // namespace
 
-TEST(SvbrdfDiag, DISABLED_Run) {
+int main() {
   const std::string preset = env("MD_DIAG_PRESET", "coin");
   const int size = envi("MD_DIAG_SIZE", 48);
   sim::SimOptions so;
