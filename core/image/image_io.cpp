@@ -1,5 +1,6 @@
 #include "core/image/image_io.hpp"
 
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <vector>
@@ -10,8 +11,25 @@
 namespace md {
 namespace fs = std::filesystem;
 
+namespace {
+// PNG, TIFF and JPEG are the formats read here, told by their first bytes. Anything else is refused
+// before OpenCV sees it: imread tries every codec it was built with (DICOM's asserts on bad input).
+bool isPngTiffOrJpeg(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char b[8] = {};
+  in.read(reinterpret_cast<char*>(b), sizeof b);
+  const auto n = in.gcount();
+  const bool png = n >= 8 && b[0] == 0x89 && b[1] == 'P' && b[2] == 'N' && b[3] == 'G';
+  const bool tiff = n >= 4 && ((b[0] == 'I' && b[1] == 'I' && b[2] == 42 && b[3] == 0) || (b[0] == 'M' && b[1] == 'M' && b[2] == 0 && b[3] == 42));
+  const bool jpeg = n >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF;
+  return png || tiff || jpeg;
+}
+}  // namespace
+
 cv::Mat readImageAnyDepth(const fs::path& path) {
   if (!fs::exists(path)) throw IoError(path.string(), {}, "file not found");
+  if (!isPngTiffOrJpeg(path))
+    throw InputError(path.string(), {}, "not a PNG, TIFF or JPEG image (corrupt, truncated or another format)");
   cv::Mat img;
   try {
     img = cv::imread(path.string(), cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);

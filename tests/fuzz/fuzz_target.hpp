@@ -5,7 +5,8 @@
 //  - the ordinary build: every entry registers itself by name, and test_fuzz_replay runs each
 //    target's seed corpus (tests/fuzz/<target>/) through it.
 // A loader may refuse its input only with an md::Error (InputError, IoError: the file, field and
-// reason); any other exception is a bug and is reported like a crash (mdfuzz::fail).
+// reason) or, for a path the file system refuses, a filesystem_error naming it; any other exception
+// is a bug and is reported like a crash (mdfuzz::fail).
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -47,6 +48,8 @@ int guarded(const char* target, F&& body) {
     body();
   } catch (const md::Error&) {
     // refused with a named reason: what a loader should do with bad input
+  } catch (const std::filesystem::filesystem_error&) {
+    // a path the file system refuses (a component too long): named with its path, and exit 4 in the CLI
   } catch (const Failure&) {
     throw;
   } catch (const std::exception& e) {
