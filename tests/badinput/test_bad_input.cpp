@@ -16,6 +16,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "core/calibration/calibration_file.hpp"
 #include "core/image/exr_io.hpp"
 #include "core/session/session.hpp"
 #include "session/session_fixture.hpp"
@@ -270,6 +271,13 @@ std::vector<Row> rows() {
   for (const std::string step : {"hdr", "register", "integrate"})
     r.push_back({"SecondWriterRefused_" + step, [](Context& c) { c.lock.emplace(smallSession(c).lockForWriting("fit")); },
                  step + " {D}/s --quiet", 4, "session is being written by `fit` (pid " + std::to_string(::getpid())});
+  r.push_back({"CalibrateApplyRefusedWhileWritten", [](Context& c) {
+                 md::Session& s = smallSession(c);
+                 md::calibration::CalibrationFile f = md::calibration::CalibrationFile::openOrCreate(c.dir / "cal", s.rig());
+                 f.setSection("stage", {{"normal", {0.0, 0.0, 1.0}}});
+                 c.lock.emplace(s.lockForWriting("fit"));
+               },
+               "calibrate apply {D}/s {D}/cal", 4, "session is being written by `fit`"});
   r.push_back({"RenderIntoTheSessionRefusedWhileWritten", [](Context& c) { c.lock.emplace(smallSession(c).lockForWriting("fit")); },
                "render {D}/s --led 0 --out {D}/s/results/renders/a.exr", 4, "session is being written by `fit`"});
   r.push_back({"ImmutableResultsFolder", [](Context& c) {

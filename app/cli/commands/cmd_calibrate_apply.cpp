@@ -17,6 +17,7 @@ int runApply(const std::vector<std::string>& argv) {
   if (args.positional().size() != 2) throw UsageError("expected a session folder and a calibration folder");
   Session s = Session::open(args.positional()[0]);
   const calibration::CalibrationFile cal = calibration::CalibrationFile::open(args.positional()[1]);
+  const SessionLock lock = s.lockForWriting("calibrate apply");  // a second writer is refused (exit 4)
   calibration::applyCalibrationToSession(s, cal);
   const Json& rec = s.calibration();
   if (args.has("json")) {
