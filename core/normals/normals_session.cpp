@@ -9,6 +9,7 @@
 #include "core/height/height_session.hpp"
 #include "core/image/exr_io.hpp"
 #include "core/registration/registration.hpp"
+#include "core/session/result_commit.hpp"
 #include "core/util/error.hpp"
 #include "core/util/log.hpp"
 
@@ -64,6 +65,8 @@ SessionNormalsReport computeSessionNormals(Session& s, const SessionNormalsOptio
     ids.push_back(c->id);
   }
   cv::Mat normals;
+  // The maps and the history entry land together or not at all (a full disk leaves the old ones).
+  ResultCommit commit(s, "normals");
   if (rep.method == Method::Sh) {
     if (!sh::planHasSh(s.plan(), rig))
       throw InputError((s.dir() / "session.json").string(), "plan", "the capture plan has no complete set of SH patterns; use --method ps");
@@ -96,9 +99,9 @@ SessionNormalsReport computeSessionNormals(Session& s, const SessionNormalsOptio
         pso.glossy_residual = 0;
         PsResult pr = photometricStereo(rig, leds, ids, read, size, pso, cv::Mat(), sub(0, share), cancel);
         first = pr.normals;
-        s.writeResultExr("normals_ps", pr.normals, {{"microdome.method", "ps"}});
-        s.writeResultExr("albedo_ps", pr.albedo, {{"microdome.method", "ps"}});
-        s.writeResultExr("residual_ps", pr.residual, {{"microdome.method", "ps"}});
+        commit.writeExr("normals_ps", pr.normals, {{"microdome.method", "ps"}});
+        commit.writeExr("albedo_ps", pr.albedo, {{"microdome.method", "ps"}});
+        commit.writeExr("residual_ps", pr.residual, {{"microdome.method", "ps"}});
         summary["ps_normals_written"] = true;
       } else first = shNormals(rig, s.plan(), read, size, opt.sh, sub(0, share), cancel).normals;
       height::IntegrateOptions io;
@@ -109,7 +112,7 @@ SessionNormalsReport computeSessionNormals(Session& s, const SessionNormalsOptio
     summary["shadows"] = shadowsName(shadows);
     ShResult r = shNormals(rig, s.plan(), read, size, opt.sh, sub(share, 1.0), cancel, height_um);
     normals = r.normals;
-    s.writeResultExr("normals_sh", normals, {{"microdome.method", "sh"}});
+    commit.writeExr("normals_sh", normals, {{"microdome.method", "sh"}});
     summary["hole_pixels"] = r.hole_pixels;
     summary["ring_refits"] = r.ring_refits;
     summary["outliers_replaced"] = r.outliers_replaced;
@@ -127,9 +130,9 @@ SessionNormalsReport computeSessionNormals(Session& s, const SessionNormalsOptio
                                                            " point-light HDR images, found " + std::to_string(ids.size()));
     PsResult r = photometricStereo(rig, leds, ids, read, size, opt.ps, cv::Mat(), progress, cancel);
     normals = r.normals;
-    s.writeResultExr("normals_ps", normals, {{"microdome.method", "ps"}});
-    s.writeResultExr("albedo_ps", r.albedo, {{"microdome.method", "ps"}});
-    s.writeResultExr("residual_ps", r.residual, {{"microdome.method", "ps"}});
+    commit.writeExr("normals_ps", normals, {{"microdome.method", "ps"}});
+    commit.writeExr("albedo_ps", r.albedo, {{"microdome.method", "ps"}});
+    commit.writeExr("residual_ps", r.residual, {{"microdome.method", "ps"}});
     summary["lights"] = ids.size();
     summary["missing_lights"] = missing;
     summary["failed_pixels"] = r.failed;
@@ -139,11 +142,11 @@ SessionNormalsReport computeSessionNormals(Session& s, const SessionNormalsOptio
     summary["glossy_residual"] = opt.ps.glossy_residual;
     summary["glossy_pixels"] = r.glossy;
   }
-  if (opt.write_current) s.writeResultExr("normals", normals, {{"microdome.method", methodName(rep.method)}});
+  if (opt.write_current) commit.writeExr("normals", normals, {{"microdome.method", methodName(rep.method)}});
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   summary["seconds"] = rep.seconds;
   rep.summary = summary;
-  s.addHistory("normals", summary);
+  commit.commit(summary);
   return rep;
 }
 
