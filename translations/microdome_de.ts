@@ -29,7 +29,7 @@
     </message>
     <message>
         <source>Basis %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Basis %1</translation>
     </message>
 </context>
 <context>
@@ -856,47 +856,47 @@ Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
     <name>md::studio::ExportDialog</name>
     <message>
         <source>Export</source>
-        <translation type="unfinished"></translation>
+        <translation>Exportieren</translation>
     </message>
     <message>
         <source>Browse…</source>
-        <translation type="unfinished"></translation>
+        <translation>Durchsuchen…</translation>
     </message>
     <message>
         <source>Save to</source>
-        <translation type="unfinished"></translation>
+        <translation>Speichern unter</translation>
     </message>
     <message>
         <source>Cancel export</source>
-        <translation type="unfinished"></translation>
+        <translation>Export abbrechen</translation>
     </message>
     <message>
         <source>Report folder</source>
-        <translation type="unfinished"></translation>
+        <translation>Berichtsordner</translation>
     </message>
     <message>
         <source>Export to</source>
-        <translation type="unfinished"></translation>
+        <translation>Exportieren nach</translation>
     </message>
     <message>
         <source>Choose where to save the export.</source>
-        <translation type="unfinished"></translation>
+        <translation>Wählen Sie, wo der Export gespeichert wird.</translation>
     </message>
     <message>
         <source>Exporting…</source>
-        <translation type="unfinished"></translation>
+        <translation>Exportiere…</translation>
     </message>
     <message>
         <source>An export is running: cancel it first.</source>
-        <translation type="unfinished"></translation>
+        <translation>Ein Export läuft: brechen Sie ihn zuerst ab.</translation>
     </message>
     <message>
         <source>Export cancelled.</source>
-        <translation type="unfinished"></translation>
+        <translation>Export abgebrochen.</translation>
     </message>
     <message>
         <source>Wrote %1</source>
-        <translation type="unfinished"></translation>
+        <translation>%1 geschrieben</translation>
     </message>
 </context>
 <context>
@@ -1456,6 +1456,22 @@ Warten Sie, bis dieser Schritt fertig ist (oder halten Sie ihn an), und versuche
         <source>Images (*.exr *.png *.tif *.tiff *.jpg *.jpeg);;OpenEXR images (*.exr);;All files (*)</source>
         <translation>Bilder (*.exr *.png *.tif *.tiff *.jpg *.jpeg);;OpenEXR-Bilder (*.exr);;Alle Dateien (*)</translation>
     </message>
+    <message>
+        <source>&amp;Export...</source>
+        <translation>&amp;Exportieren...</translation>
+    </message>
+    <message>
+        <source>Export maps, meshes, glTF, PTM, DeepZoom tiles or an HTML report of the session</source>
+        <translation>Karten, Netze, glTF, PTM, DeepZoom-Kacheln oder einen HTML-Bericht der Sitzung exportieren</translation>
+    </message>
+    <message>
+        <source>Height view</source>
+        <translation>Höhenansicht</translation>
+    </message>
+    <message>
+        <source>Basis BRDFs</source>
+        <translation>Basis-BRDFs</translation>
+    </message>
 </context>
 <context>
     <name>md::studio::StagePanel</name>
@@ -1648,44 +1664,58 @@ Warten Sie, bis dieser Schritt fertig ist (oder halten Sie ihn an), und versuche
     </message>
 </context>
 <context>
+    <name>md::widgets::BasisLobeView</name>
+    <message>
+        <source>BRDF (1/sr)</source>
+        <translation>BRDF (1/sr)</translation>
+    </message>
+    <message>
+        <source>light %1° from the normal, azimuth %2°; peak %3 /sr</source>
+        <translation>Licht %1° von der Normalen, Azimut %2°; Spitze %3 /sr</translation>
+    </message>
+</context>
+<context>
     <name>md::widgets::BrdfColumn</name>
     <message>
         <source>135° slice (light at 45°, green)</source>
-        <translation type="unfinished"></translation>
+        <translation>135°-Schnitt (Licht bei 45°, grün)</translation>
     </message>
     <message>
         <source>view angle (°)</source>
-        <translation type="unfinished"></translation>
+        <translation>Blickwinkel (°)</translation>
     </message>
     <message>
         <source>BRDF (1/sr)</source>
-        <translation type="unfinished"></translation>
+        <translation>BRDF (1/sr)</translation>
     </message>
     <message>
         <source>Diffuse albedo %1, %2, %3
 Specular %4
 Fresnel %5, %6, %7
-θh–㮍 image: 㱭 = 90°, log colour over 3 decades</source>
-        <translation type="unfinished"></translation>
+θh–θd image: φd = 90°, log colour over 3 decades</source>
+        <translation>Diffuse Albedo %1, %2, %3
+Spiegelnd %4
+Fresnel %5, %6, %7
+θh–θd-Bild: φd = 90°, logarithmische Farbe über 3 Dekaden</translation>
     </message>
 </context>
 <context>
     <name>md::widgets::BrdfPanel</name>
     <message>
         <source>The light&apos;s angle from the normal</source>
-        <translation type="unfinished"></translation>
+        <translation>Der Winkel des Lichts zur Normalen</translation>
     </message>
     <message>
         <source>The light&apos;s azimuth from +x</source>
-        <translation type="unfinished"></translation>
+        <translation>Der Azimut des Lichts ab +x</translation>
     </message>
     <message>
         <source>Light θ</source>
-        <translation type="unfinished"></translation>
+        <translation>Licht θ</translation>
     </message>
     <message>
         <source>φ</source>
-        <translation type="unfinished"></translation>
+        <translation>φ</translation>
     </message>
 </context>
 <context>
@@ -2097,127 +2127,142 @@ Fehler: Training %6 % (%7 Werte), zurückgehalten %8 % (%9 Werte); ausgelassen: 
     <name>md::widgets::HeightPanel</name>
     <message>
         <source>distance (µm)</source>
-        <translation type="unfinished"></translation>
+        <translation>Abstand (µm)</translation>
     </message>
     <message>
         <source>height (µm)</source>
-        <translation type="unfinished"></translation>
+        <translation>Höhe (µm)</translation>
     </message>
     <message>
         <source>Profile</source>
-        <translation type="unfinished"></translation>
+        <translation>Profil</translation>
     </message>
     <message>
         <source>Height</source>
-        <translation type="unfinished">Höhe</translation>
+        <translation>Höhe</translation>
     </message>
     <message>
         <source>Albedo</source>
-        <translation type="unfinished"></translation>
+        <translation>Albedo</translation>
     </message>
     <message>
         <source>Relit image</source>
-        <translation type="unfinished"></translation>
+        <translation>Neu beleuchtetes Bild</translation>
     </message>
     <message>
         <source>Normal map</source>
-        <translation type="unfinished"></translation>
+        <translation>Normalenkarte</translation>
     </message>
     <message>
         <source>Vertical exaggeration (1 = true scale)</source>
-        <translation type="unfinished"></translation>
+        <translation>Vertikale Überhöhung (1 = wahrer Maßstab)</translation>
     </message>
     <message>
         <source>Light azimuth (degrees from +x)</source>
-        <translation type="unfinished"></translation>
+        <translation>Azimut des Lichts (Grad ab +x)</translation>
     </message>
     <message>
         <source>Light elevation (degrees above the sample plane)</source>
-        <translation type="unfinished"></translation>
+        <translation>Höhe des Lichts (Grad über der Probenebene)</translation>
     </message>
     <message>
         <source>Rotate</source>
-        <translation type="unfinished"></translation>
+        <translation>Drehen</translation>
     </message>
     <message>
         <source>Drag to turn the surface, right-drag or wheel to zoom</source>
-        <translation type="unfinished"></translation>
+        <translation>Ziehen dreht die Oberfläche, Ziehen mit rechter Taste oder Mausrad zoomt</translation>
     </message>
     <message>
         <source>Pick</source>
-        <translation type="unfinished"></translation>
+        <translation>Punkt</translation>
     </message>
     <message>
         <source>Click a point: x, y and its height in µm</source>
-        <translation type="unfinished"></translation>
+        <translation>Einen Punkt anklicken: x, y und seine Höhe in µm</translation>
     </message>
     <message>
         <source>Drag a line on the surface: its heights against distance</source>
-        <translation type="unfinished"></translation>
+        <translation>Eine Linie auf der Oberfläche ziehen: ihre Höhen über dem Abstand</translation>
     </message>
     <message>
         <source>Top view</source>
-        <translation type="unfinished"></translation>
+        <translation>Draufsicht</translation>
     </message>
     <message>
         <source>Remove tilt</source>
-        <translation type="unfinished"></translation>
+        <translation>Neigung entfernen</translation>
     </message>
     <message>
         <source>Fit a plane to the whole map and subtract it</source>
-        <translation type="unfinished"></translation>
+        <translation>Eine Ebene an die ganze Karte anpassen und abziehen</translation>
     </message>
     <message>
         <source>Tilt through 3 picks</source>
-        <translation type="unfinished"></translation>
+        <translation>Neigung durch 3 Punkte</translation>
     </message>
     <message>
         <source>Subtract the plane through the last three picked points</source>
-        <translation type="unfinished"></translation>
+        <translation>Die Ebene durch die letzten drei gewählten Punkte abziehen</translation>
     </message>
     <message>
         <source>Restore</source>
-        <translation type="unfinished"></translation>
+        <translation>Wiederherstellen</translation>
     </message>
     <message>
         <source>Show the heights as loaded</source>
-        <translation type="unfinished"></translation>
+        <translation>Die Höhen wie geladen zeigen</translation>
     </message>
     <message>
         <source>Colour</source>
-        <translation type="unfinished"></translation>
+        <translation>Farbe</translation>
     </message>
     <message>
         <source>Vertical</source>
-        <translation type="unfinished"></translation>
+        <translation>Vertikal</translation>
     </message>
     <message>
         <source>Light azimuth</source>
-        <translation type="unfinished"></translation>
+        <translation>Licht-Azimut</translation>
     </message>
     <message>
         <source>elevation</source>
-        <translation type="unfinished"></translation>
+        <translation>Höhe</translation>
     </message>
     <message>
         <source>3D view</source>
-        <translation type="unfinished"></translation>
+        <translation>3D-Ansicht</translation>
     </message>
     <message>
         <source>Heights as loaded</source>
-        <translation type="unfinished"></translation>
+        <translation>Höhen wie geladen</translation>
     </message>
     <message>
         <source>x %1 µm, y %2 µm, height %3 µm (%4 of 3 points for a tilt)</source>
-        <translation type="unfinished"></translation>
+        <translation>x %1 µm, y %2 µm, Höhe %3 µm (%4 von 3 Punkten für eine Neigung)</translation>
     </message>
     <message>
         <source>Removed a plane tilted %1° (rms now %2 µm)</source>
-        <translation type="unfinished"></translation>
+        <translation>Eine um %1° geneigte Ebene entfernt (RMS jetzt %2 µm)</translation>
     </message>
     <message>
         <source>height</source>
-        <translation type="unfinished">Höhe</translation>
+        <translation>Höhe</translation>
+    </message>
+</context>
+<context>
+    <name>md::widgets::HeightView</name>
+    <message>
+        <source>height (µm)</source>
+        <translation>Höhe (µm)</translation>
+    </message>
+    <message>
+        <source>no height map</source>
+        <translation>keine Höhenkarte</translation>
+    </message>
+    <message>
+        <source>%1 x %2 px at %3 µm/px, relief %4 µm, vertical ×%5</source>
+        <translation>%1 x %2 px bei %3 µm/px, Relief %4 µm, vertikal ×%5</translation>
     </message>
 </context>
 <context>
@@ -2669,12 +2714,12 @@ Fehler: Training %6 % (%7 Werte), zurückgehalten %8 % (%9 Werte); ausgelassen: 
 <context>
     <name>md::widgets::ThetaHThetaDImage</name>
     <message>
-        <source>θh 0᎐° →</source>
-        <translation type="unfinished"></translation>
+        <source>θh 0–90° →</source>
+        <translation>θh 0–90° →</translation>
     </message>
     <message>
-        <source>← 㮍 0᎐°</source>
-        <translation type="unfinished"></translation>
+        <source>← θd 0–90°</source>
+        <translation>← θd 0–90°</translation>
     </message>
 </context>
 </TS>

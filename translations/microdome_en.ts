@@ -1447,6 +1447,22 @@ Wait until that step has finished (or stop it), then try again.</source>
         <source>Images (*.exr *.png *.tif *.tiff *.jpg *.jpeg);;OpenEXR images (*.exr);;All files (*)</source>
         <translation type="unfinished"></translation>
     </message>
+    <message>
+        <source>&amp;Export...</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Export maps, meshes, glTF, PTM, DeepZoom tiles or an HTML report of the session</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Height view</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Basis BRDFs</source>
+        <translation type="unfinished"></translation>
+    </message>
 </context>
 <context>
     <name>md::studio::StagePanel</name>
@@ -1639,6 +1655,17 @@ Wait until that step has finished (or stop it), then try again.</source>
     </message>
 </context>
 <context>
+    <name>md::widgets::BasisLobeView</name>
+    <message>
+        <source>BRDF (1/sr)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>light %1° from the normal, azimuth %2°; peak %3 /sr</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
     <name>md::widgets::BrdfColumn</name>
     <message>
         <source>135° slice (light at 45°, green)</source>
@@ -1656,7 +1683,7 @@ Wait until that step has finished (or stop it), then try again.</source>
         <source>Diffuse albedo %1, %2, %3
 Specular %4
 Fresnel %5, %6, %7
-θh–㮍 image: 㱭 = 90°, log colour over 3 decades</source>
+θh–θd image: φd = 90°, log colour over 3 decades</source>
         <translation type="unfinished"></translation>
     </message>
 </context>
@@ -2210,6 +2237,21 @@ Error: training %6 % (%7 values), held out %8 % (%9 values); left out: %10 satur
     </message>
 </context>
 <context>
+    <name>md::widgets::HeightView</name>
+    <message>
+        <source>height (µm)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>no height map</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>%1 x %2 px at %3 µm/px, relief %4 µm, vertical ×%5</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
     <name>md::widgets::ImageView</name>
     <message>
         <source>No image</source>
@@ -2658,11 +2700,11 @@ Error: training %6 % (%7 values), held out %8 % (%9 values); left out: %10 satur
 <context>
     <name>md::widgets::ThetaHThetaDImage</name>
     <message>
-        <source>θh 0᎐° →</source>
+        <source>θh 0–90° →</source>
         <translation type="unfinished"></translation>
     </message>
     <message>
-        <source>← 㮍 0᎐°</source>
+        <source>← θd 0–90°</source>
         <translation type="unfinished"></translation>
     </message>
 </context>

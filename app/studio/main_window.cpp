@@ -6,6 +6,8 @@
 #include <QShowEvent>
 #include <QDir>
 #include <QDockWidget>
+#include <QFutureWatcher>
+#include <QtConcurrent>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QInputDialog>
@@ -28,6 +30,7 @@
 #include "app/studio/calibration_wizard.hpp"
 #include "app/studio/capture_panel.hpp"
 #include "app/studio/device_panel.hpp"
+#include "app/studio/export_dialog.hpp"
 #include "app/studio/focus_stack_dialog.hpp"
 #include "app/studio/process_runner.hpp"
 #include "app/studio/stage_panel.hpp"
@@ -37,8 +40,11 @@
 #include "core/height/height_session.hpp"
 #include "core/normals/normals_session.hpp"
 #include "core/svbrdf/fit.hpp"
+#include "core/svbrdf/model.hpp"
 #include "core/util/error.hpp"
 #include "core/util/log.hpp"
+#include "widgets/brdfview/brdf_view.hpp"
+#include "widgets/heightview/height_panel.hpp"
 #include "widgets/domeview/dome_view.hpp"
 #include "widgets/fitview/fit_inspector.hpp"
 #include "widgets/fitview/fit_options_dialog.hpp"
@@ -184,6 +190,8 @@ void MainWindow::createDocks() {
   stagePanel_ = new StagePanel(this);
   stagePanel_->setDevicePanel(devicePanel_);
   fit_ = new widgets::FitInspector(this);
+  height_ = new widgets::HeightPanel(this);
+  brdf_ = new widgets::BrdfPanel(this);
   capturePanel_->setDomeView(dome_);
   capturePanel_->setDevicePanel(devicePanel_);
   devicePanel_->setDomeView(dome_);
@@ -209,6 +217,9 @@ void MainWindow::createDocks() {
   QDockWidget* dome = makeDock(dome_, "domeDock", Qt::RightDockWidgetArea);
   QDockWidget* image = makeDock(image_, "imageDock", Qt::RightDockWidgetArea);
   QDockWidget* fit = makeDock(fit_, "fitDock", Qt::RightDockWidgetArea);
+  // the height and BRDF panels scroll too: their controls would otherwise widen the window
+  QDockWidget* heightDock = makeDock(scrolled(height_), "heightDock", Qt::RightDockWidgetArea);
+  QDockWidget* brdfDock = makeDock(scrolled(brdf_), "brdfDock", Qt::RightDockWidgetArea);
   QDockWidget* log = makeDock(log_, "logDock", Qt::BottomDockWidgetArea);
   tabifyDockWidget(session, capture);
   tabifyDockWidget(capture, devices);
@@ -216,6 +227,8 @@ void MainWindow::createDocks() {
   session->raise();
   splitDockWidget(dome, image, Qt::Horizontal);
   tabifyDockWidget(dome, fit);  // not with the Image panel: an inspected pixel stays in view
+  tabifyDockWidget(fit, heightDock);
+  tabifyDockWidget(heightDock, brdfDock);
   dome->raise();
   (void)log;
 }
@@ -252,6 +265,14 @@ void MainWindow::createActions() {
   openFocusStackAction_ = new QAction(this);
   openFocusStackAction_->setObjectName(QStringLiteral("openFocusStackAction"));
   connect(openFocusStackAction_, &QAction::triggered, this, [this] { showFocusStack(); });
+  exportAction_ = new QAction(this);
+  exportAction_->setObjectName(QStringLiteral("exportAction"));
+  connect(exportAction_, &QAction::triggered, this, [this] {
+    if (!doc_->isOpen()) return;
+    auto* d = new ExportDialog(doc_->dir(), this);
+    d->setAttribute(Qt::WA_DeleteOnClose);
+    d->show();
+  });
   quitAction_ = new QAction(this);
   quitAction_->setShortcut(QKeySequence::Quit);
   quitAction_->setMenuRole(QAction::QuitRole);
@@ -308,6 +329,7 @@ void MainWindow::createMenus() {
   fileMenu_->addSeparator();
   fileMenu_->addAction(openImageAction_);
   fileMenu_->addAction(openFocusStackAction_);
+  fileMenu_->addAction(exportAction_);
   fileMenu_->addSeparator();
   fileMenu_->addAction(quitAction_);
 
@@ -373,6 +395,8 @@ void MainWindow::retranslate() {
   openImageAction_->setStatusTip(tr("Show an image (OpenEXR, PNG, TIFF, JPEG) in the Image panel"));
   openFocusStackAction_->setText(tr("Open &Focus Stack..."));
   openFocusStackAction_->setStatusTip(tr("Fuse a focus stack folder (stack.json): the all-in-focus image, the depth map and a pixel's focus curve"));
+  exportAction_->setText(tr("&Export..."));
+  exportAction_->setStatusTip(tr("Export maps, meshes, glTF, PTM, DeepZoom tiles or an HTML report of the session"));
   quitAction_->setText(tr("&Quit"));
   clearRecentAction_->setText(tr("Clear Recent Sessions"));
 
@@ -395,6 +419,8 @@ void MainWindow::retranslate() {
   dock(QStringLiteral("domeDock"))->setWindowTitle(tr("Dome"));
   dock(QStringLiteral("imageDock"))->setWindowTitle(tr("Image"));
   dock(QStringLiteral("fitDock"))->setWindowTitle(tr("Fit Inspector"));
+  dock(QStringLiteral("heightDock"))->setWindowTitle(tr("Height view"));
+  dock(QStringLiteral("brdfDock"))->setWindowTitle(tr("Basis BRDFs"));
   dock(QStringLiteral("logDock"))->setWindowTitle(tr("Log"));
   rebuildRecentMenu();
   updateTitle();
@@ -587,6 +613,32 @@ void MainWindow::onSessionChanged() {
     }
   }
   fit_->setSession(s ? doc_->dir() : QString());
+  // The height view reads its maps on a worker; the bases are small and read here.
+  if (s && s->hasResult("height_um.exr")) {
+    const QString dir = doc_->dir();
+    auto* w = new QFutureWatcher<widgets::HeightData>(this);
+    connect(w, &QFutureWatcherBase::finished, this, [this, w, dir] {
+      w->deleteLater();
+      if (doc_->dir() != dir) return;  // another session was opened meanwhile
+      try {
+        height_->setData(w->result());
+      } catch (const std::exception& e) {
+        md::log::warning("studio", e.what());
+      }
+    });
+    w->setFuture(QtConcurrent::run([dir] {
+      return widgets::loadHeightData(md::Session::open(dir.toStdString(), md::Session::Mode::ReadOnly));
+    }));
+  }
+  if (s && s->hasResult("svbrdf/bases.json")) {
+    try {
+      const auto path = s->resultsDir() / "svbrdf" / "bases.json";
+      const md::Json bdoc = s->readResultJson("svbrdf/bases");
+      brdf_->setBases(md::svbrdf::basesFromJson(md::JsonRef(bdoc, path.string())));
+    } catch (const std::exception& e) {
+      md::log::warning("studio", e.what());
+    }
+  }
   // an incomplete capture made by a capture (its rig is recorded) is offered for resuming
   QString resumable;
   if (s) {
@@ -622,6 +674,7 @@ void MainWindow::onSessionChanged() {
     shownCondition_.clear();
   }
   closeAction_->setEnabled(s != nullptr);
+  exportAction_->setEnabled(s != nullptr);
   updateProcessActions();
   updateTitle();
   updateStatus();

@@ -35,6 +35,8 @@ class QToolButton;
 namespace md::widgets {
 class DomeView;
 class FitInspector;
+class HeightPanel;
+class BrdfPanel;
 class ImageView;
 class LogPanel;
 class SessionPanel;
@@ -173,6 +175,8 @@ private:
   DevicePanel* devicePanel_ = nullptr;
   StagePanel* stagePanel_ = nullptr;
   md::widgets::FitInspector* fit_ = nullptr;
+  md::widgets::HeightPanel* height_ = nullptr;
+  md::widgets::BrdfPanel* brdf_ = nullptr;
   FocusStackDialog* focusStack_ = nullptr;
   QPointer<CalibrationWizard> calibrationWizard_;
   QPointer<QObject> liveCamera_;  // the Devices panel's camera (md::dev::Camera), for the wizard
@@ -201,6 +205,7 @@ private:
   QAction* closeAction_ = nullptr;
   QAction* openImageAction_ = nullptr;
   QAction* openFocusStackAction_ = nullptr;
+  QAction* exportAction_ = nullptr;
   QAction* quitAction_ = nullptr;
   QAction* undoAction_ = nullptr;
   QAction* redoAction_ = nullptr;

@@ -152,7 +152,7 @@ void BasisLobeView::rebuild() {
   normalAxis_ = lineActor(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 1.15), 0.7, 0.7, 0.75);
   ren->AddActor(lightRay_);
   ren->AddActor(normalAxis_);
-  caption_->SetInput(tr("light %1\u00b0 from the normal, azimuth %2\u00b0; peak %3 /sr")
+  caption_->SetInput(tr("light %1° from the normal, azimuth %2°; peak %3 /sr")
                          .arg(thetaI_, 0, 'f', 0)
                          .arg(phiI_, 0, 'f', 0)
                          .arg(lobe_.maxValue, 0, 'g', 3)
@@ -194,12 +194,12 @@ void ThetaHThetaDImage::paintEvent(QPaintEvent*) {
   p.setPen(palette().windowText().color());
   p.drawRect(r.adjusted(0, 0, -1, -1));
   p.drawText(QRect(r.left(), r.bottom() + 2, r.width(), m), Qt::AlignHCenter | Qt::AlignTop,
-             tr("\u03b8h 0\u201390\u00b0 \u2192"));
+             tr("θh 0–90° →"));
   p.save();
   p.translate(r.left() - 4, r.top() + r.height() / 2);
   p.rotate(-90);
   p.drawText(QRect(-r.height() / 2, -m + 4, r.height(), m - 4), Qt::AlignHCenter | Qt::AlignBottom,
-             tr("\u2190 \u03b8d 0\u201390\u00b0"));
+             tr("← θd 0–90°"));
   p.restore();
 }
 
@@ -209,8 +209,8 @@ BrdfColumn::BrdfColumn(QWidget* parent) : QWidget(parent) {
   choice_ = new QComboBox(this);
   lobe_ = new BasisLobeView(this);
   slice_ = new ChartView(this);
-  slice_->setTitle(tr("135\u00b0 slice (light at 45\u00b0, green)"));
-  slice_->setAxisTitles(tr("view angle (\u00b0)"), tr("BRDF (1/sr)"));
+  slice_->setTitle(tr("135° slice (light at 45°, green)"));
+  slice_->setAxisTitles(tr("view angle (°)"), tr("BRDF (1/sr)"));
   slice_->setLegendVisible(false);
   image_ = new ThetaHThetaDImage(this);
   summary_ = new QLabel(this);
@@ -256,7 +256,7 @@ void BrdfColumn::show(int k) {
   slice_->addSeries(s.angle_deg, s.value, QColor(30, 140, 60), basisLabel(b, k));
   slice_->requestRender();
   image_->setBasis(b);
-  summary_->setText(tr("Diffuse albedo %1, %2, %3\nSpecular %4\nFresnel %5, %6, %7\n\u03b8h\u2013\u03b8d image: \u03c6d = 90\u00b0, log colour over 3 decades")
+  summary_->setText(tr("Diffuse albedo %1, %2, %3\nSpecular %4\nFresnel %5, %6, %7\nθh–θd image: φd = 90°, log colour over 3 decades")
                         .arg(b.diffuse_rgb[0], 0, 'f', 3).arg(b.diffuse_rgb[1], 0, 'f', 3).arg(b.diffuse_rgb[2], 0, 'f', 3)
                         .arg(b.specular, 0, 'g', 3)
                         .arg(b.fresnel_rgb[0], 0, 'f', 2).arg(b.fresnel_rgb[1], 0, 'f', 2).arg(b.fresnel_rgb[2], 0, 'f', 2));
@@ -279,9 +279,9 @@ BrdfPanel::BrdfPanel(QWidget* parent) : QWidget(parent) {
   phi_->setSuffix(QStringLiteral("\u00b0"));
   phi_->setToolTip(tr("The light's azimuth from +x"));
   auto* top = new QHBoxLayout;
-  top->addWidget(new QLabel(tr("Light \u03b8"), this));
+  top->addWidget(new QLabel(tr("Light θ"), this));
   top->addWidget(theta_);
-  top->addWidget(new QLabel(tr("\u03c6"), this));
+  top->addWidget(new QLabel(tr("φ"), this));
   top->addWidget(phi_);
   top->addStretch(1);
   auto* cols = new QHBoxLayout;

@@ -57,7 +57,7 @@ HeightPanel::HeightPanel(QWidget* parent) : QWidget(parent) {
   setObjectName(QStringLiteral("heightPanel"));
   view_ = new HeightView(this);
   chart_ = new ChartView(this);
-  chart_->setAxisTitles(tr("distance (\u00b5m)"), tr("height (\u00b5m)"));
+  chart_->setAxisTitles(tr("distance (µm)"), tr("height (µm)"));
   chart_->setLegendVisible(false);
   chart_->setTitle(tr("Profile"));
 
@@ -89,7 +89,7 @@ HeightPanel::HeightPanel(QWidget* parent) : QWidget(parent) {
     return b;
   };
   rotate_ = tool(tr("Rotate"), tr("Drag to turn the surface, right-drag or wheel to zoom"));
-  pick_ = tool(tr("Pick"), tr("Click a point: x, y and its height in \u00b5m"));
+  pick_ = tool(tr("Pick"), tr("Click a point: x, y and its height in µm"));
   profile_ = tool(tr("Profile"), tr("Drag a line on the surface: its heights against distance"));
   rotate_->setChecked(true);
   auto* tools = new QButtonGroup(this);
@@ -159,7 +159,7 @@ HeightPanel::HeightPanel(QWidget* parent) : QWidget(parent) {
     readout_->setText(tr("Heights as loaded"));
   });
   connect(view_, &HeightView::picked, this, [this](double x, double y, double h) {
-    readout_->setText(tr("x %1 \u00b5m, y %2 \u00b5m, height %3 \u00b5m (%4 of 3 points for a tilt)")
+    readout_->setText(tr("x %1 µm, y %2 µm, height %3 µm (%4 of 3 points for a tilt)")
                           .arg(x, 0, 'f', 2).arg(y, 0, 'f', 2).arg(h, 0, 'f', 3).arg(view_->picks().size()));
     tilt3_->setEnabled(view_->picks().size() >= 3);
   });
@@ -171,7 +171,7 @@ HeightPanel::HeightPanel(QWidget* parent) : QWidget(parent) {
 void HeightPanel::runTilt(bool throughPicks) {
   try {
     const heightfield::Plane p = throughPicks ? view_->removeTiltThroughPicks() : view_->removeTilt();
-    readout_->setText(tr("Removed a plane tilted %1\u00b0 (rms now %2 \u00b5m)")
+    readout_->setText(tr("Removed a plane tilted %1° (rms now %2 µm)")
                           .arg(p.tiltDeg(), 0, 'f', 3)
                           .arg(heightfield::rmsAboutMean(view_->heights()), 0, 'g', 4));
   } catch (const Error& e) {

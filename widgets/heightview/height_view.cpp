@@ -134,7 +134,7 @@ HeightView::HeightView(QWidget* parent) : VtkView(parent) {
 
   scalarBar_ = vtkSmartPointer<vtkScalarBarActor>::New();
   scalarBar_->SetLookupTable(lut_);
-  scalarBar_->SetTitle(tr("height (\u00b5m)").toUtf8().constData());
+  scalarBar_->SetTitle(tr("height (µm)").toUtf8().constData());
   scalarBar_->SetNumberOfLabels(5);
   scalarBar_->SetLabelFormat("%.3g");
   scalarBar_->SetMaximumWidthInPixels(90);
@@ -448,7 +448,7 @@ void HeightView::updateOverlays() {
     picksActor_->SetScale(1, 1, exaggeration_);
     ren->AddActor(picksActor_);
   }
-  caption_->SetInput(tr("%1 x %2 px at %3 \u00b5m/px, relief %4 \u00b5m, vertical \u00d7%5")
+  caption_->SetInput(tr("%1 x %2 px at %3 µm/px, relief %4 µm, vertical ×%5")
                          .arg(heights_.cols)
                          .arg(heights_.rows)
                          .arg(pitch_, 0, 'g', 4)
