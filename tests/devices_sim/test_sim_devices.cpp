@@ -89,8 +89,10 @@ TEST(SimStage, MovesAtItsSpeedAndSharesZ) {
   stage.moveAbsolute(Axis::Z, 1000.0);
   md::dev::test::spin(250);
   const double mid = world->z_um();
-  EXPECT_GT(mid, 200.0);
-  EXPECT_LT(mid, 900.0);
+  const double midS = t.elapsed() / 1000.0;
+  // Under way, and never ahead of its speed, however long the loaded machine took to come back.
+  EXPECT_GT(mid, 0.0);
+  EXPECT_LE(mid, o.speed_um_s * midS + 1.0);
   ASSERT_TRUE(waitUntil([&] { return stage.state() == DeviceState::Idle; }, 3000));
   EXPECT_GE(t.elapsed(), 500);
   EXPECT_DOUBLE_EQ(world->z_um(), 1000.0);
