@@ -90,9 +90,10 @@ TEST(SimStage, MovesAtItsSpeedAndSharesZ) {
   md::dev::test::spin(250);
   const double mid = world->z_um();
   const double midS = t.elapsed() / 1000.0;
-  // Under way, and never ahead of its speed, however long the loaded machine took to come back.
+  // Under way, and never ahead of its speed, however long the loaded machine took to come back
+  // (10 ms of slack: the timer counts whole milliseconds and the stage steps on its own clock).
   EXPECT_GT(mid, 0.0);
-  EXPECT_LE(mid, o.speed_um_s * midS + 1.0);
+  EXPECT_LE(mid, o.speed_um_s * (midS + 0.010));
   ASSERT_TRUE(waitUntil([&] { return stage.state() == DeviceState::Idle; }, 3000));
   EXPECT_GE(t.elapsed(), 500);
   EXPECT_DOUBLE_EQ(world->z_um(), 1000.0);
