@@ -47,6 +47,16 @@ struct CircleResidual {
   }
 };
 
+// RMS distance of `pts` from the circle c = (cx, cy, r).
+double outlineRms(const std::vector<Eigen::Vector2d>& pts, const double c[3]) {
+  double ss = 0;
+  for (const auto& p : pts) {
+    const double r = std::hypot(p.x() - c[0], p.y() - c[1]) - c[2];
+    ss += r * r;
+  }
+  return pts.empty() ? 0 : std::sqrt(ss / double(pts.size()));
+}
+
 // Robust geometric circle fit: Kasa's algebraic fit to start, then Ceres with a Cauchy loss; points
 // further than 3 robust sigmas are dropped and the circle refitted. Returns the points kept.
 std::vector<Eigen::Vector2d> fitCircle(std::vector<Eigen::Vector2d> pts, double c[3], double& rms) {
@@ -82,12 +92,7 @@ std::vector<Eigen::Vector2d> fitCircle(std::vector<Eigen::Vector2d> pts, double 
     if (kept.size() == pts.size() || kept.size() < 8) break;
     pts = kept;
   }
-  double ss = 0;
-  for (const auto& p : pts) {
-    const double r = std::hypot(p.x() - c[0], p.y() - c[1]) - c[2];
-    ss += r * r;
-  }
-  rms = pts.empty() ? 0 : std::sqrt(ss / double(pts.size()));
+  rms = outlineRms(pts, c);
   return pts;
 }
 
@@ -117,14 +122,6 @@ void fitInnerEnvelope(const std::vector<Eigen::Vector2d>& pts, double c[3], doub
   }
 }
 
-double outlineRms(const std::vector<Eigen::Vector2d>& pts, const double c[3]) {
-  double ss = 0;
-  for (const auto& p : pts) {
-    const double r = std::hypot(p.x() - c[0], p.y() - c[1]) - c[2];
-    ss += r * r;
-  }
-  return pts.empty() ? 0 : std::sqrt(ss / double(pts.size()));
-}
 
 // Edge points of the ball along `rays` rays from (cx, cy): the peak of the signed radial derivative
 // (sign `sign`) of `img` within [r_lo, r_hi], to sub-pixel accuracy by a parabola.

@@ -13,25 +13,6 @@
 namespace fs = std::filesystem;
 
 namespace {
-std::vector<std::string> offendingIncludes(const fs::path& root) {
-  const std::regex bad(R"(^\s*#\s*include\s*[<"](Q[A-Z]\w*|Qt\w+/|vtk\w*|QVTK\w*)(\.h)?)");
-  // QtCore-only class names are not allowed either: core has no Qt at all.
-  std::vector<std::string> out;
-  for (const auto& e : fs::recursive_directory_iterator(root)) {
-    if (!e.is_regular_file()) continue;
-    const auto ext = e.path().extension().string();
-    if (ext != ".hpp" && ext != ".cpp" && ext != ".h" && ext != ".in") continue;
-    std::ifstream in(e.path());
-    std::string line;
-    int n = 0;
-    while (std::getline(in, line)) {
-      ++n;
-      if (std::regex_search(line, bad)) out.push_back(e.path().string() + ":" + std::to_string(n) + ": " + line);
-    }
-  }
-  return out;
-}
-
 // Every #include line of the sources under `root` whose header `isBad` refuses.
 template <class Pred>
 std::vector<std::string> includesWhere(const fs::path& root, Pred isBad) {
@@ -52,6 +33,12 @@ std::vector<std::string> includesWhere(const fs::path& root, Pred isBad) {
     }
   }
   return out;
+}
+
+// Qt or VTK includes (QtCore-only class names too: core has no Qt at all).
+std::vector<std::string> offendingIncludes(const fs::path& root) {
+  const std::regex bad(R"(^(Q[A-Z]\w*|Qt\w+/|vtk\w*|QVTK\w*)(\.h)?)");
+  return includesWhere(root, [&](const std::string& header) { return std::regex_search(header, bad); });
 }
 
 // Qt modules a device driver must not use: their headers are GUI.

@@ -3,9 +3,6 @@
 // CLI (a second writer, unclear errors, resource limits, silent garbage) and every row of
 // docs/import.md's table of import problems. A row runs the real `microdome` binary.
 #include <gtest/gtest.h>
-#include <fcntl.h>
-#include <linux/fs.h>
-#include <sys/ioctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -106,18 +103,7 @@ md::Session& smallSession(Context& c) {
   return *c.session;
 }
 
-bool setImmutable(const fs::path& p, bool on) {
-  const int fd = ::open(p.c_str(), O_RDONLY | O_DIRECTORY);
-  if (fd < 0) return false;
-  int flags = 0;
-  bool ok = ::ioctl(fd, FS_IOC_GETFLAGS, &flags) == 0;
-  if (ok) {
-    flags = on ? (flags | FS_IMMUTABLE_FL) : (flags & ~FS_IMMUTABLE_FL);
-    ok = ::ioctl(fd, FS_IOC_SETFLAGS, &flags) == 0;
-  }
-  ::close(fd);
-  return ok;
-}
+using mdtest::setImmutable;
 
 std::vector<Row> rows() {
   std::vector<Row> r;

@@ -1,5 +1,8 @@
 #include "session/session_fixture.hpp"
 
+#include <fcntl.h>
+#include <linux/fs.h>
+#include <sys/ioctl.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -68,6 +71,19 @@ void editSessionJson(const fs::path& dir, const std::function<void(md::Json&)>& 
   md::Json doc = md::readJsonFile(dir / "session.json");
   edit(doc);
   md::writeJsonFile(dir / "session.json", doc);
+}
+
+bool setImmutable(const std::filesystem::path& p, bool on) {
+  const int fd = ::open(p.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd < 0) return false;
+  int flags = 0;
+  bool ok = ::ioctl(fd, FS_IOC_GETFLAGS, &flags) == 0;
+  if (ok) {
+    flags = on ? (flags | FS_IMMUTABLE_FL) : (flags & ~FS_IMMUTABLE_FL);
+    ok = ::ioctl(fd, FS_IOC_SETFLAGS, &flags) == 0;
+  }
+  ::close(fd);
+  return ok;
 }
 
 }  // namespace mdtest

@@ -22,4 +22,8 @@ md::Session makeSession(const std::filesystem::path& dir);
 // Rewrites session.json through a JSON edit (to plant bad content), bypassing validation.
 void editSessionJson(const std::filesystem::path& dir, const std::function<void(md::Json&)>& edit);
 
+// Sets or clears the immutable attribute (chattr +i) of a folder; false where the file system or
+// the process's capabilities do not allow it.
+bool setImmutable(const std::filesystem::path& dir, bool on);
+
 }  // namespace mdtest

@@ -4,9 +4,6 @@
 #include <sys/resource.h>
 #include <grp.h>
 #include <sys/wait.h>
-#include <sys/ioctl.h>
-#include <fcntl.h>
-#include <linux/fs.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -191,22 +188,7 @@ TEST(SessionFaults, ProcessKilledMidWriteLosesAtMostOneFrame) {
         << p.file << ": " << p.reason;
 }
 
-namespace {
-// Sets or clears the immutable attribute (chattr +i) of a folder; false where the file system or
-// the process's capabilities do not allow it.
-bool setImmutable(const fs::path& p, bool on) {
-  const int fd = ::open(p.c_str(), O_RDONLY | O_DIRECTORY);
-  if (fd < 0) return false;
-  int flags = 0;
-  bool ok = ::ioctl(fd, FS_IOC_GETFLAGS, &flags) == 0;
-  if (ok) {
-    flags = on ? (flags | FS_IMMUTABLE_FL) : (flags & ~FS_IMMUTABLE_FL);
-    ok = ::ioctl(fd, FS_IOC_SETFLAGS, &flags) == 0;
-  }
-  ::close(fd);
-  return ok;
-}
-}  // namespace
+using mdtest::setImmutable;
 
 TEST(SessionFaults, ImmutableFolderIsNamedWithTheRealReason) {
   TempDir t;

@@ -1,5 +1,5 @@
 #pragma once
-// The basis BRDF views (issue 25 section 2), from a fit's bases (core/svbrdf/model.hpp):
+// The basis BRDF views, from a fit's bases (core/svbrdf/model.hpp):
 //  - BasisLobeView: a VTK polar surface of one basis' BRDF for a chosen incident direction (radius
 //    along each outgoing direction proportional to the BRDF, normalised to the lobe's peak; colour
 //    log10 of the BRDF in 1/sr with a scalar bar), the light's direction and the normal drawn;

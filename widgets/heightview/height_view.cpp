@@ -3,6 +3,7 @@
 #include <QMouseEvent>
 #include <QWheelEvent>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -109,6 +110,18 @@ vtkSmartPointer<vtkActor> surfaceActor(vtkPolyData* data, vtkLookupTable* lut) {
   return actor;
 }
 
+
+// An unlit overlay actor (the profile line, the picks) drawn with the surface's exaggeration.
+vtkSmartPointer<vtkActor> overlayActor(vtkPolyData* pd, const std::array<double, 3>& rgb, double exaggeration) {
+  auto m = vtkSmartPointer<vtkPolyDataMapper>::New();
+  m->SetInputData(pd);
+  auto a = vtkSmartPointer<vtkActor>::New();
+  a->SetMapper(m);
+  a->GetProperty()->SetColor(rgb[0], rgb[1], rgb[2]);
+  a->GetProperty()->LightingOff();
+  a->SetScale(1, 1, exaggeration);
+  return a;
+}
 }  // namespace
 
 HeightView::HeightView(QWidget* parent) : VtkView(parent) {
@@ -417,14 +430,8 @@ void HeightView::updateOverlays() {
     auto pd = vtkSmartPointer<vtkPolyData>::New();
     pd->SetPoints(pts);
     pd->SetLines(line);
-    auto m = vtkSmartPointer<vtkPolyDataMapper>::New();
-    m->SetInputData(pd);
-    profileActor_ = vtkSmartPointer<vtkActor>::New();
-    profileActor_->SetMapper(m);
-    profileActor_->GetProperty()->SetColor(1.0, 0.2, 0.8);
+    profileActor_ = overlayActor(pd, {1.0, 0.2, 0.8}, exaggeration_);
     profileActor_->GetProperty()->SetLineWidth(3);
-    profileActor_->GetProperty()->LightingOff();
-    profileActor_->SetScale(1, 1, exaggeration_);
     ren->AddActor(profileActor_);
   }
   if (!picks_.empty()) {
@@ -437,15 +444,9 @@ void HeightView::updateOverlays() {
     auto pd = vtkSmartPointer<vtkPolyData>::New();
     pd->SetPoints(pts);
     pd->SetVerts(verts);
-    auto m = vtkSmartPointer<vtkPolyDataMapper>::New();
-    m->SetInputData(pd);
-    picksActor_ = vtkSmartPointer<vtkActor>::New();
-    picksActor_->SetMapper(m);
-    picksActor_->GetProperty()->SetColor(1.0, 0.9, 0.1);
+    picksActor_ = overlayActor(pd, {1.0, 0.9, 0.1}, exaggeration_);
     picksActor_->GetProperty()->SetPointSize(9);
     picksActor_->GetProperty()->RenderPointsAsSpheresOn();
-    picksActor_->GetProperty()->LightingOff();
-    picksActor_->SetScale(1, 1, exaggeration_);
     ren->AddActor(picksActor_);
   }
   caption_->SetInput(tr("%1 x %2 px at %3 µm/px, relief %4 µm, vertical ×%5")
