@@ -679,7 +679,7 @@ TEST(SvbrdfFit, AutomaticKFindsASmallMaterialTheGlobalCurveMisses) {
 // renders with stray light, the sweep with the stray model finds the two materials; the sweep of the
 // paper's model has no stray term, so its CV errors are higher (here its K = 2 is 3.2 % above its
 // best, K = 4, just outside the 3 % tolerance, and it picks 3: the option trades this case for the
-// presets', docs/benchmarks.md tenth round). After either sweep the bases carry the stray response
+// presets', docs/history/benchmarks-svbrdf-rounds.md, tenth round). After either sweep the bases carry the stray response
 // tied to their albedo: the stray model was on in the full fit.
 TEST(SvbrdfFit, AutomaticKSweepsThePaperModelAndFitsWithTheExtensions) {
   Truth t;
