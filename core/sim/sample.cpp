@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <cstdio>
+#include <memory>
+#include <mutex>
 #include <random>
 
 #include "core/sim/targets.hpp"
@@ -391,10 +394,120 @@ void SampleSpec::validate() const {
   if (!std::isfinite(pixel_pitch_um) || pixel_pitch_um <= 0)
     throw InputError("simulator", "pixel_pitch_um", "must be a positive number of µm");
   if (!material_override.empty()) (void)merlMaterial(material_override);
+  if (object_px != 0) {
+    if (object_px < 8 || object_px > 65536)
+      throw InputError("simulator", "object_px", "must be 0 (the object is the field) or 8 .. 65536 px, got " + std::to_string(object_px));
+    if (preset == "chrome-ball" || preset == "white-target" || preset == "colorchecker" || preset == "slanted-edge")
+      throw InputError("simulator", "object_px", "a calibration target (" + preset + ") is one field; objects larger than the field are sample presets");
+    if (!std::isfinite(origin_px.x) || !std::isfinite(origin_px.y) || std::abs(origin_px.x) > 1e6 || std::abs(origin_px.y) > 1e6)
+      throw InputError("simulator", "origin_px", "the field's origin in the object must be finite (px)");
+  }
+}
+
+int objectPadPx(int object_px) { return std::max(32, object_px / 8); }
+
+namespace {
+Sample makeField(const SampleSpec& spec);
+
+// The last object made (mosaic tiles of one object are made one after the other).
+struct ObjectCache {
+  std::mutex m;
+  std::string key;
+  std::shared_ptr<const Sample> obj;
+};
+ObjectCache& objectCache() {
+  static ObjectCache c;
+  return c;
+}
+
+std::shared_ptr<const Sample> cachedObject(const SampleSpec& spec) {
+  char k[512];
+  std::snprintf(k, sizeof k, "%s|%llu|%d|%.17g|%s", spec.preset.c_str(), spec.seed, spec.object_px, spec.pixel_pitch_um,
+                spec.material_override.c_str());
+  ObjectCache& c = objectCache();
+  std::lock_guard<std::mutex> lk(c.m);
+  if (c.obj && c.key == k) return c.obj;
+  c.obj = std::make_shared<const Sample>(makeObject(spec));
+  c.key = k;
+  return c.obj;
+}
+
+// Keys' cubic convolution kernel (a = -0.5): exact at integer offsets (weights 0, 1, 0, 0).
+void cubicWeights(double t, double w[4]) {
+  auto k = [](double x) {
+    x = std::abs(x);
+    const double a = -0.5;
+    if (x <= 1) return (a + 2) * x * x * x - (a + 3) * x * x + 1;
+    if (x < 2) return a * x * x * x - 5 * a * x * x + 8 * a * x - 4 * a;
+    return 0.0;
+  };
+  w[0] = k(t + 1);
+  w[1] = k(t);
+  w[2] = k(1 - t);
+  w[3] = k(2 - t);
+}
+
+// The window of the object for `spec` (object_px > 0): heights bicubic, materials nearest, at the
+// window's padded pixel (r, c) = object pixel (origin - margin + (c, r)); clamped beyond the object's pad.
+Sample windowOfObject(const SampleSpec& spec) {
+  const std::shared_ptr<const Sample> obj = cachedObject(spec);
+  const int P = obj->spec.margin_px, no = obj->height_um.cols;
+  const int n = spec.size + 2 * spec.margin_px;
+  const double ux = spec.origin_px.x - spec.margin_px + P, uy = spec.origin_px.y - spec.margin_px + P;  // padded object coords of (0,0)
+  const double fx = std::floor(ux), fy = std::floor(uy);
+  double wx[4], wy[4];
+  cubicWeights(ux - fx, wx);
+  cubicWeights(uy - fy, wy);
+  const int ix = int(fx), iy = int(fy);
+  auto clampi = [no](long v) { return int(std::clamp<long>(v, 0, no - 1)); };
+  // Separable: columns first into a (n + 3) x n band of rows, then rows.
+  cv::Mat tmp(n + 3, n, CV_64F);
+  for (int rr = 0; rr < n + 3; ++rr) {
+    const float* src = obj->height_um.ptr<float>(clampi(long(iy) - 1 + rr));
+    double* dst = tmp.ptr<double>(rr);
+    for (int c = 0; c < n; ++c) {
+      const long b = long(ix) + c - 1;
+      dst[c] = wx[0] * src[clampi(b)] + wx[1] * src[clampi(b + 1)] + wx[2] * src[clampi(b + 2)] + wx[3] * src[clampi(b + 3)];
+    }
+  }
+  Sample s;
+  s.spec = spec;
+  s.materials = obj->materials;
+  s.height_um.create(n, n, CV_32F);
+  s.material_id.create(n, n, CV_8U);
+  const int mx = int(std::floor(ux + 0.5)), my = int(std::floor(uy + 0.5));
+  for (int r = 0; r < n; ++r) {
+    float* h = s.height_um.ptr<float>(r);
+    for (int c = 0; c < n; ++c)
+      h[c] = float(wy[0] * tmp.at<double>(r, c) + wy[1] * tmp.at<double>(r + 1, c) + wy[2] * tmp.at<double>(r + 2, c) +
+                   wy[3] * tmp.at<double>(r + 3, c));
+    const uint8_t* srcId = obj->material_id.ptr<uint8_t>(clampi(long(my) + r));
+    uint8_t* id = s.material_id.ptr<uint8_t>(r);
+    for (int c = 0; c < n; ++c) id[c] = srcId[clampi(long(mx) + c)];
+  }
+  return s;
+}
+}  // namespace
+
+Sample makeObject(const SampleSpec& spec) {
+  spec.validate();
+  if (spec.object_px <= 0) throw InputError("simulator", "object_px", "makeObject needs an object larger than the field (object_px > 0)");
+  SampleSpec os = spec;
+  os.size = spec.object_px;
+  os.margin_px = objectPadPx(spec.object_px);
+  os.object_px = 0;
+  os.origin_px = {0, 0};
+  return makeField(os);
 }
 
 Sample makeSample(const SampleSpec& spec) {
   spec.validate();
+  if (spec.object_px > 0) return windowOfObject(spec);
+  return makeField(spec);
+}
+
+namespace {
+Sample makeField(const SampleSpec& spec) {
   Sample s;
   s.spec = spec;
   // One stream per preset and seed; the preset name is mixed in so presets never share noise.
@@ -420,6 +533,7 @@ Sample makeSample(const SampleSpec& spec) {
   }
   return s;
 }
+}  // namespace
 
 cv::Mat normalsFromHeight(const cv::Mat& h, double pitch_um) {
   CV_Assert(h.type() == CV_32F);
@@ -468,6 +582,11 @@ Json Sample::toJson() const {
           {"materials", mats},
           {"material_override", spec.material_override},
           {"description", presetDescription(spec.preset)}};
+  if (spec.object_px > 0) {
+    // A window of a larger object (a mosaic's tile): where the field lies in it.
+    doc["object_px"] = spec.object_px;
+    doc["origin_px"] = {spec.origin_px.x, spec.origin_px.y};
+  }
   // The calibration targets' geometry, in field pixels (without the margin).
   if (spec.preset == "chrome-ball") {
     const BallTruth b = chromeBallTruth(spec);

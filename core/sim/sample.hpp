@@ -17,6 +17,13 @@ struct SampleSpec {
   double pixel_pitch_um = 0.62;  // on the sample
   int margin_px = 0;             // extra border generated around the field (for drift / blur)
   std::string material_override; // MERL name replacing every material of the preset ("" = none)
+  // An object larger than one field (mosaics, docs/mosaic.md). 0: the object is the field, as
+  // always. Else the object is object_px x object_px px (the preset's composition scaled to it, e.g.
+  // the coin) and the sample is the window of it whose field top-left lies at origin_px in the
+  // object's pixels (fractional allowed: heights resampled bicubically, materials nearest), plus
+  // margin_px around it. The same (preset, seed, object_px, pitch) is the same object at any origin.
+  int object_px = 0;
+  cv::Point2d origin_px{0, 0};
   void validate() const;         // InputError for an unknown preset (lists the valid ones), bad size...
 };
 
@@ -67,6 +74,14 @@ inline Sample makeSample(const std::string& preset, int size, unsigned long long
   s.seed = seed;
   return makeSample(s);
 }
+
+// A larger object (spec.object_px > 0): the whole object as one Sample of object_px x object_px
+// (spec.size, margin_px and origin_px are ignored), its ground truth; a window of it at any origin
+// (makeSample) is resampled from exactly these heights and materials. Objects are generated over
+// objectPadPx(object_px) more pixels on every side, so windows near the border (their margins, a
+// stage error) see the preset continued; beyond that the border values repeat.
+Sample makeObject(const SampleSpec& spec);
+int objectPadPx(int object_px);
 
 // Normals from a height field (µm) at `pitch_um` (central differences, one-sided at the borders).
 cv::Mat normalsFromHeight(const cv::Mat& height_um, double pitch_um);

@@ -43,10 +43,11 @@ void SimOptions::validate() const {
     throw InputError("simulate", "led_colour_spread", "must be in [0, 0.5)");
   if (!(pixel_pitch_um > 0)) throw InputError("simulate", "pixel_pitch_um", "must be positive");
   if (!(accumulator_budget_mb > 0)) throw InputError("simulate", "accumulator_budget_mb", "must be positive");
+  if (extra_margin_px < 0 || extra_margin_px > 4096) throw InputError("simulate", "extra_margin_px", "must be 0 .. 4096 px");
 }
 
 Json SimOptions::toJson() const {
-  return {{"point_lights", point_lights},
+  Json j = {{"point_lights", point_lights},
           {"plan", {{"point_lights", plan.point_lights}, {"sh_patterns", plan.sh_patterns}, {"dark", plan.dark},
                     {"all_on_every", plan.all_on_every}, {"exposures_us", plan.exposures_us},
                     {"seconds_per_frame", plan.seconds_per_frame}}},
@@ -62,6 +63,13 @@ Json SimOptions::toJson() const {
           {"pixel_pitch_um", pixel_pitch_um},
           {"material_override", material_override},
           {"keep_frames", keep_frames}};
+  if (object_px > 0) {
+    j["object_px"] = object_px;
+    j["origin_px"] = {origin_px.x, origin_px.y};
+    j["extra_margin_px"] = extra_margin_px;
+    j["capture_seed"] = capture_seed;
+  }
+  return j;
 }
 
 Rig simulatedRig(int size, unsigned long long seed, const SimOptions& opt) {
@@ -175,13 +183,17 @@ SimReport simulateSession(const fs::path& out_dir, const std::string& preset, in
   spec.seed = seed;
   spec.pixel_pitch_um = opt.pixel_pitch_um;
   spec.material_override = opt.material_override;
+  spec.object_px = opt.object_px;
+  spec.origin_px = opt.origin_px;
   spec.validate();
   report(0.0, "building sample " + preset);
+  // The capture's own randomness (noise, drift); the sample and the rig come from `seed`.
+  const unsigned long long cseed0 = opt.capture_seed != 0 ? opt.capture_seed : seed;
   // The margin depends on the height range for defocus: build once without it to measure.
-  spec.margin_px = marginFor(opt, size);
+  spec.margin_px = marginFor(opt, size) + opt.extra_margin_px;
   Sample sample = makeSample(spec);
   if (opt.defocus.enabled) {
-    const int m2 = marginFor(opt, size, &sample.height_um);
+    const int m2 = marginFor(opt, size, &sample.height_um) + opt.extra_margin_px;
     if (m2 > spec.margin_px) {
       spec.margin_px = m2;
       sample = makeSample(spec);
@@ -200,7 +212,9 @@ SimReport simulateSession(const fs::path& out_dir, const std::string& preset, in
     const Json& sd = sess->sample();
     if (!sd.is_object() || sd.value("preset", "") != preset || sd.value("seed", 0ull) != seed || sd.value("size", 0) != size ||
         sd.value("material_override", std::string()) != opt.material_override ||
-        sd.value("rig_perturbation_seed", 0ull) != opt.rig_perturbation.seed)
+        sd.value("rig_perturbation_seed", 0ull) != opt.rig_perturbation.seed ||
+        sd.value("object_px", 0) != opt.object_px ||
+        (opt.object_px > 0 && sd.value("origin_px", Json::array()) != sampleDoc["origin_px"]))
       throw InputError((out_dir / "session.json").string(), "sample",
                        "this folder holds a different simulation (preset " + sd.value("preset", std::string("?")) +
                            ", seed " + std::to_string(sd.value("seed", 0ull)) + ", size " +
@@ -242,7 +256,7 @@ SimReport simulateSession(const fs::path& out_dir, const std::string& preset, in
       haveRef = true;
     }
   }
-  const DriftModel drift(opt.drift, t0, t1, tRef, mixSeed(seed, 0xd71f));
+  const DriftModel drift(opt.drift, t0, t1, tRef, mixSeed(cseed0, 0xd71f));
   Json driftDoc = {{"convention", "reference (ground truth) pixel p maps to frame pixel R(rot)(p - c) + c + (dx, dy), "
                                   "c = ((w-1)/2, (h-1)/2), R = [cos sin; -sin cos] in (col,row); as md::reg::RigidTransform"},
                    {"reference", refId},
@@ -331,7 +345,7 @@ SimReport simulateSession(const fs::path& out_dir, const std::string& preset, in
         m2.dark_bracket = c.kind == ConditionKind::Dark;
         hdr::MergeResult mr;
         if (useDark && c.kind != ConditionKind::Dark) {
-          const cv::Mat dark = simulateFrame(cv::Mat::zeros(field, CV_32FC3), ex.back(), opt.sensor, mixSeed(seed, 0xda4c));
+          const cv::Mat dark = simulateFrame(cv::Mat::zeros(field, CV_32FC3), ex.back(), opt.sensor, mixSeed(cseed0, 0xda4c));
           mr = hdr::mergeBracket(job.frames, ex, m2, dark, ex.back());
         } else {
           mr = hdr::mergeBracket(job.frames, ex, m2);
@@ -382,7 +396,7 @@ SimReport simulateSession(const fs::path& out_dir, const std::string& preset, in
     rep.render_seconds += since(t);
     t = Clock::now();
     Job job{&c, plan.exposuresFor(c), {}};
-    const std::uint64_t cseed = mixSeed(seed, std::uint64_t(planIndex[c.id]) + 0x5e55);
+    const std::uint64_t cseed = mixSeed(cseed0, std::uint64_t(planIndex[c.id]) + 0x5e55);
     for (size_t e = 0; e < job.ex.size(); ++e)
       job.frames.push_back(simulateFrame(img, job.ex[e], opt.sensor, mixSeed(cseed, e)));
     rep.sensor_seconds += since(t);

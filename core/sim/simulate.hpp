@@ -33,6 +33,14 @@ struct SimOptions {
   // vignetting; ground_truth/rig_truth.json). The LED spreads above then do not apply.
   RigPerturbation rig_perturbation;
   double pixel_pitch_um = 0.62;
+  // A window of a larger object (a mosaic's tile, SampleSpec::object_px / origin_px): 0 = the field
+  // is the object.
+  int object_px = 0;
+  cv::Point2d origin_px{0, 0};
+  int extra_margin_px = 0;             // more margin around the field (cast shadows from beyond it)
+  // Seeds the capture's noise and drift (0: `seed`). The sample and the rig come from `seed`, so
+  // tiles of one mosaic share the object and the rig, each with its own noise.
+  unsigned long long capture_seed = 0;
   std::string material_override;       // MERL material replacing the preset's materials ("" = none)
   bool keep_frames = false;            // also write frames/ (large)
   double accumulator_budget_mb = 1024; // pattern accumulators beyond this are done in extra passes
