@@ -37,10 +37,12 @@ if(TARGET microdome_widgets_liveview)
   target_compile_definitions(microdome_studio PRIVATE MICRODOME_HAVE_LIVEVIEW=1)
 endif()
 
-# `ninja update_translations` refreshes the .ts files from the studio's and the widgets' sources.
+# `ninja update_translations` refreshes the .ts files from the studio's and the widgets' sources and
+# the core's option tables, whose labels the dialogs show (QT_TRANSLATE_NOOP, core/util/translatable.hpp).
 file(GLOB_RECURSE _tr_sources CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/widgets/*.cpp ${PROJECT_SOURCE_DIR}/widgets/*.hpp
   ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp)
+list(APPEND _tr_sources ${PROJECT_SOURCE_DIR}/core/svbrdf/fit_options.cpp ${PROJECT_SOURCE_DIR}/core/export/options.cpp)
 qt_add_translations(microdome_studio
   TS_FILES ${PROJECT_SOURCE_DIR}/translations/microdome_en.ts ${PROJECT_SOURCE_DIR}/translations/microdome_de.ts
   SOURCES ${_tr_sources}

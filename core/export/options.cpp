@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "core/util/error.hpp"
+#include "core/util/translatable.hpp"
 
 namespace md::exporting {
 
@@ -23,25 +24,25 @@ const std::vector<OptionDecl>& optionDecls() {
   const std::vector<Format> kMaps{Format::Exr, Format::Png16, Format::Tiff16};
   const std::vector<Format> kMeshes{Format::Ply, Format::Stl, Format::Obj, Format::Glb};
   static const std::vector<OptionDecl> d = {
-      {"format", T::Choice, "exr", 0, 0, formatNames(), {}, "Format",
+      {"format", T::Choice, "exr", 0, 0, formatNames(), {}, QT_TRANSLATE_NOOP("md::exporting::OptionDecl", "Format"),
        "exr|png16|tiff16 (a map), ply|stl|obj|glb (a mesh), ptm (RTI), dzi (DeepZoom tiles), report (HTML folder)", true},
-      {"map", T::Choice, "height", 0, 0, mapNames(), kMaps, "Map",
+      {"map", T::Choice, "height", 0, 0, mapNames(), kMaps, QT_TRANSLATE_NOOP("md::exporting::OptionDecl", "Map"),
        "exr, png16, tiff16: the map, normals, albedo, height, weights, specular or roughness", true},
-      {"basis", T::Integer, "-1", -1, 255, {}, {Format::Exr, Format::Png16, Format::Tiff16}, "Basis",
+      {"basis", T::Integer, "-1", -1, 255, {}, {Format::Exr, Format::Png16, Format::Tiff16}, QT_TRANSLATE_NOOP("md::exporting::OptionDecl", "Basis"),
        "--map weights: only basis K (-1: every basis as PATH_<k>.ext)"},
-      {"decimate", T::Integer, "1", 1, 4096, {}, kMeshes, "Decimation", "meshes: every Nth pixel in x and y"},
-      {"exaggerate", T::Number, "1", 0.01, 1000, {}, kMeshes, "Vertical exaggeration",
+      {"decimate", T::Integer, "1", 1, 4096, {}, kMeshes, QT_TRANSLATE_NOOP("md::exporting::OptionDecl", "Decimation"), "meshes: every Nth pixel in x and y"},
+      {"exaggerate", T::Number, "1", 0.01, 1000, {}, kMeshes, QT_TRANSLATE_NOOP("md::exporting::OptionDecl", "Vertical exaggeration"),
        "meshes: heights multiplied by this factor (1 = true scale)"},
-      {"image", T::Choice, "albedo", 0, 0, {"albedo", "relit"}, {Format::Dzi}, "Image",
+      {"image", T::Choice, "albedo", 0, 0, {"albedo", "relit"}, {Format::Dzi}, QT_TRANSLATE_NOOP("md::exporting::OptionDecl", "Image"),
        "dzi: the albedo or the fit relit by the light below"},
-      {"tile-size", T::Integer, "254", 8, 4096, {}, {Format::Dzi}, "Tile size", "dzi: tile size in pixels"},
-      {"overlap", T::Integer, "1", 0, 64, {}, {Format::Dzi}, "Tile overlap", "dzi: overlap of tiles in pixels"},
-      {"tile-format", T::Choice, "png", 0, 0, {"png", "jpg"}, {Format::Dzi}, "Tile format", "dzi: png or jpg tiles"},
-      {"light-azimuth", T::Number, "45", -360, 360, {}, {Format::Dzi, Format::Report}, "Light azimuth (deg)",
+      {"tile-size", T::Integer, "254", 8, 4096, {}, {Format::Dzi}, QT_TRANSLATE_NOOP("md::exporting::OptionDecl", "Tile size"), "dzi: tile size in pixels"},
+      {"overlap", T::Integer, "1", 0, 64, {}, {Format::Dzi}, QT_TRANSLATE_NOOP("md::exporting::OptionDecl", "Tile overlap"), "dzi: overlap of tiles in pixels"},
+      {"tile-format", T::Choice, "png", 0, 0, {"png", "jpg"}, {Format::Dzi}, QT_TRANSLATE_NOOP("md::exporting::OptionDecl", "Tile format"), "dzi: png or jpg tiles"},
+      {"light-azimuth", T::Number, "45", -360, 360, {}, {Format::Dzi, Format::Report}, QT_TRANSLATE_NOOP("md::exporting::OptionDecl", "Light azimuth (deg)"),
        "relit images: the directional light's azimuth, degrees from +x toward +y"},
-      {"light-elevation", T::Number, "45", 1, 90, {}, {Format::Dzi, Format::Report}, "Light elevation (deg)",
+      {"light-elevation", T::Number, "45", 1, 90, {}, {Format::Dzi, Format::Report}, QT_TRANSLATE_NOOP("md::exporting::OptionDecl", "Light elevation (deg)"),
        "relit images: the directional light's elevation above the stage, degrees"},
-      {"ptm-lights", T::Integer, "64", 6, 4096, {}, {Format::Ptm}, "PTM lights",
+      {"ptm-lights", T::Integer, "64", 6, 4096, {}, {Format::Ptm}, QT_TRANSLATE_NOOP("md::exporting::OptionDecl", "PTM lights"),
        "ptm: directional lights (elevation >= 10 deg) the fit is rendered under for the polynomial fit"},
   };
   return d;

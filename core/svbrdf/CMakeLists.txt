@@ -5,7 +5,7 @@ if(TARGET microdome_core_registration)
   list(APPEND _svbrdf_deps microdome_core_registration microdome_core_calibration)
 endif()
 microdome_area_library(microdome_core svbrdf
-  SOURCES model.cpp nnls.cpp fit.cpp fit_report.cpp normal_maps.cpp session_fit.cpp
+  SOURCES model.cpp nnls.cpp fit.cpp fit_options.cpp fit_report.cpp normal_maps.cpp session_fit.cpp
   DEPENDS ${_svbrdf_deps})
 if(TARGET microdome_core_registration)
   target_compile_definitions(microdome_core_svbrdf PRIVATE MICRODOME_HAVE_REGISTRATION=1)

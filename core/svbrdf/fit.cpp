@@ -1,4 +1,5 @@
 #include "core/svbrdf/fit.hpp"
+#include "core/svbrdf/fit_options.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -1188,37 +1189,8 @@ void pixelFeatures(const Problem& pb, const PixelGeometry& g, const Eigen::Vecto
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
-void FitOptions::validate() const {
-  constexpr int kMaxFitThreads = 256;  // each thread holds its own tile buffers
-  auto bad = [](const std::string& f, const std::string& why) { throw InputError("fit options", f, why); };
-  if (K < 0 || K > 16) bad("k", "must be 1..16 (or 0 / auto)");
-  if (k_max < 1 || k_max > 16) bad("k_max", "must be 1..16");
-  if (max_iterations < 1) bad("max_iterations", "must be >= 1");
-  if (tile_px < 8 || tile_px > 4096) bad("tile", "must be 8..4096 pixels");
-  if (threads < 0 || threads > kMaxFitThreads)
-    bad("threads", "must be 0.." + std::to_string(kMaxFitThreads) + " (0 = all cores)");
-  if (!(heldout_fraction >= 0 && heldout_fraction < 0.5)) bad("heldout_fraction", "must be in [0, 0.5)");
-  if (cv_folds < 2) bad("cv_folds", "must be >= 2");
-  if (basis_sample_pixels < 16) bad("basis_sample_pixels", "must be >= 16");
-  if (normal_iterations < 0) bad("normal_iterations", "must be >= 0");
-  if (!(shadow_ratio >= 0 && shadow_ratio < 1)) bad("shadow_ratio", "must be in [0, 1)");
-  if (!(cast_shadow_tol_um >= 0) || !std::isfinite(cast_shadow_tol_um)) bad("cast_shadow_tol_um", "must be a finite value >= 0");
-  if (!(shadow_ratio_horizon_deg >= 0 && shadow_ratio_horizon_deg <= 45)) bad("shadow_ratio_horizon_deg", "must be in [0, 45]");
-  if (!(normal_prior_spread >= 0) || !std::isfinite(normal_prior_spread)) bad("normal_prior_spread", "must be a finite value >= 0");
-  if (!(normal_prior_residual_deg >= 0) || !std::isfinite(normal_prior_residual_deg))
-    bad("normal_prior_residual_deg", "must be a finite value >= 0");
-  if (!(stray_zenith >= 0 && stray_zenith < 1) || !(stray_grazing >= 0 && stray_grazing < 1))
-    bad("stray", "stray-light fractions must be in [0, 1)");
-  if (!(normal_prior_deg >= 0 && normal_prior_deg <= 90)) bad("normal_prior_deg", "must be in [0, 90] degrees");
-  if (!(k_small_share >= 0 && k_small_share < 0.5)) bad("k_small_share", "must be in [0, 0.5)");
-  if (!(stray_auto_margin >= 0 && stray_auto_margin < 0.5)) bad("stray_auto_margin", "must be in [0, 0.5)");
-  if (!(k_small_factor > 1)) bad("k_small_factor", "must exceed 1");
-  if (!(k_small_gain > 0 && k_small_gain < 1)) bad("k_small_gain", "must be in (0, 1)");
-  if (!(sh_choice_margin >= 0 && sh_choice_margin <= 1)) bad("sh_choice_margin", "must be in [0, 1]");
-  if (!(ps_residual_full >= 0 && ps_residual_none > ps_residual_full)) bad("ps_residual_none", "must exceed ps_residual_full >= 0");
-  if (!(ps_share_max >= 0 && ps_share_max <= 1)) bad("ps_share_max", "must be in [0, 1]");
-  if (!(observation_noise_rel >= 0 && observation_noise_rel < 1)) bad("observation_noise_rel", "must be in [0, 1)");
-}
+// The limits are the option table's (fit_options.cpp), declared once with the flags and the record.
+void FitOptions::validate() const { validateFitOptions(*this); }
 
 Eigen::Vector3d strayIrradiance(const Rig& rig, int led, cv::Size field, double zenith, double grazing) {
   // Uniform over the field: evaluated at the field centre (as the paper's calibration and the simulator).

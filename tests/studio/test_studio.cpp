@@ -389,7 +389,7 @@ TEST_F(StudioTest, FitDialogRunsTheChosenOptionsAndOffersThemAgain) {
       }
       d->kSpin()->setValue(2);
       d->fresnelCombo()->setCurrentIndex(1);  // the Fresnel slope
-      d->findChild<QSpinBox*>(QStringLiteral("fitIterations"))->setValue(1);
+      d->findChild<QSpinBox*>(QStringLiteral("fit_max_iterations"))->setValue(1);
       d->accept();
     });
   };

@@ -1,5 +1,5 @@
 microdome_add_test(NAME test_svbrdf
-  SOURCES test_svbrdf_model.cpp test_svbrdf_fit.cpp
+  SOURCES test_svbrdf_model.cpp test_svbrdf_fit.cpp test_fit_options.cpp
   LIBS microdome_core_svbrdf microdome_core_session microdome_core_rig
   TIMEOUT 300)
 if(TARGET microdome_core_sim AND TARGET microdome_core_normals)

@@ -110,7 +110,7 @@ TEST_F(FitCli, IntegerFlagsBeyondTheirRangeAreRefused) {
   EXPECT_FALSE(fs::exists(root_ / "sim"));
   r = run(root_, "fit " + session_.string() + " --seed 99999999999999999999 --quiet");
   EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find("--seed is out of range"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("'--seed': must be 0..9007199254740992"), std::string::npos) << r.output;
 }
 
 TEST_F(FitCli, UnknownLastOptionIsCalledUnknown) {

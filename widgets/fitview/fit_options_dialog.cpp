@@ -2,6 +2,7 @@
 
 #include <QCheckBox>
 #include <QComboBox>
+#include <QCoreApplication>
 #include <QDialogButtonBox>
 #include <QDoubleSpinBox>
 #include <QFormLayout>
@@ -10,86 +11,121 @@
 #include <QPushButton>
 #include <QSpinBox>
 #include <QVBoxLayout>
+#include <cmath>
 #include <limits>
+#include <sstream>
 
+#include "core/svbrdf/fit_options.hpp"
 #include "core/util/error.hpp"
 
 namespace md::widgets {
 
 namespace {
-enum StrayIndex { StrayAuto = 0, StrayOn = 1, StrayOff = 2 };
+using Decl = svbrdf::FitOptionDecl;
+using T = Decl::Type;
+
+QString coreTr(const std::string& s) { return QCoreApplication::translate("md::svbrdf::FitOptionDecl", s.c_str()); }
+QString fieldName(const std::string& json) { return QStringLiteral("fit_") + QString::fromStdString(json).replace('/', '_'); }
+double shown(const Decl& d, double v) { return d.unit == "%" ? 100.0 * v : v; }
+double stored(const Decl& d, double v) { return d.unit == "%" ? v / 100.0 : v; }
+
+// The row's value in its field, as the table's text.
+std::string fieldText(const Decl& d, QWidget* w) {
+  switch (d.type) {
+    case T::Integer: {
+      auto* s = static_cast<QSpinBox*>(w);
+      if (!d.special.empty() && s->value() == s->minimum() && !s->specialValueText().isEmpty()) return d.special;
+      return std::to_string(s->value());
+    }
+    case T::Number: {
+      std::ostringstream o;
+      o.precision(17);
+      o << stored(d, static_cast<QDoubleSpinBox*>(w)->value());
+      return o.str();
+    }
+    case T::Flag: return static_cast<QCheckBox*>(w)->isChecked() ? "on" : "off";
+    case T::Choice: return d.choices.at(static_cast<size_t>(std::max(0, static_cast<QComboBox*>(w)->currentIndex())));
+  }
+  return {};
 }
+
+void setFieldText(const Decl& d, QWidget* w, const std::string& t) {
+  switch (d.type) {
+    case T::Integer: {
+      auto* s = static_cast<QSpinBox*>(w);
+      if (!d.special.empty() && t == d.special) s->setValue(s->minimum());
+      else s->setValue(static_cast<int>(std::min<double>(std::stod(t), std::numeric_limits<int>::max())));
+      break;
+    }
+    case T::Number: static_cast<QDoubleSpinBox*>(w)->setValue(shown(d, std::stod(t))); break;
+    case T::Flag: static_cast<QCheckBox*>(w)->setChecked(t == "on"); break;
+    case T::Choice:
+      for (size_t i = 0; i < d.choices.size(); ++i)
+        if (d.choices[i] == t) static_cast<QComboBox*>(w)->setCurrentIndex(static_cast<int>(i));
+      break;
+  }
+}
+
+QWidget* makeField(const Decl& d, QWidget* parent) {
+  QWidget* w = nullptr;
+  switch (d.type) {
+    case T::Integer: {
+      auto* s = new QSpinBox(parent);
+      const double hi = std::min<double>(d.max, std::numeric_limits<int>::max());
+      if (!d.special.empty()) {
+        s->setRange(static_cast<int>(d.min) - 1, static_cast<int>(hi));
+        s->setSpecialValueText(d.special == "auto" ? FitOptionsDialog::tr("automatic (cross-validation)") : QString::fromStdString(d.special));
+      } else {
+        s->setRange(static_cast<int>(d.min), static_cast<int>(hi));
+      }
+      w = s;
+      break;
+    }
+    case T::Number: {
+      auto* s = new QDoubleSpinBox(parent);
+      const double hi = d.max >= 1e300 ? 1e6 : d.max;
+      s->setDecimals(d.unit == "%" ? 1 : 3);
+      // an open upper limit is shown as the largest value below it
+      const double step = std::pow(10.0, -s->decimals());
+      s->setRange(shown(d, d.min), shown(d, hi) - (d.open_max ? step : 0.0));
+      s->setSingleStep(d.unit == "°" ? 0.25 : d.unit == "%" ? 1.0 : 0.01);
+      if (d.unit == "%") s->setSuffix(QStringLiteral(" %"));
+      else if (!d.unit.empty()) s->setSuffix(QString::fromStdString(d.unit));
+      w = s;
+      break;
+    }
+    case T::Flag: w = new QCheckBox(parent); break;
+    case T::Choice: {
+      auto* c = new QComboBox(parent);
+      for (size_t i = 0; i < d.choices.size(); ++i)
+        c->addItem(i < d.choice_labels.size() ? coreTr(d.choice_labels[i]) : QString::fromStdString(d.choices[i]));
+      w = c;
+      break;
+    }
+  }
+  w->setObjectName(fieldName(d.json));
+  w->setToolTip(coreTr(d.help));
+  return w;
+}
+}  // namespace
 
 FitOptionsDialog::FitOptionsDialog(QWidget* parent) : QDialog(parent) {
   setObjectName(QStringLiteral("fitOptionsDialog"));
   setWindowTitle(tr("Fit SVBRDF"));
 
-  k_ = new QSpinBox(this);
-  k_->setObjectName(QStringLiteral("fitK"));
-  k_->setRange(0, 16);
-  k_->setSpecialValueText(tr("automatic (cross-validation)"));
-  k_->setToolTip(tr("The number of basis BRDFs. Automatic: the smallest K whose 10-fold cross-validation error is within 3 % of the best, "
-                    "plus a basis for a small material the overall error does not show."));
-  kMax_ = new QSpinBox(this);
-  kMax_->setObjectName(QStringLiteral("fitKMax"));
-  kMax_->setRange(1, 16);
-  iterations_ = new QSpinBox(this);
-  iterations_->setObjectName(QStringLiteral("fitIterations"));
-  iterations_->setRange(1, 100);
-  iterations_->setToolTip(tr("At most this many alternating iterations; the fit stops earlier when the cross-validation error rises."));
-
-  stray_ = new QComboBox(this);
-  stray_->setObjectName(QStringLiteral("fitStray"));
-  stray_->addItems({tr("automatic (where it lowers the error)"), tr("on"), tr("off")});
-  castShadows_ = new QCheckBox(tr("Leave out the LEDs the fitted relief hides from each pixel"), this);
-  castShadows_->setObjectName(QStringLiteral("fitCastShadows"));
-  fresnel_ = new QComboBox(this);
-  fresnel_->setObjectName(QStringLiteral("fitFresnel"));
-  fresnel_->addItems({tr("one colour per basis (the paper)"), tr("rising with the angle between light and half vector")});
-  ndf_ = new QComboBox(this);
-  ndf_->setObjectName(QStringLiteral("fitNdf"));
-  ndf_->addItems({tr("one per basis (the paper)"), tr("one per colour channel")});
-
-  refineNormals_ = new QCheckBox(tr("Refine the normals per pixel"), this);
-  refineNormals_->setObjectName(QStringLiteral("fitRefineNormals"));
-  prior_ = new QDoubleSpinBox(this);
-  prior_->setObjectName(QStringLiteral("fitPrior"));
-  prior_->setRange(0, 90);
-  prior_->setDecimals(2);
-  prior_->setSingleStep(0.25);
-  prior_->setSuffix(QStringLiteral("°"));
-  prior_->setSpecialValueText(tr("none"));
-  prior_->setToolTip(tr("Moving a normal this far from its measured start costs as much as the pixel's whole starting misfit."));
-
-  heldout_ = new QDoubleSpinBox(this);
-  heldout_->setObjectName(QStringLiteral("fitHeldout"));
-  heldout_->setRange(0, 49);
-  heldout_->setDecimals(1);
-  heldout_->setSuffix(QStringLiteral(" %"));
-  heldout_->setToolTip(tr("Lights left out of the whole fit, for the held-out error figures."));
-  seed_ = new QSpinBox(this);
-  seed_->setObjectName(QStringLiteral("fitSeed"));
-  seed_->setRange(0, std::numeric_limits<int>::max());
-
-  auto* bases = new QGroupBox(tr("Bases"), this);
-  auto* fb = new QFormLayout(bases);
-  fb->addRow(tr("Number of bases:"), k_);
-  fb->addRow(tr("Largest K tried:"), kMax_);
-  fb->addRow(tr("Iterations at most:"), iterations_);
-  auto* model = new QGroupBox(tr("Model"), this);
-  auto* fm = new QFormLayout(model);
-  fm->addRow(tr("Stray light:"), stray_);
-  fm->addRow(tr("Cast shadows:"), castShadows_);
-  fm->addRow(tr("Fresnel:"), fresnel_);
-  fm->addRow(tr("NDF:"), ndf_);
-  auto* normals = new QGroupBox(tr("Normals"), this);
-  auto* fn = new QFormLayout(normals);
-  fn->addRow(refineNormals_);
-  fn->addRow(tr("Prior width:"), prior_);
-  auto* evaluation = new QGroupBox(tr("Evaluation"), this);
-  auto* fe = new QFormLayout(evaluation);
-  fe->addRow(tr("Held-out lights:"), heldout_);
-  fe->addRow(tr("Random seed:"), seed_);
+  auto* layout = new QVBoxLayout(this);
+  // the groups in this order; the rows of each in the table's order
+  for (const char* group : {"Bases", "Model", "Normals", "Evaluation"}) {
+    auto* box = new QGroupBox(coreTr(group), this);
+    auto* form = new QFormLayout(box);
+    for (const auto& d : svbrdf::fitOptionDecls()) {
+      if (d.group != group) continue;
+      QWidget* w = makeField(d, box);
+      fields_[d.json] = w;
+      form->addRow(coreTr(d.label) + QStringLiteral(":"), w);
+    }
+    layout->addWidget(box);
+  }
 
   error_ = new QLabel(this);
   error_->setObjectName(QStringLiteral("fitOptionsError"));
@@ -112,32 +148,27 @@ FitOptionsDialog::FitOptionsDialog(QWidget* parent) : QDialog(parent) {
     svbrdf::applyPaperSettings(o);
     setOptions(o);
   });
-  connect(k_, qOverload<int>(&QSpinBox::valueChanged), this, [this] { updateEnabled(); });
-  connect(refineNormals_, &QCheckBox::toggled, this, [this] { updateEnabled(); });
+  connect(kSpin(), qOverload<int>(&QSpinBox::valueChanged), this, [this] { updateEnabled(); });
+  connect(static_cast<QCheckBox*>(field("refine_normals")), &QCheckBox::toggled, this, [this] { updateEnabled(); });
 
-  auto* layout = new QVBoxLayout(this);
-  layout->addWidget(bases);
-  layout->addWidget(model);
-  layout->addWidget(normals);
-  layout->addWidget(evaluation);
   layout->addWidget(error_);
   layout->addWidget(buttons);
   setOptions(svbrdf::FitOptions{});
 }
 
+QWidget* FitOptionsDialog::field(const std::string& json) const {
+  const auto it = fields_.find(json);
+  return it == fields_.end() ? nullptr : it->second;
+}
+QSpinBox* FitOptionsDialog::kSpin() const { return qobject_cast<QSpinBox*>(field("K")); }
+QComboBox* FitOptionsDialog::strayCombo() const { return qobject_cast<QComboBox*>(field("stray_light_mode")); }
+QCheckBox* FitOptionsDialog::castShadowsCheck() const { return qobject_cast<QCheckBox*>(field("cast_shadows")); }
+QComboBox* FitOptionsDialog::fresnelCombo() const { return qobject_cast<QComboBox*>(field("fresnel")); }
+
 void FitOptionsDialog::setOptions(const svbrdf::FitOptions& o) {
   base_ = o;
-  k_->setValue(o.K);
-  kMax_->setValue(o.k_max);
-  iterations_->setValue(o.max_iterations);
-  stray_->setCurrentIndex(o.stray_light ? StrayOn : o.stray_light_auto ? StrayAuto : StrayOff);
-  castShadows_->setChecked(o.cast_shadows);
-  fresnel_->setCurrentIndex(o.fresnel_theta_d ? 1 : 0);
-  ndf_->setCurrentIndex(o.ndf_per_channel ? 1 : 0);
-  refineNormals_->setChecked(o.refine_normals);
-  prior_->setValue(o.normal_prior_deg);
-  heldout_->setValue(100.0 * o.heldout_fraction);
-  seed_->setValue(static_cast<int>(std::min<std::uint64_t>(o.seed, std::numeric_limits<int>::max())));
+  for (const auto& d : svbrdf::fitOptionDecls())
+    if (QWidget* w = field(d.json); w && !d.group.empty()) setFieldText(d, w, d.get(o));
   error_->clear();
   error_->hide();
   updateEnabled();
@@ -145,18 +176,17 @@ void FitOptionsDialog::setOptions(const svbrdf::FitOptions& o) {
 
 svbrdf::FitOptions FitOptionsDialog::options() const {
   svbrdf::FitOptions o = base_;
-  o.K = k_->value();
-  o.k_max = kMax_->value();
-  o.max_iterations = iterations_->value();
-  o.stray_light = stray_->currentIndex() == StrayOn;
-  o.stray_light_auto = stray_->currentIndex() == StrayAuto;
-  o.cast_shadows = castShadows_->isChecked();
-  o.fresnel_theta_d = fresnel_->currentIndex() == 1;
-  o.ndf_per_channel = ndf_->currentIndex() == 1;
-  o.refine_normals = refineNormals_->isChecked();
-  o.normal_prior_deg = prior_->value();
-  o.heldout_fraction = heldout_->value() / 100.0;
-  o.seed = static_cast<std::uint64_t>(seed_->value());
+  for (const auto& d : svbrdf::fitOptionDecls()) {
+    QWidget* w = field(d.json);
+    if (!w || d.group.empty()) continue;
+    const std::string t = fieldText(d, w);
+    // a spin box rounds to its decimals: keep the given value where the field still shows it
+    if (d.type == T::Number) {
+      const double given = std::stod(d.get(o)), now = std::stod(t);
+      if (std::abs(shown(d, given) - shown(d, now)) < 0.5 * std::pow(10.0, -static_cast<QDoubleSpinBox*>(w)->decimals())) continue;
+    }
+    d.set(o, t);
+  }
   return o;
 }
 
@@ -176,52 +206,42 @@ void FitOptionsDialog::accept() {
 }
 
 void FitOptionsDialog::updateEnabled() {
-  kMax_->setEnabled(k_->value() == 0);
-  prior_->setEnabled(refineNormals_->isChecked());
+  const bool autoK = kSpin()->value() == kSpin()->minimum();
+  if (QWidget* w = field("k_max")) w->setEnabled(autoK);
+  if (QWidget* w = field("k_small/share")) w->setEnabled(autoK);
+  const bool refine = static_cast<QCheckBox*>(field("refine_normals"))->isChecked();
+  for (const char* n : {"normal_prior_deg", "normal_prior_spread", "normal_prior_residual_deg", "sh_choice_margin"})
+    if (QWidget* w = field(n)) w->setEnabled(refine);
 }
 
 svbrdf::FitOptions readFitOptions(QSettings& settings, const QString& group, const svbrdf::FitOptions& defaults) {
   svbrdf::FitOptions o = defaults;
   settings.beginGroup(group);
-  o.K = settings.value(QStringLiteral("K"), o.K).toInt();
-  o.k_max = settings.value(QStringLiteral("k_max"), o.k_max).toInt();
-  o.max_iterations = settings.value(QStringLiteral("max_iterations"), o.max_iterations).toInt();
-  const QString stray = settings.value(QStringLiteral("stray_light"), o.stray_light ? "on" : o.stray_light_auto ? "auto" : "off").toString();
-  o.stray_light = stray == QLatin1String("on");
-  o.stray_light_auto = stray == QLatin1String("auto");
-  o.cast_shadows = settings.value(QStringLiteral("cast_shadows"), o.cast_shadows).toBool();
-  o.shadow_ratio_horizon_deg = settings.value(QStringLiteral("shadow_ratio_horizon_deg"), o.shadow_ratio_horizon_deg).toDouble();
-  o.normal_prior_spread = settings.value(QStringLiteral("normal_prior_spread"), o.normal_prior_spread).toDouble();
-  o.fresnel_theta_d = settings.value(QStringLiteral("fresnel_theta_d"), o.fresnel_theta_d).toBool();
-  o.ndf_per_channel = settings.value(QStringLiteral("ndf_per_channel"), o.ndf_per_channel).toBool();
-  o.refine_normals = settings.value(QStringLiteral("refine_normals"), o.refine_normals).toBool();
-  o.normal_prior_deg = settings.value(QStringLiteral("normal_prior_deg"), o.normal_prior_deg).toDouble();
-  o.heldout_fraction = settings.value(QStringLiteral("heldout_fraction"), o.heldout_fraction).toDouble();
-  o.seed = settings.value(QStringLiteral("seed"), static_cast<qulonglong>(o.seed)).toULongLong();
+  try {
+    for (const auto& d : svbrdf::fitOptionDecls()) {
+      if (d.group.empty()) continue;
+      const QString key = QString::fromStdString(d.json);
+      if (!settings.contains(key)) continue;
+      // the stored text goes through the same checks as the command line's
+      svbrdf::setFitOptionText(o, d, settings.value(key).toString().toStdString(), "settings");
+    }
+  } catch (const md::InputError&) {
+    settings.endGroup();
+    return defaults;  // settings edited by hand into something unusable: start again from the defaults
+  }
   settings.endGroup();
   try {
     o.validate();
   } catch (const md::InputError&) {
-    return defaults;  // settings edited by hand into something unusable: start again from the defaults
+    return defaults;
   }
   return o;
 }
 
 void writeFitOptions(QSettings& settings, const QString& group, const svbrdf::FitOptions& o) {
   settings.beginGroup(group);
-  settings.setValue(QStringLiteral("K"), o.K);
-  settings.setValue(QStringLiteral("k_max"), o.k_max);
-  settings.setValue(QStringLiteral("max_iterations"), o.max_iterations);
-  settings.setValue(QStringLiteral("stray_light"), o.stray_light ? "on" : o.stray_light_auto ? "auto" : "off");
-  settings.setValue(QStringLiteral("cast_shadows"), o.cast_shadows);
-  settings.setValue(QStringLiteral("shadow_ratio_horizon_deg"), o.shadow_ratio_horizon_deg);
-  settings.setValue(QStringLiteral("normal_prior_spread"), o.normal_prior_spread);
-  settings.setValue(QStringLiteral("fresnel_theta_d"), o.fresnel_theta_d);
-  settings.setValue(QStringLiteral("ndf_per_channel"), o.ndf_per_channel);
-  settings.setValue(QStringLiteral("refine_normals"), o.refine_normals);
-  settings.setValue(QStringLiteral("normal_prior_deg"), o.normal_prior_deg);
-  settings.setValue(QStringLiteral("heldout_fraction"), o.heldout_fraction);
-  settings.setValue(QStringLiteral("seed"), static_cast<qulonglong>(o.seed));
+  for (const auto& d : svbrdf::fitOptionDecls())
+    if (!d.group.empty()) settings.setValue(QString::fromStdString(d.json), QString::fromStdString(d.get(o)));
   settings.endGroup();
 }
 

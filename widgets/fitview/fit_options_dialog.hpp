@@ -1,21 +1,23 @@
 #pragma once
-// FitOptionsDialog: the options of a session's SVBRDF fit that a user chooses (svbrdf::FitOptions,
-// the ones `microdome fit` takes as flags): the number of bases, iterations, the model's extensions
-// beyond the paper (stray light, cast shadows, the Fresnel slope, one NDF per colour), the normals
-// and their prior, and the held-out lights. Everything else keeps the value given to setOptions.
-// "Paper's model" applies svbrdf::applyPaperSettings; "Restore Defaults" the defaults. OK is
-// refused, with the reason shown, while the options fail svbrdf::FitOptions::validate.
+// FitOptionsDialog: the options of a session's SVBRDF fit that a user chooses, built from the fit's
+// option table (core/svbrdf/fit_options.hpp: every row with a dialog group): the number of bases,
+// iterations, the model's extensions beyond the paper (stray light, cast shadows, the Fresnel slope,
+// one NDF per colour), the normals and their prior, and the held-out lights. Everything else keeps
+// the value given to setOptions. "Paper's model" applies svbrdf::applyPaperSettings; "Restore
+// Defaults" the defaults. OK is refused, with the reason shown, while the options fail
+// svbrdf::FitOptions::validate.
 //
-// readFitOptions / writeFitOptions keep the dialog's options in a QSettings group, so the studio
-// offers the last fit's choices again.
+// readFitOptions / writeFitOptions keep the dialog's options (the same rows, as their CLI text) in a
+// QSettings group, so the studio offers the last fit's choices again.
 #include <QDialog>
 #include <QSettings>
+#include <map>
+#include <string>
 
 #include "core/svbrdf/fit.hpp"
 
 class QCheckBox;
 class QComboBox;
-class QDoubleSpinBox;
 class QLabel;
 class QSpinBox;
 class QPushButton;
@@ -35,11 +37,14 @@ public:
 
   void accept() override;
 
+  // The field of the option whose fit.json member is `json` (objectName "fit_<json>", '/' as '_');
+  // nullptr when the dialog has none.
+  QWidget* field(const std::string& json) const;
   // For tests and the studio's scripted use.
-  QSpinBox* kSpin() const { return k_; }
-  QComboBox* strayCombo() const { return stray_; }
-  QCheckBox* castShadowsCheck() const { return castShadows_; }
-  QComboBox* fresnelCombo() const { return fresnel_; }
+  QSpinBox* kSpin() const;
+  QComboBox* strayCombo() const;
+  QCheckBox* castShadowsCheck() const;
+  QComboBox* fresnelCombo() const;
   QPushButton* paperButton() const { return paper_; }
   QPushButton* defaultsButton() const { return defaults_; }
 
@@ -47,17 +52,7 @@ private:
   void updateEnabled();
 
   svbrdf::FitOptions base_;
-  QSpinBox* k_;
-  QSpinBox* kMax_;
-  QSpinBox* iterations_;
-  QComboBox* stray_;
-  QCheckBox* castShadows_;
-  QComboBox* fresnel_;
-  QComboBox* ndf_;
-  QCheckBox* refineNormals_;
-  QDoubleSpinBox* prior_;
-  QDoubleSpinBox* heldout_;
-  QSpinBox* seed_;
+  std::map<std::string, QWidget*> fields_;  // by fit.json member
   QLabel* error_;
   QPushButton* paper_;
   QPushButton* defaults_;
