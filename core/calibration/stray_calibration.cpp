@@ -120,14 +120,19 @@ StrayCalibration calibrateStray(const Session& s, const StrayOptions& opt, const
   out.zenith = a;
   out.grazing = a + sl;
   // The simulator's stray model, when the session is simulated.
-  for (const auto& hst : s.history())
-    if (hst.step == "simulate" && hst.parameters.contains("options") && hst.parameters["options"].contains("render")) {
-      const Json& r = hst.parameters["options"]["render"];
-      out.has_truth = true;
-      const bool on = r.value("stray_light", true);
-      out.truth_zenith = on ? r.value("stray_zenith", 0.0) : 0.0;
-      out.truth_grazing = on ? r.value("stray_grazing", 0.0) : 0.0;
-    }
+  // (Read through JsonRef: a history entry of the wrong shape is an error naming session.json and
+  // the member, never a raw JSON exception.)
+  const std::string sessionJson = (s.dir() / "session.json").string();
+  for (size_t h = 0; h < s.history().size(); ++h) {
+    const auto& hst = s.history()[h];
+    const JsonRef p(hst.parameters, sessionJson, "/history/" + std::to_string(h) + "/parameters");
+    if (hst.step != "simulate" || !hst.parameters.is_object() || !p.has("options") || !p["options"].has("render")) continue;
+    const JsonRef r = p["options"]["render"];
+    out.has_truth = true;
+    const bool on = !r.has("stray_light") || r["stray_light"].boolean();
+    out.truth_zenith = on ? r.numOr("stray_zenith", 0.0) : 0.0;
+    out.truth_grazing = on ? r.numOr("stray_grazing", 0.0) : 0.0;
+  }
   return out;
 }
 
@@ -158,7 +163,8 @@ Json strayReport(const StrayCalibration& c) {
 
 Json runStrayCalibration(const Session& s, const fs::path& dir, const Json& options, const ProgressFn& progress, const CancelToken* cancel) {
   StrayOptions opt;
-  if (options.contains("ball_margin_px")) opt.ball_margin_px = options["ball_margin_px"].get<double>();
+  const JsonRef o(options, "stray calibration options");
+  if (options.is_object() && o.has("ball_margin_px")) opt.ball_margin_px = o["ball_margin_px"].num();
   const StrayCalibration c = calibrateStray(s, opt, progress, cancel);
   calibration::CalibrationFile cal = calibration::CalibrationFile::openOrCreate(dir, s.rig());
   cal.setSection("stray", straySection(c));

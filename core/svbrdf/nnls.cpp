@@ -79,8 +79,8 @@ int lawsonHanson(int n, GetG g, GetC cvec, double* xOut, double tol, int maxIter
       }
       // A tiny ridge relative to each diagonal keeps rank-deficient sub-problems solvable. Relative
       // to each unknown's own scale: columns may differ by many orders of magnitude (a diffuse
-      // term beside a mirror lobe's NDF), and a ridge scaled by the largest diagonal biased the
-      // small ones (issue 4: the basis update then ended above its starting error).
+      // term beside a mirror lobe's NDF), and a ridge scaled by the largest diagonal would bias the
+      // small ones (the basis update would then end above its starting error).
       for (int a = 0; a < m; ++a) Gp(a, a) += 1e-13 * std::max(Gp(a, a), 1e-20 * std::max(gmax, 1e-300));
       Eigen::LDLT<MatT> ldlt(Gp);
       VecT zp = ldlt.solve(cp);

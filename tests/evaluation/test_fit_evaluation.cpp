@@ -32,8 +32,9 @@ struct Fixture {
   fs::path dir;      // the cached, read-only data sets
   fs::path scratch;  // per-process scratch space
   Fixture() {
-    // The version names the fit's defaults the cached fits were made with (v2: the stray-light
-    // decision, eleventh round; v3: cast shadows and the prior spread, twelfth round; docs/history/benchmarks-svbrdf-rounds.md); a build folder keeps older versions' data, so bump it with them.
+    // The version names the fit's defaults the cached fits were made with (v3: the stray-light
+    // decision, cast shadows and the prior spread); a build folder keeps older versions' data, so
+    // bump it when the defaults change.
     dir = fs::path(MICRODOME_BINARY_DIR) / "test-data" / "fit-evaluation-v3";
     scratch = fs::temp_directory_path() / ("md-test-fit-eval-" + std::to_string(::getpid()));
     fs::remove_all(scratch);

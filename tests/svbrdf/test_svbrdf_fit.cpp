@@ -145,8 +145,8 @@ TEST(SvbrdfFit, RecoversKnownBasesAndWeightsFromNoiselessRenders) {
 // A glossy basis (a lobe under one degree, alpha 0.008) beside a matte one: the basis update's
 // columns differ by orders of magnitude. With the normals fixed, every step of an iteration
 // (weights, bases) is a least-squares descent, so the training error must not rise from iteration
-// to iteration. (The biased ridge that broke this on the simulated sessions, issue 4, is caught by
-// SvbrdfNnls.ExactWhenColumnScalesDifferByManyOrders; at this test's size its bias stays small.)
+// to iteration. (A ridge scaled by the largest diagonal would break this on the simulated sessions;
+// SvbrdfNnls.ExactWhenColumnScalesDifferByManyOrders checks it; at this test's size its bias stays small.)
 TEST(SvbrdfFit, BasisUpdateLowersTheTrainingErrorWithAGlossyLobe) {
   Truth t;
   t.bases[0] = makeBeckmannBasis({0.05, 0.04, 0.03}, 1.0, 0.008, {1.0, 0.85, 0.6});
@@ -679,7 +679,7 @@ TEST(SvbrdfFit, AutomaticKFindsASmallMaterialTheGlobalCurveMisses) {
 // renders with stray light, the sweep with the stray model finds the two materials; the sweep of the
 // paper's model has no stray term, so its CV errors are higher (here its K = 2 is 3.2 % above its
 // best, K = 4, just outside the 3 % tolerance, and it picks 3: the option trades this case for the
-// presets', docs/history/benchmarks-svbrdf-rounds.md, tenth round). After either sweep the bases carry the stray response
+// presets', docs/benchmarks.md "svbrdf"). After either sweep the bases carry the stray response
 // tied to their albedo: the stray model was on in the full fit.
 TEST(SvbrdfFit, AutomaticKSweepsThePaperModelAndFitsWithTheExtensions) {
   Truth t;

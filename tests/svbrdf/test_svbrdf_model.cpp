@@ -86,7 +86,7 @@ TEST(SvbrdfNnls, RecoversExactNonNegativeSolution) {
 
 // Columns of very different scale (a diffuse term beside a mirror lobe's NDF nodes in the basis
 // update): the solution must be exact in every column, the small ones included. A ridge scaled by
-// the largest diagonal biased the small column by tens of percent (issue 4).
+// the largest diagonal would bias the small column by tens of percent.
 TEST(SvbrdfNnls, ExactWhenColumnScalesDifferByManyOrders) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> U(0.1, 1.0);

@@ -89,7 +89,7 @@ TEST(LogModelTest, DropsOldestBeyondCapacity) {
   EXPECT_EQ(m.entry(2).message, QStringLiteral("4"));
 }
 
-// The Level column shows its whole word beside the icon (it was elided to "E…"), in a panel as
+// The Level column shows its whole word beside the icon (not elided to "E…"), in a panel as
 // narrow as a dock and with messages far longer than the panel.
 TEST_F(LogPanelTest, LevelColumnShowsTheWholeWord) {
   LogPanel panel;

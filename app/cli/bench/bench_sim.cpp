@@ -1,7 +1,7 @@
 // Benchmarks of the simulator (core/sim, docs/simulator.md): one LED render, one raw frame, one
 // HDR write, and the full capture (374 point lights + SH patterns + all-on + dark, 3-exposure
 // brackets, HDR merge, EXR writes) at a given size. The full capture reports per-light time and the
-// process's peak RSS as counters. Target (issue 3): 512² full capture <= 60 s on the 2-core machine.
+// process's peak RSS as counters. Target: 512² full capture <= 60 s on the 2-core machine.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
