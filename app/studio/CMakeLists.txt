@@ -9,6 +9,7 @@ add_library(microdome_studio STATIC
   device_panel.cpp device_panel.hpp
   export_dialog.cpp export_dialog.hpp
   focus_stack_dialog.cpp focus_stack_dialog.hpp
+  mosaic_panel.cpp mosaic_panel.hpp
   stage_panel.cpp stage_panel.hpp
   calibration_wizard.cpp calibration_wizard.hpp
   calibration_overlay.cpp calibration_overlay.hpp
@@ -23,7 +24,7 @@ target_include_directories(microdome_studio PUBLIC ${PROJECT_SOURCE_DIR} ${PROJE
 target_link_libraries(microdome_studio PUBLIC
   microdome_widgets_vtkview microdome_widgets_log microdome_widgets_domeview
   microdome_widgets_imageview microdome_widgets_session microdome_widgets_fitview microdome_widgets_heightview
-  microdome_widgets_brdfview microdome_core_session
+  microdome_widgets_brdfview microdome_widgets_mosaicview microdome_core_mosaic microdome_core_session
   microdome_core_normals microdome_core_svbrdf microdome_core_height microdome_core_capture
   microdome_devices_capture microdome_devices_focus microdome_devices_rig microdome_devices_sim
   microdome_core_calibration microdome_core_export Qt6::Concurrent

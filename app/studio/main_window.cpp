@@ -32,6 +32,7 @@
 #include "app/studio/device_panel.hpp"
 #include "app/studio/export_dialog.hpp"
 #include "app/studio/focus_stack_dialog.hpp"
+#include "app/studio/mosaic_panel.hpp"
 #include "app/studio/process_runner.hpp"
 #include "app/studio/stage_panel.hpp"
 #include "devices/api/camera.hpp"
@@ -200,6 +201,15 @@ void MainWindow::createDocks() {
   connect(devicePanel_, &DevicePanel::liveCamera, capturePanel_, &CapturePanel::setLiveCamera);
   connect(devicePanel_, &DevicePanel::liveCamera, this, [this](md::dev::Camera* c) { liveCamera_ = c; });
   connect(capturePanel_, &CapturePanel::captureFinished, this, &MainWindow::onCaptureFinished);
+  mosaicPanel_ = new MosaicPanel(this);
+  mosaicPanel_->setCapturePanel(capturePanel_);
+  mosaicPanel_->setDevicePanel(devicePanel_);
+  connect(mosaicPanel_, &MosaicPanel::openSessionRequested, this, [this](const QString& dir) { openSession(dir); });
+  connect(mosaicPanel_, &MosaicPanel::openStitchedRequested, this, [this](const QString& dir) {
+    if (!openSession(dir)) return;
+    dock(QStringLiteral("heightDock"))->show();
+    dock(QStringLiteral("heightDock"))->raise();
+  });
 
   QDockWidget* session = makeDock(sessionPanel_, "sessionDock", Qt::LeftDockWidgetArea);
   // the capture and device panels scroll, so their controls do not set the window's minimum size
@@ -214,6 +224,7 @@ void MainWindow::createDocks() {
   QDockWidget* capture = makeDock(scrolled(capturePanel_), "captureDock", Qt::LeftDockWidgetArea);
   QDockWidget* devices = makeDock(scrolled(devicePanel_), "deviceDock", Qt::LeftDockWidgetArea);
   QDockWidget* stage = makeDock(scrolled(stagePanel_), "stageDock", Qt::LeftDockWidgetArea);
+  QDockWidget* mosaic = makeDock(scrolled(mosaicPanel_), "mosaicDock", Qt::LeftDockWidgetArea);
   QDockWidget* dome = makeDock(dome_, "domeDock", Qt::RightDockWidgetArea);
   QDockWidget* image = makeDock(image_, "imageDock", Qt::RightDockWidgetArea);
   QDockWidget* fit = makeDock(fit_, "fitDock", Qt::RightDockWidgetArea);
@@ -224,6 +235,7 @@ void MainWindow::createDocks() {
   tabifyDockWidget(session, capture);
   tabifyDockWidget(capture, devices);
   tabifyDockWidget(devices, stage);
+  tabifyDockWidget(stage, mosaic);
   session->raise();
   splitDockWidget(dome, image, Qt::Horizontal);
   tabifyDockWidget(dome, fit);  // not with the Image panel: an inspected pixel stays in view
@@ -416,6 +428,7 @@ void MainWindow::retranslate() {
   dock(QStringLiteral("captureDock"))->setWindowTitle(tr("Capture"));
   dock(QStringLiteral("deviceDock"))->setWindowTitle(tr("Devices"));
   dock(QStringLiteral("stageDock"))->setWindowTitle(tr("Stage"));
+  dock(QStringLiteral("mosaicDock"))->setWindowTitle(tr("Mosaic"));
   dock(QStringLiteral("domeDock"))->setWindowTitle(tr("Dome"));
   dock(QStringLiteral("imageDock"))->setWindowTitle(tr("Image"));
   dock(QStringLiteral("fitDock"))->setWindowTitle(tr("Fit Inspector"));

@@ -8,6 +8,8 @@
 //   Devices      the rig's devices, their states, reconnect, the dome's LEDs (DevicePanel)
 //   Stage        the Devices panel's Z stage: position, jog, go to, home, stop, speed, focus, autofocus (StagePanel)
 //   Fit          the Fit Inspector
+//   Mosaic       plan, open, capture and view a mosaic of tiles (MosaicPanel); a tile double-clicked
+//                opens its session, the stitched result opens in the Height view
 // File ▸ Open Focus Stack… opens the FocusStackDialog (a stack fused on a worker, its depth map and
 // the focus curve of a clicked pixel).
 // Tools ▸ Calibrate Rig… opens the CalibrationWizard (calibration_wizard.hpp) on the Capture
@@ -50,6 +52,7 @@ class FocusStackDialog;
 class CalibrationWizard;
 struct CalibrationWizardOptions;
 class StagePanel;
+class MosaicPanel;
 
 struct StudioOptions {
   QString settings_file;  // INI file for QSettings; empty = the user's default settings
@@ -90,6 +93,7 @@ public:
   CapturePanel* capturePanel() const { return capturePanel_; }
   DevicePanel* devicePanel() const { return devicePanel_; }
   StagePanel* stagePanel() const { return stagePanel_; }
+  MosaicPanel* mosaicPanel() const { return mosaicPanel_; }
   QMenu* processMenu() const { return processMenu_; }
   QMenu* toolsMenu() const { return toolsMenu_; }
   // Tools ▸ Calibrate Rig…: the calibration wizard, made with `options` (their rig file and time
@@ -174,6 +178,7 @@ private:
   CapturePanel* capturePanel_ = nullptr;
   DevicePanel* devicePanel_ = nullptr;
   StagePanel* stagePanel_ = nullptr;
+  MosaicPanel* mosaicPanel_ = nullptr;
   md::widgets::FitInspector* fit_ = nullptr;
   md::widgets::HeightPanel* height_ = nullptr;
   md::widgets::BrdfPanel* brdf_ = nullptr;

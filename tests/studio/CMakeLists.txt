@@ -42,3 +42,9 @@ add_test(NAME studio_no_display_points_to_cli
   COMMAND sh -c "out=$(env -u DISPLAY -u WAYLAND_DISPLAY -u QT_QPA_PLATFORM \"$0\" 2>&1); rc=$?; echo \"$out\"; [ $rc -eq 2 ] && echo \"$out\" | grep -q 'microdome --help'"
           $<TARGET_FILE:microdome-studio>)
 set_tests_properties(studio_no_display_points_to_cli PROPERTIES LABELS unit TIMEOUT 30)
+
+# The Mosaic panel and view: a plan from a drawn rectangle, bad input beside its field, a mosaic
+# folder's tile states in their colours, the journal followed, double-click opens a tile, the
+# stitched result's DeepZoom preview (needs GL for the main window: xvfb-run -a).
+microdome_add_gui_test(NAME test_mosaic_panel SOURCES test_mosaic_panel.cpp
+  LIBS microdome_studio microdome_core_mosaic microdome_core_export microdome_core_session TIMEOUT 60)

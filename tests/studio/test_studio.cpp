@@ -83,7 +83,7 @@ TEST_F(StudioTest, OpensWithAllDocksAndMenus) {
   MainWindow w(options);
   w.show();
   ASSERT_TRUE(waitUntil([&] { return w.domeView()->framesRendered() > 0; })) << "the dome view never painted";
-  const QStringList expected = {"sessionDock", "captureDock", "deviceDock", "stageDock", "domeDock",
+  const QStringList expected = {"sessionDock", "captureDock", "deviceDock", "stageDock", "mosaicDock", "domeDock",
                                  "imageDock", "fitDock", "heightDock", "brdfDock", "logDock"};
   ASSERT_EQ(w.docks().size(), expected.size());
   for (const QString& name : expected) {
