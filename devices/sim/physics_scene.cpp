@@ -94,11 +94,17 @@ PhysicsScene::PhysicsScene(const PhysicsSceneOptions& options) : impl_(std::make
   spec.seed = options.seed;
   spec.pixel_pitch_um = options.pixel_pitch_um;
   spec.margin_px = 0;
+  spec.object_px = options.object_px;
+  spec.origin_px = options.origin_px;
   spec.validate();
   // Margin: room for the drift and for the widest defocus blur over the stage's travel.
-  md::sim::Sample probe = md::sim::makeSample(spec);
-  const auto st = probe.stats();
-  s.mean_height_um = 0.5 * (st.min_um + st.max_um);
+  if (std::isfinite(options.focus_height_um)) {
+    s.mean_height_um = options.focus_height_um;
+  } else {
+    md::sim::Sample probe = md::sim::makeSample(spec);
+    const auto st = probe.stats();
+    s.mean_height_um = 0.5 * (st.min_um + st.max_um);
+  }
   s.defocus.enabled = true;
   s.defocus.focus_z_um = s.mean_height_um + options.focus_z_um;  // in focus at stage Z = focus_z_um
   s.defocus.depth_of_field_um = options.depth_of_field_um;
@@ -132,7 +138,27 @@ PhysicsScene::PhysicsScene(const PhysicsSceneOptions& options) : impl_(std::make
 }
 
 PhysicsScene::~PhysicsScene() = default;
+const PhysicsSceneOptions& PhysicsScene::options() const { return impl_->o; }
+
+void PhysicsScene::releaseCache() const {
+  std::lock_guard lock(impl_->m);
+  impl_->cache.clear();
+  impl_->lru.clear();
+  impl_->last_levels.clear();
+  impl_->last_sum.release();
+}
 bool PhysicsScene::available() { return true; }
+
+double PhysicsScene::objectFocusHeight(const PhysicsSceneOptions& o) {
+  md::sim::SampleSpec spec;
+  spec.preset = o.preset;
+  spec.size = o.object_px;
+  spec.seed = o.seed;
+  spec.pixel_pitch_um = o.pixel_pitch_um;
+  spec.object_px = o.object_px;
+  const auto st = md::sim::makeObject(spec).stats();
+  return 0.5 * (st.min_um + st.max_um);
+}
 int PhysicsScene::ledCount() const { return static_cast<int>(impl_->rig.lights.size()); }
 int PhysicsScene::size() const { return impl_->o.size; }
 int PhysicsScene::bitDepth() const { return impl_->sensor.bit_depth; }

@@ -5,6 +5,7 @@
 // warpToFrame for drift, md::sim::simulateFrame for exposure, noise, black level and 12-bit
 // quantisation. Thread-safe (one render at a time).
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <string>
@@ -42,7 +43,22 @@ struct PhysicsSceneOptions {
   unsigned long long perturbed_rig_seed = 0;
   double stage_tilt_deg = 0.75;
   double numerical_aperture = 0.14;
+  // An object larger than one field (mosaics): object_px x object_px px (0: the object is the field),
+  // its centre at (object_center_x_mm, object_center_y_mm) of the stage's XY (the sample frame). The
+  // scene is then the window whose top-left lies at origin_px inside the object (SampleSpec::origin_px;
+  // SimWorld sets it from the stage's true XY, windowOrigin()).
+  int object_px = 0;
+  double object_center_x_mm = 0.0, object_center_y_mm = 0.0;
+  cv::Point2d origin_px{0.0, 0.0};
+  // The sample height (um) in focus at stage Z = focus_z_um; NaN: the middle of this scene's relief
+  // (SimWorld gives a window the middle of the whole object's, so every window focuses alike).
+  double focus_height_um = std::numeric_limits<double>::quiet_NaN();
 };
+
+// The top-left (object px, fractional) of the field whose centre is at stage XY (um) for an object
+// placed as `o` says: column (x - cx) / pitch + (object_px - size) / 2, row -(y - cy) / pitch +
+// (object_px - size) / 2, with (cx, cy) the object's centre (docs/devices.md, simulated stage).
+cv::Point2d windowOrigin(const PhysicsSceneOptions& o, double x_um, double y_um);
 
 class PhysicsScene {
 public:
@@ -54,6 +70,8 @@ public:
   PhysicsScene& operator=(const PhysicsScene&) = delete;
 
   static bool available();  // false when built without core/sim
+  // The middle of the whole object's relief (um) for an object larger than the field (o.object_px).
+  static double objectFocusHeight(const PhysicsSceneOptions& o);
   int ledCount() const;
   int size() const;
   int bitDepth() const;     // 12
@@ -87,6 +105,11 @@ public:
   // and the sample's height (um) there; CV_32FC1, field size, without drift.
   cv::Mat inFocusStageZ() const;
   cv::Mat heightField() const;
+  // The options the scene was built with (origin_px: its window of the object).
+  const PhysicsSceneOptions& options() const;
+  // Drops the per-LED images kept for one-light-at-a-time captures (the world does it for windows
+  // the stage has left; they are rendered again when needed).
+  void releaseCache() const;
 
 private:
   struct Impl;

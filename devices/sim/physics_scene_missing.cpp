@@ -11,6 +11,7 @@ PhysicsScene::PhysicsScene(const PhysicsSceneOptions&) {
 }
 PhysicsScene::~PhysicsScene() = default;
 bool PhysicsScene::available() { return false; }
+double PhysicsScene::objectFocusHeight(const PhysicsSceneOptions&) { return 0.0; }
 int PhysicsScene::ledCount() const { return 0; }
 int PhysicsScene::size() const { return 0; }
 int PhysicsScene::bitDepth() const { return 12; }
@@ -26,5 +27,10 @@ cv::Mat PhysicsScene::radiance(const std::vector<float>&, double, double) const 
 cv::Mat PhysicsScene::allInFocusRadiance(const std::vector<float>&, double) const { return {}; }
 cv::Mat PhysicsScene::inFocusStageZ() const { return {}; }
 cv::Mat PhysicsScene::heightField() const { return {}; }
+const PhysicsSceneOptions& PhysicsScene::options() const {
+  static const PhysicsSceneOptions o;
+  return o;
+}
+void PhysicsScene::releaseCache() const {}
 
 }  // namespace md::dev

@@ -1,3 +1,5 @@
+#include <cmath>
+
 #include "core/util/error.hpp"
 #include "devices/api/driver_registry.hpp"
 #include "devices/sim/sim_camera.hpp"
@@ -27,6 +29,13 @@ PhysicsSceneOptions sceneOptions(const JsonRef& s) {
   o.black_level_dn = sc.numOr("black_level_dn", o.black_level_dn);
   o.led_dn_per_s = sc.numOr("led_dn_per_s", o.led_dn_per_s);
   o.margin_px = static_cast<int>(sc.numOr("margin_px", o.margin_px));
+  o.object_px = static_cast<int>(sc.numOr("object_px", o.object_px));
+  o.object_center_x_mm = sc.numOr("object_center_x_mm", o.object_center_x_mm);
+  o.object_center_y_mm = sc.numOr("object_center_y_mm", o.object_center_y_mm);
+  if (o.object_px != 0 && (o.object_px < o.size || o.object_px > 65536))
+    sc["object_px"].fail("must be 0 (the object is the field) or from the field size to 65536 pixels");
+  if (!std::isfinite(o.object_center_x_mm)) sc["object_center_x_mm"].fail("must be a number (mm)");
+  if (!std::isfinite(o.object_center_y_mm)) sc["object_center_y_mm"].fail("must be a number (mm)");
   if (sc.has("perturbed_rig_seed")) {
     const long long rs = sc["perturbed_rig_seed"].integer();
     if (rs < 0) sc["perturbed_rig_seed"].fail("must be 0 (nominal rig) or a positive seed naming the physical rig");
@@ -77,7 +86,7 @@ void registerSimDrivers(DriverRegistry& r) {
           if (o.baud <= 0) s["baud"].fail("must be positive");
           return std::make_unique<SimDome>(QString::fromStdString(spec.name), SimWorld::shared(s.strOr("world", "default")), o);
         });
-  r.add(DeviceKind::Stage, "sim", "simulated Z stage (speed, settle time)",
+  r.add(DeviceKind::Stage, "sim", "simulated XYZ stage (speed, settle time, XY positioning error)",
         [](const DeviceSpec& spec) -> std::unique_ptr<Device> {
           const JsonRef s = spec.settingsRef();
           SimStageOptions o;
@@ -86,6 +95,18 @@ void registerSimDrivers(DriverRegistry& r) {
           o.speed_um_s = s.numOr("speed_um_s", o.speed_um_s);
           o.settle_ms = s.numOr("settle_ms", o.settle_ms);
           o.fail_moves = static_cast<int>(s.numOr("fail_moves", o.fail_moves));
+          o.silent_after_moves = static_cast<int>(s.numOr("silent_after_moves", o.silent_after_moves));
+          o.xy = s.has("xy") ? s["xy"].boolean() : o.xy;
+          o.x_min_um = s.numOr("x_min_um", o.x_min_um);
+          o.x_max_um = s.numOr("x_max_um", o.x_max_um);
+          o.y_min_um = s.numOr("y_min_um", o.y_min_um);
+          o.y_max_um = s.numOr("y_max_um", o.y_max_um);
+          o.xy_speed_um_s = s.numOr("xy_speed_um_s", o.xy_speed_um_s);
+          o.xy_settle_ms = s.numOr("xy_settle_ms", o.xy_settle_ms);
+          o.xy_error_um = s.numOr("xy_error_um", o.xy_error_um);
+          o.xy_seed = static_cast<unsigned long long>(s.numOr("xy_seed", static_cast<double>(o.xy_seed)));
+          o.x_start_um = s.numOr("x_start_um", o.x_start_um);
+          o.y_start_um = s.numOr("y_start_um", o.y_start_um);
           checked(s, [&] { o.check(); return 0; });
           return std::make_unique<SimStage>(QString::fromStdString(spec.name), SimWorld::shared(s.strOr("world", "default")), o);
         });

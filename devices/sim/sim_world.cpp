@@ -51,28 +51,92 @@ SimWorld::SimWorld(const PhysicsSceneOptions& scene) : scene_opt_(scene), levels
   clock_.start();
 }
 
+cv::Point2d windowOrigin(const PhysicsSceneOptions& o, double x_um, double y_um) {
+  if (o.object_px <= 0) return {0.0, 0.0};
+  const double p = o.pixel_pitch_um;
+  const double half = 0.5 * (o.object_px - o.size);
+  return {(x_um - o.object_center_x_mm * 1000.0) / p + half, -(y_um - o.object_center_y_mm * 1000.0) / p + half};
+}
+
+SimWorld::SceneKey SimWorld::currentKey() const {
+  return {scene_opt_.preset, scene_opt_.seed, md::dev::windowOrigin(scene_opt_, x_um_, y_um_)};
+}
+
+double SimWorld::objectFocusHeight(const PhysicsSceneOptions& o) {
+  const auto key = std::make_pair(o.preset, o.seed);
+  auto it = object_focus_height_.find(key);
+  if (it == object_focus_height_.end()) it = object_focus_height_.emplace(key, PhysicsScene::objectFocusHeight(o)).first;
+  return it->second;
+}
+
+void SimWorld::selectScene(const SceneKey& key) {
+  PhysicsSceneOptions o;
+  const PhysicsScene* left = nullptr;
+  bool found = false;
+  {
+    std::lock_guard lock(m_);
+    for (size_t i = 0; i < scene_keys_.size() && !found; ++i)
+      if (scene_keys_[i] == key) {
+        found = true;
+        if (scene_ != scenes_[i].get()) left = scene_;
+        scene_ = scenes_[i].get();
+        scene_opt_.preset = key.preset;
+        scene_opt_.seed = key.seed;
+      }
+    o = scene_opt_;
+  }
+  if (!found) {
+    o.preset = key.preset;
+    o.seed = key.seed;
+    o.origin_px = key.origin;
+    if (o.object_px > 0) o.focus_height_um = objectFocusHeight(o);
+    auto built = std::make_unique<PhysicsScene>(o);  // outside m_: frames go on meanwhile
+    std::lock_guard lock(m_);
+    if (scene_ && built->ledCount() != led_count_)
+      throw md::InputError("simulated rig", "preset", "the sample \"" + key.preset + "\" gives another rig");
+    if (!scene_) {
+      led_count_ = built->ledCount();
+      levels_.assign(static_cast<size_t>(led_count_), 0.0f);
+    }
+    left = scene_;
+    scene_ = built.get();
+    scenes_.push_back(std::move(built));
+    scene_keys_.push_back(key);
+    scene_opt_.preset = key.preset;
+    scene_opt_.seed = key.seed;
+  }
+  // A window the stage has left keeps its sample but not its per-LED images.
+  if (left && o.object_px > 0) left->releaseCache();
+}
+
 const PhysicsScene& SimWorld::scene() {
   std::call_once(scene_once_, [this] {
     const std::lock_guard build(build_m_);  // a placeSample meanwhile waits, then replaces this scene
-    PhysicsSceneOptions o;
+    SceneKey key;
     {
       std::lock_guard lock(m_);
-      o = scene_opt_;
+      key = currentKey();
     }
     try {
-      auto built = std::make_unique<PhysicsScene>(o);
-      std::lock_guard lock(m_);
-      led_count_ = built->ledCount();
-      levels_.assign(static_cast<size_t>(led_count_), 0.0f);
-      scene_ = built.get();
-      scenes_.push_back(std::move(built));
-      scene_keys_.emplace_back(o.preset, o.seed);
+      selectScene(key);
     } catch (const std::exception& e) {
       scene_error_ = e.what();
     }
   });
+  {
+    std::lock_guard lock(m_);
+    if (!scene_) throw md::Error("simulated camera", "scene", scene_error_);
+    if (scene_opt_.object_px <= 0 || scene_->options().origin_px == currentKey().origin) return *scene_;
+  }
+  // The stage has moved to another window of the object.
+  const std::lock_guard build(build_m_);
+  SceneKey key;
+  {
+    std::lock_guard lock(m_);
+    key = currentKey();
+  }
+  selectScene(key);
   std::lock_guard lock(m_);
-  if (!scene_) throw md::Error("simulated camera", "scene", scene_error_);
   return *scene_;
 }
 
@@ -80,7 +144,7 @@ void SimWorld::placeSample(const std::string& preset, unsigned long long seed) {
   // One build at a time: a first build running now (with the sample that was there) ends before
   // this one decides whether to record the sample or to build the scene again.
   const std::lock_guard build(build_m_);
-  PhysicsSceneOptions o;
+  SceneKey key;
   {
     std::lock_guard lock(m_);
     if (seed == 0) seed = scene_opt_.seed;
@@ -91,26 +155,32 @@ void SimWorld::placeSample(const std::string& preset, unsigned long long seed) {
       placed_.emplace(preset, seed);
       return;
     }
-    for (size_t i = 0; i < scene_keys_.size(); ++i)
-      if (scene_keys_[i].first == preset && scene_keys_[i].second == seed) {
-        scene_ = scenes_[i].get();
-        scene_opt_.preset = preset;
-        scene_opt_.seed = seed;
-        return;
-      }
-    o = scene_opt_;
+    key = currentKey();
   }
-  o.preset = preset;
-  o.seed = seed;
-  auto built = std::make_unique<PhysicsScene>(o);  // outside the lock: frames go on meanwhile
+  key.preset = preset;
+  key.seed = seed;
+  selectScene(key);
+}
+
+void SimWorld::setXY(double x_um, double y_um) {
   std::lock_guard lock(m_);
-  if (built->ledCount() != led_count_)
-    throw md::InputError("simulated rig", "preset", "the sample \"" + preset + "\" gives another rig");
-  scene_ = built.get();
-  scenes_.push_back(std::move(built));
-  scene_keys_.emplace_back(preset, seed);
-  scene_opt_.preset = preset;
-  scene_opt_.seed = seed;
+  x_um_ = x_um;
+  y_um_ = y_um;
+}
+
+std::pair<double, double> SimWorld::xy_um() const {
+  std::lock_guard lock(m_);
+  return {x_um_, y_um_};
+}
+
+cv::Point2d SimWorld::windowOrigin() const {
+  std::lock_guard lock(m_);
+  return currentKey().origin;
+}
+
+int SimWorld::windowsBuilt() const {
+  std::lock_guard lock(m_);
+  return static_cast<int>(scenes_.size());
 }
 
 std::string SimWorld::samplePreset() const {

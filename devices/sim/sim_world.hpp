@@ -1,8 +1,12 @@
 #pragma once
 // The state the simulated devices share: what the dome's LEDs show, where the stage's Z is (also
-// while it moves), and the clock of the scene. The simulated camera reads it at each exposure.
+// while it moves) and its true XY, and the clock of the scene. With an object larger than one field
+// (PhysicsSceneOptions::object_px) scene() is the window of the object at the stage's true XY, built
+// on first use there (in the thread that asks: the camera's worker) and kept, like placeSample's
+// scenes; the windows the stage has left drop their per-LED images. The simulated camera reads it at each exposure.
 // Devices of one rig share one world (by name, "default" unless the rig file says otherwise).
 #include <QElapsedTimer>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -26,7 +30,8 @@ public:
   void configure(const PhysicsSceneOptions& scene);
 
   const PhysicsSceneOptions& sceneOptions() const { return scene_opt_; }
-  // The renderer, built on first use (a few hundred ms); throws md::Error when unavailable.
+  // The renderer, built on first use (a few hundred ms); throws md::Error when unavailable. With an
+  // object larger than the field: the window at the stage's XY now.
   const PhysicsScene& scene();
 
   // Puts `preset` on the stage (a calibration target: "chrome-ball", "white-target",
@@ -53,6 +58,15 @@ public:
   void setZ(double um);
   double z_um() const;  // interpolated during a motion
 
+  // Stage XY (um, the sample frame): where the stage really is (its positioning error included),
+  // set by the simulated stage when a move has settled.
+  void setXY(double x_um, double y_um);
+  std::pair<double, double> xy_um() const;
+  // The object's window at the stage's XY now (object px; (0,0) when the object is the field).
+  cv::Point2d windowOrigin() const;
+  // Windows built so far (one scene each), for tests.
+  int windowsBuilt() const;
+
   double now_s() const;  // seconds since the world was made (wall clock)
 
   // Every wait of the simulated devices (exposure, readout, dome latch, stage travel, open) is
@@ -71,7 +85,17 @@ private:
   std::once_flag scene_once_;
   PhysicsScene* scene_ = nullptr;                       // the current one, in scenes_ (guarded by m_)
   std::vector<std::unique_ptr<PhysicsScene>> scenes_;   // every scene built, kept (see placeSample)
-  std::vector<std::pair<std::string, unsigned long long>> scene_keys_;  // preset and seed of each
+  struct SceneKey {
+    std::string preset;
+    unsigned long long seed = 0;
+    cv::Point2d origin;
+    bool operator==(const SceneKey& o) const { return preset == o.preset && seed == o.seed && origin == o.origin; }
+  };
+  SceneKey currentKey() const;  // with m_ held
+  // Makes the scene of `key` current (built if needed; m_ not held, build_m_ held).
+  void selectScene(const SceneKey& key);
+  double objectFocusHeight(const PhysicsSceneOptions& o);  // the whole object's mid relief (build_m_ held)
+  std::vector<SceneKey> scene_keys_;  // preset, seed and window of each
   std::optional<std::pair<std::string, unsigned long long>> placed_;    // placed before the first build
   std::string scene_error_;
   std::mutex build_m_;  // held while a scene is built (the first one, or placeSample's)
@@ -79,6 +103,8 @@ private:
   mutable std::mutex m_;
   std::vector<float> levels_;
   double z_from_ = 0, z_to_ = 0, z_t0_ = 0, z_t1_ = 0;
+  double x_um_ = 0, y_um_ = 0;
+  std::map<std::pair<std::string, unsigned long long>, double> object_focus_height_;
   QElapsedTimer clock_;
   double time_scale_ = 1.0;
   std::optional<double> scene_time_;
