@@ -123,8 +123,9 @@ StrayCalibration calibrateStray(const Session& s, const StrayOptions& opt, const
   // (Read through JsonRef: a history entry of the wrong shape is an error naming session.json and
   // the member, never a raw JSON exception.)
   const std::string sessionJson = (s.dir() / "session.json").string();
-  for (size_t h = 0; h < s.history().size(); ++h) {
-    const auto& hst = s.history()[h];
+  const auto history = s.history();
+  for (size_t h = 0; h < history.size(); ++h) {
+    const auto& hst = history[h];
     const JsonRef p(hst.parameters, sessionJson, "/history/" + std::to_string(h) + "/parameters");
     if (hst.step != "simulate" || !hst.parameters.is_object() || !p.has("options") || !p["options"].has("render")) continue;
     const JsonRef r = p["options"]["render"];
