@@ -30,6 +30,8 @@ target_link_libraries(microdome_studio PUBLIC
   microdome_core_calibration microdome_core_export Qt6::Concurrent
   Qt6::Widgets Qt6::OpenGLWidgets VTK::CommonCore Ceres::ceres OpenEXR::OpenEXR opencv_core)
 target_compile_definitions(microdome_studio PRIVATE MICRODOME_ARAVIS_VERSION="${ARAVIS_VERSION}")
+# The Relight panel (widgets/relightview).
+target_link_libraries(microdome_studio PUBLIC microdome_widgets_relightview)
 microdome_target_warnings(microdome_studio)
 # The Capture panel shows the last frame in widgets/liveview's LiveView when it is built (else in a
 # plain picture).

@@ -45,6 +45,7 @@
 #include "core/util/error.hpp"
 #include "core/util/log.hpp"
 #include "widgets/brdfview/brdf_view.hpp"
+#include "widgets/relightview/relight_view.hpp"
 #include "widgets/heightview/height_panel.hpp"
 #include "widgets/domeview/dome_view.hpp"
 #include "widgets/fitview/fit_inspector.hpp"
@@ -241,6 +242,17 @@ void MainWindow::createDocks() {
   tabifyDockWidget(dome, fit);  // not with the Image panel: an inspected pixel stays in view
   tabifyDockWidget(fit, heightDock);
   tabifyDockWidget(heightDock, brdfDock);
+  // Relight: the session's fit relit interactively, and RTI files made elsewhere (File > Open RTI...).
+  auto* relight = new widgets::RelightView(this);
+  QDockWidget* relightDock = makeDock(relight, "relightDock", Qt::RightDockWidgetArea);
+  relightDock->setWindowTitle(relight->windowTitle());
+  connect(relight, &QWidget::windowTitleChanged, relightDock, &QDockWidget::setWindowTitle);
+  tabifyDockWidget(brdfDock, relightDock);
+  connect(doc_, &StudioDocument::sessionChanged, relight, [this, relight] { relight->setSession(doc_->isOpen() ? doc_->dir() : QString()); });
+  connect(relight->openRtiAction(), &QAction::triggered, relightDock, [relightDock] {
+    relightDock->show();
+    relightDock->raise();
+  });
   dome->raise();
   (void)log;
 }
@@ -341,6 +353,7 @@ void MainWindow::createMenus() {
   fileMenu_->addSeparator();
   fileMenu_->addAction(openImageAction_);
   fileMenu_->addAction(openFocusStackAction_);
+  fileMenu_->addAction(findChild<widgets::RelightView*>()->openRtiAction());
   fileMenu_->addAction(exportAction_);
   fileMenu_->addSeparator();
   fileMenu_->addAction(quitAction_);

@@ -351,7 +351,6 @@ void RelightView::updateControls() {
 bool RelightView::hasSource() const { return source_ != Source::None; }
 
 void RelightView::setSession(const QString& dir) {
-  if (dir == sessionDir_ && source_ == Source::Fit) return;
   sessionDir_ = dir;
   if (dir.isEmpty()) {
     if (source_ == Source::Fit) {
