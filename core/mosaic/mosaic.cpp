@@ -299,14 +299,18 @@ void Mosaic::replan(const Plan& plan) {
 fs::path Mosaic::tileSessionPath(const std::string& id) const { return dir_ / "tiles" / id; }
 
 TileStatus Mosaic::tileStatus(const Tile& t, bool deep) const {
+  bool torn = false;
+  return tileStatusWith(t, journal(&torn), deep);
+}
+
+TileStatus Mosaic::tileStatusWith(const Tile& t, const std::vector<Json>& entries, bool deep) const {
   TileStatus st;
   st.tile = t;
   const fs::path sd = tileSessionPath(t.id);
   // The journal's last word on this tile.
   std::string lastEvent, lastReason;
   bool everCaptured = false;
-  bool torn = false;
-  for (const auto& e : journal(&torn)) {
+  for (const auto& e : entries) {
     if (!e.is_object() || e.value("tile", std::string()) != t.id) continue;
     lastEvent = e.value("event", std::string());
     if (lastEvent == "tile_captured") everCaptured = true;
@@ -352,7 +356,9 @@ TileStatus Mosaic::tileStatus(const Tile& t, bool deep) const {
 
 std::vector<TileStatus> Mosaic::status(bool deep) const {
   std::vector<TileStatus> out;
-  for (const auto& t : plan_.tiles) out.push_back(tileStatus(t, deep));
+  bool torn = false;
+  const std::vector<Json> entries = journal(&torn);  // read once for every tile
+  for (const auto& t : plan_.tiles) out.push_back(tileStatusWith(t, entries, deep));
   return out;
 }
 
@@ -429,8 +435,10 @@ Json Mosaic::validateCalibrations(const std::vector<std::string>& ids) const {
     for (const auto& id : ids) list.push_back(&tile(id));
   Json ref = calibration().is_object() && !calibration().empty() ? calibration() : Json();
   std::string refTile = ref.is_null() ? "" : "mosaic.json";
+  bool torn = false;
+  const std::vector<Json> entries = journal(&torn);
   for (const Tile* t : list) {
-    const TileStatus st = tileStatus(*t);
+    const TileStatus st = tileStatusWith(*t, entries, false);
     if (st.state == TileState::Invalid)
       throw InputError(tileSessionPath(t->id).string(), {}, "tile " + t->id + "'s session does not open: " + st.detail);
     if (st.state != TileState::Captured && st.state != TileState::Fitted) continue;

@@ -133,6 +133,7 @@ public:
 
 private:
   Mosaic(std::filesystem::path dir, Mode mode);
+  TileStatus tileStatusWith(const Tile& t, const std::vector<Json>& journal, bool deep) const;
   void save();
   void requireWritable(const std::string& what) const;
   std::filesystem::path dir_;
