@@ -190,6 +190,58 @@ void claimFolder(const fs::path& out) {
 
 }  // namespace
 
+namespace {
+// The session of a new capture on an open rig (the folder claimed by the caller).
+void makeSession(PreparedCapture& pc, const CaptureRequest& req) {
+  const Rig rig = scienceRig(pc.rig_file, pc.devices, pc.sim);
+  const CapturePlan plan = loadPlan(req.plan, rig, *pc.devices.dome);
+  checkExposures(plan, *pc.devices.camera, req.plan);
+  Json sample = pc.sim ? pc.sim->scene().sampleJson() : Json::object();
+  if (pc.sim) sample["simulated"] = true;
+  sample["name"] = req.name.empty() ? (pc.sim ? "simulated " + sample.value("preset", std::string("sample")) : std::string("sample")) : req.name;
+  if (!req.description.empty()) sample["description"] = req.description;
+  std::optional<calibration::CalibrationFile> cal;
+  if (!pc.rig_file.calibration.empty()) {
+    const fs::path cdir = pc.rig_file.calibrationDir();
+    try {
+      cal.emplace(calibration::CalibrationFile::open(cdir));
+      cal->checkRig(rig, "the rig file");
+    } catch (const InputError& e) {
+      throw InputError(pc.rig_file.file, "/calibration", std::string("the rig's calibration ") + cdir.string() + ": " + e.what());
+    }
+  }
+  fs::remove(req.out);  // Session::create makes it again (it was only claimed)
+  pc.session.emplace(Session::create(req.out, rig, plan, sample));
+  Json devices = Json::object();
+  devices["camera"] = sensorJson(pc.devices, pc.sim, rig);
+  devices["dome"] = {{"driver", pc.devices.dome->driver().toStdString()}, {"leds", pc.devices.dome->ledCount()}};
+  if (pc.devices.stage) devices["stage"] = {{"driver", pc.devices.stage->driver().toStdString()}};
+  devices["rig_file"] = pc.rig_file.toJson();
+  devices["rig_file_path"] = pc.rig_file.file;
+  pc.session->setDevices(devices);
+  // The rig's calibration (referenced from the rig file, checked before the session was made): the
+  // session's rig becomes the calibrated one, with the calibration's provenance in session.json.
+  if (cal) calibration::applyCalibrationToSession(*pc.session, *cal);
+}
+
+void removeUnstarted(const fs::path& out) {
+  std::error_code ec;
+  if (!fs::exists(out / "journal.jsonl", ec) || fs::file_size(out / "journal.jsonl", ec) == 0) fs::remove_all(out, ec);
+}
+
+// The rig file recorded in a capture's session.json.
+dev::RigFile recordedRig(const Session& s, const fs::path& dir) {
+  const Json& d = s.devices();
+  const std::string where = (dir / "session.json").string();
+  if (!d.is_object() || !d.contains("rig_file"))
+    throw InputError(where, "/devices/rig_file",
+                     unfinishedStart(dir) ? "this capture was stopped before it recorded its rig, so nothing was captured: "
+                                            "run the capture again with --out (the folder is taken)"
+                                          : "this session was not made by a capture (no rig recorded), so it cannot be resumed");
+  return dev::RigFile::parse(d["rig_file"], where + "#/devices/rig_file");
+}
+}  // namespace
+
 PreparedCapture prepareCapture(const CaptureRequest& req) {
   if (!(req.time_scale >= 0 && req.time_scale <= 1000)) throw InputError("capture", "time_scale", "must be in [0, 1000]");
   PreparedCapture pc;
@@ -198,42 +250,43 @@ PreparedCapture prepareCapture(const CaptureRequest& req) {
   claimFolder(req.out);
   try {
     pc.devices = openRig(pc.rig_file, req.time_scale, &pc.sim);
-    const Rig rig = scienceRig(pc.rig_file, pc.devices, pc.sim);
-    const CapturePlan plan = loadPlan(req.plan, rig, *pc.devices.dome);
-    checkExposures(plan, *pc.devices.camera, req.plan);
-    Json sample = pc.sim ? pc.sim->scene().sampleJson() : Json::object();
-    if (pc.sim) sample["simulated"] = true;
-    sample["name"] = req.name.empty() ? (pc.sim ? "simulated " + sample.value("preset", std::string("sample")) : std::string("sample")) : req.name;
-    if (!req.description.empty()) sample["description"] = req.description;
-    std::optional<calibration::CalibrationFile> cal;
-    if (!pc.rig_file.calibration.empty()) {
-      const fs::path cdir = pc.rig_file.calibrationDir();
-      try {
-        cal.emplace(calibration::CalibrationFile::open(cdir));
-        cal->checkRig(rig, "the rig file");
-      } catch (const InputError& e) {
-        throw InputError(pc.rig_file.file, "/calibration", std::string("the rig's calibration ") + cdir.string() + ": " + e.what());
-      }
-    }
-    fs::remove(req.out);  // Session::create makes it again (it was only claimed)
-    pc.session.emplace(Session::create(req.out, rig, plan, sample));
-    Json devices = Json::object();
-    devices["camera"] = sensorJson(pc.devices, pc.sim, rig);
-    devices["dome"] = {{"driver", pc.devices.dome->driver().toStdString()}, {"leds", pc.devices.dome->ledCount()}};
-    if (pc.devices.stage) devices["stage"] = {{"driver", pc.devices.stage->driver().toStdString()}};
-    devices["rig_file"] = pc.rig_file.toJson();
-    devices["rig_file_path"] = pc.rig_file.file;
-    pc.session->setDevices(devices);
-    // The rig's calibration (referenced from the rig file, checked before the session was made): the
-    // session's rig becomes the calibrated one, with the calibration's provenance in session.json.
-    if (cal) calibration::applyCalibrationToSession(*pc.session, *cal);
+    makeSession(pc, req);
   } catch (...) {
     closeRig(pc.devices);
-    std::error_code ec;
-    if (!fs::exists(req.out / "journal.jsonl", ec) || fs::file_size(req.out / "journal.jsonl", ec) == 0) fs::remove_all(req.out, ec);
+    removeUnstarted(req.out);
     throw;
   }
   return pc;
+}
+
+PreparedCapture openCaptureRig(const dev::RigFile& rig_file, double time_scale) {
+  if (!(time_scale >= 0 && time_scale <= 1000)) throw InputError("capture", "time_scale", "must be in [0, 1000]");
+  PreparedCapture pc;
+  pc.rig_file = rig_file;
+  pc.devices = openRig(pc.rig_file, time_scale, &pc.sim);
+  return pc;
+}
+
+void createCaptureSession(PreparedCapture& pc, const CaptureRequest& req) {
+  if (req.plan != "standard" && !fs::exists(req.plan)) throw InputError(req.plan, {}, "no such plan file");
+  pc.session.reset();
+  pc.resumed = false;
+  claimFolder(req.out);
+  try {
+    makeSession(pc, req);
+  } catch (...) {
+    pc.session.reset();
+    removeUnstarted(req.out);
+    throw;
+  }
+}
+
+void openCaptureSession(PreparedCapture& pc, const fs::path& dir) {
+  pc.session.reset();
+  Session s = Session::open(dir);
+  (void)recordedRig(s, dir);  // a session made by a capture
+  pc.session.emplace(std::move(s));
+  pc.resumed = true;
 }
 
 PreparedCapture prepareResume(const fs::path& dir, double time_scale) {
@@ -241,14 +294,7 @@ PreparedCapture prepareResume(const fs::path& dir, double time_scale) {
   PreparedCapture pc;
   pc.resumed = true;
   pc.session.emplace(Session::open(dir));
-  const Json& d = pc.session->devices();
-  const std::string where = (dir / "session.json").string();
-  if (!d.is_object() || !d.contains("rig_file"))
-    throw InputError(where, "/devices/rig_file",
-                     unfinishedStart(dir) ? "this capture was stopped before it recorded its rig, so nothing was captured: "
-                                            "run the capture again with --out (the folder is taken)"
-                                          : "this session was not made by a capture (no rig recorded), so it cannot be resumed");
-  pc.rig_file = dev::RigFile::parse(d["rig_file"], where + "#/devices/rig_file");
+  pc.rig_file = recordedRig(*pc.session, dir);
   if (!captureIncomplete(*pc.session)) log::info("capture", "every condition already has its HDR image");
   pc.devices = openRig(pc.rig_file, time_scale, &pc.sim);
   return pc;

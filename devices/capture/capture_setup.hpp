@@ -43,6 +43,14 @@ PreparedCapture prepareCapture(const CaptureRequest& request);
 // Opens an interrupted capture's session and its rig (from session.json) again.
 PreparedCapture prepareResume(const std::filesystem::path& session_dir, double time_scale = 1.0);
 
+// The same in two steps, for captures of several sessions on one rig (a mosaic's tiles): the rig
+// opened once (rig.session empty; the checks of prepareCapture's rig), then a session made on it
+// (request.rig_file is ignored: the open rig's file is recorded) or an interrupted one opened again.
+// createCaptureSession removes what it made on refusal and leaves the rig open.
+PreparedCapture openCaptureRig(const dev::RigFile& rig_file, double time_scale = 1.0);
+void createCaptureSession(PreparedCapture& rig, const CaptureRequest& request);
+void openCaptureSession(PreparedCapture& rig, const std::filesystem::path& session_dir);
+
 // True when the session's plan has conditions without a journalled HDR image.
 bool captureIncomplete(const Session& s);
 

@@ -1,6 +1,7 @@
 #include "devices/sim/sim_world.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 
 #include "core/util/error.hpp"
@@ -59,11 +60,11 @@ cv::Point2d windowOrigin(const PhysicsSceneOptions& o, double x_um, double y_um)
 }
 
 SimWorld::SceneKey SimWorld::currentKey() const {
-  return {scene_opt_.preset, scene_opt_.seed, md::dev::windowOrigin(scene_opt_, x_um_, y_um_)};
+  return {scene_opt_.preset, scene_opt_.seed, scene_opt_.object_px, md::dev::windowOrigin(scene_opt_, x_um_, y_um_)};
 }
 
 double SimWorld::objectFocusHeight(const PhysicsSceneOptions& o) {
-  const auto key = std::make_pair(o.preset, o.seed);
+  const std::string key = o.preset + "/" + std::to_string(o.seed) + "/" + std::to_string(o.object_px);
   auto it = object_focus_height_.find(key);
   if (it == object_focus_height_.end()) it = object_focus_height_.emplace(key, PhysicsScene::objectFocusHeight(o)).first;
   return it->second;
@@ -88,6 +89,7 @@ void SimWorld::selectScene(const SceneKey& key) {
   if (!found) {
     o.preset = key.preset;
     o.seed = key.seed;
+    o.object_px = key.object_px;
     o.origin_px = key.origin;
     if (o.object_px > 0) o.focus_height_um = objectFocusHeight(o);
     auto built = std::make_unique<PhysicsScene>(o);  // outside m_: frames go on meanwhile
@@ -126,7 +128,9 @@ const PhysicsScene& SimWorld::scene() {
   {
     std::lock_guard lock(m_);
     if (!scene_) throw md::Error("simulated camera", "scene", scene_error_);
-    if (scene_opt_.object_px <= 0 || scene_->options().origin_px == currentKey().origin) return *scene_;
+    const SceneKey now = currentKey();
+    if (scene_->options().object_px == now.object_px && (now.object_px <= 0 || scene_->options().origin_px == now.origin))
+      return *scene_;
   }
   // The stage has moved to another window of the object.
   const std::lock_guard build(build_m_);
@@ -160,6 +164,15 @@ void SimWorld::placeSample(const std::string& preset, unsigned long long seed) {
   key.preset = preset;
   key.seed = seed;
   selectScene(key);
+}
+
+void SimWorld::placeObject(int object_px, double center_x_mm, double center_y_mm) {
+  if (object_px < 0 || !std::isfinite(center_x_mm) || !std::isfinite(center_y_mm))
+    throw md::InputError("simulated rig", "object_px", "an object needs a size >= 0 px and a finite centre");
+  std::lock_guard lock(m_);
+  scene_opt_.object_px = object_px;
+  scene_opt_.object_center_x_mm = center_x_mm;
+  scene_opt_.object_center_y_mm = center_y_mm;
 }
 
 void SimWorld::setXY(double x_um, double y_um) {

@@ -64,6 +64,11 @@ public:
   std::pair<double, double> xy_um() const;
   // The object's window at the stage's XY now (object px; (0,0) when the object is the field).
   cv::Point2d windowOrigin() const;
+  // Places an object of object_px x object_px px with its centre at (center_x_mm, center_y_mm) of the
+  // stage's XY (what the scene's object_px and object_center_*_mm say when the world is made): a
+  // mosaic capture puts the object on its planned region this way. Thread-safe; the next frame
+  // renders the window of the placed object.
+  void placeObject(int object_px, double center_x_mm, double center_y_mm);
   // Windows built so far (one scene each), for tests.
   int windowsBuilt() const;
 
@@ -88,8 +93,11 @@ private:
   struct SceneKey {
     std::string preset;
     unsigned long long seed = 0;
+    int object_px = 0;
     cv::Point2d origin;
-    bool operator==(const SceneKey& o) const { return preset == o.preset && seed == o.seed && origin == o.origin; }
+    bool operator==(const SceneKey& o) const {
+      return preset == o.preset && seed == o.seed && object_px == o.object_px && origin == o.origin;
+    }
   };
   SceneKey currentKey() const;  // with m_ held
   // Makes the scene of `key` current (built if needed; m_ not held, build_m_ held).
@@ -104,7 +112,7 @@ private:
   std::vector<float> levels_;
   double z_from_ = 0, z_to_ = 0, z_t0_ = 0, z_t1_ = 0;
   double x_um_ = 0, y_um_ = 0;
-  std::map<std::pair<std::string, unsigned long long>, double> object_focus_height_;
+  std::map<std::string, double> object_focus_height_;
   QElapsedTimer clock_;
   double time_scale_ = 1.0;
   std::optional<double> scene_time_;
