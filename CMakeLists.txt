@@ -90,6 +90,26 @@ if(MICRODOME_BUILD_TESTS)
 endif()
 find_package(benchmark REQUIRED)
 
+# ---- distributed processing: `mpirun -n N microdome mosaic fit M` (docs/mosaic-fit.md) ----
+# On by default when Open MPI's C++ bindings are found (Debian's libopenmpi-dev); the build works
+# either way. Only app/cli links MPI (app/cli/mpi/); core knows the svbrdf::Reducer interface.
+find_package(MPI QUIET COMPONENTS CXX)
+set(_microdome_mpi_default OFF)
+if(MPI_CXX_FOUND)
+  include(CheckCXXSymbolExists)
+  set(CMAKE_REQUIRED_LIBRARIES MPI::MPI_CXX)
+  check_cxx_symbol_exists(OMPI_MAJOR_VERSION mpi.h MICRODOME_HAVE_OPEN_MPI)  # Open MPI's mpi.h defines it
+  unset(CMAKE_REQUIRED_LIBRARIES)
+  if(MICRODOME_HAVE_OPEN_MPI)
+    set(_microdome_mpi_default ON)
+  endif()
+endif()
+option(MICRODOME_MPI "Build the distributed mosaic fit with Open MPI" ${_microdome_mpi_default})
+if(MICRODOME_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+endif()
+message(STATUS "MicroDome: MICRODOME_MPI=${MICRODOME_MPI} (Open MPI found: ${_microdome_mpi_default})")
+
 set(CMAKE_AUTOMOC OFF)
 
 # Warnings for our own targets. Third-party headers come in as SYSTEM includes through imported targets.

@@ -119,7 +119,8 @@ struct Problem {
   const cv::Mat* prior_normals = nullptr;  // the initial normals (CV_32FC3), the normal prior's centre
   const cv::Mat* sh_normals = nullptr;     // with two measured maps: the SH map, the centre where it fits clearly better
   const cv::Mat* prior_deg = nullptr;      // FitOptions::normal_prior_spread: each pixel's prior width (CV_32F, degrees)
-  std::vector<float> saturation;           // per light, DN/s (0 = none)
+  std::vector<float> saturation;           // per light, DN/s (0 = none); with parts, per part and light
+  int part_rows = 0;                       // FitInput::part_rows (0: one field)
   std::vector<int> led;                    // per light: its rig LED
   const LedVisibility* vis = nullptr;      // FitOptions::cast_shadows: the relief's visibility (else none)
   const LedVisibility* clear = nullptr;    // ... and where the LED clears its horizon by shadow_ratio_horizon_deg
@@ -165,7 +166,10 @@ struct PassStats {
   }
 };
 
-Eigen::Vector3d pixelPos(const Rig& rig, const cv::Point& p) { return rig.pixelPosition_mm(p.x, p.y, 0.0); }
+// With parts (FitInput::part_rows) a pixel's geometry is that of its row within its part.
+Eigen::Vector3d pixelPos(const Problem& pb, const cv::Point& p) {
+  return pb.rig->pixelPosition_mm(p.x, pb.part_rows > 0 ? p.y % pb.part_rows : p.y, 0.0);
+}
 
 // Observations (channel planes obs[c * L + l]) -> Y, valid, fit (= valid x training, less the
 // LEDs the relief hides from pixel px when the fit has a visibility map).
@@ -173,6 +177,7 @@ void prepareObs(const Problem& pb, const cv::Point& px, const float* obs, Thread
   const int L = static_cast<int>(pb.role.size());
   const float satAll = float(pb.opt->saturation_dn_per_s);
   const bool perLight = satAll <= 0 && !pb.saturation.empty();
+  const size_t satPart = perLight && pb.saturation.size() > size_t(L) ? size_t(px.y / pb.part_rows) * size_t(L) : 0;
   for (int c = 0; c < 3; ++c) {
     ts.Y[c].resize(L);
     ts.valid[c].resize(L);
@@ -180,7 +185,7 @@ void prepareObs(const Problem& pb, const cv::Point& px, const float* obs, Thread
     const float* o = obs + size_t(c) * L;
     for (int l = 0; l < L; ++l) {
       const float v = o[l];
-      const float sat = perLight ? pb.saturation[size_t(l)] : satAll;
+      const float sat = perLight ? pb.saturation[satPart + size_t(l)] : satAll;
       float m = 1;
       if (!std::isfinite(v)) {
         m = 0;
@@ -545,7 +550,7 @@ Eigen::Vector3f readNormal(const float* nIn, const Eigen::Vector3f& view) {
 void updatePixel(const LutSet& luts, const Problem& pb, const cv::Point& px, const float* obs, float* wOut,
                  float* nOut, const PixelUpdate& mode, ThreadScratch& ts, PassStats& st) {
   const int K = luts.K;
-  detail::computeGeometry(pb.lights, pixelPos(*pb.rig, px), ts.geom);
+  detail::computeGeometry(pb.lights, pixelPos(pb, px), ts.geom);
   Eigen::Vector3f n = readNormal(nOut, pb.view);
   const Eigen::Vector3f nStart = n;
   double w[kMaxK];
@@ -632,7 +637,7 @@ void updatePixel(const LutSet& luts, const Problem& pb, const cv::Point& px, con
 void cvPixel(const LutSet& luts, const Problem& pb, const cv::Point& px, const float* obs, const float* wIn,
              const float* nIn, ThreadScratch& ts, double& sse, double& sae, long long& cnt) {
   const int K = luts.K;
-  detail::computeGeometry(pb.lights, pixelPos(*pb.rig, px), ts.geom);
+  detail::computeGeometry(pb.lights, pixelPos(pb, px), ts.geom);
   const Eigen::Vector3f n = readNormal(nIn, pb.view);
   prepareObs(pb, px, obs, ts, nullptr);
   detail::shadeBases(luts, ts.geom, n, pb.view, ts.sh);
@@ -696,7 +701,7 @@ void accumulatePixel(const std::vector<Basis>& bases, const Problem& pb, const c
                      const float* wIn, const float* nIn, ThreadScratch& ts, BasisGram& gram) {
   const int K = static_cast<int>(bases.size());
   const int L = static_cast<int>(pb.role.size());
-  detail::computeGeometry(pb.lights, pixelPos(*pb.rig, px), ts.geom);
+  detail::computeGeometry(pb.lights, pixelPos(pb, px), ts.geom);
   Eigen::Vector3f nf(nIn[0], nIn[1], nIn[2]);
   if (!(nf.norm() > 0.5f) || !nf.allFinite()) nf = pb.view;
   nf.normalize();
@@ -1276,6 +1281,14 @@ private:
   // Every m-th pixel of the sample, at most about `maxPixels` (the sample is in tile order, so a
   // stride keeps it spread over the image), all of them CV pixels; the sample itself when small.
   Sample strideSample(size_t maxPixels) const;
+  // Parts (FitInput::part_rows): the part of an image row, and whether this process owns it.
+  int partOf(int row) const { return in_.part_rows > 0 ? row / in_.part_rows : 0; }
+  bool owns(int row) const { return in_.parts_owned.empty() || in_.parts_owned[size_t(partOf(row))] != 0; }
+  // Distributed (sharing_): the values of map m (CV_32FC(n)) at the sample pixels, on every process
+  // as the process that owns each pixel's part has them (an exact sum: the others add zeros).
+  void shareAtSample(cv::Mat& m) const;
+  // ... and of the visibility bits at the sample pixels.
+  void shareAtSample(LedVisibility& v) const;
   void progress(double f, const std::string& t) const {
     if (progress_) progress_(std::clamp(f, 0.0, 1.0), t);
   }
@@ -1290,6 +1303,8 @@ private:
   int threads_ = 1;
   Problem pb_;
   cv::Size size_;
+  cv::Size field_;        // one part's size (the image's without parts)
+  bool sharing_ = false;  // distributed: FitInput::reducer with parts owned by other processes
   Sample sample_;
   cv::Mat init_normals_;  // CV_32FC3
   // FitOptions::cast_shadows: the LEDs' visibility over the relief of the current normals.
@@ -1342,25 +1357,79 @@ private:
   double pixelLights_ = 0;
 };
 
+void Fitter::shareAtSample(cv::Mat& m) const {
+  if (!sharing_) return;
+  const size_t P = sample_.blk.px.size(), n = size_t(m.channels());
+  std::vector<double> v(P * n, 0.0);
+  for (size_t i = 0; i < P; ++i)
+    if (owns(sample_.blk.px[i].y)) std::copy_n(m.ptr<float>(sample_.blk.px[i].y, sample_.blk.px[i].x), n, v.begin() + std::ptrdiff_t(i * n));
+  in_.reducer->sum(v.data(), v.size());
+  for (size_t i = 0; i < P; ++i)
+    if (!owns(sample_.blk.px[i].y)) {
+      float* f = m.ptr<float>(sample_.blk.px[i].y, sample_.blk.px[i].x);
+      for (size_t c = 0; c < n; ++c) f[c] = float(v[i * n + c]);
+    }
+}
+
+void Fitter::shareAtSample(LedVisibility& vis) const {
+  if (!sharing_) return;
+  const size_t P = sample_.blk.px.size(), words = size_t(vis.words);
+  auto at = [&](size_t i) { return (size_t(sample_.blk.px[i].y) * size_t(vis.size.width) + size_t(sample_.blk.px[i].x)) * words; };
+  std::vector<double> v(P * words * 2, 0.0);  // 32 bits per value: exact in a double
+  for (size_t i = 0; i < P; ++i)
+    if (owns(sample_.blk.px[i].y))
+      for (size_t w = 0; w < words; ++w) {
+        v[(i * words + w) * 2] = double(vis.bits[at(i) + w] & 0xffffffffu);
+        v[(i * words + w) * 2 + 1] = double(vis.bits[at(i) + w] >> 32);
+      }
+  in_.reducer->sum(v.data(), v.size());
+  for (size_t i = 0; i < P; ++i)
+    if (!owns(sample_.blk.px[i].y))
+      for (size_t w = 0; w < words; ++w)
+        vis.bits[at(i) + w] = uint64_t(v[(i * words + w) * 2]) | (uint64_t(v[(i * words + w) * 2 + 1]) << 32);
+}
+
 void Fitter::updateVisibility(const cv::Mat& normals) {
   if (!opt_.cast_shadows) return;
   const auto t = Clock::now();
   height::IntegrateOptions io;
   io.pitch_um = in_.rig->camera.pixel_pitch_um;
-  const cv::Mat relief = height::integrateNormals(normals, io);
   const bool horizon = opt_.shadow_ratio_horizon_deg > 0 && opt_.shadow_ratio > 0;
   // The old maps go first: four maps at once were the fit's peak memory (48 bytes per pixel each).
   pb_.vis = nullptr;
   pb_.clear = nullptr;
   vis_ = LedVisibility{};
   clear_ = LedVisibility{};
-  LedVisibilityMaps maps = ledVisibilityMaps(*in_.rig, relief, opt_.cast_shadow_tol_um, horizon ? opt_.shadow_ratio_horizon_deg : 0.0);
-  vis_ = std::move(maps.lit);
-  pb_.vis = &vis_;
-  if (horizon) {
-    clear_ = std::move(maps.clear);
-    pb_.clear = &clear_;
+  if (in_.part_rows <= 0) {
+    const cv::Mat relief = height::integrateNormals(normals, io);
+    LedVisibilityMaps maps = ledVisibilityMaps(*in_.rig, relief, opt_.cast_shadow_tol_um, horizon ? opt_.shadow_ratio_horizon_deg : 0.0);
+    vis_ = std::move(maps.lit);
+    if (horizon) clear_ = std::move(maps.clear);
+  } else {
+    // Parts: each owned part's own relief, its maps stacked (the others' bits from their owners at
+    // the sample pixels, zero elsewhere).
+    for (LedVisibility* v : {&vis_, &clear_}) {
+      v->size = size_;
+      v->leds = static_cast<int>(in_.rig->lights.size());
+      v->words = (v->leds + 63) / 64;
+      v->bits.assign(size_t(size_.area()) * size_t(v->words), 0);
+    }
+    for (int y0 = 0; y0 < size_.height; y0 += field_.height) {
+      if (!owns(y0)) continue;
+      const cv::Mat relief = height::integrateNormals(normals.rowRange(y0, y0 + field_.height), io);
+      const LedVisibilityMaps maps =
+          ledVisibilityMaps(*in_.rig, relief, opt_.cast_shadow_tol_um, horizon ? opt_.shadow_ratio_horizon_deg : 0.0);
+      const size_t at = size_t(y0) * size_t(size_.width) * size_t(vis_.words);
+      std::copy(maps.lit.bits.begin(), maps.lit.bits.end(), vis_.bits.begin() + std::ptrdiff_t(at));
+      if (horizon) std::copy(maps.clear.bits.begin(), maps.clear.bits.end(), clear_.bits.begin() + std::ptrdiff_t(at));
+      vis_.swept = std::max(vis_.swept, maps.lit.swept);
+    }
+    shareAtSample(vis_);
+    if (horizon) shareAtSample(clear_);
+    else clear_ = LedVisibility{};
   }
+  pb_.vis = &vis_;
+  if (horizon) pb_.clear = &clear_;
   log::info(kLog, "cast shadows: visibility of " + std::to_string(vis_.leds) + " LEDs over the relief of the current normals (" +
                       std::to_string(vis_.swept) + " swept, the others above every slope; " + std::to_string(secondsSince(t)) + " s)");
 }
@@ -1372,6 +1441,7 @@ void Fitter::setupLights() {
   if (L < 3) throw InputError("fit", "lights", "need at least 3 point-light images, found " + std::to_string(L));
   pb_.rig = &rig;
   pb_.opt = &opt_;
+  pb_.part_rows = in_.part_rows;
   pb_.folds = opt_.cv_folds;
   pb_.lights.directional = rig.light_model == LightModel::Directional;
   pb_.lights.ref2 = rig.reference_distance_mm * rig.reference_distance_mm;
@@ -1387,7 +1457,7 @@ void Fitter::setupLights() {
     pb_.lights.intensity.push_back(li.intensity_rgb.cast<float>());
     if (opt_.stray_light || opt_.stray_light_auto)
       pb_.lights.stray.push_back(
-          strayIrradiance(rig, led, src.size(), opt_.stray_zenith, opt_.stray_grazing).cast<float>());
+          strayIrradiance(rig, led, field_, opt_.stray_zenith, opt_.stray_grazing).cast<float>());
   }
   pb_.lights.prepare();
   for (int c = 0; c < 3; ++c) straySa_[c] = pb_.lights.Sa[c];  // for setStrayLight
@@ -1430,8 +1500,9 @@ void Fitter::setupLights() {
     }
   }
   if (!in_.saturation_per_light.empty()) {
-    if (int(in_.saturation_per_light.size()) != L)
-      throw InputError("fit", "saturation_per_light", "needs one level per light");
+    const int parts = size_.height / field_.height;
+    if (int(in_.saturation_per_light.size()) != L && (parts == 1 || int(in_.saturation_per_light.size()) != L * parts))
+      throw InputError("fit", "saturation_per_light", "needs one level per light (or per part and light)");
     for (double v : in_.saturation_per_light) pb_.saturation.push_back(float(std::max(0.0, v)));
   }
   if (f < std::max(6, opt_.cv_folds))
@@ -1440,7 +1511,7 @@ void Fitter::setupLights() {
 }
 
 void Fitter::checkLightSpread() {
-  const Eigen::Vector3d centre = in_.rig->pixelPosition_mm((size_.width - 1) / 2.0, (size_.height - 1) / 2.0, 0);
+  const Eigen::Vector3d centre = in_.rig->pixelPosition_mm((field_.width - 1) / 2.0, (field_.height - 1) / 2.0, 0);
   PixelGeometry g;
   detail::computeGeometry(pb_.lights, centre, g);
   Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
@@ -1489,7 +1560,10 @@ std::vector<cv::Rect> Fitter::tiles() const {
   std::vector<cv::Rect> out;
   const long long want = (static_cast<long long>(opt_.tile_px) * opt_.tile_px + size_.width - 1) / size_.width;
   const int rows = static_cast<int>(std::max<long long>(16, (want + 15) / 16 * 16));
-  for (int y = 0; y < size_.height; y += rows) out.emplace_back(0, y, size_.width, std::min(rows, size_.height - y));
+  // with parts: the bands of each part in turn (a band never spans two parts)
+  for (int y0 = 0; y0 < size_.height; y0 += field_.height)
+    for (int y = y0; y < y0 + field_.height; y += rows)
+      out.emplace_back(0, y, size_.width, std::min(rows, y0 + field_.height - y));
   return out;
 }
 
@@ -1532,6 +1606,17 @@ void Fitter::pass0() {
   for (size_t ti = 0; ti < tl.size(); ++ti) {
     checkCancel();
     const cv::Rect roi = tl[ti];
+    if (!owns(roi.y)) {
+      // another process's part: its sample pixels' observations are shared after the loop
+      for (int r = roi.y; r < roi.y + roi.height; ++r)
+        for (int c = roi.x; c < roi.x + roi.width; ++c)
+          if (const uchar s = pick.at<uchar>(r, c)) {
+            sample_.blk.px.emplace_back(c, r);
+            sample_.blk.obs.resize(sample_.blk.obs.size() + size_t(L) * 3, 0.0f);
+            sample_.cv.push_back(s == 2);
+          }
+      continue;
+    }
     loadBlockRoi(*in_.source, roi, threads_, blk, cancel_);
     std::vector<ThreadScratch> ts(threads_);
     std::vector<long long> nonfinite(threads_, 0);
@@ -1539,7 +1624,7 @@ void Fitter::pass0() {
       for (int i = b; i < e; ++i) {
         const cv::Point px = blk.px[i];
         const float* obs = blk.pixelObs(i);
-        detail::computeGeometry(pb_.lights, pixelPos(*in_.rig, px), ts[t].geom);
+        detail::computeGeometry(pb_.lights, pixelPos(pb_, px), ts[t].geom);
         for (int o = 0; o < L * 3; ++o)
           if (!std::isfinite(obs[o])) {
             const int lo = o % L;
@@ -1573,6 +1658,23 @@ void Fitter::pass0() {
     pixelLights_ += double(blk.px.size()) * L;
     progress(0.1 * double(ti + 1) / tl.size(), "reading and initialising: tile " + std::to_string(ti + 1) + " of " +
                                                   std::to_string(tl.size()));
+  }
+  if (sharing_) {
+    // Distributed: the other processes' sample pixels (observations, appearance features, start
+    // normals) and the count of non-finite observations, from the processes that read them.
+    const size_t L3 = size_t(L) * 3;
+    std::vector<double> v(sample_.blk.obs.size() + 1, 0.0);
+    for (size_t i = 0; i < sample_.blk.px.size(); ++i)
+      if (owns(sample_.blk.px[i].y))
+        std::copy(sample_.blk.pixelObs(i), sample_.blk.pixelObs(i) + L3, v.begin() + std::ptrdiff_t(i * L3));
+    v.back() = double(report_.excluded_nonfinite);
+    in_.reducer->sum(v.data(), v.size());
+    for (size_t i = 0; i < sample_.blk.px.size(); ++i)
+      if (!owns(sample_.blk.px[i].y))
+        for (size_t j = 0; j < L3; ++j) sample_.blk.obs[i * L3 + j] = float(v[i * L3 + j]);
+    report_.excluded_nonfinite = std::llround(v.back());
+    shareAtSample(features_);
+    shareAtSample(init_normals_);
   }
   // Whole images without one finite value are an error naming the condition.
   if (report_.excluded_nonfinite > 0) {
@@ -2045,6 +2147,20 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
                                                         " was discarded (its CV error rose): nothing to resume");
   size_ = in_.source->size();
   if (size_.width <= 0 || size_.height <= 0) throw InputError("fit", {}, "empty images");
+  field_ = size_;
+  if (in_.part_rows > 0) {
+    if (size_.height % in_.part_rows != 0)
+      throw InputError("fit", "part_rows", "the stacked image's " + std::to_string(size_.height) +
+                                               " rows are not a whole number of parts of " + std::to_string(in_.part_rows));
+    if (in_.resume_state) throw InputError("fit", "resume", "a fit over several parts does not resume");
+    field_.height = in_.part_rows;
+  }
+  if (!in_.parts_owned.empty()) {
+    if (int(in_.parts_owned.size()) != size_.height / field_.height)
+      throw InputError("fit", "parts_owned", "needs one entry per part (" + std::to_string(size_.height / field_.height) + ")");
+    sharing_ = std::find(in_.parts_owned.begin(), in_.parts_owned.end(), 0) != in_.parts_owned.end();
+    if (sharing_ && !in_.reducer) throw InputError("fit", "parts_owned", "parts left to other processes need a reducer");
+  }
   setupLights();
   checkLightSpread();
   strayAuto_ = opt_.stray_light_auto && !opt_.stray_light;
@@ -2245,9 +2361,16 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
     const auto ti0 = Clock::now();
     luts = LutSet(st.bases);
     PassStats total;
+    std::vector<PassStats> shared;  // distributed: every band's chunk sums, in order (else added at once)
     for (size_t tIdx = 0; tIdx < tl.size(); ++tIdx) {
       checkCancel();
       const cv::Rect roi = tl[tIdx];
+      if (!owns(roi.y)) {
+        // another process's band: its chunk sums (as many as here) come from that process
+        const int np = roi.area();
+        shared.resize(shared.size() + size_t((np + defaultChunk(np, threads_) - 1) / defaultChunk(np, threads_)));
+        continue;
+      }
       loadBlockRoi(*in_.source, roi, threads_, blk, cancel_);
       std::vector<ThreadScratch> ts(threads_);
       // the pass's error sums per chunk (not per thread), added in chunk order: the same whatever
@@ -2267,11 +2390,38 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
             }
           },
           chunk);
-      for (const auto& p : pst) total.add(p);
+      if (sharing_) shared.insert(shared.end(), pst.begin(), pst.end());
+      else
+        for (const auto& p : pst) total.add(p);
       pixelLights_ += double(blk.px.size()) * L;
       const double f = 0.3 + 0.7 * ((it - 1) + double(tIdx + 1) / tl.size()) / opt_.max_iterations;
       progress(f, "iteration " + std::to_string(it) + ": tile " + std::to_string(tIdx + 1) + " of " +
                       std::to_string(tl.size()));
+    }
+    if (sharing_) {
+      // Distributed: the chunk sums of every band and the sample pixels' weights and normals, from
+      // the processes that own them; the sums are added in band order, as one process adds them.
+      constexpr size_t F = 11;
+      std::vector<double> v(shared.size() * F, 0.0);
+      for (size_t j = 0; j < shared.size(); ++j) {
+        const PassStats& p = shared[j];
+        const double f[F] = {p.train_sse, double(p.train_n), p.held_sse, double(p.held_n), p.normal_change_deg,
+                             double(p.normal_n), double(p.nonfinite), double(p.shadow), double(p.saturated),
+                             double(p.cast_shadow), double(p.centre_sh)};
+        std::copy_n(f, F, v.begin() + std::ptrdiff_t(j * F));
+      }
+      in_.reducer->sum(v.data(), v.size());
+      for (size_t j = 0; j < shared.size(); ++j) {
+        const double* f = v.data() + j * F;
+        PassStats p;
+        p.train_sse = f[0], p.train_n = std::llround(f[1]), p.held_sse = f[2], p.held_n = std::llround(f[3]);
+        p.normal_change_deg = f[4], p.normal_n = std::llround(f[5]), p.nonfinite = std::llround(f[6]);
+        p.shadow = std::llround(f[7]), p.saturated = std::llround(f[8]), p.cast_shadow = std::llround(f[9]);
+        p.centre_sh = std::llround(f[10]);
+        total.add(p);
+      }
+      shareAtSample(st.W);
+      shareAtSample(st.N);
     }
     // Sample pixels take their updated weights and normals from the full maps.
     for (size_t i = 0; i < P; ++i) {

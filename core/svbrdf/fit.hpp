@@ -250,6 +250,26 @@ struct FitReport {
   Json toJson() const;
 };
 
+// Sums across the processes of a distributed fit (the MPI ranks of `mosaic fit`, app/cli/mpi/): sum()
+// replaces each of the n values by its sum over every process, the same result on every process.
+// The fit only sums arrays that one process fills and the others leave at zero, so the sums are
+// exact and do not depend on the order of the reduction (docs/mosaic-fit.md).
+class Reducer {
+public:
+  virtual ~Reducer() = default;
+  virtual int rank() const = 0;
+  virtual int size() const = 0;
+  virtual void sum(double* values, size_t n) const = 0;
+};
+
+// One process: the identity.
+class LocalReducer : public Reducer {
+public:
+  int rank() const override { return 0; }
+  int size() const override { return 1; }
+  void sum(double*, size_t) const override {}
+};
+
 // Everything the fit needs besides the options.
 struct FitInput {
   const ObservationSource* source = nullptr;
@@ -280,8 +300,27 @@ struct FitInput {
   // optional, per source light (DN/s, 0 = none): observations at or above are saturated and
   // excluded (FitOptions::saturation_dn_per_s, when set, overrides). fitSession derives it from
   // each HDR image's shortest exposure and the camera (sessionSaturationLevels).
+  // With parts (part_rows > 0), optionally one level per light for each part in turn (parts x lights).
   std::vector<double> saturation_per_light;
+  // Several fields fitted as one, with one set of bases (the tiles of a mosaic,
+  // core/mosaic/mosaic_fit.hpp): `source` stacks them (makeStackedSource), each part_rows rows high,
+  // and the maps above are stacked alike. A pixel's geometry is that of its row within its part, the
+  // cast shadows' relief is integrated per part, and the sample, the basis update, the CV error and
+  // the K choice run over every part's pixels. 0: one field. Does not resume.
+  int part_rows = 0;
+  // Distributed over processes (docs/mosaic-fit.md): `reducer` sums across them, and each process
+  // reads and updates only the parts it owns (parts_owned[part] != 0; the maps of the others are
+  // left as they start). Every process must be given the same input otherwise (the stacked start
+  // normals included). The result's bases are the same on every process, its maps hold the owned
+  // parts. Null: one process, every part.
+  const Reducer* reducer = nullptr;
+  std::vector<char> parts_owned;
 };
+
+// Fields of one size and the same lights (the same conditions, in the same order) stacked one
+// below the other: the source of a fit over several parts (FitInput::part_rows = their height).
+// The parts must outlive it. Throws InputError naming the first part that differs.
+std::unique_ptr<ObservationSource> makeStackedSource(std::vector<const ObservationSource*> parts);
 
 // Per light of `src` (a session source): the HDR value above which an observation is saturated:
 // 0.97 x (0.98 x full scale - black level) / shortest exposure. The HDR merge (core/hdr) drops
@@ -316,6 +355,11 @@ FitOptions recordedFitOptions(const Session& s);
 // results/normals.exr at each kept iteration's end (atomic), and a "fit" history entry at the end.
 FitResult fitSession(Session& s, const FitOptions& opt, const ProgressFn& progress = {},
                      const CancelToken* cancel = nullptr);
+// A fit's state in s's results: results/svbrdf/{bases.json, weights_<k>.exr, normals.exr,
+// heldout.json, fit.json} and results/normals.exr, fit.json last (its `status`, the options, the
+// lights used; `amend` adds to the record before those). What fitSession writes at iteration ends.
+void writeFitState(Session& s, const Svbrdf& v, const FitReport& rep, const FitOptions& opt, int lights,
+                   const std::string& status, const std::function<void(Json&)>& amend = {});
 
 // Angle between two unit-normal maps (degrees): mean, median, 95th percentile over `mask` (or all).
 struct NormalError { double mean_deg = 0, median_deg = 0, p95_deg = 0; };

@@ -303,6 +303,71 @@ std::unique_ptr<ObservationSource> makeSyntheticSource(const Rig& rig, std::vect
                                            seed, fast, std::move(stray));
 }
 
+namespace {
+
+// Parts of one size and the same lights stacked one below the other (makeStackedSource).
+class StackedSource : public ObservationSource {
+public:
+  explicit StackedSource(std::vector<const ObservationSource*> parts) : parts_(std::move(parts)) {
+    if (parts_.empty() || !parts_[0]) throw InputError("stacked source", "parts", "needs at least one part");
+    const ObservationSource& a = *parts_[0];
+    for (size_t p = 1; p < parts_.size(); ++p) {
+      const std::string where = "part " + std::to_string(p);
+      if (!parts_[p]) throw InputError("stacked source", where, "is missing");
+      const ObservationSource& b = *parts_[p];
+      if (b.size() != a.size())
+        throw InputError("stacked source", where, "is " + std::to_string(b.size().width) + "x" + std::to_string(b.size().height) +
+                                                      " px, part 0 " + std::to_string(a.size().width) + "x" +
+                                                      std::to_string(a.size().height));
+      if (b.lightCount() != a.lightCount())
+        throw InputError("stacked source", where, "has " + std::to_string(b.lightCount()) + " point-light images, part 0 " +
+                                                      std::to_string(a.lightCount()));
+      for (int l = 0; l < a.lightCount(); ++l)
+        if (b.condition(l) != a.condition(l) || b.led(l) != a.led(l))
+          throw InputError("stacked source", where, "light " + std::to_string(l) + " is " + b.condition(l) + ", part 0's " +
+                                                        a.condition(l) + ": the parts need the same lights");
+    }
+    all_ = true;
+    for (const ObservationSource* p : parts_) all_ = all_ && p->providesAllLights();
+  }
+  cv::Size size() const override { return {parts_[0]->size().width, parts_[0]->size().height * int(parts_.size())}; }
+  int lightCount() const override { return parts_[0]->lightCount(); }
+  std::string condition(int l) const override { return parts_[0]->condition(l); }
+  int led(int l) const override { return parts_[0]->led(l); }
+  cv::Mat read(int l, const cv::Rect& roi) const override {
+    const int h = parts_[0]->size().height;
+    cv::Mat out(roi.size(), CV_32FC3);
+    for (int y = roi.y; y < roi.y + roi.height;) {  // the piece of roi in each part it spans
+      const int p = y / h, end = std::min(roi.y + roi.height, (p + 1) * h);
+      parts_.at(size_t(p))->read(l, cv::Rect(roi.x, y - p * h, roi.width, end - y)).copyTo(out.rowRange(y - roi.y, end - roi.y));
+      y = end;
+    }
+    return out;
+  }
+  bool readAllLights(const cv::Rect& roi, float* obs) const override {
+    const int h = parts_[0]->size().height;
+    const size_t rowValues = size_t(roi.width) * size_t(lightCount()) * 3;
+    for (int y = roi.y; y < roi.y + roi.height;) {
+      const int p = y / h, end = std::min(roi.y + roi.height, (p + 1) * h);
+      if (!parts_.at(size_t(p))->readAllLights(cv::Rect(roi.x, y - p * h, roi.width, end - y), obs + size_t(y - roi.y) * rowValues))
+        return false;
+      y = end;
+    }
+    return true;
+  }
+  bool providesAllLights() const override { return all_; }
+
+private:
+  std::vector<const ObservationSource*> parts_;
+  bool all_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<ObservationSource> makeStackedSource(std::vector<const ObservationSource*> parts) {
+  return std::make_unique<StackedSource>(std::move(parts));
+}
+
 void loadSessionStartNormals(const Session& s, const FitOptions& opt, FitInput& in) {
   for (const char* name : {"normals_sh", "normals_ps", "normals"}) {
     cv::Mat n = readNormalsIfUsable(s, name);
@@ -331,6 +396,23 @@ void loadSessionStartNormals(const Session& s, const FitOptions& opt, FitInput& 
       }
     }
   }
+}
+
+void writeFitState(Session& s, const Svbrdf& v, const FitReport& rep, const FitOptions& opt, int lights,
+                   const std::string& status, const std::function<void(Json&)>& amend) {
+  Json fj = rep.toJson();
+  if (amend) amend(fj);
+  fj["status"] = status;
+  fj["options"] = fitOptionsToJson(opt);
+  if (rep.stray_choice.used)  // decided by the fit (auto)
+    fj["options"]["stray_light"] = {{"zenith", opt.stray_zenith}, {"grazing", opt.stray_grazing}};
+  fj["lights_used"] = lights;
+  saveSvbrdf(s, v);
+  s.writeResultExr("normals", v.normals, {{"microdome.source", "svbrdf fit"}}, false);
+  s.writeResultJson("svbrdf/heldout", {{"conditions", rep.heldout_conditions},
+                                       {"fraction", opt.heldout_fraction},
+                                       {"seed", opt.seed}});
+  s.writeResultJson("svbrdf/fit", fj);  // last
 }
 
 FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& progress, const CancelToken* cancel) {
@@ -362,20 +444,10 @@ FitResult fitSession(Session& s, const FitOptions& optIn, const ProgressFn& prog
   }
   const Json params = fitOptionsToJson(opt);
   if (opt.resume) checkResumeOptions(opt, previous, (s.resultsDir() / "svbrdf" / "fit.json").string());
-  const Json strayParams = {{"zenith", opt.stray_zenith}, {"grazing", opt.stray_grazing}};
   auto writeState = [&](const Svbrdf& v, const FitReport& rep, const std::string& status) {
-    Json fj = rep.toJson();
-    if (opt.resume) continueRecord(fj, previous);
-    fj["status"] = status;
-    fj["options"] = params;
-    if (rep.stray_choice.used) fj["options"]["stray_light"] = strayParams;  // decided by the fit (auto)
-    fj["lights_used"] = src->lightCount();
-    saveSvbrdf(s, v);
-    s.writeResultExr("normals", v.normals, {{"microdome.source", "svbrdf fit"}}, false);
-    s.writeResultJson("svbrdf/heldout", {{"conditions", rep.heldout_conditions},
-                                         {"fraction", opt.heldout_fraction},
-                                         {"seed", opt.seed}});
-    s.writeResultJson("svbrdf/fit", fj);  // last
+    writeFitState(s, v, rep, opt, src->lightCount(), status, [&](Json& fj) {
+      if (opt.resume) continueRecord(fj, previous);
+    });
   };
   IterationCallback cb;
   if (opt.write_results) cb = [&](const Svbrdf& v, const FitReport& rep) { writeState(v, rep, "running"); };

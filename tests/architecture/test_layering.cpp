@@ -1,6 +1,7 @@
 // Layering contract (docs/architecture.md): core/ is the science and the data model and includes
 // no Qt and no VTK; devices/ uses QtCore and QtSerialPort but no Qt Widgets/Gui/OpenGL and no VTK;
-// widgets/ never reaches into app/. Their CMake areas must not link what their sources may not use.
+// widgets/ never reaches into app/; MPI is only in app/cli/mpi/. Their CMake areas must not link what
+// their sources may not use.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -154,4 +155,40 @@ TEST(Layering, DeviceAndWidgetDetectorsCatchOffendingHeaders) {
   EXPECT_EQ(dev.size(), 3u) << joined(dev);
   EXPECT_EQ(devLinks.size(), 1u);
   EXPECT_EQ(wid.size(), 1u) << joined(wid);
+}
+
+// MPI (the distributed mosaic fit, MICRODOME_MPI) lives in app/cli/mpi/ alone: core/ knows only
+// the svbrdf::Reducer interface, and no other area includes or links MPI.
+bool isMpiHeader(const std::string& h) { return h == "mpi.h" || h == "mpi++.h" || h == "mpicxx.h" || h.rfind("openmpi/", 0) == 0; }
+
+TEST(Layering, MpiOnlyInTheCliMpiFolder) {
+  const fs::path src = MICRODOME_SOURCE_DIR;
+  const fs::path allowed = src / "app" / "cli" / "mpi";
+  std::vector<std::string> bad;
+  for (const char* area : {"core", "devices", "widgets", "app"}) {
+    if (!fs::is_directory(src / area)) continue;
+    for (const auto& b : includesWhere(src / area, isMpiHeader))
+      if (b.rfind(allowed.string() + "/", 0) != 0) bad.push_back(b);
+  }
+  EXPECT_TRUE(bad.empty()) << "only app/cli/mpi/ may include MPI headers:\n" << joined(bad);
+  const std::regex links(R"(MPI::|\$\{MPI_\w*LIBRARIES\})");
+  std::vector<std::string> linked;
+  for (const char* area : {"core", "devices", "widgets", "app"}) {
+    if (!fs::is_directory(src / area)) continue;
+    for (const auto& l : cmakeFilesMatching(src / area, links))
+      if (l.rfind((src / "app" / "cli" / "CMakeLists.txt").string() + ":", 0) != 0) linked.push_back(l);
+  }
+  EXPECT_TRUE(linked.empty()) << "only app/cli links MPI:\n" << joined(linked);
+}
+
+TEST(Layering, MpiDetectorCatchesAnOffendingHeader) {
+  const fs::path tmp = fs::temp_directory_path() / ("md_layering_mpi_" + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  std::ofstream(tmp / "a.cpp") << "#include <mpi.h>\n#include \"openmpi/ompi/mpi/cxx/mpicxx.h\"\n#include \"mpi/mpi_reducer.hpp\"\n";
+  std::ofstream(tmp / "CMakeLists.txt") << "target_link_libraries(x PRIVATE MPI::MPI_CXX)\n";
+  const auto bad = includesWhere(tmp, isMpiHeader);
+  const auto links = cmakeFilesMatching(tmp, std::regex(R"(MPI::|\$\{MPI_\w*LIBRARIES\})"));
+  fs::remove_all(tmp);
+  EXPECT_EQ(bad.size(), 2u) << joined(bad);
+  EXPECT_EQ(links.size(), 1u);
 }
