@@ -1,9 +1,17 @@
-// Fast exact Neumann Poisson solver (see height.hpp). Hand-written on top of OpenCV's DCT:
-// OpenCV has the transform but no Poisson solver.
+// Fast exact Neumann Poisson solver (see height.hpp). Hand-written on top of a library DCT (no
+// library in the stack has the solver): FFTW's real-to-real DCT-II/III where the build found
+// libfftw3 (MICRODOME_HAVE_FFTW), else OpenCV's cv::dct, which is slow for lengths with a large prime
+// factor (2424 = 8 x 3 x 101).
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <opencv2/core.hpp>
 #include <vector>
+#if defined(MICRODOME_HAVE_FFTW)
+#include <fftw3.h>
+#endif
 
 #include "core/height/height.hpp"
 #include "core/height/poisson_solver.hpp"
@@ -32,8 +40,122 @@ template <typename Fn> void parallelChunks(int n, int chunks, Fn&& fn) {
 }
 }  // namespace
 
-void dctRowsInPlace(cv::Mat& m, bool inverse) {
+#if defined(MICRODOME_HAVE_FFTW)
+namespace {
+// The orthonormal DCT-II of a row and its inverse through one real FFT of the row's length
+// (Makhoul 1980): v = (x_0, x_2, x_4, ..., x_5, x_3, x_1), V = FFT(v), and the unnormalised DCT-II
+// is Y_k = Re(exp(-i pi k / 2n) V_k); back, V_k = exp(i pi k / 2n) (Y_k - i Y_{n-k}) (Y_n = 0) and
+// v = IFFT(V). FFTW's own REDFT10/REDFT01 take about four times as long as its real FFT at lengths
+// with a large prime factor (2424 = 8 x 3 x 101), hence this form.
+class FftwDct {
+public:
+  explicit FftwDct(int n) : n_(n), wr_(static_cast<size_t>(n)), wi_(static_cast<size_t>(n)) {
+    for (int k = 0; k < n; ++k) {
+      const double a = kPi * k / (2.0 * n);
+      wr_[static_cast<size_t>(k)] = static_cast<float>(std::cos(a));
+      wi_[static_cast<size_t>(k)] = static_cast<float>(std::sin(a));
+    }
+    Buffers b(n);
+    // FFTW_ESTIMATE: the plan does not depend on timing, so results are the same from run to run.
+    // Buffers from fftwf_malloc share the planning arrays' alignment, as new-array execution needs.
+    r2c_ = fftwf_plan_dft_r2c_1d(n, b.v, b.spec, FFTW_ESTIMATE);
+    c2r_ = fftwf_plan_dft_c2r_1d(n, b.spec, b.v, FFTW_ESTIMATE);
+  }
+  FftwDct(const FftwDct&) = delete;
+  FftwDct& operator=(const FftwDct&) = delete;
+
+  // Per-thread work space (SIMD-aligned by FFTW).
+  struct Buffers {
+    explicit Buffers(int n) : v(fftwf_alloc_real(static_cast<size_t>(n))), spec(fftwf_alloc_complex(static_cast<size_t>(n / 2 + 1))) {}
+    ~Buffers() {
+      fftwf_free(v);
+      fftwf_free(spec);
+    }
+    Buffers(const Buffers&) = delete;
+    Buffers& operator=(const Buffers&) = delete;
+    float* v;
+    fftwf_complex* spec;
+  };
+
+  void forward(float* row, Buffers& b) const {
+    const int n = n_, h = (n + 1) / 2;
+    for (int j = 0; j < h; ++j) b.v[j] = row[2 * j];
+    for (int j = 0; 2 * j + 1 < n; ++j) b.v[n - 1 - j] = row[2 * j + 1];
+    fftwf_execute_dft_r2c(r2c_, b.v, b.spec);
+    const float c0 = static_cast<float>(std::sqrt(1.0 / n)), ck = static_cast<float>(std::sqrt(2.0 / n));
+    for (int k = 0; k < n; ++k) {
+      // V_k, or conj(V_{n-k}) above the half spectrum
+      const bool upper = k > n / 2;
+      const float re = upper ? b.spec[n - k][0] : b.spec[k][0];
+      const float im = upper ? -b.spec[n - k][1] : b.spec[k][1];
+      row[k] = (k == 0 ? c0 : ck) * (wr_[static_cast<size_t>(k)] * re + wi_[static_cast<size_t>(k)] * im);
+    }
+  }
+
+  void inverse(float* row, Buffers& b) const {
+    const int n = n_, h = (n + 1) / 2;
+    const float i0 = static_cast<float>(std::sqrt(double(n))), ik = static_cast<float>(std::sqrt(n / 2.0));
+    for (int k = 0; k <= n / 2; ++k) {
+      const float yk = row[k] * (k == 0 ? i0 : ik);
+      const float yn = k == 0 ? 0.f : row[n - k] * ik;
+      // exp(i a) (yk - i yn)
+      const float c = wr_[static_cast<size_t>(k)], s = wi_[static_cast<size_t>(k)];
+      b.spec[k][0] = c * yk + s * yn;
+      b.spec[k][1] = s * yk - c * yn;
+    }
+    fftwf_execute_dft_c2r(c2r_, b.spec, b.v);
+    const float inv = 1.0f / static_cast<float>(n);
+    for (int j = 0; j < h; ++j) row[2 * j] = b.v[j] * inv;
+    for (int j = 0; 2 * j + 1 < n; ++j) row[2 * j + 1] = b.v[n - 1 - j] * inv;
+  }
+
+private:
+  int n_;
+  std::vector<float> wr_, wi_;
+  fftwf_plan r2c_ = nullptr, c2r_ = nullptr;
+};
+
+// One per length, made once (FFTW's planner is not thread-safe; executing a plan is).
+const FftwDct& fftwDct(int n) {
+  static std::mutex m;
+  static std::map<int, std::unique_ptr<FftwDct>> dcts;
+  const std::lock_guard<std::mutex> lock(m);
+  auto& d = dcts[n];
+  if (!d) d = std::make_unique<FftwDct>(n);
+  return *d;
+}
+
+void fftwDctRows(cv::Mat& m, bool inverse) {
+  const FftwDct& dct = fftwDct(m.cols);
+  parallelChunks(m.rows, std::min(4 * cv::getNumThreads(), std::max(1, m.rows / 16)), [&](int r0, int r1) {
+    FftwDct::Buffers b(m.cols);
+    for (int r = r0; r < r1; ++r) {
+      if (inverse) dct.inverse(m.ptr<float>(r), b);
+      else dct.forward(m.ptr<float>(r), b);
+    }
+  });
+}
+}  // namespace
+#endif
+
+bool dctUsesFftw() {
+#if defined(MICRODOME_HAVE_FFTW)
+  return true;
+#else
+  return false;
+#endif
+}
+
+void dctRowsInPlace(cv::Mat& m, bool inverse, bool opencv) {
   if (m.cols == 1) return;  // the 1-point orthonormal DCT is the identity
+#if defined(MICRODOME_HAVE_FFTW)
+  if (!opencv) {
+    fftwDctRows(m, inverse);
+    return;
+  }
+#else
+  (void)opencv;
+#endif
   if (m.cols % 2 != 0) {
     // cv::dct needs an even length; fall back to an explicit (slow, O(N^2)) transform for odd
     // widths: only tiny or unusual images take this path.
@@ -57,7 +179,7 @@ void dctRowsInPlace(cv::Mat& m, bool inverse) {
   });
 }
 
-NeumannPoissonSolver::NeumannPoissonSolver(int rows, int cols) : H_(rows), W_(cols) {
+NeumannPoissonSolver::NeumannPoissonSolver(int rows, int cols, bool opencv) : H_(rows), W_(cols), opencv_(opencv) {
   if (rows < 1 || cols < 1) throw InputError("solveNeumannPoisson", "size", "needs a non-empty grid");
   // Eigenvalues of the 1-D Neumann second difference along x for the DCT-II basis.
   // Written as -4 sin^2(pi k / 2W) rather than the equal 2 cos(pi k / W) - 2: for the lowest k the
@@ -150,9 +272,9 @@ void NeumannPoissonSolver::tridiagonalSweeps(cv::Mat& F) {
 void NeumannPoissonSolver::solveInPlace(cv::Mat& buf) {
   if (buf.rows != H_ || buf.cols != W_ || buf.type() != CV_32FC1)
     throw InputError("solveNeumannPoisson", "buffer", "size or type differs from the solver's grid");
-  dctRowsInPlace(buf, false);  // F(i, k): x part diagonalised
-  tridiagonalSweeps(buf);      // also sets the mean to 0 (through the k = 0 column)
-  dctRowsInPlace(buf, true);
+  dctRowsInPlace(buf, false, opencv_);  // F(i, k): x part diagonalised
+  tridiagonalSweeps(buf);               // also sets the mean to 0 (through the k = 0 column)
+  dctRowsInPlace(buf, true, opencv_);
 }
 
 }  // namespace detail

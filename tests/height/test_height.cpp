@@ -11,6 +11,7 @@
 
 #include "core/height/height.hpp"
 #include "core/height/height_session.hpp"
+#include "core/height/poisson_solver.hpp"
 #include "core/image/exr_io.hpp"
 #include "core/image/image_io.hpp"
 #include "core/rig/dome_layout.hpp"
@@ -125,6 +126,34 @@ TEST(PoissonDct, MatchesDenseLeastSquaresEvenAndOddSizes) {
     const cv::Mat ref = denseReference(p, q);
     EXPECT_LT(cv::norm(z, ref, cv::NORM_INF), 2e-4) << W << "x" << H;
   }
+}
+
+// The DCT the solver uses (FFTW's where built in) is the orthonormal DCT-II: equal to the explicit
+// basis sum, and its inverse undoes it, for even and odd lengths, and the solve agrees with the
+// one transformed by OpenCV's cv::dct.
+TEST(PoissonDct, RowTransformIsTheOrthonormalDctII) {
+  for (int n : {2, 7, 48, 101, 242}) {
+    cv::Mat m(3, n, CV_32F);
+    cv::randu(m, -1, 1);
+    cv::Mat t = m.clone();
+    md::height::detail::dctRowsInPlace(t, false);
+    for (int r = 0; r < m.rows; ++r)
+      for (int k = 0; k < n; ++k) {
+        double sum = 0;
+        for (int j = 0; j < n; ++j) sum += m.at<float>(r, j) * std::cos(M_PI * k * (2 * j + 1) / (2.0 * n));
+        const double expected = (k == 0 ? std::sqrt(1.0 / n) : std::sqrt(2.0 / n)) * sum;
+        ASSERT_NEAR(t.at<float>(r, k), expected, 2e-5 * std::sqrt(double(n))) << "n " << n << " k " << k;
+      }
+    md::height::detail::dctRowsInPlace(t, true);
+    EXPECT_LT(cv::norm(t, m, cv::NORM_INF), 1e-5) << "n " << n;
+  }
+  cv::Mat f(64, 90, CV_32F);
+  cv::randu(f, -1, 1);
+  f -= cv::mean(f)[0];
+  cv::Mat a = f.clone(), b = f.clone();
+  md::height::detail::NeumannPoissonSolver(64, 90).solveInPlace(a);
+  md::height::detail::NeumannPoissonSolver(64, 90, true).solveInPlace(b);
+  EXPECT_LT(cv::norm(a, b, cv::NORM_INF), 1e-4 * cv::norm(b, cv::NORM_INF));
 }
 
 TEST(PoissonDct, PlaneIsExact) {

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "core/height/height.hpp"
+#include "core/height/poisson_solver.hpp"
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
@@ -39,6 +40,36 @@ void BM_HeightPoissonDct(benchmark::State& st) {
   st.counters["pixels"] = double(n) * n;
 }
 BENCHMARK(BM_HeightPoissonDct)->Arg(512)->Arg(2424)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+
+// The solve alone (forward DCT of the rows, the tridiagonal sweeps, inverse DCT) on a prepared
+// divergence image, as scripts/bench-peers times SciPy's DCT-II Poisson solve of the same size:
+// arg 1 = 1 transforms with FFTW (where built in), 0 with OpenCV's cv::dct.
+void BM_HeightPoissonSolve(benchmark::State& st) {
+  const int n = static_cast<int>(st.range(0));
+  const bool fftw = st.range(1) != 0;
+  if (fftw && !md::height::detail::dctUsesFftw()) {
+    st.SkipWithError("built without FFTW");
+    return;
+  }
+  const cv::Mat nm = testNormals(n);
+  cv::Mat p, q;
+  md::height::gradientsFromNormals(nm, 50, p, q);
+  cv::Mat f(n, n, CV_32F);
+  cv::randu(f, -1, 1);
+  f -= cv::mean(f)[0];
+  md::height::detail::NeumannPoissonSolver solver(n, n, !fftw);
+  cv::Mat buf(n, n, CV_32F);
+  for (auto _ : st) {
+    st.PauseTiming();
+    f.copyTo(buf);
+    st.ResumeTiming();
+    solver.solveInPlace(buf);
+    benchmark::DoNotOptimize(buf.data);
+  }
+  st.SetLabel(fftw ? "fftw" : "opencv");
+}
+BENCHMARK(BM_HeightPoissonSolve)->Args({2424, 1})->Args({2424, 0})->Args({512, 1})->Args({512, 0})
+    ->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 void BM_HeightIntegrateBni(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));
