@@ -244,7 +244,7 @@ void MainWindow::createDocks() {
   tabifyDockWidget(heightDock, brdfDock);
   // Relight: the session's fit relit interactively, and RTI files made elsewhere (File > Open RTI...).
   auto* relight = new widgets::RelightView(this);
-  QDockWidget* relightDock = makeDock(relight, "relightDock", Qt::RightDockWidgetArea);
+  QDockWidget* relightDock = makeDock(scrolled(relight), "relightDock", Qt::RightDockWidgetArea);
   relightDock->setWindowTitle(relight->windowTitle());
   connect(relight, &QWidget::windowTitleChanged, relightDock, &QDockWidget::setWindowTitle);
   tabifyDockWidget(brdfDock, relightDock);

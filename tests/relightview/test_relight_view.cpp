@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <QComboBox>
+#include <QDoubleSpinBox>
 #include <QFile>
 #include <QSignalSpy>
 #include <QTemporaryDir>
@@ -99,6 +100,26 @@ TEST_F(RelightViewTest, RendersDragsEnhancesAndSnapshots) {
   view.setMode(RelightView::Mode::DiffuseGain);
   ASSERT_TRUE(nextFrame(view));
   ASSERT_TRUE(test::waitUntil([&] { return meanAbsDiff(view.image(), moved) > 1.0; }));
+
+  // one stop more exposure brightens the picture; a near point light changes it
+  view.setMode(RelightView::Mode::Relit);
+  ASSERT_TRUE(test::waitUntil([&] { return meanAbsDiff(view.image(), moved) < 0.5; }));
+  auto* exposure = view.findChild<QDoubleSpinBox*>(QStringLiteral("relightExposure"));
+  ASSERT_NE(exposure, nullptr);
+  exposure->setValue(1.0);
+  ASSERT_TRUE(nextFrame(view));
+  auto meanLevel = [](const QImage& img) {
+    double s = 0;
+    for (int y = 0; y < img.height(); ++y)
+      for (int x = 0; x < img.width(); ++x) s += qGray(img.pixel(x, y));
+    return s / (img.width() * img.height());
+  };
+  EXPECT_GT(meanLevel(view.image()), meanLevel(moved) * 1.15);
+  const QImage brighter = view.image();
+  auto* distance = view.findChild<QDoubleSpinBox*>(QStringLiteral("relightDistance"));
+  distance->setValue(0.5);  // 0.5 mm over a 0.26 mm field
+  view.setLightKind(RelightView::LightKind::Point);
+  ASSERT_TRUE(test::waitUntil([&] { return meanAbsDiff(view.image(), brighter) > 1.0; }));
 
   // the snapshot is the picture shown
   QTemporaryDir tmp;

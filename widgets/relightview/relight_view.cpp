@@ -177,7 +177,7 @@ static QImage shadeFrame(RelightView::Engine& e, const RelightView::Request& r) 
     }
     return toQImage(img, scale, linear);
   } catch (const std::exception& ex) {
-    QImage err;
+    QImage err(1, 1, QImage::Format_RGB888);  // a null image keeps no text
     err.setText(QStringLiteral("error"), QString::fromStdString(ex.what()));
     return err;
   }
@@ -385,7 +385,7 @@ void RelightView::setSession(const QString& dir) {
     try {
       const Session s = Session::open(dir.toStdString(), Session::Mode::ReadOnly);
       if (!s.hasResult("svbrdf/bases.json")) {
-        l.error = QObject::tr("the session has no fit (run Process > Fit SVBRDF)");
+        l.error = RelightView::tr("the session has no fit (run Process > Fit SVBRDF)");
         return l;
       }
       l.fit = svbrdf::loadSvbrdf(s);
