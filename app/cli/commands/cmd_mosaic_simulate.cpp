@@ -32,12 +32,13 @@ const char* kUsageText =
     "  --plan full|points   conditions per tile: everything (default), or point lights only\n"
     "                       (dark and all-on frames are always included)\n"
     "  --no-noise  --no-shadows  --no-stray   as `microdome simulate`\n"
-    "  --drift-px PX        drift within each tile's capture (default 0)\n";
+    "  --drift-px PX        drift within each tile's capture (default 0)\n"
+    "  --perturbed-rig SEED a rig that needs calibrating, the same in every tile (as `microdome simulate`)\n";
 
 int runSimulate(const std::vector<std::string>& argv) {
   const Args a(argv, {"no-noise", "no-shadows", "no-stray"});
   a.allowOnly({"preset", "fields", "size", "overlap", "order", "seed", "stage-error-um", "shadow-margin-px", "point-lights", "plan",
-               "no-noise", "no-shadows", "no-stray", "drift-px"});
+               "no-noise", "no-shadows", "no-stray", "drift-px", "perturbed-rig"});
   if (a.positional().size() != 1) throw UsageError("expected exactly one mosaic folder");
   mosaic::MosaicSimOptions o;
   o.preset = a.get("preset", "coin");
@@ -62,6 +63,11 @@ int runSimulate(const std::vector<std::string>& argv) {
   o.sim.render.shadows = !a.has("no-shadows");
   o.sim.render.stray_light = !a.has("no-stray");
   o.sim.drift.max_px = a.number("drift-px", 0);
+  if (a.has("perturbed-rig")) {
+    const long long rs = a.integer("perturbed-rig", 0);
+    if (rs <= 0) throw UsageError("--perturbed-rig expects a positive seed (the rig's serial), got " + a.get("perturbed-rig"));
+    o.sim.rig_perturbation.seed = static_cast<unsigned long long>(rs);
+  }
 
   const std::string dir = a.positional()[0];
   const mosaic::MosaicSimReport r = mosaic::simulateMosaic(dir, o, stderrProgress("mosaic simulate"), &interruptToken());
