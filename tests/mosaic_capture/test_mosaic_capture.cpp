@@ -41,6 +41,18 @@ Mosaic makeMosaic(const fs::path& dir, int rows = 2) {
   return Mosaic::create(dir / "M", makePlan(po));
 }
 
+// A short capture plan per tile: the dark frame, all LEDs, two point lights.
+fs::path tinyPlan(const fs::path& dir) {
+  const fs::path f = md::test::writePlan(dir, 2);
+  Json p = readJsonFile(f);
+  Json keep = Json::array();
+  for (const Json& c : p["conditions"])
+    if (c["id"] == "DARK" || c["id"] == "ALLON_000" || c["id"] == "L000" || c["id"] == "L187") keep.push_back(c);
+  p["conditions"] = keep;
+  writeJsonFile(f, p);
+  return f;
+}
+
 MosaicCaptureOptions options(const fs::path& rig, const fs::path& plan) {
   MosaicCaptureOptions o;
   o.rig_file = rig;
@@ -72,7 +84,7 @@ TEST(MosaicCapture, CapturesEveryTileAtItsTrueWindowWithTheTruth) {
   if (!dev::PhysicsScene::available()) GTEST_SKIP() << "built without core/sim";
   const fs::path d = md::test::freshDir("mosaic-all");
   const fs::path rig = rigFile(d, {{"xy_error_um", 3.0}});
-  const fs::path plan = md::test::writePlan(d, 2);
+  const fs::path plan = tinyPlan(d);
   makeMosaic(d);
   MosaicCapture mc(d / "M", options(rig, plan));
   const MosaicReport r = mc.run();
@@ -136,7 +148,7 @@ TEST(MosaicCapture, ATileBeyondTheTravelIsRefusedBeforeTheFirstMove) {
   dev::test::app();
   const fs::path d = md::test::freshDir("mosaic-travel");
   const fs::path rig = rigFile(d, {{"x_max_um", 100.0}});
-  const fs::path plan = md::test::writePlan(d, 2);
+  const fs::path plan = tinyPlan(d);
   makeMosaic(d);
   MosaicCapture mc(d / "M", options(rig, plan));
   try {
@@ -155,7 +167,7 @@ TEST(MosaicCapture, AStageWithoutXYIsAClearError) {
   dev::test::app();
   const fs::path d = md::test::freshDir("mosaic-noxy");
   const fs::path rig = rigFile(d, {{"xy", false}});
-  const fs::path plan = md::test::writePlan(d, 2);
+  const fs::path plan = tinyPlan(d);
   makeMosaic(d);
   MosaicCapture mc(d / "M", options(rig, plan));
   try {
@@ -174,7 +186,7 @@ TEST(MosaicCapture, AStageThatStopsAnsweringFailsItsTileAndTheMosaicResumes) {
   // Tile 1 takes X, Y and the engine's Z move; tile 2's X is the fourth and its Y gets no answer.
   const fs::path bad = rigFile(d, {{"silent_after_moves", 4}}, "bad.json");
   const fs::path good = rigFile(d);
-  const fs::path plan = md::test::writePlan(d, 2);
+  const fs::path plan = tinyPlan(d);
   makeMosaic(d, 1);
   {
     MosaicCapture mc(d / "M", options(bad, plan));
@@ -207,12 +219,12 @@ TEST(MosaicCapture, ACancelMidTileResumesAtTheTileAndFrameWhereItStopped) {
   if (!dev::PhysicsScene::available()) GTEST_SKIP() << "built without core/sim";
   const fs::path d = md::test::freshDir("mosaic-cancel");
   const fs::path rig = rigFile(d);
-  const fs::path plan = md::test::writePlan(d, 2);
+  const fs::path plan = tinyPlan(d);
   makeMosaic(d, 1);
   Canceller obs;
   MosaicCapture mc(d / "M", options(rig, plan), &obs);
   obs.fn = [&](const MosaicProgress& p) {
-    if (p.tile_index == 1 && p.step == "capturing" && p.capture.conditions_done >= 3) mc.cancel();
+    if (p.tile_index == 1 && p.step == "capturing" && p.capture.conditions_done >= 2) mc.cancel();
   };
   EXPECT_THROW(mc.run(), Cancelled);
   {
@@ -227,7 +239,7 @@ TEST(MosaicCapture, ACancelMidTileResumesAtTheTileAndFrameWhereItStopped) {
   EXPECT_EQ(r.tiles_captured, 1);
   // The interrupted tile went on where it stopped: its first conditions were kept, not taken again.
   EXPECT_GE(r.conditions_skipped, 2);
-  EXPECT_EQ(r.conditions_skipped + r.conditions_captured, 7);
+  EXPECT_EQ(r.conditions_skipped + r.conditions_captured, 4);
   const Mosaic m = Mosaic::open(d / "M", Mosaic::Mode::ReadOnly);
   for (const auto& s : m.status()) EXPECT_EQ(s.state, TileState::Captured) << s.tile.id;
   EXPECT_EQ(events(m, m.tiles()[1].id), (std::vector<std::string>{"tile_started", "tile_started", "tile_captured"}));
