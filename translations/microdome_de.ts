@@ -2541,6 +2541,180 @@ Fehler: Training %6 % (%7 Werte), zurückgehalten %8 % (%9 Werte); ausgelassen: 
     </message>
 </context>
 <context>
+    <name>md::widgets::RelightCanvas</name>
+    <message>
+        <source>Open a session with a fit, or an RTI file (File &gt; Open RTI...), to relight it here.</source>
+        <translation>Eine Sitzung mit Fit oder eine RTI-Datei (Datei &gt; RTI öffnen...) öffnen, um sie hier neu zu beleuchten.</translation>
+    </message>
+</context>
+<context>
+    <name>md::widgets::RelightView</name>
+    <message>
+        <source>Environment Map</source>
+        <translation>Umgebungskarte</translation>
+    </message>
+    <message>
+        <source>OpenEXR images (*.exr)</source>
+        <translation>OpenEXR-Bilder (*.exr)</translation>
+    </message>
+    <message>
+        <source>Relight</source>
+        <translation>Neubeleuchtung</translation>
+    </message>
+    <message>
+        <source>Relit</source>
+        <translation>Neu beleuchtet</translation>
+    </message>
+    <message>
+        <source>Specular enhancement</source>
+        <translation>Glanzverstärkung</translation>
+    </message>
+    <message>
+        <source>Unsharp mask (luminance)</source>
+        <translation>Unscharfmaskierung (Luminanz)</translation>
+    </message>
+    <message>
+        <source>Unsharp mask (normals)</source>
+        <translation>Unscharfmaskierung (Normalen)</translation>
+    </message>
+    <message>
+        <source>Diffuse gain</source>
+        <translation>Diffuse Verstärkung</translation>
+    </message>
+    <message>
+        <source>All bases</source>
+        <translation>Alle Basen</translation>
+    </message>
+    <message>
+        <source>Directional</source>
+        <translation>Gerichtet</translation>
+    </message>
+    <message>
+        <source>Point light</source>
+        <translation>Punktlicht</translation>
+    </message>
+    <message>
+        <source>Environment map</source>
+        <translation>Umgebungskarte</translation>
+    </message>
+    <message>
+        <source>Mode</source>
+        <translation>Modus</translation>
+    </message>
+    <message>
+        <source>Basis</source>
+        <translation>Basis</translation>
+    </message>
+    <message>
+        <source>Radius</source>
+        <translation>Radius</translation>
+    </message>
+    <message>
+        <source>Light</source>
+        <translation>Licht</translation>
+    </message>
+    <message>
+        <source>Distance</source>
+        <translation>Abstand</translation>
+    </message>
+    <message>
+        <source>Exposure</source>
+        <translation>Belichtung</translation>
+    </message>
+    <message>
+        <source>Environment Map...</source>
+        <translation>Umgebungskarte...</translation>
+    </message>
+    <message>
+        <source>Snapshot...</source>
+        <translation>Schnappschuss...</translation>
+    </message>
+    <message>
+        <source>Save the picture shown as PNG</source>
+        <translation>Das gezeigte Bild als PNG speichern</translation>
+    </message>
+    <message>
+        <source>Open RTI...</source>
+        <translation>RTI öffnen...</translation>
+    </message>
+    <message>
+        <source>Open a PTM or HSH RTI file made elsewhere and relight it here</source>
+        <translation>Eine anderswo erstellte PTM- oder HSH-RTI-Datei öffnen und hier neu beleuchten</translation>
+    </message>
+    <message>
+        <source>Show Session Fit</source>
+        <translation>Fit der Sitzung zeigen</translation>
+    </message>
+    <message>
+        <source>Open &amp;RTI...</source>
+        <translation>&amp;RTI öffnen...</translation>
+    </message>
+    <message>
+        <source>Relight a PTM (.ptm) or HSH (.rti) file in the Relight panel</source>
+        <translation>Eine PTM- (.ptm) oder HSH-Datei (.rti) im Panel Neubeleuchtung neu beleuchten</translation>
+    </message>
+    <message>
+        <source>Sharpen</source>
+        <translation>Schärfen</translation>
+    </message>
+    <message>
+        <source>Gain</source>
+        <translation>Verstärkung</translation>
+    </message>
+    <message>
+        <source>Amount</source>
+        <translation>Stärke</translation>
+    </message>
+    <message>
+        <source>No fit to relight: %1</source>
+        <translation>Kein Fit zum Neubeleuchten: %1</translation>
+    </message>
+    <message>
+        <source>Session fit: %1 (%2 bases)</source>
+        <translation>Fit der Sitzung: %1 (%2 Basen)</translation>
+    </message>
+    <message>
+        <source>the session has no fit (run Process &gt; Fit SVBRDF)</source>
+        <translation>die Sitzung hat keinen Fit (Verarbeiten &gt; SVBRDF fitten)</translation>
+    </message>
+    <message>
+        <source>Basis %1</source>
+        <translation>Basis %1</translation>
+    </message>
+    <message>
+        <source>Fit: %1 x %2 pixels, %3 bases</source>
+        <translation>Fit: %1 x %2 Pixel, %3 Basen</translation>
+    </message>
+    <message>
+        <source>Could not open %1</source>
+        <translation>%1 konnte nicht geöffnet werden</translation>
+    </message>
+    <message>
+        <source>RTI file: %1 (%2 x %3, %4)</source>
+        <translation>RTI-Datei: %1 (%2 x %3, %4)</translation>
+    </message>
+    <message>
+        <source>Save Snapshot</source>
+        <translation>Schnappschuss speichern</translation>
+    </message>
+    <message>
+        <source>PNG images (*.png)</source>
+        <translation>PNG-Bilder (*.png)</translation>
+    </message>
+    <message>
+        <source>Could not write %1</source>
+        <translation>%1 konnte nicht geschrieben werden</translation>
+    </message>
+    <message>
+        <source>Open RTI</source>
+        <translation>RTI öffnen</translation>
+    </message>
+    <message>
+        <source>RTI files (*.ptm *.rti)</source>
+        <translation>RTI-Dateien (*.ptm *.rti)</translation>
+    </message>
+</context>
+<context>
     <name>md::widgets::SessionPanel</name>
     <message>
         <source>point</source>

@@ -2527,6 +2527,180 @@ Error: training %6 % (%7 values), held out %8 % (%9 values); left out: %10 satur
     </message>
 </context>
 <context>
+    <name>md::widgets::RelightCanvas</name>
+    <message>
+        <source>Open a session with a fit, or an RTI file (File &gt; Open RTI...), to relight it here.</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
+    <name>md::widgets::RelightView</name>
+    <message>
+        <source>Environment Map</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>OpenEXR images (*.exr)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Relight</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Relit</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Specular enhancement</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Unsharp mask (luminance)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Unsharp mask (normals)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Diffuse gain</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>All bases</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Directional</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Point light</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Environment map</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Mode</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Basis</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Radius</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Light</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Distance</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Exposure</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Environment Map...</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Snapshot...</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Save the picture shown as PNG</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Open RTI...</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Open a PTM or HSH RTI file made elsewhere and relight it here</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Show Session Fit</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Open &amp;RTI...</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Relight a PTM (.ptm) or HSH (.rti) file in the Relight panel</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Sharpen</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Gain</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Amount</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>No fit to relight: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Session fit: %1 (%2 bases)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>the session has no fit (run Process &gt; Fit SVBRDF)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Basis %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Fit: %1 x %2 pixels, %3 bases</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Could not open %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>RTI file: %1 (%2 x %3, %4)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Save Snapshot</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>PNG images (*.png)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Could not write %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Open RTI</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>RTI files (*.ptm *.rti)</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
     <name>md::widgets::SessionPanel</name>
     <message>
         <source>point</source>
