@@ -175,6 +175,57 @@ Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
     </message>
 </context>
 <context>
+    <name>md::exporting::OptionDecl</name>
+    <message>
+        <source>Format</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Map</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Basis</source>
+        <translation type="unfinished">Basis</translation>
+    </message>
+    <message>
+        <source>Decimation</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Vertical exaggeration</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Image</source>
+        <translation type="unfinished">Bild</translation>
+    </message>
+    <message>
+        <source>Tile size</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Tile overlap</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Tile format</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Light azimuth (deg)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Light elevation (deg)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>PTM lights</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
     <name>md::studio</name>
     <message>
         <source>ball</source>
@@ -1472,6 +1523,434 @@ Warten Sie, bis dieser Schritt fertig ist (oder halten Sie ihn an), und versuche
         <source>Basis BRDFs</source>
         <translation>Basis-BRDFs</translation>
     </message>
+    <message>
+        <source>Mosaic</source>
+        <translation>Mosaik</translation>
+    </message>
+</context>
+<context>
+    <name>md::studio::MosaicCaptureRunner</name>
+    <message>
+        <source>%1 tiles captured (%2 already complete), %3 frames in %4 s</source>
+        <translation>%1 Kacheln aufgenommen (%2 schon vollständig), %3 Bilder in %4 s</translation>
+    </message>
+    <message>
+        <source>cancelled; the mosaic can be resumed</source>
+        <translation>abgebrochen; das Mosaik kann fortgesetzt werden</translation>
+    </message>
+</context>
+<context>
+    <name>md::studio::MosaicPanel</name>
+    <message>
+        <source>%1 s</source>
+        <translation>%1 s</translation>
+    </message>
+    <message>
+        <source>%1 min</source>
+        <translation>%1 min</translation>
+    </message>
+    <message>
+        <source>%1 h</source>
+        <translation>%1 h</translation>
+    </message>
+    <message>
+        <source>Overview Image</source>
+        <translation>Übersichtsbild</translation>
+    </message>
+    <message>
+        <source>Images (*.exr *.png *.tif *.tiff *.jpg *.jpeg)</source>
+        <translation>Bilder (*.exr *.png *.tif *.tiff *.jpg *.jpeg)</translation>
+    </message>
+    <message>
+        <source>New Mosaic Folder</source>
+        <translation>Neuer Mosaik-Ordner</translation>
+    </message>
+    <message>
+        <source>Open Mosaic</source>
+        <translation>Mosaik öffnen</translation>
+    </message>
+    <message>
+        <source>The rig file cannot be read: %1</source>
+        <translation>Die Rig-Datei kann nicht gelesen werden: %1</translation>
+    </message>
+    <message>
+        <source>Could not open the overview image: %1</source>
+        <translation>Das Übersichtsbild konnte nicht geöffnet werden: %1</translation>
+    </message>
+    <message>
+        <source>Overview %1 covers x %2 to %3 mm, y %4 to %5 mm.</source>
+        <translation>Die Übersicht %1 deckt x %2 bis %3 mm, y %4 bis %5 mm ab.</translation>
+    </message>
+    <message>
+        <source>Rectangle</source>
+        <translation>Rechteck</translation>
+    </message>
+    <message numerus="yes">
+        <source>Polygon of %n vertices</source>
+        <translation>
+            <numerusform>Polygon mit %n Ecke</numerusform>
+            <numerusform>Polygon mit %n Ecken</numerusform>
+        </translation>
+    </message>
+    <message>
+        <source>%1: x %2 to %3 mm, y %4 to %5 mm</source>
+        <translation>%1: x %2 bis %3 mm, y %4 bis %5 mm</translation>
+    </message>
+    <message>
+        <source>Draw the region with the Rectangle or Polygon tool.</source>
+        <translation>Den Bereich mit dem Werkzeug Rechteck oder Polygon zeichnen.</translation>
+    </message>
+    <message>
+        <source>No plan: see the message above.</source>
+        <translation>Kein Plan: siehe die Meldung oben.</translation>
+    </message>
+    <message numerus="yes">
+        <source>%n tile(s) in %1 rows × %2 columns, %3 mm of travel (serpentine %4 mm), about %5 on this rig</source>
+        <translation>
+            <numerusform>%n Kachel in %1 Zeilen × %2 Spalten, %3 mm Fahrweg (Zickzack %4 mm), etwa %5 auf diesem Rig</numerusform>
+            <numerusform>%n Kacheln in %1 Zeilen × %2 Spalten, %3 mm Fahrweg (Zickzack %4 mm), etwa %5 auf diesem Rig</numerusform>
+        </translation>
+    </message>
+    <message>
+        <source>Draw a region first.</source>
+        <translation>Zuerst einen Bereich zeichnen.</translation>
+    </message>
+    <message>
+        <source>The plan is not valid: %1</source>
+        <translation>Der Plan ist ungültig: %1</translation>
+    </message>
+    <message>
+        <source>Choose a folder for the new mosaic.</source>
+        <translation>Einen Ordner für das neue Mosaik wählen.</translation>
+    </message>
+    <message>
+        <source>Could not create the mosaic: %1</source>
+        <translation>Das Mosaik konnte nicht angelegt werden: %1</translation>
+    </message>
+    <message>
+        <source>Could not open the mosaic: %1</source>
+        <translation>Das Mosaik konnte nicht geöffnet werden: %1</translation>
+    </message>
+    <message>
+        <source>Mosaic %1</source>
+        <translation>Mosaik %1</translation>
+    </message>
+    <message>
+        <source>The mosaic is being captured; cancel the capture first.</source>
+        <translation>Das Mosaik wird gerade aufgenommen; zuerst die Aufnahme abbrechen.</translation>
+    </message>
+    <message>
+        <source>No mosaic is open: plan a new one below, or open a mosaic folder.</source>
+        <translation>Kein Mosaik geöffnet: unten ein neues planen oder einen Mosaik-Ordner öffnen.</translation>
+    </message>
+    <message>
+        <source>Could not read the mosaic: %1</source>
+        <translation>Das Mosaik konnte nicht gelesen werden: %1</translation>
+    </message>
+    <message>
+        <source>%1 is only planned: create the mosaic and capture it first.</source>
+        <translation>%1 ist nur geplant: erst das Mosaik anlegen und aufnehmen.</translation>
+    </message>
+    <message>
+        <source>%1 has no session yet.</source>
+        <translation>%1 hat noch keine Sitzung.</translation>
+    </message>
+    <message>
+        <source>The session of %1 is missing (%2): the journal says it was captured.</source>
+        <translation>Die Sitzung von %1 fehlt (%2): laut Journal wurde sie aufgenommen.</translation>
+    </message>
+    <message>
+        <source>No DeepZoom pyramid in %1</source>
+        <translation>Keine DeepZoom-Pyramide in %1</translation>
+    </message>
+    <message>
+        <source>DeepZoom: %1</source>
+        <translation>DeepZoom: %1</translation>
+    </message>
+    <message>
+        <source>The pyramid&apos;s tiles cannot be read.</source>
+        <translation>Die Kacheln der Pyramide können nicht gelesen werden.</translation>
+    </message>
+    <message>
+        <source>Open or create a mosaic first.</source>
+        <translation>Zuerst ein Mosaik öffnen oder anlegen.</translation>
+    </message>
+    <message>
+        <source>The mosaic is being captured already.</source>
+        <translation>Das Mosaik wird bereits aufgenommen.</translation>
+    </message>
+    <message>
+        <source>tile %1 of %2</source>
+        <translation>Kachel %1 von %2</translation>
+    </message>
+    <message>
+        <source>moving</source>
+        <translation>Fahrt</translation>
+    </message>
+    <message>
+        <source>focusing</source>
+        <translation>Fokussierung</translation>
+    </message>
+    <message>
+        <source>capturing</source>
+        <translation>Aufnahme</translation>
+    </message>
+    <message>
+        <source>ETA %1</source>
+        <translation>noch %1</translation>
+    </message>
+    <message>
+        <source>paused</source>
+        <translation>angehalten</translation>
+    </message>
+    <message>
+        <source>Paused.</source>
+        <translation>Angehalten.</translation>
+    </message>
+    <message>
+        <source>Paused: %1</source>
+        <translation>Angehalten: %1</translation>
+    </message>
+    <message>
+        <source>Resumed.</source>
+        <translation>Fortgesetzt.</translation>
+    </message>
+    <message>
+        <source>starting</source>
+        <translation>Start</translation>
+    </message>
+    <message>
+        <source>Starting the mosaic capture...</source>
+        <translation>Die Mosaikaufnahme startet …</translation>
+    </message>
+    <message>
+        <source>The mosaic capture could not start.</source>
+        <translation>Die Mosaikaufnahme konnte nicht starten.</translation>
+    </message>
+    <message>
+        <source>done</source>
+        <translation>fertig</translation>
+    </message>
+    <message>
+        <source>Mosaic captured: %1</source>
+        <translation>Mosaik aufgenommen: %1</translation>
+    </message>
+    <message>
+        <source>cancelled</source>
+        <translation>abgebrochen</translation>
+    </message>
+    <message>
+        <source>Mosaic capture cancelled; it can be resumed with Capture.</source>
+        <translation>Mosaikaufnahme abgebrochen; Aufnehmen setzt sie fort.</translation>
+    </message>
+    <message>
+        <source>failed</source>
+        <translation>fehlgeschlagen</translation>
+    </message>
+    <message>
+        <source>Mosaic capture failed: %1</source>
+        <translation>Mosaikaufnahme fehlgeschlagen: %1</translation>
+    </message>
+    <message>
+        <source>Cancelling at the next frame...</source>
+        <translation>Wird beim nächsten Bild abgebrochen …</translation>
+    </message>
+    <message>
+        <source>The mosaic capture is not part of this build (devices/mosaic).</source>
+        <translation>Die Mosaikaufnahme ist in diesem Build nicht enthalten (devices/mosaic).</translation>
+    </message>
+    <message>
+        <source>%1 × %2 px at %3 µm/px: a field of %4 × %5 mm</source>
+        <translation>%1 × %2 px bei %3 µm/px: ein Bildfeld von %4 × %5 mm</translation>
+    </message>
+    <message>
+        <source>The mosaic capture (devices/mosaic) is not part of this build; use `microdome mosaic capture`.</source>
+        <translation>Die Mosaikaufnahme (devices/mosaic) ist in diesem Build nicht enthalten; `microdome mosaic capture` verwenden.</translation>
+    </message>
+    <message>
+        <source>Mosaic</source>
+        <translation>Mosaik</translation>
+    </message>
+    <message>
+        <source>Open Mosaic...</source>
+        <translation>Mosaik öffnen …</translation>
+    </message>
+    <message>
+        <source>Open a mosaic folder (mosaic.json): its tiles coloured by their state</source>
+        <translation>Einen Mosaik-Ordner (mosaic.json) öffnen: seine Kacheln nach ihrem Zustand gefärbt</translation>
+    </message>
+    <message>
+        <source>New Plan</source>
+        <translation>Neuer Plan</translation>
+    </message>
+    <message>
+        <source>Close the mosaic and plan a new one from its settings</source>
+        <translation>Das Mosaik schließen und mit seinen Einstellungen ein neues planen</translation>
+    </message>
+    <message>
+        <source>Capture</source>
+        <translation>Aufnehmen</translation>
+    </message>
+    <message>
+        <source>Pause</source>
+        <translation>Pause</translation>
+    </message>
+    <message>
+        <source>Resume</source>
+        <translation>Fortsetzen</translation>
+    </message>
+    <message>
+        <source>Cancel</source>
+        <translation>Abbrechen</translation>
+    </message>
+    <message>
+        <source>Plan</source>
+        <translation>Plan</translation>
+    </message>
+    <message>
+        <source>Tile:</source>
+        <translation>Kachel:</translation>
+    </message>
+    <message>
+        <source>Stage travel:</source>
+        <translation>Verfahrweg:</translation>
+    </message>
+    <message>
+        <source>X from</source>
+        <translation>X von</translation>
+    </message>
+    <message>
+        <source>X to</source>
+        <translation>X bis</translation>
+    </message>
+    <message>
+        <source>Y from</source>
+        <translation>Y von</translation>
+    </message>
+    <message>
+        <source>Y to</source>
+        <translation>Y bis</translation>
+    </message>
+    <message>
+        <source>Region:</source>
+        <translation>Bereich:</translation>
+    </message>
+    <message>
+        <source>Select</source>
+        <translation>Auswählen</translation>
+    </message>
+    <message>
+        <source>Click a tile to select it, double-click to open its session; drag to pan, wheel to zoom</source>
+        <translation>Klick wählt eine Kachel, Doppelklick öffnet ihre Sitzung; Ziehen verschiebt, das Mausrad zoomt</translation>
+    </message>
+    <message>
+        <source>Drag a rectangle over the stage travel or the overview</source>
+        <translation>Ein Rechteck über den Verfahrweg oder die Übersicht ziehen</translation>
+    </message>
+    <message>
+        <source>Polygon</source>
+        <translation>Polygon</translation>
+    </message>
+    <message>
+        <source>Click each vertex; double-click, Enter or a click on the first vertex closes it</source>
+        <translation>Jede Ecke anklicken; Doppelklick, Eingabe oder ein Klick auf die erste Ecke schließt das Polygon</translation>
+    </message>
+    <message>
+        <source>Fit</source>
+        <translation>Einpassen</translation>
+    </message>
+    <message>
+        <source>Show the whole travel and plan</source>
+        <translation>Den ganzen Verfahrweg und Plan zeigen</translation>
+    </message>
+    <message>
+        <source>Overview...</source>
+        <translation>Übersicht …</translation>
+    </message>
+    <message>
+        <source>Show an image under the plan (fitted into the stage travel)</source>
+        <translation>Ein Bild unter dem Plan zeigen (in den Verfahrweg eingepasst)</translation>
+    </message>
+    <message>
+        <source>Overlap:</source>
+        <translation>Überlappung:</translation>
+    </message>
+    <message>
+        <source>The part of the field neighbouring tiles share, on each axis</source>
+        <translation>Der Anteil des Bildfelds, den benachbarte Kacheln teilen, je Achse</translation>
+    </message>
+    <message>
+        <source>Order:</source>
+        <translation>Reihenfolge:</translation>
+    </message>
+    <message>
+        <source>Serpentine rows</source>
+        <translation>Zeilen im Zickzack</translation>
+    </message>
+    <message>
+        <source>Shortest travel (2-opt)</source>
+        <translation>Kürzester Weg (2-opt)</translation>
+    </message>
+    <message>
+        <source>Focus:</source>
+        <translation>Fokus:</translation>
+    </message>
+    <message>
+        <source>Autofocus per tile</source>
+        <translation>Autofokus je Kachel</translation>
+    </message>
+    <message>
+        <source>Focus map</source>
+        <translation>Fokuskarte</translation>
+    </message>
+    <message>
+        <source>Fixed Z</source>
+        <translation>Festes Z</translation>
+    </message>
+    <message>
+        <source>Fixed: every tile&apos;s Z; autofocus: where each tile&apos;s search starts</source>
+        <translation>Fest: das Z jeder Kachel; Autofokus: wo die Suche jeder Kachel beginnt</translation>
+    </message>
+    <message>
+        <source>x,y,z; x,y,z; ... (mm, mm, µm)</source>
+        <translation>x,y,z; x,y,z; … (mm, mm, µm)</translation>
+    </message>
+    <message>
+        <source>The measured focus points the map is interpolated from</source>
+        <translation>Die gemessenen Fokuspunkte, aus denen die Karte interpoliert wird</translation>
+    </message>
+    <message>
+        <source>Folder:</source>
+        <translation>Ordner:</translation>
+    </message>
+    <message>
+        <source>a new mosaic folder</source>
+        <translation>ein neuer Mosaik-Ordner</translation>
+    </message>
+    <message>
+        <source>Choose the new mosaic folder</source>
+        <translation>Den neuen Mosaik-Ordner wählen</translation>
+    </message>
+    <message>
+        <source>Create</source>
+        <translation>Anlegen</translation>
+    </message>
+    <message>
+        <source>Write the plan into a new mosaic folder (mosaic.json)</source>
+        <translation>Den Plan in einen neuen Mosaik-Ordner schreiben (mosaic.json)</translation>
+    </message>
+    <message>
+        <source>Stitched result</source>
+        <translation>Zusammengesetztes Ergebnis</translation>
+    </message>
+    <message>
+        <source>Open in Height View</source>
+        <translation>In der Höhenansicht öffnen</translation>
+    </message>
+    <message>
+        <source>Open MOSAIC/stitched as the studio&apos;s session: its heights in the Height view</source>
+        <translation>MOSAIC/stitched als Sitzung des Studios öffnen: seine Höhen in der Höhenansicht</translation>
+    </message>
 </context>
 <context>
     <name>md::studio::StagePanel</name>
@@ -1661,6 +2140,205 @@ Warten Sie, bis dieser Schritt fertig ist (oder halten Sie ihn an), und versuche
     <message>
         <source>Set sample %1</source>
         <translation>Probenfeld %1 setzen</translation>
+    </message>
+</context>
+<context>
+    <name>md::svbrdf::FitOptionDecl</name>
+    <message>
+        <source>number of bases; auto: the smallest K whose 10-fold cross-validation error is within 3 % of the best, plus a basis for a small material</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Bases</source>
+        <translation type="unfinished">Basen</translation>
+    </message>
+    <message>
+        <source>Number of bases</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>largest K tried by --k auto</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Largest K tried</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>--k auto also looks for materials too small to move the global CV error: the poorly explained pixels, if at least this share of the sample, get a basis when it halves their error (0 = off)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Small materials from</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>alternating iterations at most (the fit stops earlier when the CV error rises)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Iterations at most</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>lights left out of the whole fit, for the held-out error figures</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Evaluation</source>
+        <translation type="unfinished">Auswertung</translation>
+    </message>
+    <message>
+        <source>Held-out lights</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>random seed: held-out lights, folds, pixel samples</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Random seed</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>refine the normals per pixel</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Normals</source>
+        <translation type="unfinished">Normalen</translation>
+    </message>
+    <message>
+        <source>Refine the normals per pixel</source>
+        <translation type="unfinished">Die Normalen pro Pixel verfeinern</translation>
+    </message>
+    <message>
+        <source>moving a normal this many degrees from its measured start costs the pixel&apos;s whole starting misfit (0 = no prior)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Prior width</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>with the SH and PS maps: a pixel&apos;s prior width is at least this factor times the angle between the two maps there (0: the same width everywhere)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Prior spread (two maps)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>with the PS map alone: a pixel&apos;s prior width is at least this many degrees times the PS fit&apos;s relative residual there (0: the same width)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Prior from the PS residual</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>start from the per-pixel weighted mean of results/normals_sh.exr and normals_ps.exr when both exist (off: the SH normals alone)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Start from the SH and PS normals</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>with both maps: a pixel&apos;s SH normal replaces the mean where it explains the data at least this fraction better (1 = never)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>SH choice margin</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>with both maps: the PS normal&apos;s largest share of the mean, where its Lambertian residual is low (0 = SH alone)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>PS share at most</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>an observation below this fraction of its prediction is taken for a shadow and left out (0 = no such test)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Model</source>
+        <translation type="unfinished">Modell</translation>
+    </message>
+    <message>
+        <source>Shadow ratio</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>leave out the LEDs the relief of the fitted normals hides from each pixel</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Cast shadows</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>with --cast-shadows on: the shadow-ratio test only for the LEDs less than this many degrees above the fitted relief&apos;s horizon (0: for all LEDs)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Ratio test near the horizon</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>automatic (where it lowers the error)</source>
+        <translation type="unfinished">automatisch (wo es den Fehler senkt)</translation>
+    </message>
+    <message>
+        <source>on</source>
+        <translation type="unfinished">an</translation>
+    </message>
+    <message>
+        <source>off</source>
+        <translation type="unfinished">aus</translation>
+    </message>
+    <message>
+        <source>model the dome&apos;s stray light; auto: when it lowers the CV error on the sample by over 1 %</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Stray light</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>one NDF per basis (the paper&apos;s model) or one per colour channel</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>NDF</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>one per basis (the paper)</source>
+        <translation type="unfinished">eine je Basis (wie im Paper)</translation>
+    </message>
+    <message>
+        <source>one per colour channel</source>
+        <translation type="unfinished">eine je Farbkanal</translation>
+    </message>
+    <message>
+        <source>one constant Fresnel colour per basis (the paper&apos;s model) or that colour times 1 + s (1 - cos theta_d), s fitted per basis</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Fresnel</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>one colour per basis (the paper)</source>
+        <translation type="unfinished">eine Farbe je Basis (wie im Paper)</translation>
+    </message>
+    <message>
+        <source>rising with the angle between light and half vector</source>
+        <translation type="unfinished">steigend mit dem Winkel zwischen Licht und Halbvektor</translation>
     </message>
 </context>
 <context>
@@ -1993,118 +2671,6 @@ Fehler: Training %6 % (%7 Werte), zurückgehalten %8 % (%9 Werte); ausgelassen: 
     <message>
         <source>automatic (cross-validation)</source>
         <translation>automatisch (Kreuzvalidierung)</translation>
-    </message>
-    <message>
-        <source>The number of basis BRDFs. Automatic: the smallest K whose 10-fold cross-validation error is within 3 % of the best, plus a basis for a small material the overall error does not show.</source>
-        <translation>Die Zahl der Basis-BRDFs. Automatisch: das kleinste K, dessen Fehler in zehnfacher Kreuzvalidierung höchstens 3 % über dem besten liegt, dazu eine Basis für ein kleines Material, das der Gesamtfehler nicht zeigt.</translation>
-    </message>
-    <message>
-        <source>At most this many alternating iterations; the fit stops earlier when the cross-validation error rises.</source>
-        <translation>Höchstens so viele abwechselnde Iterationen; der Fit endet früher, wenn der Kreuzvalidierungsfehler steigt.</translation>
-    </message>
-    <message>
-        <source>automatic (where it lowers the error)</source>
-        <translation>automatisch (wo es den Fehler senkt)</translation>
-    </message>
-    <message>
-        <source>on</source>
-        <translation>an</translation>
-    </message>
-    <message>
-        <source>off</source>
-        <translation>aus</translation>
-    </message>
-    <message>
-        <source>Leave out the LEDs the fitted relief hides from each pixel</source>
-        <translation>Die LEDs auslassen, die das gefittete Relief jedem Pixel verdeckt</translation>
-    </message>
-    <message>
-        <source>one colour per basis (the paper)</source>
-        <translation>eine Farbe je Basis (wie im Paper)</translation>
-    </message>
-    <message>
-        <source>rising with the angle between light and half vector</source>
-        <translation>steigend mit dem Winkel zwischen Licht und Halbvektor</translation>
-    </message>
-    <message>
-        <source>one per basis (the paper)</source>
-        <translation>eine je Basis (wie im Paper)</translation>
-    </message>
-    <message>
-        <source>one per colour channel</source>
-        <translation>eine je Farbkanal</translation>
-    </message>
-    <message>
-        <source>Refine the normals per pixel</source>
-        <translation>Die Normalen pro Pixel verfeinern</translation>
-    </message>
-    <message>
-        <source>none</source>
-        <translation>keine</translation>
-    </message>
-    <message>
-        <source>Moving a normal this far from its measured start costs as much as the pixel&apos;s whole starting misfit.</source>
-        <translation>Eine Normale so weit von ihrem gemessenen Startwert zu bewegen kostet so viel wie die ganze anfängliche Abweichung des Pixels.</translation>
-    </message>
-    <message>
-        <source>Lights left out of the whole fit, for the held-out error figures.</source>
-        <translation>Lichter, die der ganze Fit auslässt, für die Fehlerwerte der zurückgehaltenen Lichter.</translation>
-    </message>
-    <message>
-        <source>Bases</source>
-        <translation>Basen</translation>
-    </message>
-    <message>
-        <source>Number of bases:</source>
-        <translation>Zahl der Basen:</translation>
-    </message>
-    <message>
-        <source>Largest K tried:</source>
-        <translation>Größtes versuchtes K:</translation>
-    </message>
-    <message>
-        <source>Iterations at most:</source>
-        <translation>Höchstens Iterationen:</translation>
-    </message>
-    <message>
-        <source>Model</source>
-        <translation>Modell</translation>
-    </message>
-    <message>
-        <source>Stray light:</source>
-        <translation>Streulicht:</translation>
-    </message>
-    <message>
-        <source>Cast shadows:</source>
-        <translation>Schlagschatten:</translation>
-    </message>
-    <message>
-        <source>Fresnel:</source>
-        <translation>Fresnel:</translation>
-    </message>
-    <message>
-        <source>NDF:</source>
-        <translation>NDF:</translation>
-    </message>
-    <message>
-        <source>Normals</source>
-        <translation>Normalen</translation>
-    </message>
-    <message>
-        <source>Prior width:</source>
-        <translation>Breite des Priors:</translation>
-    </message>
-    <message>
-        <source>Evaluation</source>
-        <translation>Auswertung</translation>
-    </message>
-    <message>
-        <source>Held-out lights:</source>
-        <translation>Zurückgehaltene Lichter:</translation>
-    </message>
-    <message>
-        <source>Random seed:</source>
-        <translation>Zufallsstartwert:</translation>
     </message>
     <message>
         <source>Fit</source>
@@ -2538,6 +3104,51 @@ Fehler: Training %6 % (%7 Werte), zurückgehalten %8 % (%9 Werte); ausgelassen: 
     <message>
         <source>Filter by module or text</source>
         <translation>Nach Modul oder Text filtern</translation>
+    </message>
+</context>
+<context>
+    <name>md::widgets::MosaicView</name>
+    <message>
+        <source>planned</source>
+        <translation>geplant</translation>
+    </message>
+    <message>
+        <source>partial</source>
+        <translation>unvollständig</translation>
+    </message>
+    <message>
+        <source>failed</source>
+        <translation>fehlgeschlagen</translation>
+    </message>
+    <message>
+        <source>captured</source>
+        <translation>aufgenommen</translation>
+    </message>
+    <message>
+        <source>fitted</source>
+        <translation>angepasst</translation>
+    </message>
+    <message>
+        <source>missing</source>
+        <translation>fehlt</translation>
+    </message>
+    <message>
+        <source>invalid</source>
+        <translation>ungültig</translation>
+    </message>
+    <message>
+        <source>stage travel</source>
+        <translation>Verfahrweg</translation>
+    </message>
+    <message>
+        <source>x %1 mm, y %2 mm</source>
+        <translation>x %1 mm, y %2 mm</translation>
+    </message>
+    <message>
+        <source>%1 (row %2, column %3): %4
+x %5 mm, y %6 mm</source>
+        <translation>%1 (Zeile %2, Spalte %3): %4
+x %5 mm, y %6 mm</translation>
     </message>
 </context>
 <context>

@@ -171,6 +171,57 @@ To run the studio without a screen: `xvfb-run -a microdome-studio`.
     </message>
 </context>
 <context>
+    <name>md::exporting::OptionDecl</name>
+    <message>
+        <source>Format</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Map</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Basis</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Decimation</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Vertical exaggeration</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Image</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Tile size</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Tile overlap</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Tile format</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Light azimuth (deg)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Light elevation (deg)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>PTM lights</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
     <name>md::studio</name>
     <message>
         <source>ball</source>
@@ -1463,6 +1514,434 @@ Wait until that step has finished (or stop it), then try again.</source>
         <source>Basis BRDFs</source>
         <translation type="unfinished"></translation>
     </message>
+    <message>
+        <source>Mosaic</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
+    <name>md::studio::MosaicCaptureRunner</name>
+    <message>
+        <source>%1 tiles captured (%2 already complete), %3 frames in %4 s</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>cancelled; the mosaic can be resumed</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
+    <name>md::studio::MosaicPanel</name>
+    <message>
+        <source>%1 s</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>%1 min</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>%1 h</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Overview Image</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Images (*.exr *.png *.tif *.tiff *.jpg *.jpeg)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>New Mosaic Folder</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Open Mosaic</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The rig file cannot be read: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Could not open the overview image: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Overview %1 covers x %2 to %3 mm, y %4 to %5 mm.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Rectangle</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message numerus="yes">
+        <source>Polygon of %n vertices</source>
+        <translation type="unfinished">
+            <numerusform></numerusform>
+            <numerusform></numerusform>
+        </translation>
+    </message>
+    <message>
+        <source>%1: x %2 to %3 mm, y %4 to %5 mm</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Draw the region with the Rectangle or Polygon tool.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>No plan: see the message above.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message numerus="yes">
+        <source>%n tile(s) in %1 rows × %2 columns, %3 mm of travel (serpentine %4 mm), about %5 on this rig</source>
+        <translation type="unfinished">
+            <numerusform></numerusform>
+            <numerusform></numerusform>
+        </translation>
+    </message>
+    <message>
+        <source>Draw a region first.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The plan is not valid: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Choose a folder for the new mosaic.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Could not create the mosaic: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Could not open the mosaic: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Mosaic %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The mosaic is being captured; cancel the capture first.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>No mosaic is open: plan a new one below, or open a mosaic folder.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Could not read the mosaic: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>%1 is only planned: create the mosaic and capture it first.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>%1 has no session yet.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The session of %1 is missing (%2): the journal says it was captured.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>No DeepZoom pyramid in %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>DeepZoom: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The pyramid&apos;s tiles cannot be read.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Open or create a mosaic first.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The mosaic is being captured already.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>tile %1 of %2</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>moving</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>focusing</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>capturing</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>ETA %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>paused</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Paused.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Paused: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Resumed.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>starting</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Starting the mosaic capture...</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The mosaic capture could not start.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>done</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Mosaic captured: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>cancelled</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Mosaic capture cancelled; it can be resumed with Capture.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>failed</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Mosaic capture failed: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Cancelling at the next frame...</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The mosaic capture is not part of this build (devices/mosaic).</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>%1 × %2 px at %3 µm/px: a field of %4 × %5 mm</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The mosaic capture (devices/mosaic) is not part of this build; use `microdome mosaic capture`.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Mosaic</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Open Mosaic...</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Open a mosaic folder (mosaic.json): its tiles coloured by their state</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>New Plan</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Close the mosaic and plan a new one from its settings</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Capture</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Pause</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Resume</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Cancel</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Plan</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Tile:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Stage travel:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>X from</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>X to</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Y from</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Y to</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Region:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Select</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Click a tile to select it, double-click to open its session; drag to pan, wheel to zoom</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Drag a rectangle over the stage travel or the overview</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Polygon</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Click each vertex; double-click, Enter or a click on the first vertex closes it</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Fit</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Show the whole travel and plan</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Overview...</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Show an image under the plan (fitted into the stage travel)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Overlap:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The part of the field neighbouring tiles share, on each axis</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Order:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Serpentine rows</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Shortest travel (2-opt)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Focus:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Autofocus per tile</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Focus map</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Fixed Z</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Fixed: every tile&apos;s Z; autofocus: where each tile&apos;s search starts</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>x,y,z; x,y,z; ... (mm, mm, µm)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The measured focus points the map is interpolated from</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Folder:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>a new mosaic folder</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Choose the new mosaic folder</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Create</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Write the plan into a new mosaic folder (mosaic.json)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Stitched result</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Open in Height View</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Open MOSAIC/stitched as the studio&apos;s session: its heights in the Height view</source>
+        <translation type="unfinished"></translation>
+    </message>
 </context>
 <context>
     <name>md::studio::StagePanel</name>
@@ -1651,6 +2130,205 @@ Wait until that step has finished (or stop it), then try again.</source>
     </message>
     <message>
         <source>Set sample %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
+    <name>md::svbrdf::FitOptionDecl</name>
+    <message>
+        <source>number of bases; auto: the smallest K whose 10-fold cross-validation error is within 3 % of the best, plus a basis for a small material</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Bases</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Number of bases</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>largest K tried by --k auto</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Largest K tried</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>--k auto also looks for materials too small to move the global CV error: the poorly explained pixels, if at least this share of the sample, get a basis when it halves their error (0 = off)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Small materials from</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>alternating iterations at most (the fit stops earlier when the CV error rises)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Iterations at most</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>lights left out of the whole fit, for the held-out error figures</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Evaluation</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Held-out lights</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>random seed: held-out lights, folds, pixel samples</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Random seed</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>refine the normals per pixel</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Normals</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Refine the normals per pixel</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>moving a normal this many degrees from its measured start costs the pixel&apos;s whole starting misfit (0 = no prior)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Prior width</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>with the SH and PS maps: a pixel&apos;s prior width is at least this factor times the angle between the two maps there (0: the same width everywhere)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Prior spread (two maps)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>with the PS map alone: a pixel&apos;s prior width is at least this many degrees times the PS fit&apos;s relative residual there (0: the same width)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Prior from the PS residual</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>start from the per-pixel weighted mean of results/normals_sh.exr and normals_ps.exr when both exist (off: the SH normals alone)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Start from the SH and PS normals</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>with both maps: a pixel&apos;s SH normal replaces the mean where it explains the data at least this fraction better (1 = never)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>SH choice margin</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>with both maps: the PS normal&apos;s largest share of the mean, where its Lambertian residual is low (0 = SH alone)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>PS share at most</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>an observation below this fraction of its prediction is taken for a shadow and left out (0 = no such test)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Model</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Shadow ratio</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>leave out the LEDs the relief of the fitted normals hides from each pixel</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Cast shadows</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>with --cast-shadows on: the shadow-ratio test only for the LEDs less than this many degrees above the fitted relief&apos;s horizon (0: for all LEDs)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Ratio test near the horizon</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>automatic (where it lowers the error)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>on</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>off</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>model the dome&apos;s stray light; auto: when it lowers the CV error on the sample by over 1 %</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Stray light</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>one NDF per basis (the paper&apos;s model) or one per colour channel</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>NDF</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>one per basis (the paper)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>one per colour channel</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>one constant Fresnel colour per basis (the paper&apos;s model) or that colour times 1 + s (1 - cos theta_d), s fitted per basis</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Fresnel</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>one colour per basis (the paper)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>rising with the angle between light and half vector</source>
         <translation type="unfinished"></translation>
     </message>
 </context>
@@ -1978,118 +2656,6 @@ Error: training %6 % (%7 values), held out %8 % (%9 values); left out: %10 satur
     </message>
     <message>
         <source>automatic (cross-validation)</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>The number of basis BRDFs. Automatic: the smallest K whose 10-fold cross-validation error is within 3 % of the best, plus a basis for a small material the overall error does not show.</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>At most this many alternating iterations; the fit stops earlier when the cross-validation error rises.</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>automatic (where it lowers the error)</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>on</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>off</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>Leave out the LEDs the fitted relief hides from each pixel</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>one colour per basis (the paper)</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>rising with the angle between light and half vector</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>one per basis (the paper)</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>one per colour channel</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>Refine the normals per pixel</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>none</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>Moving a normal this far from its measured start costs as much as the pixel&apos;s whole starting misfit.</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>Lights left out of the whole fit, for the held-out error figures.</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>Bases</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>Number of bases:</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>Largest K tried:</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>Iterations at most:</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>Model</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>Stray light:</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>Cast shadows:</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>Fresnel:</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>NDF:</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>Normals</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>Prior width:</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>Evaluation</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>Held-out lights:</source>
-        <translation type="unfinished"></translation>
-    </message>
-    <message>
-        <source>Random seed:</source>
         <translation type="unfinished"></translation>
     </message>
     <message>
@@ -2523,6 +3089,50 @@ Error: training %6 % (%7 values), held out %8 % (%9 values); left out: %10 satur
     </message>
     <message>
         <source>Filter by module or text</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
+    <name>md::widgets::MosaicView</name>
+    <message>
+        <source>planned</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>partial</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>failed</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>captured</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>fitted</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>missing</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>invalid</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>stage travel</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>x %1 mm, y %2 mm</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>%1 (row %2, column %3): %4
+x %5 mm, y %6 mm</source>
         <translation type="unfinished"></translation>
     </message>
 </context>

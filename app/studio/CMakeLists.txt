@@ -40,6 +40,14 @@ if(TARGET microdome_widgets_liveview)
   target_compile_definitions(microdome_studio PRIVATE MICRODOME_HAVE_LIVEVIEW=1)
 endif()
 
+# The Mosaic panel captures through devices/mosaic's MosaicCapture when that area is built (else its
+# Capture button is disabled and says so).
+if(TARGET microdome_devices_mosaic)
+  target_sources(microdome_studio PRIVATE mosaic_capture_runner.cpp mosaic_capture_runner.hpp)
+  target_link_libraries(microdome_studio PUBLIC microdome_devices_mosaic)
+  target_compile_definitions(microdome_studio PRIVATE MICRODOME_HAVE_MOSAIC_CAPTURE=1)
+endif()
+
 # `ninja update_translations` refreshes the .ts files from the studio's and the widgets' sources and
 # the core's option tables, whose labels the dialogs show (QT_TRANSLATE_NOOP, core/util/translatable.hpp).
 file(GLOB_RECURSE _tr_sources CONFIGURE_DEPENDS

@@ -39,6 +39,7 @@
 #include "core/util/log.hpp"
 #include "devices/rig/rig_file.hpp"
 #include "devices/sim/physics_scene.hpp"
+#include "devices/sim/sim_stage.hpp"
 #include "widgets/imageview/image_view.hpp"
 #include "widgets/mosaicview/mosaic_view.hpp"
 
@@ -154,11 +155,26 @@ RigField rigField(const QString& rig_file) {
   }
   if (const md::dev::DeviceSpec* st = rf.find(md::dev::DeviceKind::Stage)) {
     const md::Json& s = st->settings;
-    if (s.is_object() && s.contains("xy_speed_um_s") && s["xy_speed_um_s"].is_number())
-      f.xy_speed_mm_s = s["xy_speed_um_s"].get<double>() * 1e-3;
-    else if (s.is_object() && s.contains("speed_um_s") && s["speed_um_s"].is_number())
-      f.xy_speed_mm_s = s["speed_um_s"].get<double>() * 1e-3;
-    if (s.is_object() && s.contains("settle_ms") && s["settle_ms"].is_number()) f.settle_s = s["settle_ms"].get<double>() * 1e-3;
+    auto num = [&s](const char* key, double fallback) {
+      return s.is_object() && s.contains(key) && s[key].is_number() ? s[key].get<double>() : fallback;
+    };
+    if (st->driver == "sim") {
+      const md::dev::SimStageOptions d;
+      f.xy_speed_mm_s = num("xy_speed_um_s", d.xy_speed_um_s) * 1e-3;
+      f.settle_s = num("xy_settle_ms", d.xy_settle_ms) * 1e-3;
+      const bool xy = s.is_object() && s.contains("xy") && s["xy"].is_boolean() ? s["xy"].get<bool>() : d.xy;
+      if (xy) {
+        mm::StageTravel t;
+        t.x_min_mm = num("x_min_um", d.x_min_um) * 1e-3;
+        t.x_max_mm = num("x_max_um", d.x_max_um) * 1e-3;
+        t.y_min_mm = num("y_min_um", d.y_min_um) * 1e-3;
+        t.y_max_mm = num("y_max_um", d.y_max_um) * 1e-3;
+        f.travel = t;
+      }
+    } else {
+      f.xy_speed_mm_s = num("xy_speed_um_s", num("speed_um_s", f.xy_speed_mm_s * 1e3)) * 1e-3;
+      f.settle_s = num("settle_ms", f.settle_s * 1e3) * 1e-3;
+    }
   }
   // an autofocus: at most 25 frames, each a Z move's settle, an exposure and a readout
   f.autofocus_s = 25 * (f.settle_s + exposure_s + readout_s);
@@ -536,6 +552,11 @@ void MosaicPanel::setRigFile(const QString& path) {
     md::log::warning("studio", std::string("mosaic: ") + e.what());
     setMessage(tr("The rig file cannot be read: %1").arg(QString::fromStdString(e.what())));
   }
+  if (field_.travel) {
+    setTravel(*field_.travel);  // replans
+    updateField();
+    return;
+  }
   updateField();
   replan();
 }
@@ -693,6 +714,8 @@ void MosaicPanel::replan() {
       showPlanError(QStringLiteral("region"), plan_error_);
     }
   }
+  // per tile: the Capture panel's capture plan (the standard plan without one)
+  per_tile_s_ = capture_panel_ && capture_panel_->planEstimate_s() > 0 ? capture_panel_->planEstimate_s() : standardPlanSeconds();
   QVector<md::widgets::MosaicViewTile> tiles;
   if (plan_) {
     for (const mm::Tile& t : plan_->tiles) tiles << viewTile(t, plan_->options.field_w, plan_->options.field_h, plan_->options.pitch_um);

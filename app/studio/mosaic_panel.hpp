@@ -55,13 +55,16 @@ class MosaicCaptureRunner;
 
 // The camera field a rig file gives (its simulated scene's size and pitch, or the camera's
 // width/height/pixel_pitch_um settings; the camera model's defaults otherwise, said in `note`),
-// and its stage's XY speed and settle time for the estimate. md::InputError for an unreadable file.
+// its stage's XY speed and settle time for the estimate, and the simulated stage's XY travel. md::InputError for an unreadable file.
 struct RigField {
   int width = 0, height = 0;
   double pitch_um = 0;
   double xy_speed_mm_s = 2.0;  // the stage's xy_speed_um_s (or speed_um_s) / 1000
   double settle_s = 0.02;
   double autofocus_s = 0;      // one autofocus: 25 frames of settle, exposure and readout
+  // The stage's XY travel when the rig says it (the simulated stage's x/y_min/max_um, or its
+  // defaults); none for other stages (the plan's default then).
+  std::optional<md::mosaic::StageTravel> travel;
   std::string note;  // "" when the rig gave every figure
 };
 RigField rigField(const QString& rig_file);

@@ -47,4 +47,4 @@ set_tests_properties(studio_no_display_points_to_cli PROPERTIES LABELS unit TIME
 # folder's tile states in their colours, the journal followed, double-click opens a tile, the
 # stitched result's DeepZoom preview (needs GL for the main window: xvfb-run -a).
 microdome_add_gui_test(NAME test_mosaic_panel SOURCES test_mosaic_panel.cpp
-  LIBS microdome_studio microdome_core_mosaic microdome_core_export microdome_core_session TIMEOUT 60)
+  LIBS microdome_studio microdome_core_mosaic microdome_core_export microdome_core_session microdome_core_sim TIMEOUT 60)

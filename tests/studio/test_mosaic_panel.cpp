@@ -12,12 +12,16 @@
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QTest>
+#include <QTimer>
+#include <QProgressBar>
+#include <QPushButton>
 #include <QToolButton>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/core.hpp>
 
 #include "app/studio/main_window.hpp"
+#include "capture/capture_test_util.hpp"
 #include "app/studio/mosaic_panel.hpp"
 #include "core/export/export.hpp"
 #include "core/mosaic/mosaic.hpp"
@@ -136,7 +140,7 @@ protected:
 
 }  // namespace
 
-TEST_F(MosaicPanelTest, DrawnRectanglePlansTheCoresTiles) {
+TEST_F(MosaicPanelTest, DrawnRegionPlansTheCoresTilesAndBadInputShowsItsError) {
   MosaicPanel p;
   setUpPanel(p);
   MosaicView* v = p.view();
@@ -195,12 +199,8 @@ TEST_F(MosaicPanelTest, DrawnRectanglePlansTheCoresTiles) {
   EXPECT_EQ(p.plan()->tiles.size(), mm::makePlan(po).tiles.size());
   EXPECT_LT(p.plan()->tiles.size(), mm::makePlan(planOptions(mm::Region::rect(-0.5, -0.4, 0.5, 0.45))).tiles.size())
       << "a triangle needs fewer tiles than its bounding box";
-}
 
-TEST_F(MosaicPanelTest, BadInputShowsTheCoresErrorBesideTheField) {
-  MosaicPanel p;
-  setUpPanel(p);
-  // a region reaching beyond the 2 x 2 mm travel
+  // bad input: a region reaching beyond the 2 x 2 mm travel shows the core's error beside the region
   const mm::Region beyond = mm::Region::rect(0.5, 0.2, 1.6, 0.6);
   std::string coreMessage;
   try {
@@ -239,30 +239,31 @@ TEST_F(MosaicPanelTest, BadInputShowsTheCoresErrorBesideTheField) {
   EXPECT_FALSE(overlapError->isVisible());
 }
 
-TEST_F(MosaicPanelTest, CreatesAndOpensAMosaicFollowingItsJournal) {
-  MosaicPanel p;
-  setUpPanel(p);
-  p.setRegion(mm::Region::rect(-0.165, -0.085, 0.165, 0.085));
-  ASSERT_TRUE(p.hasPlan());
-  const QString dir = path("created");
-  ASSERT_TRUE(p.createMosaic(dir)) << p.lastMessage().toStdString();
-  ASSERT_TRUE(mm::Mosaic::exists(dir.toStdString()));
-  EXPECT_EQ(QFileInfo(p.mosaicDir()), QFileInfo(dir));
-  ASSERT_TRUE(waitUntil([&] { return p.refreshCount() >= 1 && !p.isRefreshing(); }));
-  const mm::Mosaic m = mm::Mosaic::open(dir.toStdString(), mm::Mosaic::Mode::ReadOnly);
-  ASSERT_EQ(p.view()->tiles().size(), int(m.tiles().size()));
-  EXPECT_EQ(p.view()->tileCount(MosaicTileState::Planned), int(m.tiles().size()));
-  EXPECT_FALSE(p.createMosaic(dir)) << "a second mosaic over the first";
-  // a tile captured by another process: the journal grows and the panel shows it
-  const std::string id = m.tiles()[1].id;
-  completeTile(m.tileSessionPath(id));
-  mm::Mosaic::open(dir.toStdString()).appendJournal("tile_captured", id);
-  ASSERT_TRUE(waitUntil([&] { return p.view()->tileCount(MosaicTileState::Captured) == 1; }, 4000))
-      << "the panel did not follow the journal";
-  EXPECT_EQ(p.view()->tiles()[1].state, MosaicTileState::Captured);
-}
+TEST_F(MosaicPanelTest, CreatedAndOpenedMosaicsShowTheirTilesStatesAndFollowTheJournal) {
+  {  // a mosaic created from the plan, captured tile by tile elsewhere
+    MosaicPanel p;
+    setUpPanel(p);
+    p.setRegion(mm::Region::rect(-0.165, -0.085, 0.165, 0.085));
+    ASSERT_TRUE(p.hasPlan());
+    const QString dir = path("created");
+    ASSERT_TRUE(p.createMosaic(dir)) << p.lastMessage().toStdString();
+    ASSERT_TRUE(mm::Mosaic::exists(dir.toStdString()));
+    EXPECT_EQ(QFileInfo(p.mosaicDir()), QFileInfo(dir));
+    ASSERT_TRUE(waitUntil([&] { return p.refreshCount() >= 1 && !p.isRefreshing(); }));
+    const mm::Mosaic m = mm::Mosaic::open(dir.toStdString(), mm::Mosaic::Mode::ReadOnly);
+    ASSERT_EQ(p.view()->tiles().size(), int(m.tiles().size()));
+    EXPECT_EQ(p.view()->tileCount(MosaicTileState::Planned), int(m.tiles().size()));
+    EXPECT_FALSE(p.createMosaic(dir)) << "a second mosaic over the first";
+    // a tile captured by another process: the journal grows and the panel shows it
+    const std::string id = m.tiles()[1].id;
+    completeTile(m.tileSessionPath(id));
+    mm::Mosaic::open(dir.toStdString()).appendJournal("tile_captured", id);
+    ASSERT_TRUE(waitUntil([&] { return p.view()->tileCount(MosaicTileState::Captured) == 1; }, 4000))
+        << "the panel did not follow the journal";
+    EXPECT_EQ(p.view()->tiles()[1].state, MosaicTileState::Captured);
+  }
 
-TEST_F(MosaicPanelTest, OpenedMosaicShowsEveryStateInItsColour) {
+  // a mosaic with a tile in each state
   const QString dir = path("states");
   const StatedMosaic sm = makeStatedMosaic(dir);
   MosaicPanel p;
@@ -390,4 +391,65 @@ TEST_F(MosaicPanelTest, MainWindowOpensTheDoubleClickedTile) {
   ASSERT_TRUE(w.document()->isOpen());
   EXPECT_EQ(QFileInfo(w.document()->dir()), QFileInfo(QDir(dir).filePath(QStringLiteral("tiles/") + v->tiles()[4].id)));
   (void)sm;
+}
+
+// Capture: the mosaic's two tiles captured on the simulated rig (32 px, 2 point lights, time scale
+// 0) by devices/mosaic's MosaicCapture on the panel's worker thread, with the tile index in the
+// progress, the GUI thread free meanwhile, and the tiles captured at the end.
+TEST_F(MosaicPanelTest, CapturesTheMosaicOnAWorkerWithProgress) {
+  MosaicPanel p;
+  if (!p.captureAvailable()) GTEST_SKIP() << "built without devices/mosaic";
+  const fs::path d = tmp.path().toStdString();
+  const fs::path rig = md::test::writeRig(d, 32, md::Json::object(), md::Json::object(), {{"xy_error_um", 1.0}}, 10000, "printout",
+                                          {{"pixel_pitch_um", 10.0}, {"drift_max_px", 0}, {"noise", false}});
+  const fs::path plan = md::test::writePlan(d, 2);
+  mm::PlanOptions po;
+  po.region = mm::Region::rect(-0.2, -0.05, 0.2, 0.05);
+  po.field_w = po.field_h = 32;
+  po.pitch_um = 10.0;
+  po.overlap = 0.25;
+  po.min_overlap_px = 4;
+  po.order = mm::VisitOrder::Serpentine;
+  po.focus.mode = mm::FocusSpec::Mode::Fixed;
+  const QString dir = QString::fromStdString((d / "M").string());
+  ASSERT_EQ(mm::Mosaic::create(d / "M", mm::makePlan(po)).tiles().size(), 2u);
+  p.setRigFile(QString::fromStdString(rig.string()));
+  p.setCapturePlan(QString::fromStdString(plan.string()));
+  p.setTimeScale(0.0);
+  p.resize(520, 1000);
+  p.show();
+  auto* capture = p.findChild<QPushButton*>(QStringLiteral("captureMosaicButton"));
+  EXPECT_FALSE(capture->isEnabled()) << "no mosaic open yet";
+  ASSERT_TRUE(p.openMosaic(dir));
+  ASSERT_TRUE(waitUntil([&] { return p.refreshCount() >= 1 && !p.isRefreshing(); }));
+  EXPECT_EQ(p.view()->tileCount(MosaicTileState::Planned), 2);
+  ASSERT_TRUE(capture->isEnabled()) << capture->toolTip().toStdString();
+  int ticks = 0;
+  QTimer tick;
+  QObject::connect(&tick, &QTimer::timeout, [&] { ++ticks; });
+  tick.start(10);
+  QElapsedTimer wall;
+  wall.start();
+  capture->click();
+  ASSERT_TRUE(p.isCapturing()) << p.lastMessage().toStdString();
+  EXPECT_FALSE(capture->isEnabled());
+  EXPECT_TRUE(p.findChild<QPushButton*>(QStringLiteral("cancelMosaicButton"))->isEnabled());
+  int maxIndex = -1;
+  QString lastFormat;
+  ASSERT_TRUE(waitUntil([&] {
+    maxIndex = std::max(maxIndex, p.captureTileIndex());
+    if (p.progressBar()->format().startsWith(QStringLiteral("tile"))) lastFormat = p.progressBar()->format();
+    return !p.isCapturing();
+  }, 30000)) << "the capture did not finish";
+  const double seconds = wall.elapsed() / 1000.0;
+  EXPECT_TRUE(p.lastMessage().startsWith(QStringLiteral("Mosaic captured"))) << p.lastMessage().toStdString();
+  EXPECT_EQ(maxIndex, 1);
+  EXPECT_TRUE(lastFormat.startsWith(QStringLiteral("tile 2 of 2"))) << lastFormat.toStdString();
+  EXPECT_EQ(p.progressBar()->value(), 1000);
+  // the GUI thread kept running its timers while the tiles were captured
+  EXPECT_GT(ticks, int(seconds * 100 * 0.3)) << seconds << " s";
+  ASSERT_TRUE(waitUntil([&] { return p.view()->tileCount(MosaicTileState::Captured) == 2; }, 4000));
+  const mm::Mosaic m = mm::Mosaic::open(d / "M", mm::Mosaic::Mode::ReadOnly);
+  for (const mm::Tile& t : m.tiles()) EXPECT_EQ(m.tileState(t), mm::TileState::Captured) << t.id;
+  EXPECT_TRUE(capture->isEnabled());
 }
