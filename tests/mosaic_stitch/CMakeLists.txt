@@ -1,0 +1,2 @@
+microdome_add_test(NAME test_mosaic_stitch SOURCES test_mosaic_stitch.cpp test_mosaic_stitch_e2e.cpp
+  LIBS microdome_core_mosaic microdome_core_normals microdome_core_height microdome_core_image opencv_imgproc)
