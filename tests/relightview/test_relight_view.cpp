@@ -11,6 +11,7 @@
 #include <cmath>
 
 #include "core/export/ptm.hpp"
+#include "core/image/exr_io.hpp"
 #include "widgets/gui_test_util.hpp"
 #include "widgets/relightview/relight_view.hpp"
 
@@ -157,4 +158,36 @@ TEST_F(RelightViewTest, OpensAPtmMadeByTheExporterAndRelightsIt) {
   view.openRti(bad);
   ASSERT_TRUE(failed.wait(5000));
   EXPECT_TRUE(failed.front().front().toString().contains(QStringLiteral("bad.ptm")));
+}
+
+TEST_F(RelightViewTest, AnEnvironmentMapLightsTheFit) {
+  RelightView view;
+  view.resize(500, 400);
+  view.show();
+  view.setSvbrdf(bumpyFit(32), gridOf(32));
+  ASSERT_TRUE(nextFrame(view));
+  const QImage directional = view.image();
+  // a sky brighter toward +x: the slopes facing +x come out brighter than those facing -x
+  cv::Mat sky(32, 64, CV_32FC3);
+  for (int r = 0; r < sky.rows; ++r)
+    for (int c = 0; c < sky.cols; ++c) {
+      const double phi = 2 * 3.14159265358979 * (c + 0.5) / sky.cols;
+      const float v = float(0.2 + std::max(0.0, std::cos(phi)));
+      sky.at<cv::Vec3f>(r, c) = cv::Vec3f(v, v, v);
+    }
+  QTemporaryDir tmp;
+  const QString exr = tmp.filePath(QStringLiteral("sky.exr"));
+  md::writeExr(exr.toStdString(), sky);
+  view.openEnvironmentMap(exr);
+  ASSERT_TRUE(test::waitUntil([&] { return meanAbsDiff(view.image(), directional) > 1.0; }, 8000));
+  EXPECT_EQ(view.findChild<QComboBox*>(QStringLiteral("relightLightKind"))->currentIndex(), int(RelightView::LightKind::Environment));
+  // normals n = (-p, -q, 1), p = 0.5 sin(0.3 c): column 5 leans toward -x (p = 0.50), column 15
+  // toward +x (p = -0.49); both are of basis 0 (columns < 16)
+  const QImage img = view.image();
+  double minusX = 0, plusX = 0;
+  for (int r = 0; r < 32; ++r) {
+    minusX += qGray(img.pixel(5, r));
+    plusX += qGray(img.pixel(15, r));
+  }
+  EXPECT_GT(plusX, minusX * 1.1);
 }
