@@ -224,7 +224,7 @@ TEST(MosaicCapture, ACancelMidTileResumesAtTheTileAndFrameWhereItStopped) {
   Canceller obs;
   MosaicCapture mc(d / "M", options(rig, plan), &obs);
   obs.fn = [&](const MosaicProgress& p) {
-    if (p.tile_index == 1 && p.step == "capturing" && p.capture.conditions_done >= 2) mc.cancel();
+    if (p.tile_index == 1 && p.step == "capturing" && p.capture.frames_done >= 4) mc.cancel();  // DARK's 3 frames and more
   };
   EXPECT_THROW(mc.run(), Cancelled);
   {
@@ -237,10 +237,56 @@ TEST(MosaicCapture, ACancelMidTileResumesAtTheTileAndFrameWhereItStopped) {
   EXPECT_EQ(r.tiles_skipped, 1);
   EXPECT_EQ(r.tiles_resumed, 1);
   EXPECT_EQ(r.tiles_captured, 1);
-  // The interrupted tile went on where it stopped: its first conditions were kept, not taken again.
-  EXPECT_GE(r.conditions_skipped, 2);
+  // The interrupted tile went on where it stopped: what it had taken (conditions merged, or frames
+  // not yet merged) was kept, not taken again.
+  EXPECT_GT(r.conditions_skipped + r.frames_reused, 0);
   EXPECT_EQ(r.conditions_skipped + r.conditions_captured, 4);
   const Mosaic m = Mosaic::open(d / "M", Mosaic::Mode::ReadOnly);
   for (const auto& s : m.status()) EXPECT_EQ(s.state, TileState::Captured) << s.tile.id;
   EXPECT_EQ(events(m, m.tiles()[1].id), (std::vector<std::string>{"tile_started", "tile_started", "tile_captured"}));
+}
+
+TEST(MosaicCapture, PerTileAutofocusFindsTheFocusAndAResumedTileKeepsIt) {
+  dev::test::app();
+  if (!dev::PhysicsScene::available()) GTEST_SKIP() << "built without core/sim";
+  const fs::path d = md::test::freshDir("mosaic-af");
+  // In focus at stage Z = 60 um, a 10 um depth of field.
+  const fs::path rig = md::test::writeRig(d, kField, Json::object(), Json::object(), Json::object(), 10.0, "coin",
+                                          {{"pixel_pitch_um", kPitch}, {"drift_max_px", 0}, {"noise", false},
+                                           {"focus_z_um", 60.0}, {"sigma_px_per_um", 0.3}});
+  const fs::path plan = tinyPlan(d);
+  PlanOptions po;
+  po.region = Region::rect(-0.2, -0.05, 0.2, 0.05);
+  po.field_w = po.field_h = kField;
+  po.pitch_um = kPitch;
+  po.overlap = 0.25;
+  po.min_overlap_px = 4;
+  po.focus.mode = FocusSpec::Mode::Autofocus;
+  po.focus.z_um = 0.0;
+  Mosaic::create(d / "M", makePlan(po));
+  Canceller obs;
+  MosaicCaptureOptions o = options(rig, plan);
+  o.autofocus.range_um = 150;
+  MosaicCapture mc(d / "M", o, &obs);
+  obs.fn = [&](const MosaicProgress& p) {
+    if (p.tile_index == 1 && p.step == "capturing") mc.cancel();  // the tile's session begun, focused
+  };
+  EXPECT_THROW(mc.run(), Cancelled);
+  auto zOf = [&](const std::string& id) {
+    std::vector<double> z;
+    for (const Json& e : Mosaic::open(d / "M", Mosaic::Mode::ReadOnly).journal())
+      if (e["event"] == "tile_started" && e["tile"] == id) z.push_back(e["z_um"].get<double>());
+    return z;
+  };
+  const Mosaic m = Mosaic::open(d / "M", Mosaic::Mode::ReadOnly);
+  const std::vector<double> z1 = zOf(m.tiles()[1].id);
+  ASSERT_EQ(z1.size(), 1u);
+  EXPECT_NEAR(zOf(m.tiles()[0].id).at(0), 60.0, 5.0);  // within half the depth of field
+  EXPECT_NEAR(z1[0], 60.0, 5.0);
+  MosaicCapture again(d / "M", options(rig, plan));
+  const MosaicReport r = again.run();
+  EXPECT_EQ(r.autofocus_frames, 0);  // the resumed tile was not focused again
+  const std::vector<double> z1b = zOf(m.tiles()[1].id);
+  ASSERT_EQ(z1b.size(), 2u);
+  EXPECT_EQ(z1b[1], z1[0]);
 }
