@@ -2,10 +2,13 @@
 // (core/mosaic/simulate_mosaic.hpp): one object, one rig, tile truth = the object's window.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
 #include "core/image/exr_io.hpp"
+#include "core/session/session.hpp"
+#include <opencv2/core.hpp>
 #include "core/mosaic/simulate_mosaic.hpp"
 #include "core/sim/sample.hpp"
 #include "core/util/error.hpp"
@@ -168,6 +171,39 @@ TEST(MosaicSimulate, TwoByTwoTilesOfOneObjectWithTheTrueOffsets) {
   EXPECT_LT(rmsTrue, 0.5 * rmsPlanned);  // the stage error is real: the planned offsets fit worse
   std::printf("overlap r00c00/r00c01: height RMS at the true offsets %.4f um, at the planned %.4f um (relief %.2f um)\n",
               rmsTrue, rmsPlanned, hi - lo);
+
+  // The pictures agree too: the all-on images of the two tiles (one rig, one object, each its own
+  // noise) match in the overlap at the true offsets, to the noise, the near-field lighting's change
+  // across the field and the interpolation; at the planned offsets much less. Median relative
+  // difference: the coin's polish glints (a few pixels, up to 60x the level) move with the
+  // sub-pixel phase at which each tile samples the surface and are left to the median.
+  {
+    auto grey = [&](const std::string& id) {
+      const Session s = Session::open(m.tileSessionPath(id), Session::Mode::ReadOnly);
+      cv::Mat g;
+      cv::transform(s.readHdr("ALLON_000"), g, cv::Matx13f(1.f / 3, 1.f / 3, 1.f / 3));
+      return g;
+    };
+    const cv::Mat ga = grey("r00c00"), gb = grey("r00c01");
+    std::vector<double> dTrue, dPlanned;
+    for (int r = 4; r < 60; ++r)
+      for (int c = 36; c < 60; ++c) {
+        const double va = ga.at<float>(r, c);
+        dTrue.push_back(std::abs(std::log(va / bilinear(gb, A.true_px.x + c - B.true_px.x, A.true_px.y + r - B.true_px.y))));
+        dPlanned.push_back(
+            std::abs(std::log(va / bilinear(gb, A.planned_px.x + c - B.planned_px.x, A.planned_px.y + r - B.planned_px.y))));
+      }
+    auto median = [](std::vector<double> v) {
+      std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+      return v[v.size() / 2];
+    };
+    const double relTrue = median(dTrue), relPlanned = median(dPlanned);
+    std::printf("overlap r00c00/r00c01: all-on images' median |log ratio| %.4f at the true offsets, %.4f at the planned\n",
+                relTrue, relPlanned);
+    EXPECT_LT(relTrue, 0.05);
+    EXPECT_LT(relTrue, relPlanned);
+    EXPECT_GT(relTrue, 0.0);  // each tile has its own noise
+  }
 
   // The journal: each tile started and captured.
   int started = 0, captured = 0;
