@@ -1951,6 +1951,14 @@ Warten Sie, bis dieser Schritt fertig ist (oder halten Sie ihn an), und versuche
         <source>Open MOSAIC/stitched as the studio&apos;s session: its heights in the Height view</source>
         <translation>MOSAIC/stitched als Sitzung des Studios öffnen: seine Höhen in der Höhenansicht</translation>
     </message>
+    <message>
+        <source>Show under the Tiles</source>
+        <translation>Unter den Kacheln zeigen</translation>
+    </message>
+    <message>
+        <source>The stitched preview as the overview, at the canvas&apos;s place in mm</source>
+        <translation>Die Vorschau des Ergebnisses als Übersicht, an der Stelle der Leinwand in mm</translation>
+    </message>
 </context>
 <context>
     <name>md::studio::StagePanel</name>

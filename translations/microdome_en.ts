@@ -1942,6 +1942,14 @@ Wait until that step has finished (or stop it), then try again.</source>
         <source>Open MOSAIC/stitched as the studio&apos;s session: its heights in the Height view</source>
         <translation type="unfinished"></translation>
     </message>
+    <message>
+        <source>Show under the Tiles</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The stitched preview as the overview, at the canvas&apos;s place in mm</source>
+        <translation type="unfinished"></translation>
+    </message>
 </context>
 <context>
     <name>md::studio::StagePanel</name>

@@ -427,7 +427,14 @@ MosaicPanel::MosaicPanel(QWidget* parent) : QWidget(parent) {
   auto* slay = new QVBoxLayout(stitched_box_);
   open_stitched_ = new QPushButton(this);
   open_stitched_->setObjectName(QStringLiteral("openStitchedButton"));
-  slay->addWidget(open_stitched_, 0, Qt::AlignLeft);
+  stitched_overview_ = new QPushButton(this);
+  stitched_overview_->setObjectName(QStringLiteral("stitchedOverviewButton"));
+  stitched_overview_->setEnabled(false);
+  auto* stitchedRow = new QHBoxLayout;
+  stitchedRow->addWidget(open_stitched_);
+  stitchedRow->addWidget(stitched_overview_);
+  stitchedRow->addStretch(1);
+  slay->addLayout(stitchedRow);
   dzi_label_ = new QLabel(this);
   dzi_label_->setObjectName(QStringLiteral("dziPath"));
   dzi_label_->setWordWrap(true);
@@ -515,6 +522,7 @@ MosaicPanel::MosaicPanel(QWidget* parent) : QWidget(parent) {
   });
   connect(new_plan_, &QPushButton::clicked, this, &MosaicPanel::closeMosaic);
   connect(open_stitched_, &QPushButton::clicked, this, &MosaicPanel::openStitched);
+  connect(stitched_overview_, &QPushButton::clicked, this, &MosaicPanel::showStitchedOverview);
   connect(capture_start_, &QPushButton::clicked, this, [this] { startCapture(); });
   connect(capture_pause_, &QPushButton::clicked, this, &MosaicPanel::pauseCapture);
   connect(capture_resume_, &QPushButton::clicked, this, &MosaicPanel::resumeCapture);
@@ -999,6 +1007,7 @@ void MosaicPanel::updateStitched() {
   dzi_stamp_ = stamp;
   preview_image_ = {};
   preview_->clear();
+  stitched_overview_->setEnabled(false);
   if (dzi.isEmpty()) return;
   auto* w = new QFutureWatcher<QImage>(this);
   connect(w, &QFutureWatcherBase::finished, this, [this, w, dzi] {
@@ -1010,9 +1019,25 @@ void MosaicPanel::updateStitched() {
       return;
     }
     preview_->setPixmap(QPixmap::fromImage(preview_image_).scaled(QSize(320, 240), Qt::KeepAspectRatio, Qt::SmoothTransformation));
+    stitched_overview_->setEnabled(true);
     emit previewReady();
   });
   w->setFuture(QtConcurrent::run([dzi] { return deepZoomPreview(dzi, 512); }));
+}
+
+bool MosaicPanel::showStitchedOverview() {
+  if (preview_image_.isNull() || mosaic_dir_.isEmpty()) return false;
+  try {
+    const mm::CanvasGeometry g = mm::Mosaic::open(mosaic_dir_.toStdString(), mm::Mosaic::Mode::ReadOnly).canvas();
+    const double mm_per_px = g.pitch_um * 1e-3;
+    // canvas pixel (0,0) is sample px (min_x_px, min_y_px); rows grow toward -y
+    const double x0 = g.min_x_px * mm_per_px, y_top = -g.min_y_px * mm_per_px;
+    view_->setOverview(preview_image_, QRectF(x0, y_top - g.height * mm_per_px, g.width * mm_per_px, g.height * mm_per_px));
+  } catch (const std::exception& e) {
+    setMessage(tr("Could not read the mosaic: %1").arg(QString::fromStdString(e.what())));
+    return false;
+  }
+  return true;
 }
 
 bool MosaicPanel::openStitched() {
@@ -1253,6 +1278,8 @@ void MosaicPanel::retranslate() {
   stitched_box_->setTitle(tr("Stitched result"));
   open_stitched_->setText(tr("Open in Height View"));
   open_stitched_->setToolTip(tr("Open MOSAIC/stitched as the studio's session: its heights in the Height view"));
+  stitched_overview_->setText(tr("Show under the Tiles"));
+  stitched_overview_->setToolTip(tr("The stitched preview as the overview, at the canvas's place in mm"));
   if (mosaic_dir_.isEmpty()) mosaic_info_->setText(tr("No mosaic is open: plan a new one below, or open a mosaic folder."));
   else mosaic_info_->setText(tr("Mosaic %1").arg(QDir::toNativeSeparators(mosaic_dir_)));
   updateField();

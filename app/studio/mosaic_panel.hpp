@@ -130,6 +130,9 @@ public:
   QString dziFile() const { return dzi_file_; }
   QImage previewImage() const { return preview_image_; }
   bool openStitched();
+  // The stitched preview as the view's overview, at the mosaic canvas's place in mm (the tiles are
+  // drawn over it); false without a preview.
+  bool showStitchedOverview();
 
   // ---- capture ----
   // Each tile is captured with the Capture panel's rig, capture plan, time scale and engine options;
@@ -255,6 +258,7 @@ private:
   // stitched
   QGroupBox* stitched_box_ = nullptr;
   QPushButton* open_stitched_ = nullptr;
+  QPushButton* stitched_overview_ = nullptr;
   QLabel* dzi_label_ = nullptr;
   QLabel* preview_ = nullptr;
 };

@@ -362,6 +362,17 @@ TEST_F(MosaicPanelTest, StitchedResultGivesItsPyramidPreviewAndOpensInTheHeightV
   EXPECT_TRUE(label(&p, "dziPath")->text().contains(QStringLiteral("albedo.dzi")));
   ASSERT_TRUE(ready.count() > 0 || ready.wait(3000));
   EXPECT_EQ(p.previewImage().size(), QSize(300, 200));
+  // the preview under the tiles, where the canvas lies in mm: its corners are the outer tiles' corners
+  ASSERT_TRUE(p.showStitchedOverview());
+  ASSERT_TRUE(p.view()->hasOverview());
+  const QRectF ov = p.view()->overviewExtent();
+  QRectF tilesBox;
+  for (const auto& t : p.view()->tiles()) tilesBox = tilesBox.isNull() ? t.rect_mm() : tilesBox.united(t.rect_mm());
+  const double px_mm = kPitch * 1e-3;
+  EXPECT_NEAR(ov.left(), tilesBox.left(), 1e-9);
+  EXPECT_NEAR(ov.bottom(), tilesBox.bottom(), 1e-9);  // the top edge (largest y)
+  EXPECT_NEAR(ov.width(), tilesBox.width(), px_mm);   // the canvas is whole px
+  EXPECT_NEAR(ov.height(), tilesBox.height(), px_mm);
   ASSERT_TRUE(p.openStitched());
   ASSERT_EQ(stitched.count(), 1);
   EXPECT_EQ(QFileInfo(stitched[0][0].toString()), QFileInfo(QString::fromStdString(st.string())));
