@@ -1,5 +1,7 @@
 // The Relight view: it renders a fit, a drag over the image moves the light and changes the picture,
 // the modes change it, a snapshot writes the PNG shown, and a PTM written by core/export opens.
+// `MICRODOME_RELIGHT_VIEW_SHOT=FILE` writes a picture of the view on the simulated coin in specular
+// enhancement (docs/images/relight-view.png).
 #include <gtest/gtest.h>
 
 #include <QComboBox>
@@ -9,9 +11,11 @@
 #include <QTemporaryDir>
 #include <QTest>
 #include <cmath>
+#include <cstdlib>
 
 #include "core/export/ptm.hpp"
 #include "core/image/exr_io.hpp"
+#include "core/sim/sample.hpp"
 #include "widgets/gui_test_util.hpp"
 #include "widgets/relightview/relight_view.hpp"
 
@@ -190,4 +194,47 @@ TEST_F(RelightViewTest, AnEnvironmentMapLightsTheFit) {
     plusX += qGray(img.pixel(15, r));
   }
   EXPECT_GT(plusX, minusX * 1.1);
+}
+
+TEST_F(RelightViewTest, SpecularEnhancementRaisesTheContrastOfACoin) {
+  // the simulated coin's relief, metal where its material is the first, a matte varnish elsewhere
+  const int n = 160;
+  const sim::Sample coin = sim::makeSample("coin", n, 7);
+  svbrdf::Svbrdf fit;
+  fit.bases.push_back(svbrdf::makeBeckmannBasis({0.35, 0.25, 0.12}, 0.5, 0.2, {1.0, 0.85, 0.6}));
+  fit.bases.push_back(svbrdf::makeBeckmannBasis({0.3, 0.3, 0.28}, 0.05, 0.4));
+  fit.normals = coin.normals()(coin.field()).clone();
+  const cv::Mat mat = coin.material_id(coin.field());
+  fit.weights.create(n, n, CV_32FC2);
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) fit.weights.at<cv::Vec2f>(r, c) = mat.at<uchar>(r, c) == 0 ? cv::Vec2f(1, 0) : cv::Vec2f(0, 1);
+  Rig g = gridOf(n);
+  g.camera.pixel_pitch_um = coin.spec.pixel_pitch_um;
+  RelightView view;
+  view.resize(760, 520);
+  view.show();
+  view.setSvbrdf(fit, g);
+  ASSERT_TRUE(nextFrame(view));
+  view.setLight(Eigen::Vector3d(-0.8, 0.35, 0.49).normalized());  // a raking light, 29 degrees up
+  ASSERT_TRUE(nextFrame(view));
+  auto contrast = [](const QImage& img) {
+    double s = 0, s2 = 0;
+    const int N = img.width() * img.height();
+    for (int y = 0; y < img.height(); ++y)
+      for (int x = 0; x < img.width(); ++x) {
+        const double v = qGray(img.pixel(x, y));
+        s += v;
+        s2 += v * v;
+      }
+    const double m = s / N;
+    return std::sqrt(std::max(0.0, s2 / N - m * m)) / std::max(1.0, m);
+  };
+  const QImage relit = view.image();
+  view.setMode(RelightView::Mode::SpecularEnhancement);
+  ASSERT_TRUE(test::waitUntil([&] { return meanAbsDiff(view.image(), relit) > 1.0; }));
+  EXPECT_GT(contrast(view.image()), 1.2 * contrast(relit));
+  if (const char* shot = std::getenv("MICRODOME_RELIGHT_VIEW_SHOT")) {
+    QCoreApplication::processEvents();
+    EXPECT_TRUE(view.grab().save(QString::fromLocal8Bit(shot)));
+  }
 }
