@@ -4,6 +4,9 @@
 // fails its tile and the mosaic resumes; a cancel mid-tile resumes at the frame where it stopped.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
+#include <cstdio>
 #include <opencv2/imgproc.hpp>
 
 #include "capture/capture_test_util.hpp"
@@ -289,4 +292,26 @@ TEST(MosaicCapture, PerTileAutofocusFindsTheFocusAndAResumedTileKeepsIt) {
   const std::vector<double> z1b = zOf(m.tiles()[1].id);
   ASSERT_EQ(z1b.size(), 2u);
   EXPECT_EQ(z1b[1], z1[0]);
+}
+
+TEST(MosaicCaptureCli, RefusalsExitWithThreeAndSayWhatAndWhere) {
+  const fs::path d = md::test::freshDir("mosaic-cli");
+  const fs::path rig = rigFile(d, {{"x_max_um", 100.0}});
+  const fs::path plan = tinyPlan(d);
+  makeMosaic(d, 1);
+  auto run = [&](const std::string& args, std::string* out) {
+    const std::string cmd = std::string(MICRODOME_BINARY_DIR) + "/app/cli/microdome mosaic capture " + args + " 2>&1";
+    FILE* p = ::popen(cmd.c_str(), "r");
+    char buf[512];
+    out->clear();
+    while (p && std::fgets(buf, sizeof buf, p)) *out += buf;
+    const int st = p ? ::pclose(p) : -1;
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  };
+  std::string out;
+  EXPECT_EQ(run((d / "M").string() + " --rig " + rig.string() + " --plan " + plan.string() + " --time-scale 0", &out), 3) << out;
+  EXPECT_NE(out.find("tile r00c01 at x = 0.12 mm is beyond the stage's X travel -12.50 .. 0.10 mm"), std::string::npos) << out;
+  EXPECT_EQ(run((d / "nothing").string() + " --rig " + rig.string(), &out), 3) << out;
+  EXPECT_NE(out.find("mosaic.json"), std::string::npos) << out;
+  EXPECT_EQ(run("", &out), 2) << out;
 }
