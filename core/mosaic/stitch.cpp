@@ -376,7 +376,9 @@ Blended blendTiles(const std::vector<StitchTile>& tiles, const std::vector<cv::P
     // dst(x) = src(x - (o - roi.tl()))
     const cv::Matx23d m(1, 0, o.x - roi.x, 0, 1, o.y - roi.y);
     cv::Mat wt;
-    cv::warpAffine(featherWeights(t.size, t.mask), wt, m, roi.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
+    cv::Mat fw = featherWeights(t.size, t.mask);
+    if (opt.feather_power != 1.0) cv::pow(fw, opt.feather_power, fw);
+    cv::warpAffine(fw, wt, m, roi.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
     auto warp = [&](const cv::Mat& src) {
       cv::Mat s = src.clone(), d;
       cv::patchNaNs(s, 0.0);
@@ -491,7 +493,7 @@ StitchAccuracy evaluateStitch(const std::vector<StitchTile>& tiles, const TileRe
 
   // Seam bands and the steps across them; controls at tile centres.
   cv::Mat seamBand(height_um.size(), CV_8U, cv::Scalar(0));
-  std::vector<double> steps, controls, edgeControls, bandSteps, bandControls;
+  std::vector<double> steps, controls, edgeControls, bandSteps, bandControls, ownSteps;
   constexpr int kSeamHalfWidth = 1;
   auto valid = [&](int r, int c) { return r >= 0 && c >= 0 && r < mask.rows && c < mask.cols && mask.at<uchar>(r, c); };
   auto step = [&](bool horizontal, int fixed, int lo, int hi) -> std::optional<double> {
@@ -530,8 +532,25 @@ StitchAccuracy evaluateStitch(const std::vector<StitchTile>& tiles, const TileRe
       if (auto s = step(horizontal, a, cmid - kSeamHalfWidth, cmid + kSeamHalfWidth)) controls.push_back(*s);
       if (auto s = step(horizontal, a, mirror - kSeamHalfWidth, mirror + kSeamHalfWidth)) edgeControls.push_back(*s);
       if (auto s = step(horizontal, a, cmid - width / 2, cmid - width / 2 + width)) bandControls.push_back(*s);
+      // Each tile's own integration across the same line (its pixels nearest to it): the step the
+      // object's content gives there without any stitching.
+      for (const int t : {p.a, p.b}) {
+        if (t >= int(own_heights.size()) || t >= int(truth.tile_height_um.size())) continue;
+        const cv::Mat& oh = own_heights[t];
+        const cv::Mat& th = truth.tile_height_um[t];
+        if (oh.empty() || th.empty() || oh.size() != th.size()) continue;
+        const cv::Point2d o = reg.offsets[t];
+        const int la = int(std::lround(horizontal ? a - o.y : a - o.x));
+        const int lm = int(std::lround(horizontal ? mid - o.x : mid - o.y));
+        const int r0 = horizontal ? la : lm - kSeamHalfWidth, c0 = horizontal ? lm - kSeamHalfWidth : la;
+        const int r1 = horizontal ? la : lm + kSeamHalfWidth, c1 = horizontal ? lm + kSeamHalfWidth : la;
+        const cv::Rect in(1, 1, oh.cols - 2, oh.rows - 2);
+        if (!in.contains({c0, r0}) || !in.contains({c1, r1})) continue;
+        ownSteps.push_back(double(oh.at<float>(r1, c1) - oh.at<float>(r0, c0)) - double(th.at<float>(r1, c1) - th.at<float>(r0, c0)));
+      }
     }
   }
+  A.own_seam_step_rms_um = rms(ownSteps);
   A.edge_control_rms_um = rms(edgeControls);
   A.band_step_rms_um = rms(bandSteps);
   A.band_control_rms_um = rms(bandControls);
@@ -592,6 +611,7 @@ Json StitchAccuracy::toJson() const {
                     {"seam_step_rms_um", seam_step_rms_um},
                     {"control_step_rms_um", control_step_rms_um},
                     {"edge_control_rms_um", edge_control_rms_um},
+                    {"own_seam_step_rms_um", own_seam_step_rms_um},
                     {"band_step_rms_um", band_step_rms_um},
                     {"band_control_rms_um", band_control_rms_um},
                     {"seam_step_target_um", 0.1},

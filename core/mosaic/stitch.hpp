@@ -97,6 +97,7 @@ TileRegistration registerTiles(const std::vector<StitchTile>& tiles, const Regis
 struct BlendOptions {
   double min_weight = 0.5;        // canvas pixels with less total feather weight are holes (mask 0)
   int interpolation = 2;          // cv::INTER_CUBIC for the maps (weights are always linear)
+  double feather_power = 1.0;     // weight = (distance to the border)^power
 };
 
 struct Blended {
@@ -144,6 +145,9 @@ struct StitchAccuracy {
   // tile's own edge error without a neighbour). Band step and its control (at tile centres): the
   // same across the whole overlap's width.
   double edge_control_rms_um = 0;
+  // The same step on each of the two tiles' own integrations (against the tile's own truth), at
+  // their pixels nearest to the seam line: what the content there gives without any stitching.
+  double own_seam_step_rms_um = 0;
   double seam_step_rms_um = 0, control_step_rms_um = 0;
   double band_step_rms_um = 0, band_control_rms_um = 0;
   long long seam_samples = 0, control_samples = 0;

@@ -105,11 +105,11 @@ TEST_F(MosaicStitchE2E, SimulatedTwoByTwoMeetsTheTargetsAndMarksHoles) {
   const StitchReport r = stitchMosaic(dir, o);
   const auto& a = r.accuracy;
   std::printf("2x2 coin of 64 px (50 %% overlap): canvas %dx%d, %d of %zu pairs; registration mean %.3f max %.3f px "
-              "(stage shift %.2f, %.2f px); heights rms %.4f um of %.2f um; seam step %.4f um (control %.4f, %lld "
+              "(stage shift %.2f, %.2f px); heights rms %.4f um of %.2f um; seam step %.4f um (own tiles %.4f, control %.4f, %lld "
               "samples); seam band %.4f vs off-seam %.4f um; per tile own %.4f um, stitched %.4f um; %.2f s\n",
               r.canvas.width, r.canvas.height, r.registration.accepted, r.registration.pairs.size(),
               a.registration_mean_px, a.registration_max_px, a.mosaic_shift_px.x, a.mosaic_shift_px.y, a.height_rms_um,
-              a.relief_um, a.seam_step_rms_um, a.control_step_rms_um, a.seam_samples, a.seam_band_rms_um,
+              a.relief_um, a.seam_step_rms_um, a.own_seam_step_rms_um, a.control_step_rms_um, a.seam_samples, a.seam_band_rms_um,
               a.off_seam_rms_um, a.tile_own_rms_um, a.stitched_footprint_rms_um, r.seconds);
   for (const auto& w : r.warnings) std::printf("  warning: %s\n", w.c_str());
   EXPECT_EQ(r.tiles_present, 4);
@@ -120,10 +120,12 @@ TEST_F(MosaicStitchE2E, SimulatedTwoByTwoMeetsTheTargetsAndMarksHoles) {
   EXPECT_LE(a.registration_max_px, 0.2);
   ASSERT_TRUE(a.has_heights);
   EXPECT_GT(a.seam_samples, 100);
-  // The target is 0.1 um; on these PS normals the seams measure 0.10-0.12 um against 0.05 um
-  // at tile centres (docs/mosaic-stitch.md, "Measured": not met yet). This bound catches a seam
-  // that a misregistration or a blending fault would open (several times larger).
+  // The target is 0.1 um; on this mosaic the seams measure about 0.10 um, and each tile's own
+  // integration has nearly the same step at the same places (the content there, near the tiles'
+  // borders: docs/mosaic-stitch.md, "Measured"). What stitching adds must stay small.
   EXPECT_LE(a.seam_step_rms_um, 0.15);
+  EXPECT_GT(a.own_seam_step_rms_um, 0.0);
+  EXPECT_LE(a.seam_step_rms_um, 1.25 * a.own_seam_step_rms_um);
   EXPECT_EQ(a.tiles_height_compared, 4);
   EXPECT_LE(a.stitched_footprint_rms_um, a.tile_own_rms_um);
 

@@ -7,6 +7,7 @@
 //    error against the stitched heights over the tile (um).
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
 #include <filesystem>
 
 #include "core/mosaic/mosaic.hpp"
@@ -46,12 +47,15 @@ fs::path prepare(int fields, int size) {
 void BM_MosaicStitch(benchmark::State& st) {
   const fs::path dir = prepare(int(st.range(0)), int(st.range(1)));
   md::mosaic::StitchReport r;
-  for (auto _ : st) r = md::mosaic::stitchMosaic(dir);
+  md::mosaic::StitchOptions o;
+  if (const char* fp = std::getenv("MD_FEATHER_POWER")) o.blend.feather_power = std::atof(fp);
+  for (auto _ : st) r = md::mosaic::stitchMosaic(dir, o);
   const auto& a = r.accuracy;
   st.counters["registration_mean_px"] = a.registration_mean_px;
   st.counters["registration_max_px"] = a.registration_max_px;
   st.counters["seam_step_um"] = a.seam_step_rms_um;
   st.counters["control_step_um"] = a.control_step_rms_um;
+  st.counters["own_seam_step_um"] = a.own_seam_step_rms_um;
   st.counters["height_rms_um"] = a.height_rms_um;
   st.counters["tile_own_um"] = a.tile_own_rms_um;
   st.counters["stitched_um"] = a.stitched_footprint_rms_um;
