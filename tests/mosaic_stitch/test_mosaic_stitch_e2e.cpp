@@ -85,6 +85,26 @@ static void missingTileLeavesAMarkedHole(const fs::path& root) {
   EXPECT_LE(r.accuracy.registration_max_px, 0.2);
 }
 
+static void differentCalibrationsAreRefused(const fs::path& root) {
+  const fs::path dir = root / "recalibrated";
+  fs::copy(root / "coin", dir, fs::copy_options::recursive);
+  {
+    const Mosaic m = Mosaic::open(dir, Mosaic::Mode::ReadOnly);
+    Session s = Session::open(m.tileSessionPath("r01c00"));
+    Rig rig = s.rig();
+    rig.lights[7].position_mm.x() += 0.5;  // as if its lights had been calibrated again
+    s.setRig(rig);
+  }
+  try {
+    stitchMosaic(dir, StitchOptions{});
+    FAIL() << "tiles with different calibrations were stitched";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("r01c00"), std::string::npos) << m;
+    EXPECT_NE(m.find("calibration"), std::string::npos) << m;
+  }
+}
+
 static void nothingToStitchIsAnError(const fs::path& root) {
   const fs::path dir = root / "unfitted";
   fs::copy(root / "coin", dir, fs::copy_options::recursive);
@@ -146,6 +166,10 @@ TEST_F(MosaicStitchE2E, SimulatedTwoByTwoMeetsTheTargetsAndMarksHoles) {
   {
     SCOPED_TRACE("missing tile");
     missingTileLeavesAMarkedHole(root());
+  }
+  {
+    SCOPED_TRACE("different calibrations");
+    differentCalibrationsAreRefused(root());
   }
   {
     SCOPED_TRACE("nothing to stitch");
