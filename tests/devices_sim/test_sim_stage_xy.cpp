@@ -40,18 +40,18 @@ TEST(SimStageXY, MovesXAndYAtTheirSpeedWithARepeatableSeededError) {
   QElapsedTimer t;
   t.start();
   // Reported: the target, as an open-loop stage does; true: the target plus the seeded error.
-  EXPECT_DOUBLE_EQ(moveAbsoluteSync(stage, Axis::X, 4000.0), 4000.0);
-  EXPECT_GE(t.elapsed(), 200);  // 4 mm at 20 mm/s
+  EXPECT_DOUBLE_EQ(moveAbsoluteSync(stage, Axis::X, 2000.0), 2000.0);
+  EXPECT_GE(t.elapsed(), 100);  // 2 mm at 20 mm/s
   EXPECT_DOUBLE_EQ(moveAbsoluteSync(stage, Axis::Y, -1000.0), -1000.0);
   const auto [x, y] = world->xy_um();
-  EXPECT_DOUBLE_EQ(x - 4000.0, stage.lastXYError(Axis::X));
+  EXPECT_DOUBLE_EQ(x - 2000.0, stage.lastXYError(Axis::X));
   EXPECT_DOUBLE_EQ(y + 1000.0, stage.lastXYError(Axis::Y));
-  EXPECT_NEAR(stage.lastXYError(Axis::X), stage.positioningError(Axis::X, 4000.0), 1e-9);
+  EXPECT_NEAR(stage.lastXYError(Axis::X), stage.positioningError(Axis::X, 2000.0), 1e-9);
   EXPECT_NE(stage.lastXYError(Axis::X), 0.0);
   EXPECT_LT(std::abs(stage.lastXYError(Axis::X)), 10.0);
   // The same target again (after going elsewhere): the same true position.
   moveAbsoluteSync(stage, Axis::X, 0.0);
-  moveAbsoluteSync(stage, Axis::X, 4000.0);
+  moveAbsoluteSync(stage, Axis::X, 2000.0);
   EXPECT_DOUBLE_EQ(world->xy_um().first, x);
   // The error's spread over many targets is the option's RMS (per axis), and X and Y differ.
   double sx = 0, sy = 0, sxy = 0;
