@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <opencv2/imgproc.hpp>
 
 #include "core/relight/render.hpp"
+#include "core/session/session.hpp"
 #include "core/util/error.hpp"
 
 namespace md::relight {
@@ -27,6 +30,33 @@ int basisIndex(const JsonRef& j, int K) {
   return static_cast<int>(k);
 }
 
+// Sets basis k of one pixel's weights (K values, sum `S`) to `wk` and gives the other bases S - wk,
+// in proportion to their weights (equally when they have none).
+void setShare(float* w, int K, int k, double wk, double S) {
+  double others = 0;
+  for (int j = 0; j < K; ++j)
+    if (j != k) others += w[j];
+  const double target = std::max(0.0, S - wk);
+  for (int j = 0; j < K; ++j) {
+    if (j == k) continue;
+    w[j] = static_cast<float>(others > 1e-30 ? w[j] * (target / others) : target / (K - 1));
+  }
+  w[k] = static_cast<float>(wk);
+}
+
+void requireWeights(const svbrdf::Svbrdf& s, int k, const char* what) {
+  if (s.K() < 2) throw InputError(what, "basis", "weight edits need at least two bases (the SVBRDF has " + std::to_string(s.K()) + ")");
+  if (k < 0 || k >= s.K()) throw InputError(what, "basis", "basis index " + std::to_string(k) + " out of range");
+  if (s.weights.depth() != CV_32F || s.weights.channels() != s.K())
+    throw InputError(what, "weights", "expected CV_32FC(K) weights with one channel per basis");
+}
+
+const char* const kOps = "basis, swap_bases, replace_basis, normals, weights, tile";
+
+bool knownOp(const std::string& op) {
+  return op == "basis" || op == "swap_bases" || op == "replace_basis" || op == "normals" || op == "weights" || op == "tile";
+}
+
 }  // namespace
 
 void flattenNormals(svbrdf::Svbrdf& s) {
@@ -45,6 +75,86 @@ void scaleNormalSlopes(svbrdf::Svbrdf& s, double sx, double sy) {
     v /= len;
     n = cv::Vec3f(static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z()));
   });
+}
+
+void smoothNormals(svbrdf::Svbrdf& s, double sigma_px) {
+  if (!std::isfinite(sigma_px) || sigma_px <= 0 || sigma_px > 256)
+    throw InputError("smoothNormals", "sigma_px", "must be in (0, 256] pixels");
+  if (s.normals.type() != CV_32FC3) throw InputError("smoothNormals", "normals", "expected CV_32FC3");
+  const int H = s.normals.rows, W = s.normals.cols;
+  cv::Mat p(H, W, CV_32F), q(H, W, CV_32F), valid(H, W, CV_32F);
+  for (int r = 0; r < H; ++r) {
+    const cv::Vec3f* n = s.normals.ptr<cv::Vec3f>(r);
+    float *pr = p.ptr<float>(r), *qr = q.ptr<float>(r), *vr = valid.ptr<float>(r);
+    for (int c = 0; c < W; ++c) {
+      const bool ok = n[c][2] > 0 && std::isfinite(n[c][0]) && std::isfinite(n[c][1]) && std::isfinite(n[c][2]);
+      vr[c] = ok ? 1.0f : 0.0f;
+      pr[c] = ok ? -n[c][0] / n[c][2] : 0.0f;
+      qr[c] = ok ? -n[c][1] / n[c][2] : 0.0f;
+    }
+  }
+  // Normalised convolution: the blur of the valid slopes over the blur of the validity mask.
+  cv::Mat bp, bq, bv;
+  cv::GaussianBlur(p, bp, cv::Size(0, 0), sigma_px, sigma_px, cv::BORDER_REFLECT);
+  cv::GaussianBlur(q, bq, cv::Size(0, 0), sigma_px, sigma_px, cv::BORDER_REFLECT);
+  cv::GaussianBlur(valid, bv, cv::Size(0, 0), sigma_px, sigma_px, cv::BORDER_REFLECT);
+  for (int r = 0; r < H; ++r) {
+    cv::Vec3f* n = s.normals.ptr<cv::Vec3f>(r);
+    const float *pr = bp.ptr<float>(r), *qr = bq.ptr<float>(r), *vr = bv.ptr<float>(r), *ok = valid.ptr<float>(r);
+    for (int c = 0; c < W; ++c) {
+      if (ok[c] == 0 || !(vr[c] > 1e-6f)) continue;
+      Eigen::Vector3d v(-pr[c] / vr[c], -qr[c] / vr[c], 1.0);  // (-p, -q, 1), p the blurred slope
+      v /= v.norm();
+      n[c] = cv::Vec3f(static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z()));
+    }
+  }
+}
+
+void thresholdWeights(svbrdf::Svbrdf& s, int k, double below, double above) {
+  requireWeights(s, k, "thresholdWeights");
+  if (!std::isfinite(below) || below < 0) throw InputError("thresholdWeights", "below", "must be finite and >= 0");
+  const bool useAbove = !std::isnan(above);
+  if (useAbove && !(above > below)) throw InputError("thresholdWeights", "above", "must be greater than below");
+  const int K = s.K();
+  for (int r = 0; r < s.weights.rows; ++r) {
+    float* w = s.weights.ptr<float>(r);
+    for (int c = 0; c < s.weights.cols; ++c, w += K) {
+      double S = 0;
+      for (int j = 0; j < K; ++j) S += w[j];
+      if (useAbove && w[k] > above) {
+        for (int j = 0; j < K; ++j) w[j] = 0;
+        w[k] = static_cast<float>(S);
+      } else if (w[k] < below) {
+        setShare(w, K, k, 0.0, S);
+      }
+    }
+  }
+}
+
+void paintWeights(svbrdf::Svbrdf& s, int k, const std::vector<WeightStroke>& strokes) {
+  requireWeights(s, k, "paintWeights");
+  const int K = s.K(), W = s.weights.cols, H = s.weights.rows;
+  for (const WeightStroke& st : strokes) {
+    if (!std::isfinite(st.x) || !std::isfinite(st.y)) throw InputError("paintWeights", "x/y", "must be finite");
+    if (!std::isfinite(st.radius_px) || st.radius_px <= 0) throw InputError("paintWeights", "radius_px", "must be > 0");
+    if (!(st.value >= 0 && st.value <= 1)) throw InputError("paintWeights", "value", "must be in [0, 1]");
+    const int c0 = std::max(0, static_cast<int>(std::floor(st.x - st.radius_px)));
+    const int c1 = std::min(W - 1, static_cast<int>(std::ceil(st.x + st.radius_px)));
+    const int r0 = std::max(0, static_cast<int>(std::floor(st.y - st.radius_px)));
+    const int r1 = std::min(H - 1, static_cast<int>(std::ceil(st.y + st.radius_px)));
+    const double R2 = st.radius_px * st.radius_px;
+    for (int r = r0; r <= r1; ++r) {
+      float* row = s.weights.ptr<float>(r);
+      for (int c = c0; c <= c1; ++c) {
+        if ((c - st.x) * (c - st.x) + (r - st.y) * (r - st.y) > R2) continue;
+        float* w = row + static_cast<size_t>(c) * K;
+        double S = 0;
+        for (int j = 0; j < K; ++j) S += w[j];
+        if (!(S > 0)) S = 1;
+        setShare(w, K, k, st.value * S, S);
+      }
+    }
+  }
 }
 
 void editNdf(svbrdf::Basis& b, double scale, double shift_deg) {
@@ -168,8 +278,46 @@ void applyEdits(svbrdf::Svbrdf& s, const Json& doc, const std::string& file, con
         if (sx < 0) ed["scale_x"].fail("must be >= 0");
         if (sy < 0) ed["scale_y"].fail("must be >= 0");
         scaleNormalSlopes(s, sx, sy);
+      } else if (mode == "smooth") {
+        const double sigma = ed["sigma_px"].num();
+        if (sigma <= 0 || sigma > 256) ed["sigma_px"].fail("must be in (0, 256] pixels");
+        smoothNormals(s, sigma);
       } else {
-        ed["mode"].fail("expected \"flat\" or \"scale_slopes\", found \"" + mode + "\"");
+        ed["mode"].fail("expected \"flat\", \"scale_slopes\" or \"smooth\", found \"" + mode + "\"");
+      }
+    } else if (op == "weights") {
+      const std::string mode = ed["mode"].str();
+      if (K < 2) ed["op"].fail("weight edits need at least two bases (the SVBRDF has " + std::to_string(K) + ")");
+      const int k = basisIndex(ed["basis"], K);
+      if (mode == "threshold") {
+        const double below = ed["below"].num();
+        if (below < 0) ed["below"].fail("must be >= 0");
+        double above = std::numeric_limits<double>::quiet_NaN();
+        if (ed.has("above")) {
+          above = ed["above"].num();
+          if (!(above > below)) ed["above"].fail("must be greater than \"below\"");
+        }
+        thresholdWeights(s, k, below, above);
+      } else if (mode == "paint") {
+        const JsonRef strokes = ed["strokes"];
+        strokes.requireArray();
+        std::vector<WeightStroke> list;
+        list.reserve(strokes.size());
+        for (size_t i = 0; i < strokes.size(); ++i) {
+          const JsonRef st = strokes[i];
+          st.requireObject();
+          WeightStroke w;
+          w.x = st["x"].num();
+          w.y = st["y"].num();
+          w.radius_px = st["radius_px"].num();
+          if (w.radius_px <= 0) st["radius_px"].fail("must be > 0");
+          w.value = st.numOr("value", 1.0);
+          if (w.value < 0 || w.value > 1) st["value"].fail("must be in [0, 1]");
+          list.push_back(w);
+        }
+        paintWeights(s, k, list);
+      } else {
+        ed["mode"].fail("expected \"threshold\" or \"paint\", found \"" + mode + "\"");
       }
     } else if (op == "tile") {
       const long long nx = ed["nx"].integer(), ny = ed["ny"].integer();
@@ -179,7 +327,7 @@ void applyEdits(svbrdf::Svbrdf& s, const Json& doc, const std::string& file, con
       if (ed.has("mirror")) mirror = ed["mirror"].boolean();
       s = tile(s, static_cast<int>(nx), static_cast<int>(ny), mirror);
     } else {
-      ed["op"].fail("unknown operation \"" + op + "\" (basis, swap_bases, replace_basis, normals, tile)");
+      ed["op"].fail("unknown operation \"" + op + "\" (" + kOps + ")");
     }
   }
 }
@@ -188,6 +336,45 @@ void applyEditFile(svbrdf::Svbrdf& s, const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) throw IoError(path.string(), "", "edit file not found");
   const Json doc = readJsonFile(path);
   applyEdits(s, doc, path.string(), path.parent_path());
+}
+
+}  // namespace md::relight
+
+namespace md::relight {
+
+std::filesystem::path sessionEditsPath(const std::filesystem::path& session_dir) {
+  return session_dir / "results" / "edits.json";
+}
+
+void checkEditListShape(const Json& doc, const std::string& file) {
+  const JsonRef root(doc, file);
+  root.requireObject();
+  const JsonRef edits = root["edits"];
+  edits.requireArray();
+  for (size_t e = 0; e < edits.size(); ++e) {
+    edits[e].requireObject();
+    const std::string op = edits[e]["op"].str();
+    if (!knownOp(op)) edits[e]["op"].fail("unknown operation \"" + op + "\" (" + kOps + ")");
+  }
+}
+
+Json loadEditList(const std::filesystem::path& path) {
+  if (!std::filesystem::exists(path)) return Json{{"edits", Json::array()}};
+  Json doc = readJsonFile(path);
+  checkEditListShape(doc, path.string());
+  return doc;
+}
+
+void saveEditList(const std::filesystem::path& path, const Json& doc) {
+  checkEditListShape(doc, path.string());
+  writeJsonFile(path, doc);
+}
+
+void saveSessionEdits(const std::filesystem::path& session_dir, const Json& doc) {
+  const Session s = Session::open(session_dir, Session::Mode::ReadWrite);
+  const SessionLock lock = s.lockForWriting("edit materials");
+  std::filesystem::create_directories(s.resultsDir());
+  saveEditList(sessionEditsPath(session_dir), doc);
 }
 
 }  // namespace md::relight

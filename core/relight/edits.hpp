@@ -10,11 +10,18 @@
 //     {"op": "replace_basis", "index": 1, "basis": { ...one basis as in bases.json... }},
 //     {"op": "normals", "mode": "flat"},
 //     {"op": "normals", "mode": "scale_slopes", "scale_x": 4.0, "scale_y": 0.5},
+//     {"op": "normals", "mode": "smooth", "sigma_px": 2.0},
+//     {"op": "weights", "mode": "threshold", "basis": 0, "below": 0.2 [, "above": 0.8]},
+//     {"op": "weights", "mode": "paint", "basis": 1, "strokes": [{"x": 10, "y": 20, "radius_px": 5, "value": 1}]},
 //     {"op": "tile", "nx": 3, "ny": 2, "mirror": true}
 //   ]}
 //
 // Operations apply in order. Every error names the edit file and the JSON pointer of the bad field.
+// A session keeps the studio's edit list in results/edits.json, in this same format
+// (sessionEditsPath, loadEditList, saveSessionEdits), so `microdome render S --edit
+// S/results/edits.json` renders what the studio shows.
 #include <filesystem>
+#include <vector>
 
 #include "core/svbrdf/model.hpp"
 #include "core/util/json_util.hpp"
@@ -26,6 +33,27 @@ void flattenNormals(svbrdf::Svbrdf& s);
 // Scales the slopes of every normal: slope (p, q) = (-nx/nz, -ny/nz) becomes (sx p, sy q), i.e.
 // n' = normalize(sx nx, sy ny, nz). sx != sy makes the micro-geometry (and the look) anisotropic.
 void scaleNormalSlopes(svbrdf::Svbrdf& s, double scale_x, double scale_y);
+
+// Smooths the normals: the slope maps (p, q) = (-nx/nz, -ny/nz) are blurred with a Gaussian of
+// `sigma_px` pixels (mirrored borders) and the normals rebuilt as normalize(-p, -q, 1). A plane is
+// unchanged. Normals with nz <= 0 (invalid) are left alone and take no part in their neighbours'
+// blur (normalised convolution over the valid pixels).
+void smoothNormals(svbrdf::Svbrdf& s, double sigma_px);
+
+// Weight maps. Both edits keep each pixel's weight sum S = sum_j w_j (the fit's weights are
+// non-negative and not normalised: a pure pixel has S near 1); they need K >= 2.
+// Threshold of basis k: where w_k < below (absolute weight), w_k becomes 0 and its weight goes to
+// the other bases in proportion to theirs (equally when they have none). With `above` (> below),
+// where w_k > above the pixel becomes pure basis k (w_k = S, the others 0). NaN turns `above` off.
+void thresholdWeights(svbrdf::Svbrdf& s, int k, double below, double above);
+// Paints a disc (centre x, y in pixels, radius_px) into basis k's weight: inside it basis k gets the
+// share `value` (0..1) of the pixel's sum (w_k = value S, so a pure pixel's weight becomes `value`),
+// the others share (1 - value) S in proportion to their weights (equally when they have none). A
+// pixel with S = 0 is given S = 1.
+struct WeightStroke {
+  double x = 0, y = 0, radius_px = 1, value = 1;
+};
+void paintWeights(svbrdf::Svbrdf& s, int k, const std::vector<WeightStroke>& strokes);
 
 // Edits the NDF's shape: D'(theta) = D(max(0, theta - shift) / scale). scale > 1 widens the lobe
 // (rougher), shift > 0 flattens its core. The result stays non-negative and non-increasing; it is
@@ -44,5 +72,19 @@ svbrdf::Svbrdf tile(const svbrdf::Svbrdf& s, int nx, int ny, bool mirror);
 void applyEdits(svbrdf::Svbrdf& s, const Json& doc, const std::string& file, const std::filesystem::path& base_dir);
 // Reads an edit file and applies it.
 void applyEditFile(svbrdf::Svbrdf& s, const std::filesystem::path& path);
+
+// ---- the session's edit list: SESSION/results/edits.json ----
+std::filesystem::path sessionEditsPath(const std::filesystem::path& session_dir);
+// Reads an edit list; an absent file is the empty list {"edits": []}. The document's shape is
+// checked (an object with an array "edits" of objects, each with a known "op"); errors name the
+// file and the JSON pointer.
+Json loadEditList(const std::filesystem::path& path);
+// Checks the shape as loadEditList does (errors name `file`).
+void checkEditListShape(const Json& doc, const std::string& file);
+// Writes an edit list atomically (core/util), pretty-printed.
+void saveEditList(const std::filesystem::path& path, const Json& doc);
+// Writes SESSION/results/edits.json under the session's lock (Session::lockForWriting, step
+// "edit materials"): refused with an IoError naming the holder while another step writes.
+void saveSessionEdits(const std::filesystem::path& session_dir, const Json& doc);
 
 }  // namespace md::relight
