@@ -14,6 +14,7 @@
 #include "core/mosaic/mosaic.hpp"
 #include "devices/mosaic/mosaic_capture.hpp"
 #include "devices/sim/physics_scene.hpp"
+#include "devices/stage/zaber_emulator.hpp"
 #include "devices_api/device_test_util.hpp"
 
 using namespace md;
@@ -314,4 +315,39 @@ TEST(MosaicCaptureCli, RefusalsExitWithThreeAndSayWhatAndWhere) {
   EXPECT_EQ(run((d / "nothing").string() + " --rig " + rig.string(), &out), 3) << out;
   EXPECT_NE(out.find("mosaic.json"), std::string::npos) << out;
   EXPECT_EQ(run("", &out), 2) << out;
+}
+
+TEST(MosaicCapture, DrivesAZaberDaisyChainsXAndYAxes) {
+  dev::test::app();
+  if (!dev::PhysicsScene::available()) GTEST_SKIP() << "built without core/sim";
+  const fs::path d = md::test::freshDir("mosaic-zaber");
+  // Z, X and Y on devices 1, 2 and 3 of one port, homed; the sim camera and dome.
+  dev::ZaberEmulatorOptions eo;
+  eo.chain = {{1, 0.047625, 25000.0, 10000.0, 2.0, true}, {2, 0.047625, 25000.0, 10000.0, 2.0, true},
+              {3, 0.047625, 25000.0, 10000.0, 2.0, true}};
+  dev::ZaberEmulator emu(eo);
+  Json rig = readJsonFile(rigFile(d));
+  for (auto& dv : rig["devices"])
+    if (dv["kind"] == "stage")
+      dv = {{"name", "stage"}, {"kind", "stage"}, {"driver", "zaber"},
+            {"settings", {{"port", emu.portPath()}, {"z", {{"device", 1}}}, {"x", {{"device", 2}}}, {"y", {{"device", 3}}}}}};
+  writeJsonFile(d / "zaber.json", rig);
+  // The Zaber travel is 0 .. 25 mm: the mosaic lies at (1.2, 2.0) mm.
+  PlanOptions po;
+  po.region = Region::rect(1.0, 1.95, 1.4, 2.05);
+  po.field_w = po.field_h = kField;
+  po.pitch_um = kPitch;
+  po.overlap = 0.25;
+  po.min_overlap_px = 4;
+  Mosaic::create(d / "M", makePlan(po));
+  MosaicCapture mc(d / "M", options(d / "zaber.json", tinyPlan(d)));
+  const MosaicReport r = mc.run();
+  EXPECT_EQ(r.tiles_captured, 2);
+  EXPECT_FALSE(r.ground_truth);  // the camera's world does not know where a Zaber stage is
+  const Mosaic m = Mosaic::open(d / "M", Mosaic::Mode::ReadOnly);
+  const Tile& last = m.tiles().back();
+  EXPECT_NEAR(emu.position_um(2), last.x_mm * 1000.0, 0.05);  // X on device 2
+  EXPECT_NEAR(emu.position_um(3), last.y_mm * 1000.0, 0.05);  // Y on device 3
+  EXPECT_NEAR(emu.position_um(1), 0.0, 0.05);                  // Z stayed at the plan's 0
+  for (const auto& s : m.status()) EXPECT_EQ(s.state, TileState::Captured) << s.tile.id;
 }
