@@ -84,21 +84,17 @@ RelightCache::RelightCache(const svbrdf::Svbrdf& sIn, const Rig& gridIn, const I
   normals_.create(size_, CV_32FC3);
   diffuse_.create(size_, CV_32FC3);
   lobeFactor_.create(size_, CV_32FC(NL));
-  position_.create(size_, CV_32FC3);
+  if (!height.empty()) height.convertTo(heightMm_, CV_32F, 1e-3);
   std::vector<Eigen::Vector3d> diffuseBasis(static_cast<size_t>(K));
   for (int k = 0; k < K; ++k) diffuseBasis[size_t(k)] = sIn.bases[size_t(k)].diffuse_rgb / std::numbers::pi;
   cv::parallel_for_(cv::Range(0, size_.height), [&](const cv::Range& rows) {
     for (int r = rows.start; r < rows.end; ++r) {
       const float* w = weights.ptr<float>(r);
       const cv::Vec3f* nrow = normals.ptr<cv::Vec3f>(r);
-      const float* hrow = height.empty() ? nullptr : height.ptr<float>(r);
       cv::Vec3f* nd = normals_.ptr<cv::Vec3f>(r);
       cv::Vec3f* dd = diffuse_.ptr<cv::Vec3f>(r);
       float* ld = lobeFactor_.ptr<float>(r);
-      cv::Vec3f* pd = position_.ptr<cv::Vec3f>(r);
       for (int c = 0; c < size_.width; ++c) {
-        const Eigen::Vector3d p = grid_.pixelPosition_mm(c, r, hrow ? hrow[c] : 0.0);
-        pd[c] = cv::Vec3f(float(p.x()), float(p.y()), float(p.z()));
         float* lf = ld + size_t(c) * size_t(NL);
         Eigen::Vector3d n(nrow[c][0], nrow[c][1], nrow[c][2]);
         const double len = n.norm();
@@ -153,20 +149,25 @@ void RelightCache::render(const RenderLight& light, cv::Mat& out) const {
   }
   const Eigen::Vector3f P = light.position_mm.cast<float>();
   const float ref2 = float(light.reference_distance_mm * light.reference_distance_mm);
+  // pixel centres as Rig::pixelPosition_mm gives them: x = x0 + c pitch, y = y0 - r pitch
+  const float pitch = float(grid_.camera.pixel_pitch_um * 1e-3);
+  const float x0 = float((0.5 - size_.width * 0.5) * grid_.camera.pixel_pitch_um * 1e-3);
+  const float y0 = float((size_.height * 0.5 - 0.5) * grid_.camera.pixel_pitch_um * 1e-3);
   cv::parallel_for_(cv::Range(0, size_.height), [&](const cv::Range& rows) {
     std::vector<Eigen::Vector3f> colour(colourDir);
     for (int r = rows.start; r < rows.end; ++r) {
       const cv::Vec3f* nrow = normals_.ptr<cv::Vec3f>(r);
       const cv::Vec3f* drow = diffuse_.ptr<cv::Vec3f>(r);
       const float* lrow = lobeFactor_.ptr<float>(r);
-      const cv::Vec3f* prow = position_.ptr<cv::Vec3f>(r);
+      const float* hrow = heightMm_.empty() ? nullptr : heightMm_.ptr<float>(r);
+      const float py = y0 - float(r) * pitch;
       cv::Vec3f* dst = out.ptr<cv::Vec3f>(r);
       for (int c = 0; c < size_.width; ++c) {
         const Eigen::Vector3f n(nrow[c][0], nrow[c][1], nrow[c][2]);
         Eigen::Vector3f i = iDir, h = hDir;
         float fall = 1.0f;
         if (!directional) {
-          const Eigen::Vector3f d = P - Eigen::Vector3f(prow[c][0], prow[c][1], prow[c][2]);
+          const Eigen::Vector3f d = P - Eigen::Vector3f(x0 + float(c) * pitch, py, hrow ? hrow[c] : 0.0f);
           const float d2 = d.squaredNorm();
           i = d / std::sqrt(d2);
           fall = ref2 / d2;

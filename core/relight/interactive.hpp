@@ -69,7 +69,7 @@ class RelightCache {
   cv::Mat normals_;  // CV_32FC3 unit normals; zero where the pixel renders black
   cv::Mat diffuse_;  // CV_32FC3: sum_k w_k rho_d / pi
   cv::Mat lobeFactor_;  // CV_32FC(lobes): w G1(n.o) / (4 n.o) (APS), w / (4 n.o) (V-groove)
-  cv::Mat position_;    // CV_32FC3 pixel positions (mm), for point lights
+  cv::Mat heightMm_;    // CV_32FC1 heights in mm (point lights), empty: the stage plane
 };
 
 // ---- Environment lighting (object-scale renders; offline) ----

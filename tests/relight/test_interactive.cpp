@@ -133,6 +133,27 @@ TEST(RelightCache, PointLightAndObliqueViewAgreeWithExactRender) {
   }
 }
 
+TEST(RelightCache, PointLightOverAReliefAgreesWithExactRender) {
+  // heights change the pixels' positions, hence a near light's direction and fall-off
+  const int N = 64;
+  const svbrdf::Svbrdf s = syntheticSvbrdf(N);
+  const Rig g = grid(N, 10.0);
+  cv::Mat h(N, N, CV_32FC1);
+  for (int r = 0; r < N; ++r)
+    for (int c = 0; c < N; ++c) h.at<float>(r, c) = float(300.0 * std::sin(0.1 * c) * std::cos(0.08 * r));  // +-300 um
+  RenderLight near;
+  near.position_mm = {-0.2, 0.3, 0.8};
+  near.reference_distance_mm = 1.0;
+  InteractiveOptions io;
+  io.height_um = h;
+  RenderOptions ro;
+  ro.height_um = h;
+  const cv::Mat ref = render(s, g, near, ro);
+  const double withHeights = psnr(ref, RelightCache(s, g, io).render(near));
+  EXPECT_GE(withHeights, 45.0);
+  EXPECT_LT(psnr(ref, RelightCache(s, g).render(near)), withHeights - 20);  // the heights matter here
+}
+
 TEST(RelightCache, VgrooveBasisAgreesWithExactRender) {
   const int N = 64;
   svbrdf::Svbrdf s;
