@@ -2361,16 +2361,13 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
     const auto ti0 = Clock::now();
     luts = LutSet(st.bases);
     PassStats total;
-    std::vector<PassStats> shared;  // distributed: every band's chunk sums, in order (else added at once)
+    // the pass's sums per part (its chunks' in order), then the parts' in order: the same grouping
+    // whichever process fitted a part (one part: the chunks' sums in order, as one total)
+    std::vector<PassStats> partStats(size_t(size_.height / field_.height));
     for (size_t tIdx = 0; tIdx < tl.size(); ++tIdx) {
       checkCancel();
       const cv::Rect roi = tl[tIdx];
-      if (!owns(roi.y)) {
-        // another process's band: its chunk sums (as many as here) come from that process
-        const int np = roi.area();
-        shared.resize(shared.size() + size_t((np + defaultChunk(np, threads_) - 1) / defaultChunk(np, threads_)));
-        continue;
-      }
+      if (!owns(roi.y)) continue;  // another process's band (its part's sums come from that process)
       loadBlockRoi(*in_.source, roi, threads_, blk, cancel_);
       std::vector<ThreadScratch> ts(threads_);
       // the pass's error sums per chunk (not per thread), added in chunk order: the same whatever
@@ -2390,39 +2387,38 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
             }
           },
           chunk);
-      if (sharing_) shared.insert(shared.end(), pst.begin(), pst.end());
-      else
-        for (const auto& p : pst) total.add(p);
+      for (const auto& p : pst) partStats[size_t(partOf(roi.y))].add(p);
       pixelLights_ += double(blk.px.size()) * L;
       const double f = 0.3 + 0.7 * ((it - 1) + double(tIdx + 1) / tl.size()) / opt_.max_iterations;
       progress(f, "iteration " + std::to_string(it) + ": tile " + std::to_string(tIdx + 1) + " of " +
                       std::to_string(tl.size()));
     }
     if (sharing_) {
-      // Distributed: the chunk sums of every band and the sample pixels' weights and normals, from
-      // the processes that own them; the sums are added in band order, as one process adds them.
+      // Distributed: each part's sums and the sample pixels' weights and normals, from the
+      // processes that own them.
       constexpr size_t F = 11;
-      std::vector<double> v(shared.size() * F, 0.0);
-      for (size_t j = 0; j < shared.size(); ++j) {
-        const PassStats& p = shared[j];
+      std::vector<double> v(partStats.size() * F, 0.0);
+      for (size_t j = 0; j < partStats.size(); ++j) {
+        if (!owns(int(j) * field_.height)) continue;
+        const PassStats& p = partStats[j];
         const double f[F] = {p.train_sse, double(p.train_n), p.held_sse, double(p.held_n), p.normal_change_deg,
                              double(p.normal_n), double(p.nonfinite), double(p.shadow), double(p.saturated),
                              double(p.cast_shadow), double(p.centre_sh)};
         std::copy_n(f, F, v.begin() + std::ptrdiff_t(j * F));
       }
       in_.reducer->sum(v.data(), v.size());
-      for (size_t j = 0; j < shared.size(); ++j) {
+      for (size_t j = 0; j < partStats.size(); ++j) {
         const double* f = v.data() + j * F;
-        PassStats p;
+        PassStats& p = partStats[j];
         p.train_sse = f[0], p.train_n = std::llround(f[1]), p.held_sse = f[2], p.held_n = std::llround(f[3]);
         p.normal_change_deg = f[4], p.normal_n = std::llround(f[5]), p.nonfinite = std::llround(f[6]);
         p.shadow = std::llround(f[7]), p.saturated = std::llround(f[8]), p.cast_shadow = std::llround(f[9]);
         p.centre_sh = std::llround(f[10]);
-        total.add(p);
       }
       shareAtSample(st.W);
       shareAtSample(st.N);
     }
+    for (const PassStats& p : partStats) total.add(p);
     // Sample pixels take their updated weights and normals from the full maps.
     for (size_t i = 0; i < P; ++i) {
       const cv::Point px = sample_.blk.px[i];

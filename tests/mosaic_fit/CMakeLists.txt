@@ -24,3 +24,10 @@ if(MICRODOME_MPI AND MICRODOME_MPIRUN)
       ENVIRONMENT "OMPI_MCA_btl=self,vader;OMPI_MCA_btl_vader_single_copy_mechanism=none")
   endforeach()
 endif()
+# End to end on a simulated mosaic (core/mosaic's folder, simulation and fitMosaic).
+if(TARGET microdome_core_mosaic)
+  microdome_add_test(NAME test_mosaic_fit_e2e
+    SOURCES test_mosaic_fit_e2e.cpp
+    LIBS microdome_core_mosaic microdome_core_svbrdf microdome_core_session
+    TIMEOUT 120)
+endif()

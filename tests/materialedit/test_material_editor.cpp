@@ -1,0 +1,217 @@
+// The Material editor: an edit pushed onto its stack changes the SVBRDF it hands out, undo restores
+// it exactly, a drag on the weight map paints, and the list saved in results/edits.json gives
+// through relight::applyEditFile (what `microdome render --edit` runs) the same SVBRDF as the panel.
+#include <gtest/gtest.h>
+
+#include <QSignalSpy>
+#include <QTest>
+#include <QUndoStack>
+#include <cmath>
+#include <filesystem>
+#include <random>
+#include <unistd.h>
+
+#include "core/relight/edits.hpp"
+#include "core/rig/dome_layout.hpp"
+#include "core/session/session.hpp"
+#include "widgets/gui_test_util.hpp"
+#include "widgets/materialedit/material_editor.hpp"
+
+using namespace md;
+using md::widgets::MaterialEditor;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int N = 40;
+
+svbrdf::Svbrdf twoBases() {
+  svbrdf::Svbrdf s;
+  s.bases = {svbrdf::makeBeckmannBasis({0.4, 0.3, 0.2}, 0.6, 0.1), svbrdf::makeBeckmannBasis({0.1, 0.3, 0.5}, 0.2, 0.3)};
+  s.bases[0].name = "metal";
+  s.weights.create(N, N, CV_32FC2);
+  s.normals.create(N, N, CV_32FC3);
+  for (int r = 0; r < N; ++r)
+    for (int c = 0; c < N; ++c) {
+      const float a = float(c) / (N - 1);
+      s.weights.at<cv::Vec2f>(r, c) = cv::Vec2f(a, 1 - a);
+      const double p = 0.4 * std::sin(0.5 * c), q = 0.3 * std::cos(0.7 * r), len = std::sqrt(p * p + q * q + 1);
+      s.normals.at<cv::Vec3f>(r, c) = cv::Vec3f(float(-p / len), float(-q / len), float(1 / len));
+    }
+  return s;
+}
+
+Rig gridOf(int n) {
+  Rig g;
+  g.lights = defaultDomeLayout();
+  g.camera.width = g.camera.height = n;
+  g.camera.pixel_pitch_um = 2.0;
+  return g;
+}
+
+bool same(const svbrdf::Svbrdf& a, const svbrdf::Svbrdf& b) {
+  if (a.K() != b.K() || a.weights.size() != b.weights.size() || a.normals.size() != b.normals.size()) return false;
+  for (int k = 0; k < a.K(); ++k) {
+    const auto &x = a.bases[size_t(k)], &y = b.bases[size_t(k)];
+    if (x.diffuse_rgb != y.diffuse_rgb || x.specular != y.specular || x.fresnel_rgb != y.fresnel_rgb || x.ndf != y.ndf) return false;
+  }
+  return cv::norm(a.weights, b.weights, cv::NORM_INF) == 0 && cv::norm(a.normals, b.normals, cv::NORM_INF) == 0;
+}
+
+struct TempDir {
+  TempDir() : path(fs::temp_directory_path() / ("md_mated_" + std::to_string(::getpid()) + "_" + std::to_string(std::random_device{}()))) {
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  fs::path path;
+};
+
+fs::path makeSession(const fs::path& dir) {
+  CapturePlan plan;
+  LightCondition c;
+  c.id = "L000";
+  c.kind = ConditionKind::Point;
+  c.led = 0;
+  plan.conditions.push_back(c);
+  Session s = Session::create(dir, gridOf(N), plan);
+  svbrdf::saveSvbrdf(s, twoBases());
+  return dir;
+}
+
+class MaterialEditorTest : public test::GuiTest {};
+
+}  // namespace
+
+TEST_F(MaterialEditorTest, EditsChangeTheHandedOutFitAndUndoRestoresIt) {
+  MaterialEditor ed;
+  svbrdf::Svbrdf handed;
+  int emitted = 0;
+  QObject::connect(&ed, &MaterialEditor::svbrdfEdited, [&](const svbrdf::Svbrdf& s, const Rig& g) {
+    handed = s;
+    ++emitted;
+    EXPECT_EQ(g.camera.pixel_pitch_um, 2.0);
+  });
+  const svbrdf::Svbrdf fit = twoBases();
+  ed.setFit(fit, gridOf(N));
+  ASSERT_TRUE(ed.hasFit());
+  EXPECT_EQ(emitted, 0);
+
+  ASSERT_TRUE(ed.pushEdit({{"op", "basis"}, {"index", 0}, {"diffuse_rgb", {0.9, 0.1, 0.1}}, {"specular_scale", 2.0}}));
+  ASSERT_EQ(emitted, 1);
+  EXPECT_EQ(handed.bases[0].diffuse_rgb, Eigen::Vector3d(0.9, 0.1, 0.1));
+  EXPECT_DOUBLE_EQ(handed.bases[0].specular, 2 * fit.bases[0].specular);
+  const svbrdf::Svbrdf afterFirst = handed;
+
+  ASSERT_TRUE(ed.pushEdit({{"op", "normals"}, {"mode", "smooth"}, {"sigma_px", 3.0}}));
+  EXPECT_GT(cv::norm(handed.normals, fit.normals, cv::NORM_INF), 0.05);  // smoothed
+  ASSERT_TRUE(ed.pushEdit({{"op", "weights"}, {"mode", "threshold"}, {"basis", 1}, {"below", 0.5}}));
+  EXPECT_EQ(handed.weights.at<cv::Vec2f>(5, 30)[1], 0.0f);  // basis 1 has 0.23 there: removed
+  EXPECT_EQ(ed.undoStack()->count(), 3);
+  EXPECT_EQ(ed.editList()["edits"].size(), 3u);
+
+  ed.undoStack()->undo();
+  ed.undoStack()->undo();
+  EXPECT_TRUE(same(handed, afterFirst));  // exactly the state after the first edit
+  ed.undoStack()->undo();
+  EXPECT_TRUE(same(handed, fit));  // the fit as fitted
+  EXPECT_TRUE(ed.editList()["edits"].empty());
+  ed.undoStack()->redo();
+  EXPECT_TRUE(same(handed, afterFirst));
+
+  // A bad edit is refused with its pointer; the stack is unchanged.
+  QSignalSpy failed(&ed, &MaterialEditor::editFailed);
+  EXPECT_FALSE(ed.pushEdit({{"op", "swap_bases"}, {"a", 0}, {"b", 7}}));
+  ASSERT_EQ(failed.count(), 1);
+  EXPECT_TRUE(failed.at(0).at(0).toString().contains("/edits/0/b")) << failed.at(0).at(0).toString().toStdString();
+  EXPECT_EQ(ed.undoStack()->index(), 1);
+  // Pushing after an undo drops the undone edits.
+  EXPECT_TRUE(ed.pushEdit({{"op", "swap_bases"}, {"a", 0}, {"b", 1}}));
+  EXPECT_EQ(ed.undoStack()->count(), 2);
+  EXPECT_EQ(handed.bases[1].diffuse_rgb, Eigen::Vector3d(0.9, 0.1, 0.1));
+}
+
+TEST_F(MaterialEditorTest, DraggingOnTheWeightMapPaints) {
+  MaterialEditor ed;
+  ed.resize(420, 1100);
+  ed.show();
+  ed.setFit(twoBases(), gridOf(N));
+  ed.setCurrentBasis(1);
+  ed.setBrush(3.0, 0.9);
+  auto* canvas = ed.weightCanvas();
+  ASSERT_TRUE(test::waitUntil([&] { return canvas->isVisible() && !canvas->imageRect().isEmpty(); }));
+  ASSERT_FALSE(canvas->image().isNull());
+  const QPoint from = canvas->toWidget({10, 20}).toPoint(), to = canvas->toWidget({30, 20}).toPoint();
+  QTest::mousePress(canvas, Qt::LeftButton, {}, from);
+  for (int i = 1; i <= 5; ++i) QTest::mouseMove(canvas, from + (to - from) * i / 5);
+  QTest::mouseRelease(canvas, Qt::LeftButton, {}, to);
+  ASSERT_EQ(ed.undoStack()->count(), 1);  // one drag, one command
+  const Json op = ed.editList()["edits"][0];
+  EXPECT_EQ(op["op"], "weights");
+  EXPECT_EQ(op["mode"], "paint");
+  EXPECT_GE(op["strokes"].size(), 6u);
+  // Along the drag basis 1 has the brush's share; the sum is kept; far from it nothing changed.
+  const svbrdf::Svbrdf& e = ed.edited();
+  for (int c = 12; c <= 28; c += 4) {
+    const cv::Vec2f w = e.weights.at<cv::Vec2f>(20, c);
+    EXPECT_NEAR(w[1] / (w[0] + w[1]), 0.9, 1e-4) << c;
+    EXPECT_NEAR(w[0] + w[1], 1.0, 1e-5);
+  }
+  EXPECT_EQ(e.weights.at<cv::Vec2f>(5, 20), twoBases().weights.at<cv::Vec2f>(5, 20));
+  // The picture shows it: white along the drag.
+  EXPECT_GT(qGray(canvas->image().pixel(20, 20)), 225);
+  ed.undoStack()->undo();
+  EXPECT_EQ(ed.edited().weights.at<cv::Vec2f>(20, 20), twoBases().weights.at<cv::Vec2f>(20, 20));
+}
+
+TEST_F(MaterialEditorTest, TheSavedListRendersWhatThePanelShows) {
+  TempDir tmp;
+  const fs::path dir = makeSession(tmp.path / "S");
+  MaterialEditor ed;
+  QSignalSpy loaded(&ed, &MaterialEditor::loaded);
+  ed.setSession(QString::fromStdString(dir.string()));
+  ASSERT_TRUE(loaded.wait(8000));
+  ASSERT_TRUE(ed.hasFit());
+  ASSERT_TRUE(ed.pushEdit({{"op", "basis"}, {"index", 1}, {"fresnel_rgb", {1.0, 0.7, 0.4}}, {"ndf_theta_scale", 1.5}}));
+  ASSERT_TRUE(ed.pushEdit({{"op", "weights"}, {"mode", "paint"}, {"basis", 0},
+                           {"strokes", Json::array({Json{{"x", 8}, {"y", 8}, {"radius_px", 4}, {"value", 1}}})}}));
+  ASSERT_TRUE(ed.pushEdit({{"op", "normals"}, {"mode", "scale_slopes"}, {"scale_x", 2}, {"scale_y", 2}}));
+  ASSERT_TRUE(ed.pushEdit({{"op", "tile"}, {"nx", 2}, {"ny", 1}, {"mirror", true}}));
+  EXPECT_TRUE(ed.isModified());
+  EXPECT_EQ(ed.edited().normals.cols, 2 * N);
+
+  // Another step holds the session: refused, naming it.
+  {
+    const SessionLock held = SessionLock::acquire(dir, "fit");
+    QSignalSpy failed(&ed, &MaterialEditor::editFailed);
+    EXPECT_FALSE(ed.save());
+    ASSERT_EQ(failed.count(), 1);
+    EXPECT_TRUE(failed.at(0).at(0).toString().contains("fit")) << failed.at(0).at(0).toString().toStdString();
+    EXPECT_FALSE(fs::exists(relight::sessionEditsPath(dir)));
+  }
+  ASSERT_TRUE(ed.save());
+  EXPECT_FALSE(ed.isModified());
+  EXPECT_EQ(relight::loadEditList(relight::sessionEditsPath(dir)), ed.editList());
+
+  // What `microdome render S --edit S/results/edits.json` applies.
+  svbrdf::Svbrdf rendered = svbrdf::loadSvbrdf(Session::open(dir, Session::Mode::ReadOnly));
+  relight::applyEditFile(rendered, relight::sessionEditsPath(dir));
+  EXPECT_TRUE(same(rendered, ed.edited()));
+
+  // The session opened again: the saved list is on the stack, applied, and can be undone.
+  MaterialEditor again;
+  QSignalSpy loaded2(&again, &MaterialEditor::loaded);
+  svbrdf::Svbrdf handed;
+  QObject::connect(&again, &MaterialEditor::svbrdfEdited, [&](const svbrdf::Svbrdf& s, const Rig&) { handed = s; });
+  again.setSession(QString::fromStdString(dir.string()));
+  ASSERT_TRUE(loaded2.wait(8000));
+  EXPECT_EQ(again.undoStack()->count(), 4);
+  EXPECT_FALSE(again.isModified());
+  EXPECT_TRUE(same(again.edited(), ed.edited()));
+  EXPECT_TRUE(same(handed, ed.edited()));  // handed out at once for the relight view
+  again.undoStack()->undo();
+  EXPECT_EQ(again.edited().normals.cols, N);
+  EXPECT_TRUE(again.isModified());
+}
