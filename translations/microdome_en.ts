@@ -1578,9 +1578,9 @@ Wait until that step has finished (or stop it), then try again.</source>
     </message>
     <message numerus="yes">
         <source>Polygon of %n vertices</source>
-        <translation type="unfinished">
-            <numerusform></numerusform>
-            <numerusform></numerusform>
+        <translation>
+            <numerusform>Polygon of %n vertex</numerusform>
+            <numerusform>Polygon of %n vertices</numerusform>
         </translation>
     </message>
     <message>
@@ -1597,9 +1597,9 @@ Wait until that step has finished (or stop it), then try again.</source>
     </message>
     <message numerus="yes">
         <source>%n tile(s) in %1 rows × %2 columns, %3 mm of travel (serpentine %4 mm), about %5 on this rig</source>
-        <translation type="unfinished">
-            <numerusform></numerusform>
-            <numerusform></numerusform>
+        <translation>
+            <numerusform>%n tile in %1 rows × %2 columns, %3 mm of travel (serpentine %4 mm), about %5 on this rig</numerusform>
+            <numerusform>%n tiles in %1 rows × %2 columns, %3 mm of travel (serpentine %4 mm), about %5 on this rig</numerusform>
         </translation>
     </message>
     <message>
@@ -1949,6 +1949,13 @@ Wait until that step has finished (or stop it), then try again.</source>
     <message>
         <source>The stitched preview as the overview, at the canvas&apos;s place in mm</source>
         <translation type="unfinished"></translation>
+    </message>
+    <message numerus="yes">
+        <source>and %n more tile(s) with problems</source>
+        <translation>
+            <numerusform>and %n more tile with problems</numerusform>
+            <numerusform>and %n more tiles with problems</numerusform>
+        </translation>
     </message>
 </context>
 <context>
@@ -3097,6 +3104,244 @@ Error: training %6 % (%7 values), held out %8 % (%9 values); left out: %10 satur
     </message>
     <message>
         <source>Filter by module or text</source>
+        <translation type="unfinished"></translation>
+    </message>
+</context>
+<context>
+    <name>md::widgets::MaterialEditor</name>
+    <message>
+        <source>Materials</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Basis</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Weight map</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Normals</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Tiling</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Edit list</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Basis:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Colours:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Specular weight ×</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Roughness ×</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Swap with:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Brush radius (px):</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>share</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Threshold below:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Relief ×</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Smooth, sigma (px):</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Tiles:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>by</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Albedo…</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Fresnel…</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Apply scales</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Swap</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Threshold</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Scale relief</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Smooth</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Flatten</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>mirrored</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Tile</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Undo</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Redo</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Save</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Undo material edit</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Redo material edit</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>&lt;fit as fitted&gt;</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Drag to paint the basis&apos;s share of the weight with the brush</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Reading the fit…</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The saved edit list was not applied: %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The session has no fit to edit (run Process &gt; Fit SVBRDF).</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Basis %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>No fit to edit.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>No fit: open a session with a fit.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message numerus="yes">
+        <source>%1 x %2 pixels, %3 bases; %n edit(s)</source>
+        <translation type="unfinished">
+            <numerusform></numerusform>
+            <numerusform></numerusform>
+        </translation>
+    </message>
+    <message>
+        <source>saved in %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>not saved</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Albedo of basis %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Basis %1: albedo</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Fresnel colour of basis %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Basis %1: Fresnel colour</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Basis %1: specular × %2, roughness × %3</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Swap bases %1 and %2</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Basis %1: weights below %2 removed</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Relief × %1</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Normals smoothed (%1 px)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Normals flattened</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Tiled %1 x %2</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Basis %1: weights painted (share %2)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>No session to save the edits in.</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>The edits were not saved: %1</source>
         <translation type="unfinished"></translation>
     </message>
 </context>

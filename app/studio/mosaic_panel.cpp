@@ -730,6 +730,13 @@ void MosaicPanel::replan() {
     estimate_s_ = estimatedMosaicSeconds(*plan_, per_tile_s_, field_.xy_speed_mm_s, field_.settle_s, field_.autofocus_s);
   }
   view_->setTiles(tiles);
+  updateRegionInfo();
+  summary_->setText(summaryText());
+  updateCounts();
+  updateButtons();
+}
+
+void MosaicPanel::updateRegionInfo() {
   if (region_) {
     const cv::Rect2d b = region_->bounds();
     const QString kind = region_->kind == mm::Region::Kind::Rect
@@ -744,9 +751,6 @@ void MosaicPanel::replan() {
   } else {
     region_info_->setText(tr("Draw the region with the Rectangle or Polygon tool."));
   }
-  summary_->setText(summaryText());
-  updateCounts();
-  updateButtons();
 }
 
 QString MosaicPanel::summaryText() const {
@@ -782,6 +786,10 @@ bool MosaicPanel::createMosaic(const QString& dir) {
 // ---------------- an open mosaic ----------------
 
 bool MosaicPanel::openMosaic(const QString& dir) {
+  if (isCapturing()) {
+    setMessage(tr("The mosaic is being captured; cancel the capture first."));
+    return false;
+  }
   std::optional<mm::Mosaic> m;
   try {
     m.emplace(mm::Mosaic::open(dir.toStdString(), mm::Mosaic::Mode::ReadOnly));
@@ -802,6 +810,7 @@ bool MosaicPanel::openMosaic(const QString& dir) {
   view_->fitAll();
   estimate_s_ = estimatedMosaicSeconds(p, per_tile_s_, field_.xy_speed_mm_s, field_.settle_s, field_.autofocus_s);
   summary_->setText(summaryText());
+  updateRegionInfo();
   setPlanEditable(false);
   mosaic_info_->setText(tr("Mosaic %1").arg(QDir::toNativeSeparators(mosaic_dir_)));
   setMessage(QString());
@@ -939,6 +948,12 @@ void MosaicPanel::onStates(const std::vector<mm::TileStatus>& states, const QStr
   view_->setTiles(tiles);
   updateCounts();
   updateStitched();
+  // the first few tiles' problems (every one is in `microdome mosaic status`)
+  if (problems.size() > 4) {
+    const int more = int(problems.size()) - 3;
+    problems = problems.mid(0, 3);
+    problems << tr("and %n more tile(s) with problems", "", more);
+  }
   if (!problems.isEmpty() && !isCapturing()) setMessage(problems.join(QLatin1Char('\n')));
   emit statesRefreshed();
 }

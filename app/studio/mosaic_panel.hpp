@@ -170,6 +170,7 @@ private:
   void replan();
   void showPlanError(const QString& field, const QString& text);
   void clearPlanErrors();
+  void updateRegionInfo();
   void updateField();
   void updateFocusFields();
   void updateButtons();
