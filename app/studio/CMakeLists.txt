@@ -32,6 +32,8 @@ target_link_libraries(microdome_studio PUBLIC
 target_compile_definitions(microdome_studio PRIVATE MICRODOME_ARAVIS_VERSION="${ARAVIS_VERSION}")
 # The Relight panel (widgets/relightview).
 target_link_libraries(microdome_studio PUBLIC microdome_widgets_relightview)
+# The Materials panel (widgets/materialedit).
+target_link_libraries(microdome_studio PUBLIC microdome_widgets_materialedit)
 microdome_target_warnings(microdome_studio)
 # The Capture panel shows the last frame in widgets/liveview's LiveView when it is built (else in a
 # plain picture).

@@ -51,6 +51,7 @@
 #include "widgets/fitview/fit_inspector.hpp"
 #include "widgets/fitview/fit_options_dialog.hpp"
 #include "widgets/imageview/image_view.hpp"
+#include "widgets/materialedit/material_editor.hpp"
 #include "widgets/log/core_text.hpp"
 #include "widgets/log/log_panel.hpp"
 #include "widgets/session/session_panel.hpp"
@@ -253,6 +254,14 @@ void MainWindow::createDocks() {
     relightDock->show();
     relightDock->raise();
   });
+  // Materials: edits of the fit (results/edits.json), relit live in the Relight tab.
+  auto* materials = new widgets::MaterialEditor(this);
+  QDockWidget* materialsDock = makeDock(scrolled(materials), "materialsDock", Qt::LeftDockWidgetArea);
+  materialsDock->setWindowTitle(materials->windowTitle());
+  connect(materials, &QWidget::windowTitleChanged, materialsDock, &QDockWidget::setWindowTitle);
+  tabifyDockWidget(mosaic, materialsDock);
+  connect(doc_, &StudioDocument::sessionChanged, materials, [this, materials] { materials->setSession(doc_->isOpen() ? doc_->dir() : QString()); });
+  connect(materials, &widgets::MaterialEditor::svbrdfEdited, relight, &widgets::RelightView::setSvbrdf);
   dome->raise();
   (void)log;
 }

@@ -84,7 +84,7 @@ TEST_F(StudioTest, OpensWithAllDocksAndMenus) {
   w.show();
   ASSERT_TRUE(waitUntil([&] { return w.domeView()->framesRendered() > 0; })) << "the dome view never painted";
   const QStringList expected = {"sessionDock", "captureDock", "deviceDock", "stageDock", "mosaicDock", "domeDock",
-                                 "imageDock", "fitDock", "heightDock", "brdfDock", "relightDock", "logDock"};
+                                 "imageDock", "fitDock", "heightDock", "brdfDock", "relightDock", "materialsDock", "logDock"};
   ASSERT_EQ(w.docks().size(), expected.size());
   for (const QString& name : expected) {
     QDockWidget* d = w.dock(name);
