@@ -3125,238 +3125,238 @@ Fehler: Training %6 % (%7 Werte), zurückgehalten %8 % (%9 Werte); ausgelassen: 
     <name>md::widgets::MaterialEditor</name>
     <message>
         <source>Materials</source>
-        <translation type="unfinished"></translation>
+        <translation>Materialien</translation>
     </message>
     <message>
         <source>Basis</source>
-        <translation type="unfinished">Basis</translation>
+        <translation>Basis</translation>
     </message>
     <message>
         <source>Weight map</source>
-        <translation type="unfinished"></translation>
+        <translation>Gewichtskarte</translation>
     </message>
     <message>
         <source>Normals</source>
-        <translation type="unfinished">Normalen</translation>
+        <translation>Normalen</translation>
     </message>
     <message>
         <source>Tiling</source>
-        <translation type="unfinished"></translation>
+        <translation>Kacheln</translation>
     </message>
     <message>
         <source>Edit list</source>
-        <translation type="unfinished"></translation>
+        <translation>Bearbeitungsliste</translation>
     </message>
     <message>
         <source>Basis:</source>
-        <translation type="unfinished"></translation>
+        <translation>Basis:</translation>
     </message>
     <message>
         <source>Colours:</source>
-        <translation type="unfinished"></translation>
+        <translation>Farben:</translation>
     </message>
     <message>
         <source>Specular weight ×</source>
-        <translation type="unfinished"></translation>
+        <translation>Spiegelgewicht ×</translation>
     </message>
     <message>
         <source>Roughness ×</source>
-        <translation type="unfinished"></translation>
+        <translation>Rauheit ×</translation>
     </message>
     <message>
         <source>Swap with:</source>
-        <translation type="unfinished"></translation>
+        <translation>Tauschen mit:</translation>
     </message>
     <message>
         <source>Brush radius (px):</source>
-        <translation type="unfinished"></translation>
+        <translation>Pinselradius (px):</translation>
     </message>
     <message>
         <source>share</source>
-        <translation type="unfinished"></translation>
+        <translation>Anteil</translation>
     </message>
     <message>
         <source>Threshold below:</source>
-        <translation type="unfinished"></translation>
+        <translation>Schwelle unter:</translation>
     </message>
     <message>
         <source>Relief ×</source>
-        <translation type="unfinished"></translation>
+        <translation>Relief ×</translation>
     </message>
     <message>
         <source>Smooth, sigma (px):</source>
-        <translation type="unfinished"></translation>
+        <translation>Glätten, Sigma (px):</translation>
     </message>
     <message>
         <source>Tiles:</source>
-        <translation type="unfinished"></translation>
+        <translation>Kacheln:</translation>
     </message>
     <message>
         <source>by</source>
-        <translation type="unfinished"></translation>
+        <translation>mal</translation>
     </message>
     <message>
         <source>Albedo…</source>
-        <translation type="unfinished"></translation>
+        <translation>Albedo…</translation>
     </message>
     <message>
         <source>Fresnel…</source>
-        <translation type="unfinished"></translation>
+        <translation>Fresnel…</translation>
     </message>
     <message>
         <source>Apply scales</source>
-        <translation type="unfinished"></translation>
+        <translation>Faktoren anwenden</translation>
     </message>
     <message>
         <source>Swap</source>
-        <translation type="unfinished"></translation>
+        <translation>Tauschen</translation>
     </message>
     <message>
         <source>Threshold</source>
-        <translation type="unfinished"></translation>
+        <translation>Schwelle anwenden</translation>
     </message>
     <message>
         <source>Scale relief</source>
-        <translation type="unfinished"></translation>
+        <translation>Relief skalieren</translation>
     </message>
     <message>
         <source>Smooth</source>
-        <translation type="unfinished"></translation>
+        <translation>Glätten</translation>
     </message>
     <message>
         <source>Flatten</source>
-        <translation type="unfinished"></translation>
+        <translation>Einebnen</translation>
     </message>
     <message>
         <source>mirrored</source>
-        <translation type="unfinished"></translation>
+        <translation>gespiegelt</translation>
     </message>
     <message>
         <source>Tile</source>
-        <translation type="unfinished"></translation>
+        <translation>Kacheln</translation>
     </message>
     <message>
         <source>Undo</source>
-        <translation type="unfinished"></translation>
+        <translation>Rückgängig</translation>
     </message>
     <message>
         <source>Redo</source>
-        <translation type="unfinished"></translation>
+        <translation>Wiederholen</translation>
     </message>
     <message>
         <source>Save</source>
-        <translation type="unfinished"></translation>
+        <translation>Speichern</translation>
     </message>
     <message>
         <source>Undo material edit</source>
-        <translation type="unfinished"></translation>
+        <translation>Materialänderung rückgängig</translation>
     </message>
     <message>
         <source>Redo material edit</source>
-        <translation type="unfinished"></translation>
+        <translation>Materialänderung wiederholen</translation>
     </message>
     <message>
         <source>&lt;fit as fitted&gt;</source>
-        <translation type="unfinished"></translation>
+        <translation>&lt;Fit wie angepasst&gt;</translation>
     </message>
     <message>
         <source>Drag to paint the basis&apos;s share of the weight with the brush</source>
-        <translation type="unfinished"></translation>
+        <translation>Ziehen malt mit dem Pinsel den Anteil der Basis am Gewicht</translation>
     </message>
     <message>
         <source>Reading the fit…</source>
-        <translation type="unfinished"></translation>
+        <translation>Fit wird gelesen…</translation>
     </message>
     <message>
         <source>The saved edit list was not applied: %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Die gespeicherte Bearbeitungsliste wurde nicht angewendet: %1</translation>
     </message>
     <message>
         <source>The session has no fit to edit (run Process &gt; Fit SVBRDF).</source>
-        <translation type="unfinished"></translation>
+        <translation>Die Sitzung hat keinen Fit zum Bearbeiten (Verarbeiten &gt; SVBRDF fitten).</translation>
     </message>
     <message>
         <source>Basis %1</source>
-        <translation type="unfinished">Basis %1</translation>
+        <translation>Basis %1</translation>
     </message>
     <message>
         <source>No fit to edit.</source>
-        <translation type="unfinished"></translation>
+        <translation>Kein Fit zum Bearbeiten.</translation>
     </message>
     <message>
         <source>No fit: open a session with a fit.</source>
-        <translation type="unfinished"></translation>
+        <translation>Kein Fit: eine Sitzung mit Fit öffnen.</translation>
     </message>
     <message numerus="yes">
         <source>%1 x %2 pixels, %3 bases; %n edit(s)</source>
-        <translation type="unfinished">
-            <numerusform></numerusform>
-            <numerusform></numerusform>
+        <translation>
+            <numerusform>%1 x %2 Pixel, %3 Basen; %n Änderung</numerusform>
+            <numerusform>%1 x %2 Pixel, %3 Basen; %n Änderungen</numerusform>
         </translation>
     </message>
     <message>
         <source>saved in %1</source>
-        <translation type="unfinished"></translation>
+        <translation>gespeichert in %1</translation>
     </message>
     <message>
         <source>not saved</source>
-        <translation type="unfinished"></translation>
+        <translation>nicht gespeichert</translation>
     </message>
     <message>
         <source>Albedo of basis %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Albedo der Basis %1</translation>
     </message>
     <message>
         <source>Basis %1: albedo</source>
-        <translation type="unfinished"></translation>
+        <translation>Basis %1: Albedo</translation>
     </message>
     <message>
         <source>Fresnel colour of basis %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Fresnel-Farbe der Basis %1</translation>
     </message>
     <message>
         <source>Basis %1: Fresnel colour</source>
-        <translation type="unfinished"></translation>
+        <translation>Basis %1: Fresnel-Farbe</translation>
     </message>
     <message>
         <source>Basis %1: specular × %2, roughness × %3</source>
-        <translation type="unfinished"></translation>
+        <translation>Basis %1: Spiegelgewicht × %2, Rauheit × %3</translation>
     </message>
     <message>
         <source>Swap bases %1 and %2</source>
-        <translation type="unfinished"></translation>
+        <translation>Basen %1 und %2 getauscht</translation>
     </message>
     <message>
         <source>Basis %1: weights below %2 removed</source>
-        <translation type="unfinished"></translation>
+        <translation>Basis %1: Gewichte unter %2 entfernt</translation>
     </message>
     <message>
         <source>Relief × %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Relief × %1</translation>
     </message>
     <message>
         <source>Normals smoothed (%1 px)</source>
-        <translation type="unfinished"></translation>
+        <translation>Normalen geglättet (%1 px)</translation>
     </message>
     <message>
         <source>Normals flattened</source>
-        <translation type="unfinished"></translation>
+        <translation>Normalen eingeebnet</translation>
     </message>
     <message>
         <source>Tiled %1 x %2</source>
-        <translation type="unfinished"></translation>
+        <translation>Gekachelt %1 x %2</translation>
     </message>
     <message>
         <source>Basis %1: weights painted (share %2)</source>
-        <translation type="unfinished"></translation>
+        <translation>Basis %1: Gewichte gemalt (Anteil %2)</translation>
     </message>
     <message>
         <source>No session to save the edits in.</source>
-        <translation type="unfinished"></translation>
+        <translation>Keine Sitzung, in der die Änderungen gespeichert werden können.</translation>
     </message>
     <message>
         <source>The edits were not saved: %1</source>
-        <translation type="unfinished"></translation>
+        <translation>Die Änderungen wurden nicht gespeichert: %1</translation>
     </message>
 </context>
 <context>

@@ -3275,9 +3275,9 @@ Error: training %6 % (%7 values), held out %8 % (%9 values); left out: %10 satur
     </message>
     <message numerus="yes">
         <source>%1 x %2 pixels, %3 bases; %n edit(s)</source>
-        <translation type="unfinished">
-            <numerusform></numerusform>
-            <numerusform></numerusform>
+        <translation>
+            <numerusform>%1 x %2 pixels, %3 bases; %n edit</numerusform>
+            <numerusform>%1 x %2 pixels, %3 bases; %n edits</numerusform>
         </translation>
     </message>
     <message>
