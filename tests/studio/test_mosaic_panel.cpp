@@ -13,6 +13,7 @@
 #include <QTemporaryDir>
 #include <QTest>
 #include <QTimer>
+#include <QWheelEvent>
 #include <QProgressBar>
 #include <QPushButton>
 #include <QToolButton>
@@ -199,6 +200,22 @@ TEST_F(MosaicPanelTest, DrawnRegionPlansTheCoresTilesAndBadInputShowsItsError) {
   EXPECT_EQ(p.plan()->tiles.size(), mm::makePlan(po).tiles.size());
   EXPECT_LT(p.plan()->tiles.size(), mm::makePlan(planOptions(mm::Region::rect(-0.5, -0.4, 0.5, 0.45))).tiles.size())
       << "a triangle needs fewer tiles than its bounding box";
+
+  // the wheel zooms about the cursor: the point under it stays, the tiles grow; Fit goes back
+  {
+    const QPointF cursor = at(v, 0.2, 0.1);
+    const QPointF before = v->toMm(cursor);
+    const double ppm = v->pixelsPerMm();
+    QWheelEvent wheel(cursor, v->mapToGlobal(cursor), QPoint(), QPoint(0, 240), Qt::NoButton, Qt::NoModifier, Qt::NoScrollPhase, false);
+    QCoreApplication::sendEvent(v, &wheel);
+    EXPECT_NEAR(v->pixelsPerMm(), ppm * 1.25 * 1.25, 1e-6 * ppm);
+    EXPECT_NEAR(v->zoom(), 1.5625, 1e-9);
+    EXPECT_NEAR(v->toMm(cursor).x(), before.x(), 1e-9);
+    EXPECT_NEAR(v->toMm(cursor).y(), before.y(), 1e-9);
+    p.findChild<QToolButton*>(QStringLiteral("fitViewButton"))->click();
+    EXPECT_NEAR(v->zoom(), 1.0, 1e-12);
+    EXPECT_NEAR(v->pixelsPerMm(), ppm, 1e-9);
+  }
 
   // bad input: a region reaching beyond the 2 x 2 mm travel shows the core's error beside the region
   const mm::Region beyond = mm::Region::rect(0.5, 0.2, 1.6, 0.6);
