@@ -3358,6 +3358,10 @@ Fehler: Training %6 % (%7 Werte), zurückgehalten %8 % (%9 Werte); ausgelassen: 
         <source>The edits were not saved: %1</source>
         <translation>Die Änderungen wurden nicht gespeichert: %1</translation>
     </message>
+    <message>
+        <source>Basis %1 replaced</source>
+        <translation>Basis %1 ersetzt</translation>
+    </message>
 </context>
 <context>
     <name>md::widgets::MosaicView</name>

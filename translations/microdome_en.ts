@@ -3344,6 +3344,10 @@ Error: training %6 % (%7 values), held out %8 % (%9 values); left out: %10 satur
         <source>The edits were not saved: %1</source>
         <translation type="unfinished"></translation>
     </message>
+    <message>
+        <source>Basis %1 replaced</source>
+        <translation type="unfinished"></translation>
+    </message>
 </context>
 <context>
     <name>md::widgets::MosaicView</name>

@@ -16,6 +16,7 @@
 #include "core/session/session.hpp"
 #include "widgets/gui_test_util.hpp"
 #include "widgets/materialedit/material_editor.hpp"
+#include "widgets/relightview/relight_view.hpp"
 
 using namespace md;
 using md::widgets::MaterialEditor;
@@ -214,4 +215,36 @@ TEST_F(MaterialEditorTest, TheSavedListRendersWhatThePanelShows) {
   again.undoStack()->undo();
   EXPECT_EQ(again.edited().normals.cols, N);
   EXPECT_TRUE(again.isModified());
+}
+
+TEST_F(MaterialEditorTest, TheRelightViewFollowsTheEdits) {
+  MaterialEditor ed;
+  widgets::RelightView view;
+  view.resize(500, 400);
+  view.show();
+  QObject::connect(&ed, &MaterialEditor::svbrdfEdited, &view, &widgets::RelightView::setSvbrdf);
+  const svbrdf::Svbrdf fit = twoBases();
+  ed.setFit(fit, gridOf(N));
+  view.setSvbrdf(fit, gridOf(N));
+  auto nextFrame = [&] {
+    const int before = view.framesShown();
+    return test::waitUntil([&] { return view.framesShown() > before && !view.image().isNull(); }, 8000);
+  };
+  ASSERT_TRUE(nextFrame());
+  const QImage first = view.image().convertToFormat(QImage::Format_RGB888);
+  auto meanRedMinusBlue = [](const QImage& img) {
+    double s = 0;
+    for (int y = 0; y < img.height(); ++y)
+      for (int x = 0; x < img.width(); ++x) s += qRed(img.pixel(x, y)) - qBlue(img.pixel(x, y));
+    return s / (img.width() * img.height());
+  };
+  // Both bases red: the relit picture turns red.
+  ASSERT_TRUE(ed.pushEdit({{"op", "basis"}, {"index", 0}, {"diffuse_rgb", {0.8, 0.0, 0.0}}}));
+  ASSERT_TRUE(ed.pushEdit({{"op", "basis"}, {"index", 1}, {"diffuse_rgb", {0.8, 0.0, 0.0}}}));
+  ASSERT_TRUE(test::waitUntil([&] { return meanRedMinusBlue(view.image()) > meanRedMinusBlue(first) + 30; }, 8000))
+      << meanRedMinusBlue(first) << " -> " << meanRedMinusBlue(view.image());
+  // Undone: the picture of the fit as fitted again.
+  ed.undoStack()->undo();
+  ed.undoStack()->undo();
+  ASSERT_TRUE(test::waitUntil([&] { return view.image().convertToFormat(QImage::Format_RGB888) == first; }, 8000));
 }

@@ -384,7 +384,7 @@ void MaterialEditor::install(std::shared_ptr<const svbrdf::Svbrdf> fit, const Ri
   installing_ = true;
   const auto& ops = list["edits"];
   for (size_t i = 0; i < ops.size(); ++i)
-    stack_->push(new MaterialEditCommand(this, ops[i], int(i), QString::fromStdString(ops[i].value("op", std::string()))));
+    stack_->push(new MaterialEditCommand(this, ops[i], int(i), describe(ops[i])));
   installing_ = false;
   applied_ = int(ops.size());
   stack_->setClean();
@@ -410,7 +410,7 @@ bool MaterialEditor::pushEdit(const Json& op, const QString& text) {
   }
   message_.clear();
   pending_ = std::move(next);
-  const QString label = text.isEmpty() ? QString::fromStdString(op.value("op", std::string())) : text;
+  const QString label = text.isEmpty() ? describe(op) : text;
   stack_->push(new MaterialEditCommand(this, op, stack_->index(), label));
   pending_.reset();
   return true;
@@ -518,6 +518,34 @@ void MaterialEditor::refreshWeightImage() {
   canvas_->setImage(img);
 }
 
+QString MaterialEditor::describe(const Json& op) {
+  const std::string o = op.value("op", std::string()), mode = op.value("mode", std::string());
+  auto num = [&](const char* key, double fallback) {
+    const auto it = op.find(key);
+    return it != op.end() && it->is_number() ? it->get<double>() : fallback;
+  };
+  auto integer = [&](const char* key) { return QString::number(static_cast<long long>(num(key, -1))); };
+  if (o == "basis") {
+    const QString k = integer("index");
+    if (op.contains("diffuse_rgb")) return tr("Basis %1: albedo").arg(k);
+    if (op.contains("fresnel_rgb")) return tr("Basis %1: Fresnel colour").arg(k);
+    return tr("Basis %1: specular × %2, roughness × %3").arg(k).arg(num("specular_scale", 1)).arg(num("ndf_theta_scale", 1));
+  }
+  if (o == "swap_bases") return tr("Swap bases %1 and %2").arg(integer("a"), integer("b"));
+  if (o == "replace_basis") return tr("Basis %1 replaced").arg(integer("index"));
+  if (o == "weights" && mode == "threshold") return tr("Basis %1: weights below %2 removed").arg(integer("basis")).arg(num("below", 0));
+  if (o == "weights" && mode == "paint") {
+    const auto it = op.find("strokes");
+    const double v = it != op.end() && it->is_array() && !it->empty() ? it->front().value("value", 1.0) : 1.0;
+    return tr("Basis %1: weights painted (share %2)").arg(integer("basis")).arg(v);
+  }
+  if (o == "normals" && mode == "scale_slopes") return tr("Relief × %1").arg(num("scale_x", 1));
+  if (o == "normals" && mode == "smooth") return tr("Normals smoothed (%1 px)").arg(num("sigma_px", 0));
+  if (o == "normals" && mode == "flat") return tr("Normals flattened");
+  if (o == "tile") return tr("Tiled %1 x %2").arg(integer("nx"), integer("ny"));
+  return QString::fromStdString(o);
+}
+
 // ---- the controls' edits ----
 
 void MaterialEditor::pickAlbedo() {
@@ -527,7 +555,7 @@ void MaterialEditor::pickAlbedo() {
   const QColor c = QColorDialog::getColor(start, this, tr("Albedo of basis %1").arg(k));
   if (!c.isValid()) return;
   const Eigen::Vector3d v = linearOf(c) * albedoScale_;
-  pushEdit({{"op", "basis"}, {"index", k}, {"diffuse_rgb", {v.x(), v.y(), v.z()}}}, tr("Basis %1: albedo").arg(k));
+  pushEdit({{"op", "basis"}, {"index", k}, {"diffuse_rgb", {v.x(), v.y(), v.z()}}});
 }
 
 void MaterialEditor::pickFresnel() {
@@ -537,7 +565,7 @@ void MaterialEditor::pickFresnel() {
   const QColor c = QColorDialog::getColor(colourOf(f / std::max(1.0, f.maxCoeff())), this, tr("Fresnel colour of basis %1").arg(k));
   if (!c.isValid()) return;
   const Eigen::Vector3d v = linearOf(c);
-  pushEdit({{"op", "basis"}, {"index", k}, {"fresnel_rgb", {v.x(), v.y(), v.z()}}}, tr("Basis %1: Fresnel colour").arg(k));
+  pushEdit({{"op", "basis"}, {"index", k}, {"fresnel_rgb", {v.x(), v.y(), v.z()}}});
 }
 
 void MaterialEditor::applyBasisScales() {
@@ -546,7 +574,7 @@ void MaterialEditor::applyBasisScales() {
   if (specularScale_->value() != 1.0) op["specular_scale"] = specularScale_->value();
   if (roughnessScale_->value() != 1.0) op["ndf_theta_scale"] = roughnessScale_->value();
   if (op.size() == 2) return;  // nothing to change
-  if (pushEdit(op, tr("Basis %1: specular × %2, roughness × %3").arg(k).arg(specularScale_->value()).arg(roughnessScale_->value()))) {
+  if (pushEdit(op)) {
     specularScale_->setValue(1);
     roughnessScale_->setValue(1);
   }
@@ -555,29 +583,27 @@ void MaterialEditor::applyBasisScales() {
 void MaterialEditor::swapBases() {
   const int a = currentBasis(), b = swapWith_->currentIndex();
   if (b < 0 || a == b) return;
-  pushEdit({{"op", "swap_bases"}, {"a", a}, {"b", b}}, tr("Swap bases %1 and %2").arg(a).arg(b));
+  pushEdit({{"op", "swap_bases"}, {"a", a}, {"b", b}});
 }
 
 void MaterialEditor::applyThreshold() {
   const int k = currentBasis();
-  pushEdit({{"op", "weights"}, {"mode", "threshold"}, {"basis", k}, {"below", thresholdBelow_->value()}},
-           tr("Basis %1: weights below %2 removed").arg(k).arg(thresholdBelow_->value()));
+  pushEdit({{"op", "weights"}, {"mode", "threshold"}, {"basis", k}, {"below", thresholdBelow_->value()}});
 }
 
 void MaterialEditor::applyRelief() {
   const double s = relief_->value();
-  pushEdit({{"op", "normals"}, {"mode", "scale_slopes"}, {"scale_x", s}, {"scale_y", s}}, tr("Relief × %1").arg(s));
+  pushEdit({{"op", "normals"}, {"mode", "scale_slopes"}, {"scale_x", s}, {"scale_y", s}});
 }
 
 void MaterialEditor::applySmooth() {
-  pushEdit({{"op", "normals"}, {"mode", "smooth"}, {"sigma_px", sigma_->value()}}, tr("Normals smoothed (%1 px)").arg(sigma_->value()));
+  pushEdit({{"op", "normals"}, {"mode", "smooth"}, {"sigma_px", sigma_->value()}});
 }
 
-void MaterialEditor::flatten() { pushEdit({{"op", "normals"}, {"mode", "flat"}}, tr("Normals flattened")); }
+void MaterialEditor::flatten() { pushEdit({{"op", "normals"}, {"mode", "flat"}}); }
 
 void MaterialEditor::applyTile() {
-  pushEdit({{"op", "tile"}, {"nx", tileX_->value()}, {"ny", tileY_->value()}, {"mirror", mirror_->isChecked()}},
-           tr("Tiled %1 x %2").arg(tileX_->value()).arg(tileY_->value()));
+  pushEdit({{"op", "tile"}, {"nx", tileX_->value()}, {"ny", tileY_->value()}, {"mirror", mirror_->isChecked()}});
 }
 
 // ---- painting ----
@@ -620,8 +646,7 @@ void MaterialEditor::strokeEnd() {
   dragBase_ = {};
   const int k = currentBasis();
   if (strokes_.empty()) return;
-  pushEdit({{"op", "weights"}, {"mode", "paint"}, {"basis", k}, {"strokes", strokes_}},
-           tr("Basis %1: weights painted (share %2)").arg(k).arg(brushValue_->value()));
+  pushEdit({{"op", "weights"}, {"mode", "paint"}, {"basis", k}, {"strokes", strokes_}});
   strokes_ = Json::array();
 }
 

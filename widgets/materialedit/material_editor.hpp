@@ -70,6 +70,8 @@ public:
   void setBrush(double radius_px, double value);
   WeightCanvas* weightCanvas() const { return canvas_; }
   QString statusText() const;
+  // The undo list's text for an operation of the edit format ("Basis 0: albedo", "Relief × 2").
+  static QString describe(const Json& op);
 
 signals:
   void svbrdfEdited(const md::svbrdf::Svbrdf& fit, const md::Rig& grid);  // a deep copy
