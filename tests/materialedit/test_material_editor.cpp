@@ -1,12 +1,17 @@
 // The Material editor: an edit pushed onto its stack changes the SVBRDF it hands out, undo restores
 // it exactly, a drag on the weight map paints, and the list saved in results/edits.json gives
 // through relight::applyEditFile (what `microdome render --edit` runs) the same SVBRDF as the panel.
+// `MICRODOME_MATERIAL_EDITOR_SHOT=FILE` writes a picture of the panel beside the Relight view on the
+// simulated coin after a few edits (docs/images/material-editor.png).
 #include <gtest/gtest.h>
 
+#include <QHBoxLayout>
+#include <QScrollArea>
 #include <QSignalSpy>
 #include <QTest>
 #include <QUndoStack>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <random>
 #include <unistd.h>
@@ -14,6 +19,7 @@
 #include "core/relight/edits.hpp"
 #include "core/rig/dome_layout.hpp"
 #include "core/session/session.hpp"
+#include "core/sim/sample.hpp"
 #include "widgets/gui_test_util.hpp"
 #include "widgets/materialedit/material_editor.hpp"
 #include "widgets/relightview/relight_view.hpp"
@@ -247,4 +253,62 @@ TEST_F(MaterialEditorTest, TheRelightViewFollowsTheEdits) {
   ed.undoStack()->undo();
   ed.undoStack()->undo();
   ASSERT_TRUE(test::waitUntil([&] { return view.image().convertToFormat(QImage::Format_RGB888) == first; }, 8000));
+}
+
+TEST_F(MaterialEditorTest, EditsTheCoinsMaterials) {
+  // the simulated coin: a golden metal on the relief, a matte varnish elsewhere
+  const int n = 128;
+  const sim::Sample coin = sim::makeSample("coin", n, 7);
+  svbrdf::Svbrdf fit;
+  fit.bases.push_back(svbrdf::makeBeckmannBasis({0.35, 0.25, 0.12}, 0.5, 0.2, {1.0, 0.85, 0.6}));
+  fit.bases.push_back(svbrdf::makeBeckmannBasis({0.3, 0.3, 0.28}, 0.05, 0.4));
+  fit.bases[0].name = "metal";
+  fit.bases[1].name = "varnish";
+  fit.normals = coin.normals()(coin.field()).clone();
+  const cv::Mat mat = coin.material_id(coin.field());
+  fit.weights.create(n, n, CV_32FC2);
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) fit.weights.at<cv::Vec2f>(r, c) = mat.at<uchar>(r, c) == 0 ? cv::Vec2f(1, 0) : cv::Vec2f(0, 1);
+  Rig g = gridOf(n);
+  g.camera.pixel_pitch_um = coin.spec.pixel_pitch_um;
+
+  QWidget window;
+  auto* layout = new QHBoxLayout(&window);
+  auto* scroll = new QScrollArea(&window);
+  auto* ed = new MaterialEditor;
+  scroll->setWidget(ed);
+  scroll->setWidgetResizable(true);
+  scroll->setMinimumWidth(430);
+  auto* view = new widgets::RelightView(&window);
+  layout->addWidget(scroll);
+  layout->addWidget(view, 1);
+  window.resize(1180, 1130);
+  window.show();
+  QObject::connect(ed, &MaterialEditor::svbrdfEdited, view, &widgets::RelightView::setSvbrdf);
+  ed->setFit(fit, g);
+  view->setSvbrdf(fit, g);
+  view->setLight(Eigen::Vector3d(-0.7, 0.4, 0.59).normalized());
+  ASSERT_TRUE(test::waitUntil([&] { return view->framesShown() > 0; }, 8000));
+  const QImage before = view->image();
+  // the varnish turned a deep red, the metal's relief doubled, a patch of varnish painted metal
+  ASSERT_TRUE(ed->pushEdit({{"op", "basis"}, {"index", 1}, {"diffuse_rgb", {0.45, 0.05, 0.04}}}));
+  ASSERT_TRUE(ed->pushEdit({{"op", "normals"}, {"mode", "scale_slopes"}, {"scale_x", 2}, {"scale_y", 2}}));
+  ASSERT_TRUE(ed->pushEdit({{"op", "weights"}, {"mode", "paint"}, {"basis", 0},
+                            {"strokes", Json::array({Json{{"x", 18}, {"y", 18}, {"radius_px", 12}, {"value", 1}}})}}));
+  ed->setCurrentBasis(0);
+  EXPECT_EQ(ed->undoStack()->count(), 3);
+  EXPECT_EQ(ed->edited().weights.at<cv::Vec2f>(18, 18), cv::Vec2f(1, 0));
+  ASSERT_TRUE(test::waitUntil([&] {
+    const QImage now = view->image();
+    if (now.size() != before.size()) return false;
+    // the varnish pixels got redder
+    double dr = 0;
+    for (int y = 60; y < 128; y += 3)
+      for (int x = 100; x < 128; x += 3) dr += (qRed(now.pixel(x, y)) - qBlue(now.pixel(x, y))) - (qRed(before.pixel(x, y)) - qBlue(before.pixel(x, y)));
+    return dr > 0;
+  }, 8000));
+  if (const char* shot = std::getenv("MICRODOME_MATERIAL_EDITOR_SHOT")) {
+    test::waitUntil([] { return false; }, 300);
+    EXPECT_TRUE(window.grab().save(QString::fromLocal8Bit(shot)));
+  }
 }
