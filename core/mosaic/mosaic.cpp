@@ -159,10 +159,14 @@ Json calibrationIdentity(const Session& s) {
   std::ostringstream os;
   os.precision(6);
   os << std::fixed;
-  for (const auto& l : r.lights)
-    os << l.position_mm.x() << ',' << l.position_mm.y() << ',' << l.position_mm.z() << ',' << l.direction.x() << ','
-       << l.direction.y() << ',' << l.direction.z() << ',' << l.intensity_rgb[0] << ',' << l.intensity_rgb[1] << ','
+  // Only what session.json records of a light enters (a point light's position, a directional
+  // light's direction): a rig made in memory and the same rig read back give one digest.
+  const bool point = r.light_model == LightModel::Point;
+  for (const auto& l : r.lights) {
+    const Eigen::Vector3d& p = point ? l.position_mm : l.direction;
+    os << p.x() << ',' << p.y() << ',' << p.z() << ',' << l.intensity_rgb[0] << ',' << l.intensity_rgb[1] << ','
        << l.intensity_rgb[2] << ';';
+  }
   os << r.camera.view.x() << ',' << r.camera.view.y() << ',' << r.camera.view.z();
   char digest[32];
   std::snprintf(digest, sizeof digest, "%016llx", static_cast<unsigned long long>(fnv1a64(os.str())));
