@@ -221,6 +221,15 @@ TEST_F(MaterialEditorTest, TheSavedListRendersWhatThePanelShows) {
   again.undoStack()->undo();
   EXPECT_EQ(again.edited().normals.cols, N);
   EXPECT_TRUE(again.isModified());
+
+  // Read again (as after a processing step): the unsaved list carries over, still unsaved.
+  QSignalSpy loaded3(&again, &MaterialEditor::loaded);
+  again.setSession(QString::fromStdString(dir.string()));
+  ASSERT_TRUE(loaded3.wait(8000));
+  EXPECT_EQ(again.undoStack()->count(), 3);
+  EXPECT_TRUE(again.isModified());
+  EXPECT_EQ(again.edited().normals.cols, N);
+  EXPECT_EQ(relight::loadEditList(relight::sessionEditsPath(dir))["edits"].size(), 4u);  // the file is untouched
 }
 
 TEST_F(MaterialEditorTest, TheRelightViewFollowsTheEdits) {

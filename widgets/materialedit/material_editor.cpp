@@ -290,6 +290,10 @@ void MaterialEditor::clear() {
 
 void MaterialEditor::setSession(const QString& dir) {
   const int serial = ++loadSerial_;
+  // The same session again (after a processing step): edits not yet saved carry over to the fit read
+  // now, instead of the saved list.
+  const bool carry = !dir.isEmpty() && dir == sessionDir_ && original_ && !stack_->isClean();
+  const Json carried = carry ? editList() : Json();
   sessionDir_ = dir;
   message_.clear();
   clear();
@@ -304,7 +308,7 @@ void MaterialEditor::setSession(const QString& dir) {
     QString error, listError;
   };
   auto* w = new QFutureWatcher<Loaded>(this);
-  connect(w, &QFutureWatcherBase::finished, this, [this, w, serial] {
+  connect(w, &QFutureWatcherBase::finished, this, [this, w, serial, carry] {
     w->deleteLater();
     if (serial != loadSerial_) return;  // another session meanwhile
     Loaded l = w->result();
@@ -315,6 +319,7 @@ void MaterialEditor::setSession(const QString& dir) {
       return;
     }
     install(l.fit, l.grid, l.edited, l.list);
+    if (carry && l.listError.isEmpty()) stack_->resetClean();  // still not saved
     if (!l.listError.isEmpty()) {
       message_ = tr("The saved edit list was not applied: %1").arg(l.listError);
       refreshControls();
@@ -322,7 +327,7 @@ void MaterialEditor::setSession(const QString& dir) {
     }
     emit loaded();
   });
-  w->setFuture(QtConcurrent::run([dir]() -> Loaded {
+  w->setFuture(QtConcurrent::run([dir, carry, carried]() -> Loaded {
     Loaded l;
     try {
       const Session s = Session::open(dir.toStdString(), Session::Mode::ReadOnly);
@@ -337,7 +342,7 @@ void MaterialEditor::setSession(const QString& dir) {
       l.edited = deepCopy(*fit);
       try {
         const std::filesystem::path file = relight::sessionEditsPath(s.dir());
-        Json list = relight::loadEditList(file);
+        Json list = carry ? carried : relight::loadEditList(file);
         svbrdf::Svbrdf e = deepCopy(*fit);
         relight::applyEdits(e, list, file.string(), file.parent_path());
         l.edited = std::move(e);

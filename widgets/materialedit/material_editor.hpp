@@ -44,7 +44,9 @@ public:
   ~MaterialEditor() override;
 
   // A session: its fit (results/svbrdf) and edit list (results/edits.json) are read on a worker;
-  // loaded() or loadFailed() follows. An empty dir clears the panel.
+  // loaded() or loadFailed() follows. An empty dir clears the panel. The same session again (the
+  // studio reloads it after a processing step) keeps edits not yet saved: they are applied to the
+  // fit read now and stay unsaved.
   void setSession(const QString& dir);
   // A fit given directly (no session: nothing to save).
   void setFit(const svbrdf::Svbrdf& fit, const Rig& grid);
