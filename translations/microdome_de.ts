@@ -3362,6 +3362,26 @@ Fehler: Training %6 % (%7 Werte), zurückgehalten %8 % (%9 Werte); ausgelassen: 
         <source>Basis %1 replaced</source>
         <translation>Basis %1 ersetzt</translation>
     </message>
+    <message>
+        <source>Other material:</source>
+        <translation>Anderes Material:</translation>
+    </message>
+    <message>
+        <source>Replace from another fit…</source>
+        <translation>Aus anderem Fit ersetzen…</translation>
+    </message>
+    <message>
+        <source>Bases of Another Fit</source>
+        <translation>Basen eines anderen Fits</translation>
+    </message>
+    <message>
+        <source>Fitted bases (bases.json);;JSON files (*.json)</source>
+        <translation>Angepasste Basen (bases.json);;JSON-Dateien (*.json)</translation>
+    </message>
+    <message>
+        <source>Basis of %1 to use:</source>
+        <translation>Zu verwendende Basis aus %1:</translation>
+    </message>
 </context>
 <context>
     <name>md::widgets::MosaicView</name>

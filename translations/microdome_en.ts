@@ -3348,6 +3348,26 @@ Error: training %6 % (%7 values), held out %8 % (%9 values); left out: %10 satur
         <source>Basis %1 replaced</source>
         <translation type="unfinished"></translation>
     </message>
+    <message>
+        <source>Other material:</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Replace from another fit…</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Bases of Another Fit</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Fitted bases (bases.json);;JSON files (*.json)</source>
+        <translation type="unfinished"></translation>
+    </message>
+    <message>
+        <source>Basis of %1 to use:</source>
+        <translation type="unfinished"></translation>
+    </message>
 </context>
 <context>
     <name>md::widgets::MosaicView</name>

@@ -185,6 +185,14 @@ TEST_F(MaterialEditorTest, TheSavedListRendersWhatThePanelShows) {
   ASSERT_TRUE(ed.pushEdit({{"op", "weights"}, {"mode", "paint"}, {"basis", 0},
                            {"strokes", Json::array({Json{{"x", 8}, {"y", 8}, {"radius_px", 4}, {"value", 1}}})}}));
   ASSERT_TRUE(ed.pushEdit({{"op", "normals"}, {"mode", "scale_slopes"}, {"scale_x", 2}, {"scale_y", 2}}));
+  // basis 0 replaced by another fit's basis 1, the file named relative to results/
+  svbrdf::Svbrdf other = twoBases();
+  other.bases[1].diffuse_rgb = {0.05, 0.6, 0.05};
+  writeJsonFile(tmp.path / "other_bases.json", svbrdf::basesToJson(other.bases));
+  EXPECT_FALSE(ed.replaceBasisFrom(0, QString::fromStdString((tmp.path / "other_bases.json").string()), 5));  // out of range
+  ASSERT_TRUE(ed.replaceBasisFrom(0, QString::fromStdString((tmp.path / "other_bases.json").string()), 1));
+  EXPECT_EQ(ed.editList()["edits"].back()["from"], "../../other_bases.json");
+  EXPECT_EQ(ed.edited().bases[0].diffuse_rgb, Eigen::Vector3d(0.05, 0.6, 0.05));
   ASSERT_TRUE(ed.pushEdit({{"op", "tile"}, {"nx", 2}, {"ny", 1}, {"mirror", true}}));
   EXPECT_TRUE(ed.isModified());
   EXPECT_EQ(ed.edited().normals.cols, 2 * N);
@@ -214,7 +222,7 @@ TEST_F(MaterialEditorTest, TheSavedListRendersWhatThePanelShows) {
   QObject::connect(&again, &MaterialEditor::svbrdfEdited, [&](const svbrdf::Svbrdf& s, const Rig&) { handed = s; });
   again.setSession(QString::fromStdString(dir.string()));
   ASSERT_TRUE(loaded2.wait(8000));
-  EXPECT_EQ(again.undoStack()->count(), 4);
+  EXPECT_EQ(again.undoStack()->count(), 5);
   EXPECT_FALSE(again.isModified());
   EXPECT_TRUE(same(again.edited(), ed.edited()));
   EXPECT_TRUE(same(handed, ed.edited()));  // handed out at once for the relight view
@@ -226,10 +234,10 @@ TEST_F(MaterialEditorTest, TheSavedListRendersWhatThePanelShows) {
   QSignalSpy loaded3(&again, &MaterialEditor::loaded);
   again.setSession(QString::fromStdString(dir.string()));
   ASSERT_TRUE(loaded3.wait(8000));
-  EXPECT_EQ(again.undoStack()->count(), 3);
+  EXPECT_EQ(again.undoStack()->count(), 4);
   EXPECT_TRUE(again.isModified());
   EXPECT_EQ(again.edited().normals.cols, N);
-  EXPECT_EQ(relight::loadEditList(relight::sessionEditsPath(dir))["edits"].size(), 4u);  // the file is untouched
+  EXPECT_EQ(relight::loadEditList(relight::sessionEditsPath(dir))["edits"].size(), 5u);  // the file is untouched
 }
 
 TEST_F(MaterialEditorTest, TheRelightViewFollowsTheEdits) {

@@ -6,7 +6,9 @@
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QEvent>
+#include <QFileDialog>
 #include <QFileInfo>
+#include <QInputDialog>
 #include <QFormLayout>
 #include <QFutureWatcher>
 #include <QGroupBox>
@@ -120,6 +122,7 @@ MaterialEditor::MaterialEditor(QWidget* parent) : QWidget(parent) {
   applyBasis_ = new QPushButton(this);
   swapWith_ = new QComboBox(this);
   swap_ = new QPushButton(this);
+  replace_ = new QPushButton(this);
   {
     auto* f = new QFormLayout(groups_[0]);
     f->addRow(labels_[0], basis_);
@@ -128,6 +131,7 @@ MaterialEditor::MaterialEditor(QWidget* parent) : QWidget(parent) {
     f->addRow(labels_[3], roughnessScale_);
     f->addRow(QString(), applyBasis_);
     f->addRow(labels_[4], row({swapWith_, swap_}));
+    f->addRow(labels_[12], replace_);
   }
   // Weights
   canvas_ = new WeightCanvas(this);
@@ -196,6 +200,7 @@ MaterialEditor::MaterialEditor(QWidget* parent) : QWidget(parent) {
   connect(fresnel_, &QPushButton::clicked, this, &MaterialEditor::pickFresnel);
   connect(applyBasis_, &QPushButton::clicked, this, &MaterialEditor::applyBasisScales);
   connect(swap_, &QPushButton::clicked, this, &MaterialEditor::swapBases);
+  connect(replace_, &QPushButton::clicked, this, &MaterialEditor::replaceDialog);
   connect(applyThreshold_, &QPushButton::clicked, this, &MaterialEditor::applyThreshold);
   connect(applyRelief_, &QPushButton::clicked, this, &MaterialEditor::applyRelief);
   connect(applySmooth_, &QPushButton::clicked, this, &MaterialEditor::applySmooth);
@@ -237,6 +242,8 @@ void MaterialEditor::retranslate() {
   labels_[9]->setText(tr("Smooth, sigma (px):"));
   labels_[10]->setText(tr("Tiles:"));
   labels_[11]->setText(tr("by"));
+  labels_[12]->setText(tr("Other material:"));
+  replace_->setText(tr("Replace from another fit…"));
   albedo_->setText(tr("Albedo…"));
   fresnel_->setText(tr("Fresnel…"));
   applyBasis_->setText(tr("Apply scales"));
@@ -589,6 +596,27 @@ void MaterialEditor::swapBases() {
   const int a = currentBasis(), b = swapWith_->currentIndex();
   if (b < 0 || a == b) return;
   pushEdit({{"op", "swap_bases"}, {"a", a}, {"b", b}});
+}
+
+bool MaterialEditor::replaceBasisFrom(int k, const QString& basesJson, int from_index) {
+  std::filesystem::path from = std::filesystem::absolute(basesJson.toStdString());
+  if (!sessionDir_.isEmpty()) {
+    const std::filesystem::path results = std::filesystem::absolute(relight::sessionEditsPath(sessionDir_.toStdString()).parent_path());
+    std::error_code ec;
+    const std::filesystem::path rel = std::filesystem::relative(from, results, ec);
+    if (!ec && !rel.empty()) from = rel;
+  }
+  return pushEdit({{"op", "replace_basis"}, {"index", k}, {"from", from.generic_string()}, {"from_index", from_index}});
+}
+
+void MaterialEditor::replaceDialog() {
+  if (!original_) return;
+  const QString f = QFileDialog::getOpenFileName(this, tr("Bases of Another Fit"), sessionDir_,
+                                                 tr("Fitted bases (bases.json);;JSON files (*.json)"));
+  if (f.isEmpty()) return;
+  bool ok = false;
+  const int i = QInputDialog::getInt(this, tr("Bases of Another Fit"), tr("Basis of %1 to use:").arg(QFileInfo(f).fileName()), 0, 0, 255, 1, &ok);
+  if (ok) replaceBasisFrom(currentBasis(), f, i);
 }
 
 void MaterialEditor::applyThreshold() {

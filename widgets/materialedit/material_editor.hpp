@@ -67,6 +67,10 @@ public:
   bool save();
   bool isModified() const;
 
+  // Replaces basis k by basis `from_index` of another fit's bases.json (the paper's Fig. 16 c): one
+  // replace_basis op whose "from" is relative to results/ when the file lies on the same volume.
+  bool replaceBasisFrom(int k, const QString& basesJson, int from_index);
+
   int currentBasis() const;
   void setCurrentBasis(int k);
   void setBrush(double radius_px, double value);
@@ -107,6 +111,7 @@ private:
   void pickFresnel();
   void applyBasisScales();
   void swapBases();
+  void replaceDialog();
   void applyThreshold();
   void applyRelief();
   void applySmooth();
@@ -141,6 +146,7 @@ private:
   QPushButton* applyBasis_ = nullptr;
   QComboBox* swapWith_ = nullptr;
   QPushButton* swap_ = nullptr;
+  QPushButton* replace_ = nullptr;
   WeightCanvas* canvas_ = nullptr;
   QDoubleSpinBox* brushRadius_ = nullptr;
   QDoubleSpinBox* brushValue_ = nullptr;
@@ -160,7 +166,7 @@ private:
   QPushButton* redoButton_ = nullptr;
   QUndoView* history_ = nullptr;
   QGroupBox* groups_[5] = {};
-  QLabel* labels_[12] = {};
+  QLabel* labels_[13] = {};
 };
 
 // The picture of one basis's weight map (its share of each pixel's weight sum, black 0 to white 1);
