@@ -238,3 +238,26 @@ TEST_F(RelightViewTest, SpecularEnhancementRaisesTheContrastOfACoin) {
     EXPECT_TRUE(view.grab().save(QString::fromLocal8Bit(shot)));
   }
 }
+
+TEST_F(RelightViewTest, AnEditedFitKeepsTheExposureSoTheEditShows) {
+  RelightView view;
+  view.resize(500, 400);
+  view.show();
+  svbrdf::Svbrdf fit = bumpyFit(48);
+  view.setSvbrdf(fit, gridOf(48));
+  ASSERT_TRUE(nextFrame(view));
+  const QImage before = view.image();
+  for (auto& b : fit.bases) {  // a material half as bright: the picture darkens (auto exposure would hide it)
+    b.diffuse_rgb *= 0.5;
+    b.specular *= 0.5;
+  }
+  view.setSvbrdf(fit, gridOf(48));
+  ASSERT_TRUE(nextFrame(view));
+  auto mean = [](const QImage& img) {
+    double s = 0;
+    for (int y = 0; y < img.height(); ++y)
+      for (int x = 0; x < img.width(); ++x) s += qGray(img.pixel(x, y));
+    return s / (img.width() * img.height());
+  };
+  EXPECT_LT(mean(view.image()), 0.9 * mean(before));
+}

@@ -16,6 +16,7 @@
 #include <QtConcurrent>
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
@@ -49,7 +50,9 @@ struct RelightView::Engine {
   std::shared_ptr<const rti::Hsh> hsh;
   std::string key[2];  // the SVBRDF variant each cache holds (full, preview)
   std::unique_ptr<relight::RelightCache> cache[2];
-  std::array<double, 3> autoScale{0, 0, 0};  // per light kind, from its first frame
+  // per light kind, from its first frame (kept for an edited fit of the same size, so that an edit's
+  // brightness shows); written by the worker, read by the GUI thread when the fit changes
+  std::array<std::atomic<double>, 3> autoScale{};
 };
 
 namespace {
@@ -166,10 +169,11 @@ static QImage shadeFrame(RelightView::Engine& e, const RelightView::Request& r) 
         img = cache.render(l);
       }
       if (r.mode == M::UnsharpLuminance) img = relight::unsharpLuminance(img, std::max(0.3, r.radius / cache.downsample()), r.amount);
-      double& a = e.autoScale[size_t(r.kind)];
+      double a = e.autoScale[size_t(r.kind)].load();
       if (!(a > 0)) {
         const double hi = highLevel(img);
         a = hi > 0 ? 0.9 / hi : 1.0;
+        e.autoScale[size_t(r.kind)].store(a);
       }
       scale *= a;
     } else {
@@ -401,6 +405,8 @@ void RelightView::setSvbrdf(const svbrdf::Svbrdf& fit, const Rig& grid) {
   auto e = std::make_shared<Engine>();
   e->fit = std::make_shared<const svbrdf::Svbrdf>(fit);
   e->grid = grid;
+  if (engine_->fit && engine_->fit->normals.size() == fit.normals.size())
+    for (size_t k = 0; k < e->autoScale.size(); ++k) e->autoScale[k].store(engine_->autoScale[k].load());
   engine_ = e;
   source_ = Source::Fit;
   const QSignalBlocker b(basis_);
