@@ -1238,6 +1238,12 @@ private:
   void updateVisibility(const cv::Mat& normals);
   std::vector<Basis> initBasesFromLabels(int K, const std::vector<int>& sampleLabels, int nClusters);
   std::vector<int> cluster(int K, int& nClusters, cv::Mat& centres);
+  // The sample's features standardised (each minus its mean over the sample, over its standard
+  // deviation, floored at 1e-3): the k-means input, and the scale the full image is labelled in.
+  struct FeatureScale {
+    std::vector<double> mu, sd;
+  };
+  FeatureScale featureScale() const;
   cv::Mat sampleFeatures() const;
   // sampleFeatures()' rows of the given sample pixels.
   cv::Mat sampleFeatureRows(const std::vector<int>& rows) const;
@@ -1699,17 +1705,31 @@ void Fitter::pass0() {
 }
 
 // The sample pixels' appearance features, each standardised over the sample (one row per pixel).
+Fitter::FeatureScale Fitter::featureScale() const {
+  const int P = static_cast<int>(sample_.blk.px.size());
+  FeatureScale fs;
+  fs.mu.assign(kFeat, 0.0);
+  fs.sd.assign(kFeat, 0.0);
+  for (int i = 0; i < P; ++i) {
+    const float* f = features_.ptr<float>(sample_.blk.px[i].y, sample_.blk.px[i].x);
+    for (int k = 0; k < kFeat; ++k) fs.mu[k] += f[k];
+  }
+  for (auto& v : fs.mu) v /= std::max(1, P);
+  for (int i = 0; i < P; ++i) {
+    const float* f = features_.ptr<float>(sample_.blk.px[i].y, sample_.blk.px[i].x);
+    for (int k = 0; k < kFeat; ++k) fs.sd[k] += (f[k] - fs.mu[k]) * (f[k] - fs.mu[k]);
+  }
+  for (auto& v : fs.sd) v = std::max(1e-3, std::sqrt(v / std::max(1, P)));
+  return fs;
+}
+
 cv::Mat Fitter::sampleFeatures() const {
   const int P = static_cast<int>(sample_.blk.px.size());
+  const FeatureScale fs = featureScale();
   cv::Mat F(P, kFeat, CV_32F);
   for (int i = 0; i < P; ++i) {
     const float* f = features_.ptr<float>(sample_.blk.px[i].y, sample_.blk.px[i].x);
-    for (int k = 0; k < kFeat; ++k) F.at<float>(i, k) = f[k];
-  }
-  for (int k = 0; k < kFeat; ++k) {
-    cv::Scalar mu, s;
-    cv::meanStdDev(F.col(k), mu, s);
-    F.col(k) = (F.col(k) - mu[0]) / std::max(1e-3, s[0]);
+    for (int k = 0; k < kFeat; ++k) F.at<float>(i, k) = static_cast<float>((f[k] - fs.mu[k]) / fs.sd[k]);
   }
   return F;
 }
@@ -2307,19 +2327,10 @@ FitResult Fitter::run(const IterationCallback& onIteration) {
     // Full-image initial weights: one-hot of the nearest centre in feature space.
     st.W = cv::Mat(size_, CV_32FC(K), cv::Scalar::all(0));
     {
-      // standardisation as in cluster()
-      const int Ps = static_cast<int>(P);
-      std::vector<double> mu(kFeat, 0), sd(kFeat, 0);
-      for (int i = 0; i < Ps; ++i) {
-        const float* f = features_.ptr<float>(sample_.blk.px[i].y, sample_.blk.px[i].x);
-        for (int k = 0; k < kFeat; ++k) mu[k] += f[k];
-      }
-      for (auto& v : mu) v /= Ps;
-      for (int i = 0; i < Ps; ++i) {
-        const float* f = features_.ptr<float>(sample_.blk.px[i].y, sample_.blk.px[i].x);
-        for (int k = 0; k < kFeat; ++k) sd[k] += (f[k] - mu[k]) * (f[k] - mu[k]);
-      }
-      for (auto& v : sd) v = std::max(1e-3, std::sqrt(v / Ps));
+      // the features standardised as the clustering's were (featureScale)
+      const FeatureScale fs = featureScale();
+      const std::vector<double>& mu = fs.mu;
+      const std::vector<double>& sd = fs.sd;
       for (int r = 0; r < size_.height; ++r)
         for (int c = 0; c < size_.width; ++c) {
           const float* f = features_.ptr<float>(r, c);

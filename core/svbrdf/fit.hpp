@@ -72,7 +72,7 @@ struct FitOptions {
   // horizon limit, the prior spread and the Fresnel slope, which are switched back on for the full
   // fit. With them, CV rewards extra bases for what one basis per material still cannot fit (the
   // coin: K 4 for 3 materials); without them its curve settles at the materials' count
-  // (docs/benchmarks.md, tenth round). Changes nothing when those options are off.
+  // (docs/history/benchmarks-svbrdf-rounds.md). Changes nothing when those options are off.
   bool k_sweep_paper_model = true;
   // Small materials: a material of under 1 % of the field (a banknote's security fibres) moves the
   // global CV error by less than k_auto_tolerance, so the CV curve alone cannot find it. After the
@@ -113,13 +113,13 @@ struct FitOptions {
   // With two measured maps: per pixel and iteration the first map (the SH normals) replaces their
   // mean as the prior's centre where the model explains the data with it at least this fraction
   // better (the SH normals follow the highlights, which a mean may not; 1 = always the mean).
-  double sh_choice_margin = 0.2;  // 0.3 until the PS share rose to 0.9 (docs/svbrdf-fit.md)
+  double sh_choice_margin = 0.2;
   // With FitInput::alternative_residual: the second map's share of the weighted mean is
   // ps_share_max up to the residual ps_residual_full and falls linearly to 0 at ps_residual_none
   // (measured per material on the simulator: 0.02-0.06 on the fabrics, paints, plastics and brass
   // where PS beats SH; 0.10 on nickel, 0.27-0.30 on the black oxide and black plastic where it does
-  // not). Without a residual map the share is 1/2. ps_share_max 0.9 (it was 1/2): PS's error on
-  // those materials is a quarter to two thirds of SH's, docs/svbrdf-fit.md.
+  // not). Without a residual map the share is 1/2. ps_share_max 0.9: PS's error on those
+  // materials is a quarter to two thirds of SH's, docs/svbrdf-fit.md.
   double ps_residual_full = 0.06;
   double ps_residual_none = 0.09;
   double ps_share_max = 0.9;
@@ -130,7 +130,7 @@ struct FitOptions {
   // Cast shadows by geometry: the fit integrates its current normals to a relief (core/height,
   // DCT) and leaves out the observations of every LED the relief hides from a pixel (the horizon
   // sweep of core/rig/led_visibility.hpp, with cast_shadow_tol_um of tolerance); refreshed after
-  // every kept iteration. On by default since the twelfth round (docs/benchmarks.md).
+  // every kept iteration. On by default (docs/benchmarks.md, "svbrdf").
   bool cast_shadows = true;
   double cast_shadow_tol_um = 0.05;
   // With cast_shadows: the ratio test (shadow_ratio) only for the LEDs that stand less than this
@@ -181,8 +181,8 @@ FitOptions fitOptionsFromJson(const Json& j, const std::string& where);
 
 // The paper's model and protocol alone (`fit --paper`): no stray-light model, no cast shadows by
 // geometry (the ratio test for every LED), one prior width everywhere, one NDF and a constant Fresnel
-// colour per basis. The defaults add the first three (the tenth to twelfth rounds of
-// docs/benchmarks.md: they bring the simulated presets' normals under 1 degree); this is the
+// colour per basis. The defaults add the first three (they bring the simulated presets' normals
+// under 1 degree: docs/benchmarks.md, "svbrdf"); this is the
 // comparison with the paper, and what the automatic K sweeps (k_sweep_paper_model).
 inline void applyPaperSettings(FitOptions& o) {
   o.stray_light = false;
