@@ -178,51 +178,51 @@ Das Studio ohne Bildschirm starten: `xvfb-run -a microdome-studio`.
     <name>md::exporting::OptionDecl</name>
     <message>
         <source>Format</source>
-        <translation type="unfinished"></translation>
+        <translation>Format</translation>
     </message>
     <message>
         <source>Map</source>
-        <translation type="unfinished"></translation>
+        <translation>Karte</translation>
     </message>
     <message>
         <source>Basis</source>
-        <translation type="unfinished">Basis</translation>
+        <translation>Basis</translation>
     </message>
     <message>
         <source>Decimation</source>
-        <translation type="unfinished"></translation>
+        <translation>Ausdünnung</translation>
     </message>
     <message>
         <source>Vertical exaggeration</source>
-        <translation type="unfinished"></translation>
+        <translation>Vertikale Überhöhung</translation>
     </message>
     <message>
         <source>Image</source>
-        <translation type="unfinished">Bild</translation>
+        <translation>Bild</translation>
     </message>
     <message>
         <source>Tile size</source>
-        <translation type="unfinished"></translation>
+        <translation>Kachelgröße</translation>
     </message>
     <message>
         <source>Tile overlap</source>
-        <translation type="unfinished"></translation>
+        <translation>Kachelüberlappung</translation>
     </message>
     <message>
         <source>Tile format</source>
-        <translation type="unfinished"></translation>
+        <translation>Kachelformat</translation>
     </message>
     <message>
         <source>Light azimuth (deg)</source>
-        <translation type="unfinished"></translation>
+        <translation>Lichtazimut (Grad)</translation>
     </message>
     <message>
         <source>Light elevation (deg)</source>
-        <translation type="unfinished"></translation>
+        <translation>Lichthöhe (Grad)</translation>
     </message>
     <message>
         <source>PTM lights</source>
-        <translation type="unfinished"></translation>
+        <translation>PTM-Lichter</translation>
     </message>
 </context>
 <context>
@@ -2161,199 +2161,199 @@ Warten Sie, bis dieser Schritt fertig ist (oder halten Sie ihn an), und versuche
     <name>md::svbrdf::FitOptionDecl</name>
     <message>
         <source>number of bases; auto: the smallest K whose 10-fold cross-validation error is within 3 % of the best, plus a basis for a small material</source>
-        <translation type="unfinished"></translation>
+        <translation>Anzahl der Basen; auto: das kleinste K, dessen 10-fache Kreuzvalidierungsfehler höchstens 3 % über dem besten liegt, plus eine Basis für ein kleines Material</translation>
     </message>
     <message>
         <source>Bases</source>
-        <translation type="unfinished">Basen</translation>
+        <translation>Basen</translation>
     </message>
     <message>
         <source>Number of bases</source>
-        <translation type="unfinished"></translation>
+        <translation>Anzahl der Basen</translation>
     </message>
     <message>
         <source>largest K tried by --k auto</source>
-        <translation type="unfinished"></translation>
+        <translation>größtes von --k auto versuchtes K</translation>
     </message>
     <message>
         <source>Largest K tried</source>
-        <translation type="unfinished"></translation>
+        <translation>Größtes versuchtes K</translation>
     </message>
     <message>
         <source>--k auto also looks for materials too small to move the global CV error: the poorly explained pixels, if at least this share of the sample, get a basis when it halves their error (0 = off)</source>
-        <translation type="unfinished"></translation>
+        <translation>--k auto sucht auch Materialien, die zu klein sind, um den globalen CV-Fehler zu bewegen: die schlecht erklärten Pixel erhalten, wenn sie mindestens diesen Anteil der Stichprobe bilden, eine Basis, wenn diese ihren Fehler halbiert (0 = aus)</translation>
     </message>
     <message>
         <source>Small materials from</source>
-        <translation type="unfinished"></translation>
+        <translation>Kleine Materialien ab</translation>
     </message>
     <message>
         <source>alternating iterations at most (the fit stops earlier when the CV error rises)</source>
-        <translation type="unfinished"></translation>
+        <translation>höchstens so viele abwechselnde Iterationen (der Fit endet früher, wenn der CV-Fehler steigt)</translation>
     </message>
     <message>
         <source>Iterations at most</source>
-        <translation type="unfinished"></translation>
+        <translation>Höchstens Iterationen</translation>
     </message>
     <message>
         <source>lights left out of the whole fit, for the held-out error figures</source>
-        <translation type="unfinished"></translation>
+        <translation>Lichter, die aus dem ganzen Fit herausgehalten werden, für die Fehlerzahlen der zurückgehaltenen Lichter</translation>
     </message>
     <message>
         <source>Evaluation</source>
-        <translation type="unfinished">Auswertung</translation>
+        <translation>Auswertung</translation>
     </message>
     <message>
         <source>Held-out lights</source>
-        <translation type="unfinished"></translation>
+        <translation>Zurückgehaltene Lichter</translation>
     </message>
     <message>
         <source>random seed: held-out lights, folds, pixel samples</source>
-        <translation type="unfinished"></translation>
+        <translation>Zufallsstartwert: zurückgehaltene Lichter, Faltungen, Pixelstichproben</translation>
     </message>
     <message>
         <source>Random seed</source>
-        <translation type="unfinished"></translation>
+        <translation>Zufallsstartwert</translation>
     </message>
     <message>
         <source>refine the normals per pixel</source>
-        <translation type="unfinished"></translation>
+        <translation>die Normalen pro Pixel verfeinern</translation>
     </message>
     <message>
         <source>Normals</source>
-        <translation type="unfinished">Normalen</translation>
+        <translation>Normalen</translation>
     </message>
     <message>
         <source>Refine the normals per pixel</source>
-        <translation type="unfinished">Die Normalen pro Pixel verfeinern</translation>
+        <translation>Normalen pro Pixel verfeinern</translation>
     </message>
     <message>
         <source>moving a normal this many degrees from its measured start costs the pixel&apos;s whole starting misfit (0 = no prior)</source>
-        <translation type="unfinished"></translation>
+        <translation>eine Normale um so viele Grad von ihrem gemessenen Start zu bewegen kostet die ganze Anfangsabweichung des Pixels (0 = kein Prior)</translation>
     </message>
     <message>
         <source>Prior width</source>
-        <translation type="unfinished"></translation>
+        <translation>Priorbreite</translation>
     </message>
     <message>
         <source>with the SH and PS maps: a pixel&apos;s prior width is at least this factor times the angle between the two maps there (0: the same width everywhere)</source>
-        <translation type="unfinished"></translation>
+        <translation>mit SH- und PS-Karte: die Priorbreite eines Pixels ist mindestens dieser Faktor mal dem Winkel zwischen beiden Karten dort (0: überall dieselbe Breite)</translation>
     </message>
     <message>
         <source>Prior spread (two maps)</source>
-        <translation type="unfinished"></translation>
+        <translation>Priorweitung (zwei Karten)</translation>
     </message>
     <message>
         <source>with the PS map alone: a pixel&apos;s prior width is at least this many degrees times the PS fit&apos;s relative residual there (0: the same width)</source>
-        <translation type="unfinished"></translation>
+        <translation>nur mit der PS-Karte: die Priorbreite eines Pixels ist mindestens so viele Grad mal dem relativen Residuum des PS-Fits dort (0: dieselbe Breite)</translation>
     </message>
     <message>
         <source>Prior from the PS residual</source>
-        <translation type="unfinished"></translation>
+        <translation>Prior aus dem PS-Residuum</translation>
     </message>
     <message>
         <source>start from the per-pixel weighted mean of results/normals_sh.exr and normals_ps.exr when both exist (off: the SH normals alone)</source>
-        <translation type="unfinished"></translation>
+        <translation>vom pixelweise gewichteten Mittel aus results/normals_sh.exr und normals_ps.exr ausgehen, wenn beide vorhanden sind (aus: nur die SH-Normalen)</translation>
     </message>
     <message>
         <source>Start from the SH and PS normals</source>
-        <translation type="unfinished"></translation>
+        <translation>Von den SH- und PS-Normalen ausgehen</translation>
     </message>
     <message>
         <source>with both maps: a pixel&apos;s SH normal replaces the mean where it explains the data at least this fraction better (1 = never)</source>
-        <translation type="unfinished"></translation>
+        <translation>mit beiden Karten: die SH-Normale eines Pixels ersetzt das Mittel, wo sie die Daten um mindestens diesen Anteil besser erklärt (1 = nie)</translation>
     </message>
     <message>
         <source>SH choice margin</source>
-        <translation type="unfinished"></translation>
+        <translation>SH-Auswahlschwelle</translation>
     </message>
     <message>
         <source>with both maps: the PS normal&apos;s largest share of the mean, where its Lambertian residual is low (0 = SH alone)</source>
-        <translation type="unfinished"></translation>
+        <translation>mit beiden Karten: der größte Anteil der PS-Normale am Mittel, wo ihr Lambert-Residuum klein ist (0 = nur SH)</translation>
     </message>
     <message>
         <source>PS share at most</source>
-        <translation type="unfinished"></translation>
+        <translation>Höchstens PS-Anteil</translation>
     </message>
     <message>
         <source>an observation below this fraction of its prediction is taken for a shadow and left out (0 = no such test)</source>
-        <translation type="unfinished"></translation>
+        <translation>eine Beobachtung unter diesem Anteil ihrer Vorhersage gilt als Schatten und bleibt außen vor (0 = kein solcher Test)</translation>
     </message>
     <message>
         <source>Model</source>
-        <translation type="unfinished">Modell</translation>
+        <translation>Modell</translation>
     </message>
     <message>
         <source>Shadow ratio</source>
-        <translation type="unfinished"></translation>
+        <translation>Schattenverhältnis</translation>
     </message>
     <message>
         <source>leave out the LEDs the relief of the fitted normals hides from each pixel</source>
-        <translation type="unfinished"></translation>
+        <translation>die LEDs auslassen, die das Relief der gefitteten Normalen vor jedem Pixel verbirgt</translation>
     </message>
     <message>
         <source>Cast shadows</source>
-        <translation type="unfinished"></translation>
+        <translation>Schlagschatten</translation>
     </message>
     <message>
         <source>with --cast-shadows on: the shadow-ratio test only for the LEDs less than this many degrees above the fitted relief&apos;s horizon (0: for all LEDs)</source>
-        <translation type="unfinished"></translation>
+        <translation>mit --cast-shadows on: der Schattenverhältnistest nur für die LEDs, die weniger als so viele Grad über dem Horizont des gefitteten Reliefs stehen (0: für alle LEDs)</translation>
     </message>
     <message>
         <source>Ratio test near the horizon</source>
-        <translation type="unfinished"></translation>
+        <translation>Verhältnistest nahe dem Horizont</translation>
     </message>
     <message>
         <source>automatic (where it lowers the error)</source>
-        <translation type="unfinished">automatisch (wo es den Fehler senkt)</translation>
+        <translation>automatisch (wo es den Fehler senkt)</translation>
     </message>
     <message>
         <source>on</source>
-        <translation type="unfinished">an</translation>
+        <translation>an</translation>
     </message>
     <message>
         <source>off</source>
-        <translation type="unfinished">aus</translation>
+        <translation>aus</translation>
     </message>
     <message>
         <source>model the dome&apos;s stray light; auto: when it lowers the CV error on the sample by over 1 %</source>
-        <translation type="unfinished"></translation>
+        <translation>das Streulicht der Kuppel modellieren; auto: wenn es den CV-Fehler auf der Stichprobe um über 1 % senkt</translation>
     </message>
     <message>
         <source>Stray light</source>
-        <translation type="unfinished"></translation>
+        <translation>Streulicht</translation>
     </message>
     <message>
         <source>one NDF per basis (the paper&apos;s model) or one per colour channel</source>
-        <translation type="unfinished"></translation>
+        <translation>eine NDF je Basis (das Modell des Papers) oder eine je Farbkanal</translation>
     </message>
     <message>
         <source>NDF</source>
-        <translation type="unfinished"></translation>
+        <translation>NDF</translation>
     </message>
     <message>
         <source>one per basis (the paper)</source>
-        <translation type="unfinished">eine je Basis (wie im Paper)</translation>
+        <translation>eine je Basis (das Paper)</translation>
     </message>
     <message>
         <source>one per colour channel</source>
-        <translation type="unfinished">eine je Farbkanal</translation>
+        <translation>eine je Farbkanal</translation>
     </message>
     <message>
         <source>one constant Fresnel colour per basis (the paper&apos;s model) or that colour times 1 + s (1 - cos theta_d), s fitted per basis</source>
-        <translation type="unfinished"></translation>
+        <translation>eine konstante Fresnel-Farbe je Basis (das Modell des Papers) oder diese Farbe mal 1 + s (1 - cos theta_d), s je Basis gefittet</translation>
     </message>
     <message>
         <source>Fresnel</source>
-        <translation type="unfinished"></translation>
+        <translation>Fresnel</translation>
     </message>
     <message>
         <source>one colour per basis (the paper)</source>
-        <translation type="unfinished">eine Farbe je Basis (wie im Paper)</translation>
+        <translation>eine Farbe je Basis (das Paper)</translation>
     </message>
     <message>
         <source>rising with the angle between light and half vector</source>
-        <translation type="unfinished">steigend mit dem Winkel zwischen Licht und Halbvektor</translation>
+        <translation>steigend mit dem Winkel zwischen Licht und Halbvektor</translation>
     </message>
 </context>
 <context>
