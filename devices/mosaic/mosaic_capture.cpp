@@ -189,7 +189,15 @@ MosaicReport MosaicCapture::run() {
   o_.validate();
   Mosaic m = Mosaic::open(dir_);
   const MosaicLock mosaic_lock = m.lockForWriting("mosaic capture");
-  const dev::RigFile rig_file = dev::RigFile::load(o_.rig_file.empty() ? dev::defaultRigPath() : o_.rig_file);
+  // The rig: the one given, else the one this mosaic was captured with (recorded whole in
+  // mosaic.json's capture_rig, so a resume needs only the folder), else the default rig.
+  const Json& recorded = m.document().contains("capture_rig") ? m.document()["capture_rig"] : Json();
+  const dev::RigFile rig_file =
+      !o_.rig_file.empty()       ? dev::RigFile::load(o_.rig_file)
+      : recorded.is_object() && recorded.contains("rig")
+          ? dev::RigFile::parse(recorded["rig"], recorded.value("path", (dir_ / "mosaic.json").string()))
+          : dev::RigFile::load(dev::defaultRigPath());
+  m.setMember("capture_rig", {{"path", rig_file.file}, {"rig", rig_file.toJson()}});
   if (!rig_file.find(dev::DeviceKind::Stage))
     throw InputError(rig_file.file, "/devices", "the rig has no stage; a mosaic moves the sample under the camera with the stage's X and Y axes");
 

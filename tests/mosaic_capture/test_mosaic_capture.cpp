@@ -236,7 +236,10 @@ TEST(MosaicCapture, ACancelMidTileResumesAtTheTileAndFrameWhereItStopped) {
     EXPECT_EQ(m.tileState(m.tiles()[0]), TileState::Captured);
     EXPECT_EQ(m.tileState(m.tiles()[1]), TileState::Partial);
   }
-  MosaicCapture again(d / "M", options(rig, plan));
+  // The resume names no rig: the mosaic recorded the one it was captured with (the default rig's
+  // camera is not the plan's 32 px field, so it would be refused).
+  EXPECT_EQ(Mosaic::open(d / "M", Mosaic::Mode::ReadOnly).document()["capture_rig"]["path"].get<std::string>(), rig.string());
+  MosaicCapture again(d / "M", options(fs::path(), plan));
   const MosaicReport r = again.run();
   EXPECT_EQ(r.tiles_skipped, 1);
   EXPECT_EQ(r.tiles_resumed, 1);

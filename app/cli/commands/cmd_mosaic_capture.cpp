@@ -19,7 +19,8 @@ namespace {
 std::string usageText() {
   return "usage: microdome mosaic capture M --rig RIG.json [--resume] [options]\n"
          "  M                      the mosaic folder (made by `microdome mosaic plan`)\n"
-         "  --rig RIG.json         the rig file (default: the simulated rig, $MICRODOME_RIG); its stage needs X and Y\n"
+         "  --rig RIG.json         the rig file (default: the rig the mosaic was captured with, recorded in\n"
+         "                         mosaic.json, else the simulated rig or $MICRODOME_RIG); its stage needs X and Y\n"
          "  --resume               continue a mosaic with tiles begun or failed (without it such a mosaic is refused)\n"
          "  --plan standard|FILE   each tile's capture plan (default: the standard plan)\n"
          "  --time-scale F         simulated rig: every device wait times F (default 1; 0 = none)\n"
