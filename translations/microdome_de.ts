@@ -1527,6 +1527,10 @@ Warten Sie, bis dieser Schritt fertig ist (oder halten Sie ihn an), und versuche
         <source>Mosaic</source>
         <translation>Mosaik</translation>
     </message>
+    <message>
+        <source>A mosaic capture is running. Stop it and quit? The mosaic can be resumed later.</source>
+        <translation>Eine Mosaikaufnahme läuft. Anhalten und beenden? Das Mosaik kann später fortgesetzt werden.</translation>
+    </message>
 </context>
 <context>
     <name>md::studio::MosaicCaptureRunner</name>

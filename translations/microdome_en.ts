@@ -1518,6 +1518,10 @@ Wait until that step has finished (or stop it), then try again.</source>
         <source>Mosaic</source>
         <translation type="unfinished"></translation>
     </message>
+    <message>
+        <source>A mosaic capture is running. Stop it and quit? The mosaic can be resumed later.</source>
+        <translation type="unfinished"></translation>
+    </message>
 </context>
 <context>
     <name>md::studio::MosaicCaptureRunner</name>

@@ -776,6 +776,13 @@ void MainWindow::closeEvent(QCloseEvent* e) {
     return;
   }
   capturePanel_->cancelCapture();
+  if (mosaicPanel_ && mosaicPanel_->isCapturing() &&
+      QMessageBox::question(this, tr("Quit"), tr("A mosaic capture is running. Stop it and quit? The mosaic can be resumed later.")) !=
+          QMessageBox::Yes) {
+    e->ignore();
+    return;
+  }
+  if (mosaicPanel_) mosaicPanel_->cancelCapture();
   if (runner_->isRunning() &&
       QMessageBox::question(this, tr("Quit"), tr("%1 is still running. Stop it and quit? The session stays valid.").arg(runner_->currentName())) !=
           QMessageBox::Yes) {
