@@ -401,6 +401,28 @@ void setFitOptionText(FitOptions& o, const FitOptionDecl& d, const std::string& 
   d.set(o, checkedValue(d, text, where, optionName(d)));
 }
 
+FitCliNames fitCliNames() {
+  FitCliNames n;
+  for (const auto& d : fitOptionDecls()) {
+    if (!d.negation.empty()) {
+      n.known.push_back(d.negation);
+      n.value_less.push_back(d.negation);
+    }
+    if (d.cli.empty()) continue;
+    n.known.push_back(d.cli);
+    if (d.value_less) n.value_less.push_back(d.cli);
+  }
+  return n;
+}
+
+void setFitOptionsFromCli(FitOptions& o, const std::function<bool(const std::string&)>& given,
+                          const std::function<std::string(const std::string&)>& value) {
+  for (const auto& d : fitOptionDecls()) {
+    if (!d.negation.empty() && given(d.negation)) setFitOptionFromCli(o, d.negation, "");
+    if (!d.cli.empty() && given(d.cli)) setFitOptionFromCli(o, d.cli, value(d.cli));
+  }
+}
+
 Json fitOptionsToJson(const FitOptions& o) {
   Json j = Json::object();
   for (const auto& d : fitOptionDecls()) {

@@ -44,6 +44,16 @@ const std::vector<FitOptionDecl>& fitOptionDecls();
 const FitOptionDecl* fitOptionByCli(const std::string& cli);
 const FitOptionDecl* fitOptionByJson(const std::string& json);
 
+// The table's command-line names: every flag (`known`) and those that take no value (`value_less`:
+// the negations and the value-less flags). A command adds its own beside them.
+struct FitCliNames {
+  std::vector<std::string> known, value_less;
+};
+FitCliNames fitCliNames();
+// Sets every option whose flag `given(flag)` says was given, from `value(flag)`'s text.
+void setFitOptionsFromCli(FitOptions& o, const std::function<bool(const std::string&)>& given,
+                          const std::function<std::string(const std::string&)>& value);
+
 // Sets the option of CLI flag `cli` from its text ("" for a value-less flag).
 // InputError naming "--cli" with what it expects.
 void setFitOptionFromCli(FitOptions& o, const std::string& cli, const std::string& value);

@@ -25,18 +25,11 @@ std::string usageText() {
 
 int runFit(const std::vector<std::string>& argv) {
   // The flags are the fit's option table's (core/svbrdf/fit_options.hpp) and two of the command's own.
-  std::vector<std::string> flags = {"quiet", "paper"}, known = {"quiet", "paper"};
-  for (const auto& d : svbrdf::fitOptionDecls()) {
-    if (!d.negation.empty()) {
-      flags.push_back(d.negation);
-      known.push_back(d.negation);
-    }
-    if (d.cli.empty()) continue;
-    known.push_back(d.cli);
-    if (d.value_less) flags.push_back(d.cli);
-  }
-  const Args args(argv, flags);
-  args.allowOnly(known);
+  svbrdf::FitCliNames names = svbrdf::fitCliNames();
+  names.value_less.insert(names.value_less.end(), {"quiet", "paper"});
+  names.known.insert(names.known.end(), {"quiet", "paper"});
+  const Args args(argv, names.value_less);
+  args.allowOnly(names.known);
   if (args.positional().size() != 1) throw UsageError("expected one session folder");
   Session s = Session::open(args.positional()[0]);
   const SessionLock lock = s.lockForWriting("fit");  // a second writer is refused (exit 4)
@@ -45,10 +38,8 @@ int runFit(const std::vector<std::string>& argv) {
   svbrdf::FitOptions o = args.has("resume") ? svbrdf::recordedFitOptions(s) : svbrdf::FitOptions{};
   if (args.has("paper")) svbrdf::applyPaperSettings(o);  // the flags below still override it
   try {
-    for (const auto& d : svbrdf::fitOptionDecls()) {
-      if (!d.negation.empty() && args.has(d.negation)) svbrdf::setFitOptionFromCli(o, d.negation, "");
-      if (!d.cli.empty() && args.has(d.cli)) svbrdf::setFitOptionFromCli(o, d.cli, args.get(d.cli));
-    }
+    svbrdf::setFitOptionsFromCli(
+        o, [&](const std::string& f) { return args.has(f); }, [&](const std::string& f) { return args.get(f); });
     o.validate();
   } catch (const InputError& e) {
     throw UsageError(e.what());

@@ -45,27 +45,18 @@ std::vector<std::string> splitIds(const std::string& s) {
 }
 
 int runOnce(const std::vector<std::string>& argv, const svbrdf::Reducer& reducer) {
-  std::vector<std::string> flags = {"quiet", "paper", "json"}, known = {"quiet", "paper", "json", "tiles"};
-  for (const auto& d : svbrdf::fitOptionDecls()) {
-    if (!d.negation.empty()) {
-      flags.push_back(d.negation);
-      known.push_back(d.negation);
-    }
-    if (d.cli.empty()) continue;
-    known.push_back(d.cli);
-    if (d.value_less) flags.push_back(d.cli);
-  }
-  const Args args(argv, flags);
-  args.allowOnly(known);
+  svbrdf::FitCliNames names = svbrdf::fitCliNames();
+  names.value_less.insert(names.value_less.end(), {"quiet", "paper", "json"});
+  names.known.insert(names.known.end(), {"quiet", "paper", "json", "tiles"});
+  const Args args(argv, names.value_less);
+  args.allowOnly(names.known);
   if (args.positional().size() != 1) throw UsageError("expected one mosaic folder");
   if (args.has("resume")) throw UsageError("--resume: a mosaic fit does not resume (run it again)");
   mosaic::MosaicFitOptions o;
   if (args.has("paper")) svbrdf::applyPaperSettings(o.fit);
   try {
-    for (const auto& d : svbrdf::fitOptionDecls()) {
-      if (!d.negation.empty() && args.has(d.negation)) svbrdf::setFitOptionFromCli(o.fit, d.negation, "");
-      if (!d.cli.empty() && args.has(d.cli)) svbrdf::setFitOptionFromCli(o.fit, d.cli, args.get(d.cli));
-    }
+    svbrdf::setFitOptionsFromCli(
+        o.fit, [&](const std::string& f) { return args.has(f); }, [&](const std::string& f) { return args.get(f); });
     o.fit.validate();
   } catch (const InputError& e) {
     throw UsageError(e.what());
