@@ -348,22 +348,6 @@ const Json* findPath(const Json& j, const std::string& path, const std::string& 
   return cur;
 }
 
-Json& makePath(Json& j, const std::string& path) {
-  Json* cur = &j;
-  std::istringstream parts(path);
-  for (std::string key; std::getline(parts, key, '/');) {
-    if (!key.empty() && std::isdigit(static_cast<unsigned char>(key[0]))) {
-      const size_t i = std::stoul(key);
-      if (!cur->is_array()) *cur = Json::array();
-      while (cur->size() <= i) cur->push_back(nullptr);
-      cur = &(*cur)[i];
-    } else {
-      cur = &(*cur)[key];
-    }
-  }
-  return *cur;
-}
-
 }  // namespace
 
 const std::vector<FitOptionDecl>& fitOptionDecls() {
@@ -428,7 +412,7 @@ Json fitOptionsToJson(const FitOptions& o) {
   for (const auto& d : fitOptionDecls()) {
     if (d.json.empty() || (d.recorded_if && !d.recorded_if(o))) continue;
     const std::string t = d.get(o);
-    Json& v = makePath(j, d.json);
+    Json& v = j[Json::json_pointer("/" + d.json)];  // makes the objects and arrays on the way
     if (!d.special.empty() && t == d.special) {
       v = t;
       continue;
