@@ -49,7 +49,20 @@ Json offsetsToJson(const std::vector<TrueTileOffset>& v) {
   return a;
 }
 
-// The whole object's ground truth on the canvas (canvas pixel (0,0) = object pixel (0,0)).
+int autoShadowMargin(const sim::Sample& obj, const Rig& rig, int size, double pitch_um) {
+  double lowest = 90;
+  for (const auto& l : rig.lights) {
+    const Eigen::Vector3d p = l.position_mm;
+    lowest = std::min(lowest, std::atan2(p.z(), std::hypot(p.x(), p.y())) * 180.0 / 3.14159265358979323846);
+  }
+  const sim::Sample::Stats st = obj.stats();
+  const double range = st.max_um - st.min_um;
+  const double len_px = range / std::tan(std::max(2.0, lowest) * 3.14159265358979323846 / 180.0) / pitch_um;
+  return std::clamp(int(std::ceil(len_px)), 0, size / 2);
+}
+
+}  // namespace
+
 void writeObjectTruth(const fs::path& gt, const sim::Sample& obj, const cv::Size& canvas, const Json& sampleDoc,
                       const Json& tilesDoc) {
   std::error_code ec;
@@ -80,20 +93,6 @@ void writeObjectTruth(const fs::path& gt, const sim::Sample& obj, const cv::Size
   writeJsonFile(gt / "sample.json", sampleDoc);
   writeJsonFile(gt / "tiles.json", tilesDoc);
 }
-
-int autoShadowMargin(const sim::Sample& obj, const Rig& rig, int size, double pitch_um) {
-  double lowest = 90;
-  for (const auto& l : rig.lights) {
-    const Eigen::Vector3d p = l.position_mm;
-    lowest = std::min(lowest, std::atan2(p.z(), std::hypot(p.x(), p.y())) * 180.0 / 3.14159265358979323846);
-  }
-  const sim::Sample::Stats st = obj.stats();
-  const double range = st.max_um - st.min_um;
-  const double len_px = range / std::tan(std::max(2.0, lowest) * 3.14159265358979323846 / 180.0) / pitch_um;
-  return std::clamp(int(std::ceil(len_px)), 0, size / 2);
-}
-
-}  // namespace
 
 void MosaicSimOptions::validate() const {
   sim::SampleSpec s;

@@ -57,6 +57,12 @@ struct MosaicSimReport {
 // truth, then every tile that is not yet complete. A folder holding another simulation (preset,
 // seed, size) is refused with InputError. Takes the mosaic's lock. Throws md::Cancelled when
 // `cancel` fires (the tile in progress is resumable, the journal records it).
+// The whole object's ground truth on the canvas (canvas pixel (0,0) = object pixel (0,0)) in `gt`:
+// normals.exr, height_um.exr, material_ids.png, albedo.exr, materials.json, and the given sample.json
+// and tiles.json. `mosaic simulate` and a mosaic capture on the simulated rig write it alike.
+void writeObjectTruth(const std::filesystem::path& gt, const sim::Sample& obj, const cv::Size& canvas, const Json& sampleDoc,
+                      const Json& tilesDoc);
+
 MosaicSimReport simulateMosaic(const std::filesystem::path& dir, const MosaicSimOptions& options,
                                const ProgressFn& progress = {}, const CancelToken* cancel = nullptr);
 

@@ -7,8 +7,7 @@
 #include <functional>
 #include <thread>
 
-#include "core/image/exr_io.hpp"
-#include "core/image/image_io.hpp"
+#include "core/mosaic/simulate_mosaic.hpp"
 #include "core/sim/sample.hpp"
 #include "core/util/atomic_file.hpp"
 #include "core/util/error.hpp"
@@ -72,46 +71,22 @@ bool writeMosaicTruth(const Mosaic& m, dev::SimWorld& sim) {
   spec.pixel_pitch_um = so.pixel_pitch_um;
   spec.object_px = so.object_px;
   const sim::Sample obj = sim::makeObject(spec);
-  const fs::path gt = m.groundTruthDir();
-  fs::create_directories(gt);
-  const int P = obj.spec.margin_px;
-  const cv::Rect crop(P, P, cg.width, cg.height);
-  writeExr(gt / "normals.exr", obj.normals()(crop).clone(), {false, {{"microdome.frame", "stage: x right, y up, z toward the camera"}}, {}});
-  writeExr(gt / "height_um.exr", obj.height_um(crop).clone(), {false, {{"microdome.units", "um"}}, {}});
-  writePng8(gt / "material_ids.png", obj.material_id(crop).clone());
-  cv::Mat alb(cg.size(), CV_32FC3);
-  for (int r = 0; r < cg.height; ++r)
-    for (int c = 0; c < cg.width; ++c) {
-      const sim::Material& mt = obj.materials[obj.material_id.at<uint8_t>(r + P, c + P)];
-      alb.at<cv::Vec3f>(r, c) = cv::Vec3f(float(mt.rgb[0].rhoD), float(mt.rgb[1].rhoD), float(mt.rgb[2].rhoD));
-    }
-  writeExr(gt / "albedo.exr", alb, {false, {{"microdome.meaning", "SGD rhoD per pixel (diffuse albedo)"}}, {}});
-  Json mats = Json::array();
-  for (size_t i = 0; i < obj.materials.size(); ++i) {
-    Json mj = obj.materials[i].toJson();
-    mj["id"] = int(i);
-    const Eigen::Vector3d a = obj.materials[i].hemisphericalAlbedo();
-    mj["hemispherical_albedo_rgb"] = {a.x(), a.y(), a.z()};
-    mats.push_back(mj);
-  }
-  writeJsonFile(gt / "materials.json", {{"model", "merl-sgd"}, {"materials", mats}});
   Json sample = obj.toJson();
   sample["object_px"] = so.object_px;
-  sample["object_pad_px"] = P;
+  sample["object_pad_px"] = obj.spec.margin_px;
   sample["canvas_px"] = {cg.width, cg.height};
   sample["frame"] = "canvas pixel (0,0) is object pixel (0,0); heights in um, normals in the stage frame";
   sample["captured"] = true;
-  writeJsonFile(gt / "sample.json", sample);
-  writeJsonFile(gt / "tiles.json",
-                {{"convention", "a tile's pixel (c, r) shows canvas pixel true_offset_px + (c, r); planned_offset_px is "
-                                "the plan's nominal offset, stage_error_um the simulated stage's positioning error "
-                                "(x right, y up)"},
-                 {"pitch_um", p},
-                 {"field_px", {so.size, so.size}},
-                 {"canvas_px", {cg.width, cg.height}},
-                 {"object_px", so.object_px},
-                 {"interpolation", "heights bicubic (Keys, a = -0.5), materials nearest"},
-                 {"tiles", list}});
+  const Json tiles = {{"convention", "a tile's pixel (c, r) shows canvas pixel true_offset_px + (c, r); planned_offset_px is "
+                                     "the plan's nominal offset, stage_error_um the simulated stage's positioning error "
+                                     "(x right, y up)"},
+                      {"pitch_um", p},
+                      {"field_px", {so.size, so.size}},
+                      {"canvas_px", {cg.width, cg.height}},
+                      {"object_px", so.object_px},
+                      {"interpolation", "heights bicubic (Keys, a = -0.5), materials nearest"},
+                      {"tiles", list}};
+  writeObjectTruth(m.groundTruthDir(), obj, cg.size(), sample, tiles);
   return true;
 }
 
